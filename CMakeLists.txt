@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.25)
+project(smc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SMC_BUILD_TESTS "Build the tests" ON)
+option(SMC_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)            # Odeint, header-only
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+
+set(SMC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Werror)
+
+# ---- smc::core: core/ model/ control/ — header-only, builds for bare metal ----
+add_library(smc_core INTERFACE)
+add_library(smc::core ALIAS smc_core)
+target_include_directories(smc_core INTERFACE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(smc_core INTERFACE Eigen3::Eigen)
+
+# ---- smc::sim: simulation engine and output files ----
+add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp)
+add_library(smc::sim ALIAS smc_sim)
+target_link_libraries(smc_sim PUBLIC smc_core Boost::headers fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_options(smc_sim PRIVATE ${SMC_WARNINGS})
+
+# ---- case studies and scenario files ----
+set(SMC_CASES double-integrator-ideal double-integrator-bl wmr-ch4-circle wmr-ch4-circle-hw)
+set(SMC_EMBEDDED ${PROJECT_BINARY_DIR}/generated/embedded_cases.cpp)
+set(SMC_CASE_FILES)
+foreach(c IN LISTS SMC_CASES)
+  list(APPEND SMC_CASE_FILES ${PROJECT_SOURCE_DIR}/cases/${c}.yaml)
+endforeach()
+string(REPLACE ";" "," SMC_CASES_CSV "${SMC_CASES}")
+add_custom_command(
+  OUTPUT ${SMC_EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${SMC_EMBEDDED} -DSRC_DIR=${PROJECT_SOURCE_DIR}
+          -DCASES=${SMC_CASES_CSV} -P ${PROJECT_SOURCE_DIR}/tools/embed.cmake
+  DEPENDS ${SMC_CASE_FILES} ${PROJECT_SOURCE_DIR}/tools/plot_case.py ${PROJECT_SOURCE_DIR}/tools/embed.cmake
+  COMMENT "Embedding case files and the plot script"
+  VERBATIM)
+add_library(smc_cases STATIC
+  cases/scenario.cpp cases/registry.cpp cases/double_integrator.cpp cases/wmr_ch4.cpp
+  ${SMC_EMBEDDED})
+target_include_directories(smc_cases PUBLIC ${PROJECT_SOURCE_DIR}/cases)
+target_link_libraries(smc_cases PUBLIC smc_sim yaml-cpp)
+target_compile_options(smc_cases PRIVATE ${SMC_WARNINGS})
+
+# ---- the smc command ----
+add_executable(smc apps/smc/main.cpp apps/smc/run.cpp)
+target_link_libraries(smc PRIVATE smc_cases CLI11::CLI11)
+target_compile_options(smc PRIVATE ${SMC_WARNINGS})
+
+if(SMC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SMC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,45 @@
+// The `smc` command: list the case studies, run one.
+//   smc list
+//   smc run [CASE|FILE.yaml] [--set key=value ...] [--out DIR] [--no-figures]
+// Exit codes: 0 success; 1 the run failed; 2 bad input.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "run.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"smc - design, simulate and verify sliding mode controllers (thesis: J. Mu, Kent 2018)"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all");
+
+  auto* list = app.add_subcommand("list", "List the case studies with their thesis sections");
+
+  std::string target = smc::app::kDefaultCase;
+  std::vector<std::string> sets;
+  std::string out = "out";
+  bool no_figures = false;
+  auto* run = app.add_subcommand("run", "Run a case study or a scenario file");
+  run->add_option("case", target, "case name (see `smc list`) or scenario FILE.yaml")
+      ->capture_default_str();
+  run->add_option("--set", sets, "override a parameter, key=value (repeatable)")
+      ->allow_extra_args(false);
+  run->add_option("--out", out, "output folder")->capture_default_str();
+  run->add_flag("--no-figures", no_figures, "do not draw figures");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  if (*list) return smc::app::list_command();
+  if (*run) return smc::app::run_command(target, sets, out, !no_figures);
+  return 2;
+}

@@ -1,0 +1,143 @@
+#include "run.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "registry.hpp"
+#include "smc/sim/output.hpp"
+
+namespace smc::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A progress line on stderr, only for runs longer than a second.
+class ProgressLine {
+ public:
+  ProgressLine(std::string name, double T) : name_(std::move(name)), T_(T) {}
+  void operator()(double t) {
+    const double el = elapsed();
+    if (el < 1.0 || el - last_ < 0.25) return;
+    last_ = el;
+    shown_ = true;
+    std::fprintf(stderr, "\rsmc: %s  t = %.3f / %.3f  (%3.0f%%, %.1f s)", name_.c_str(), t, T_,
+                 100.0 * t / T_, el);
+    std::fflush(stderr);
+  }
+  ~ProgressLine() {
+    if (shown_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  std::string name_;
+  double T_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double last_ = 0.0;
+  bool shown_ = false;
+};
+
+std::string python() {
+  const char* p = std::getenv("SMC_PYTHON");
+  return p && *p ? p : "/usr/bin/python3";
+}
+
+/// Draw the figures of a run folder with matplotlib; false (and a warning) if that fails.
+bool draw_figures(const fs::path& dir) {
+  const fs::path script = fs::temp_directory_path() / fmt::format("smc_plot_{}.py", ::getpid());
+  {
+    std::ofstream f(script);
+    f << cases::plot_script();
+  }
+  const std::string cmd = fmt::format("'{}' '{}' '{}' 2>&1", python(), script.string(), dir.string());
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  if (p) {
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+  }
+  const int rc = p ? ::pclose(p) : -1;
+  std::error_code ec;
+  fs::remove(script, ec);
+  if (rc != 0) {
+    std::fprintf(stderr, "smc: warning: figures not drawn (%s):\n%s", python().c_str(), out.c_str());
+    return false;
+  }
+  return true;
+}
+
+std::string fmt_opt(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || j[key].is_null()) return "null";
+  if (j[key].is_number()) return fmt::format("{:.6g}", j[key].get<double>());
+  return j[key].dump();
+}
+
+}  // namespace
+
+int list_command() {
+  for (const auto& c : cases::builtin_cases()) {
+    const cases::Scenario sc = cases::load_case(c.name, {});
+    std::printf("%-26s %s  [thesis %s]\n", c.name.c_str(), sc.title.c_str(), sc.thesis.c_str());
+  }
+  return 0;
+}
+
+int run_command(const std::string& case_or_file, const std::vector<std::string>& sets,
+                const std::string& out_dir, bool figures) {
+  cases::CaseRun run;
+  cases::Scenario sc;
+  try {
+    sc = cases::load_case(case_or_file, sets);
+    ProgressLine progress(sc.case_name, sc.number("sim.T"));
+    run = cases::run_scenario(sc, [&](double t) { progress(t); });
+  } catch (const cases::InputError& e) {
+    std::fprintf(stderr, "smc: error: %s\n", e.what());
+    return 2;
+  }
+  const sim::SimResult& r = run.result;
+  try {
+    sim::StagedDir staged{fs::path(out_dir)};
+    sim::write_trajectory_csv(staged.path() / "trajectory.csv", r);
+    if (r.ok()) {
+      sim::write_json(staged.path() / "metrics.json", run.metrics);
+    } else {
+      nlohmann::json f = run.metrics;
+      f["failure"] = r.message;
+      sim::write_json(staged.path() / "failure.json", f);
+    }
+    bool drew = false;
+    if (figures && r.rows > 1) drew = draw_figures(staged.path());
+    (void)drew;
+    staged.commit();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "smc: error: writing %s: %s\n", out_dir.c_str(), e.what());
+    return 1;
+  }
+  const auto& m = run.metrics;
+  if (!r.ok()) {
+    std::fprintf(stderr, "smc: run failed: %s: %s\n  (trajectory up to the failure and failure.json in %s)\n",
+                 sc.case_name.c_str(), r.message.c_str(), out_dir.c_str());
+    return 1;
+  }
+  std::printf("%s: completed in %.3f s wall; reaching_time %s", sc.case_name.c_str(),
+              m["wall_seconds"].get<double>(), fmt_opt(m, "reaching_time").c_str());
+  if (m.contains("reaching_bound")) std::printf(" (bound %s)", fmt_opt(m, "reaching_bound").c_str());
+  if (m.contains("pos_err_rms_after_2s"))
+    std::printf("; pos_err_rms_after_2s %s, pos_err_max_after_2s %s",
+                fmt_opt(m, "pos_err_rms_after_2s").c_str(), fmt_opt(m, "pos_err_max_after_2s").c_str());
+  std::printf("\n  wrote %s/{trajectory.csv, metrics.json%s}\n", out_dir.c_str(),
+              figures ? ", figures/" : "");
+  return 0;
+}
+
+}  // namespace smc::app

@@ -1,0 +1,43 @@
+// Benchmarks (Google Benchmark): the controller step of (4.14), the 100 Hz
+// firmware step, and whole case runs.
+#include <benchmark/benchmark.h>
+
+#include "registry.hpp"
+#include "smc/control/wmr_ch4.hpp"
+#include "smc/control/wmr_ch4_drive.hpp"
+
+using namespace smc;
+
+static void BM_ControllerStep_4_14(benchmark::State& st) {
+  WmrCh4Controller ctl(0.6, 1.2, 0.1, {SwitchingKind::ElementwiseBoundaryLayer, Vecd<2>(0.05, 0.01)});
+  Vecd<3> qe(0.2, 0.3, kPi / 4);
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(qe);
+    auto r = ctl.compute(0.0, qe, 0.25, 0.5);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_ControllerStep_4_14);
+
+static void BM_FirmwareStep_100Hz(benchmark::State& st) {
+  WmrCh4Drive d{};
+  d.smc = WmrCh4Controller(0.6, 1.2, 0.1, {SwitchingKind::ElementwiseBoundaryLayer, Vecd<2>(0.05, 0.01)});
+  Vecd<3> q(-0.2, -0.3, 0.0), qr(0, 0, kPi / 4);
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(q);
+    auto o = d.step(0.0, q, qr, 0.25, 0.5, 0.5, 0.4);
+    benchmark::DoNotOptimize(o);
+  }
+}
+BENCHMARK(BM_FirmwareStep_100Hz);
+
+static void BM_CaseRun(benchmark::State& st, const char* name) {
+  const cases::Scenario sc = cases::load_case(name, {});
+  for (auto _ : st) {
+    auto run = cases::run_scenario(sc);
+    benchmark::DoNotOptimize(run.result.rows);
+  }
+}
+BENCHMARK_CAPTURE(BM_CaseRun, wmr_ch4_circle, "wmr-ch4-circle")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CaseRun, wmr_ch4_circle_hw, "wmr-ch4-circle-hw")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CaseRun, double_integrator_ideal, "double-integrator-ideal")->Unit(benchmark::kMillisecond);

@@ -1,0 +1,66 @@
+// Double integrator, (3.12)-(3.14), (3.44)-(3.45): spec/cases.md section 1.
+#include <cmath>
+
+#include "double_integrator_loop.hpp"
+#include "registry.hpp"
+#include "switching_from.hpp"
+
+namespace smc::cases {
+
+SystemDef double_integrator_system() {
+  SystemDef d;
+  d.name = "double-integrator";
+  d.params = sim_params();
+  const std::vector<ParamSpec> own = {
+      {"plant.x1_0", ParamType::Number, "x1(0)", {}, {}},
+      {"plant.x2_0", ParamType::Number, "x2(0)", {}, {}},
+      {"controller.c", ParamType::Number, "slope of sigma = c x1 + x2", {},
+       positive("the sliding motion x1' = -c x1 of (3.14) is stable only for c > 0")},
+      {"controller.rho", ParamType::Number, "switching gain", {}, positive("(3.14) needs rho > 0")},
+      {"controller.switching", ParamType::Choice, "switching law", switching_choices(), {}},
+      {"controller.eps", ParamType::Number, "boundary-layer width", {},
+       positive("the boundary layer (3.45) needs eps > 0")},
+  };
+  d.params.insert(d.params.end(), own.begin(), own.end());
+
+  d.run = [](const Scenario& sc, const Progress& progress) {
+    sim::SimConfig cfg = sim_config(sc);
+    cfg.progress = progress;
+    DoubleIntegratorLoop loop;
+    loop.ctl.c = sc.number("controller.c");
+    loop.ctl.rho = sc.number("controller.rho");
+    loop.ctl.law.kind = switching_kind(sc.text("controller.switching"));
+    loop.ctl.law.eps(0) = sc.number("controller.eps");
+    loop.sampled = cfg.mode == sim::Mode::Sampled;
+    const bool smooth = loop.ctl.law.kind != SwitchingKind::Sign &&
+                        loop.ctl.law.kind != SwitchingKind::UnitVector;
+    // reaching test (spec/cases.md section 1): |sigma| <= eps, eps = rho Ts for the ideal law
+    loop.reach_eps = smooth ? loop.ctl.law.eps(0) : loop.ctl.rho * (loop.sampled ? cfg.Ts : cfg.h);
+    const DoubleIntegratorLoop::State x0 = {sc.number("plant.x1_0"), sc.number("plant.x2_0")};
+    CaseRun run;
+    run.result = sim::simulate(loop, x0, cfg);
+    const double sigma0 = std::abs(loop.ctl.sigma(DoubleIntegratorLoop::vec(x0)));
+    auto& m = run.metrics;
+    m["reaching_eps"] = loop.reach_eps;
+    if (!smooth) {
+      m["reaching_bound"] = sigma0 / loop.ctl.rho;  // sigma' = -rho sign(sigma)
+    } else if (loop.ctl.law.kind == SwitchingKind::UnitVectorBoundaryLayer ||
+               loop.ctl.law.kind == SwitchingKind::ElementwiseBoundaryLayer) {
+      const double e = loop.ctl.law.eps(0);
+      // sigma' = -rho sigma/(|sigma|+eps)  =>  time from sigma0 to eps
+      if (sigma0 > e)
+        m["reaching_time_theory"] = (sigma0 - e + e * std::log(sigma0 / e)) / loop.ctl.rho;
+    }
+    const auto& r = run.result;
+    if (r.rows) {
+      const std::size_t last = r.rows - 1;
+      m["final_state_norm"] = std::hypot(r.at(last, 1), r.at(last, 2));
+    }
+    m["max_abs_u"] = r.rows ? max_abs(r, {"u"}) : 0.0;
+    m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
+    return run;
+  };
+  return d;
+}
+
+}  // namespace smc::cases

@@ -1,0 +1,139 @@
+#include "registry.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+namespace smc::cases {
+
+const std::vector<SystemDef>& systems() {
+  static const std::vector<SystemDef> s = {double_integrator_system(), wmr_ch4_system(),
+                                           wmr_ch4_hw_system()};
+  return s;
+}
+
+const SystemDef* find_system(const std::string& name) {
+  for (const auto& s : systems())
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+const CaseInfo* find_case(const std::string& name) {
+  for (const auto& c : builtin_cases())
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+Scenario load_case(const std::string& name_or_file, const std::vector<std::string>& overrides) {
+  std::string text, source;
+  const bool is_file = name_or_file.size() > 5 &&
+                       (name_or_file.ends_with(".yaml") || name_or_file.ends_with(".yml"));
+  if (const CaseInfo* c = find_case(name_or_file)) {
+    text = c->yaml;
+    source = c->file;
+  } else if (is_file) {
+    std::ifstream in(name_or_file);
+    if (!in) throw InputError(fmt::format("{}: cannot open scenario file", name_or_file));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+    source = name_or_file;
+  } else {
+    std::string known;
+    for (const auto& bc : builtin_cases()) known += "\n    " + bc.name;
+    throw InputError(fmt::format("unknown case '{}'; known cases:{}\n(or give a scenario file ending in .yaml)",
+                                 name_or_file, known));
+  }
+  std::vector<std::string> names;
+  for (const auto& s : systems()) names.push_back(s.name);
+  return load_scenario(
+      text, source, overrides,
+      [](const std::string& sys) -> const std::vector<ParamSpec>* {
+        const SystemDef* d = find_system(sys);
+        return d ? &d->params : nullptr;
+      },
+      names);
+}
+
+CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
+  const SystemDef* d = find_system(sc.system);
+  if (!d) throw InputError("unknown system " + sc.system);
+  CaseRun run = d->run(sc, progress);
+  nlohmann::json m = sim::common_metrics(sc.case_name, run.result);
+  m.update(run.metrics);
+  m["system"] = sc.system;
+  m["parameters"] = sc.parameters_json();
+  run.metrics = std::move(m);
+  return run;
+}
+
+std::vector<ParamSpec> sim_params() {
+  return {
+      {"sim.mode", ParamType::Choice, "continuous | sampled (zero-order hold at sim.Ts)",
+       {"continuous", "sampled"}, {}},
+      {"sim.solver", ParamType::Choice, "dopri5 (adaptive, rtol/atol) | rk4 (fixed step sim.h)",
+       {"dopri5", "rk4"}, {}},
+      {"sim.T", ParamType::Number, "final time", {}, positive("the run needs T > 0")},
+      {"sim.Ts", ParamType::Number, "sampling period of the controller", {},
+       positive("a sampling period Ts > 0")},
+      {"sim.output_dt", ParamType::Number, "output grid spacing", {},
+       positive("the output grid needs a spacing > 0")},
+      {"sim.rtol", ParamType::Number, "relative tolerance of dopri5", {}, positive("tolerance")},
+      {"sim.atol", ParamType::Number, "absolute tolerance of dopri5", {}, positive("tolerance")},
+      {"sim.h", ParamType::Number, "fixed step of rk4; first trial step of dopri5", {},
+       positive("a step h > 0")},
+  };
+}
+
+sim::SimConfig sim_config(const Scenario& sc) {
+  sim::SimConfig c;
+  c.mode = sc.text("sim.mode") == "sampled" ? sim::Mode::Sampled : sim::Mode::Continuous;
+  c.solver = sc.text("sim.solver") == "rk4" ? sim::Solver::Rk4Fixed : sim::Solver::Dopri5;
+  c.T = sc.number("sim.T");
+  c.Ts = sc.number("sim.Ts");
+  c.output_dt = sc.number("sim.output_dt");
+  c.rtol = sc.number("sim.rtol");
+  c.atol = sc.number("sim.atol");
+  c.h = sc.number("sim.h");
+  if (c.output_dt > c.T)
+    throw InputError(fmt::format("{}: sim.output_dt = {} exceeds sim.T = {}",
+                                 sc.values.at("sim.output_dt").where, c.output_dt, c.T));
+  return c;
+}
+
+std::vector<std::string> switching_choices() {
+  return {"sign", "unit-vector", "boundary-layer", "boundary-layer-elementwise", "saturation"};
+}
+
+double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols) {
+  double m = 0.0;
+  for (const auto& c : cols)
+    for (double v : sim::column_values(r, c)) m = std::max(m, std::abs(v));
+  return m;
+}
+
+void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r) {
+  const auto t = sim::column_values(r, "t");
+  const auto qx = sim::column_values(r, "qx"), qy = sim::column_values(r, "qy");
+  const auto rx = sim::column_values(r, "qrx"), ry = sim::column_values(r, "qry");
+  double sum2 = 0.0, mx = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < 2.0 - 1e-12) continue;
+    const double e = std::hypot(rx[i] - qx[i], ry[i] - qy[i]);
+    sum2 += e * e;
+    mx = std::max(mx, e);
+    ++n;
+  }
+  if (n) {
+    m["pos_err_rms_after_2s"] = std::sqrt(sum2 / static_cast<double>(n));
+    m["pos_err_max_after_2s"] = mx;
+  } else {
+    m["pos_err_rms_after_2s"] = nullptr;
+    m["pos_err_max_after_2s"] = nullptr;
+  }
+}
+
+}  // namespace smc::cases

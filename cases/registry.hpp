@@ -1,0 +1,69 @@
+// The case studies: systems (a closed loop + its parameter schema) and the
+// built-in scenario files (cases/*.yaml, embedded in the binary at build time).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scenario.hpp"
+#include "smc/sim/output.hpp"
+#include "smc/sim/simulate.hpp"
+
+namespace smc::cases {
+
+using Progress = std::function<void(double)>;
+
+struct CaseRun {
+  sim::SimResult result;
+  nlohmann::json metrics;  // case-specific metrics and parameters (status ok or not)
+};
+
+struct SystemDef {
+  std::string name;
+  std::vector<ParamSpec> params;
+  std::function<CaseRun(const Scenario&, const Progress&)> run;
+};
+
+struct CaseInfo {
+  std::string name;  // e.g. "wmr-ch4-circle"
+  std::string file;  // e.g. "cases/wmr-ch4-circle.yaml"
+  std::string yaml;  // the file's text
+};
+
+/// Built-in cases, in the order of the thesis (generated at build time).
+const std::vector<CaseInfo>& builtin_cases();
+/// The plotting script (tools/plot_case.py, embedded at build time).
+const std::string& plot_script();
+
+const std::vector<SystemDef>& systems();
+const SystemDef* find_system(const std::string& name);
+const CaseInfo* find_case(const std::string& name);
+
+/// Load a built-in case by name, or a scenario file by path (*.yaml).
+/// Throws InputError for an unknown case (listing the known ones).
+Scenario load_case(const std::string& name_or_file, const std::vector<std::string>& overrides);
+
+/// Run a loaded scenario. Throws InputError for inconsistent parameters.
+CaseRun run_scenario(const Scenario& sc, const Progress& progress = {});
+
+// ---- shared pieces of the systems ----
+/// The sim.* keys every system has.
+std::vector<ParamSpec> sim_params();
+/// SimConfig from the sim.* keys.
+sim::SimConfig sim_config(const Scenario& sc);
+/// Switching-law choice names.
+std::vector<std::string> switching_choices();
+/// Position-error metrics of the robot cases (spec/conventions.md).
+void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r);
+/// Largest absolute value over the given columns.
+double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols);
+
+// systems, one per file
+SystemDef double_integrator_system();
+SystemDef wmr_ch4_system();
+SystemDef wmr_ch4_hw_system();
+
+}  // namespace smc::cases

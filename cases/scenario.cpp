@@ -1,0 +1,218 @@
+#include "scenario.hpp"
+
+#include <cmath>
+#include <set>
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+namespace smc::cases {
+
+namespace {
+
+const std::set<std::string> kMetaKeys = {"case", "title", "thesis", "system"};
+
+std::string where_of(const std::string& source, const YAML::Mark& m) {
+  return fmt::format("{}:{}:{}", source, m.line + 1, m.column + 1);
+}
+
+void flatten(const YAML::Node& node, const std::string& prefix, const std::string& source,
+             std::map<std::string, ScenarioValue>& out) {
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const YAML::Node kn = it->first;
+    const std::string k = kn.as<std::string>();
+    const std::string key = prefix.empty() ? k : prefix + "." + k;
+    const YAML::Node v = it->second;  // a copy: it->second is a temporary
+    if (v.IsMap()) {
+      flatten(v, key, source, out);
+    } else if (v.IsScalar()) {
+      if (out.count(key))
+        throw InputError(fmt::format("{}: duplicate key '{}'", where_of(source, kn.Mark()), key));
+      out[key] = ScenarioValue{v.Scalar(), where_of(source, v.Mark())};
+    } else {
+      throw InputError(fmt::format("{}: key '{}' must be a number or a word, not a {}",
+                                   where_of(source, v.Mark()), key,
+                                   v.IsSequence() ? "list" : "empty value"));
+    }
+  }
+}
+
+std::string join_keys(const std::vector<ParamSpec>& schema) {
+  std::string s;
+  for (const auto& p : schema) s += "\n    " + p.key + "  (" + p.doc + ")";
+  return s;
+}
+
+}  // namespace
+
+std::function<std::string(double)> positive(std::string why) {
+  return [why](double v) { return v > 0.0 ? std::string() : "must be > 0 (" + why + ")"; };
+}
+std::function<std::string(double)> nonnegative(std::string why) {
+  return [why](double v) { return v >= 0.0 ? std::string() : "must be >= 0 (" + why + ")"; };
+}
+std::function<std::string(double)> greater_than(double lo, std::string why) {
+  return [lo, why](double v) {
+    return v > lo ? std::string() : fmt::format("must be > {} ({})", lo, why);
+  };
+}
+std::function<std::string(double)> nonzero(std::string why) {
+  return [why](double v) { return v != 0.0 ? std::string() : "must not be 0 (" + why + ")"; };
+}
+
+std::optional<double> parse_number(const std::string& text_in) {
+  std::string t;
+  for (char c : text_in)
+    if (c != ' ') t += c;
+  if (t.empty()) return std::nullopt;
+  auto plain = [](const std::string& s) -> std::optional<double> {
+    if (s.empty()) return std::nullopt;
+    std::size_t pos = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(s, &pos);
+    } catch (...) {
+      return std::nullopt;
+    }
+    if (pos != s.size() || !std::isfinite(v)) return std::nullopt;
+    return v;
+  };
+  if (auto v = plain(t)) return v;
+  // [sign][a*]pi[/b]
+  const auto p = t.find("pi");
+  if (p == std::string::npos) return std::nullopt;
+  std::string pre = t.substr(0, p), post = t.substr(p + 2);
+  double sgn = 1.0, a = 1.0, b = 1.0;
+  if (!pre.empty() && (pre[0] == '-' || pre[0] == '+')) {
+    sgn = pre[0] == '-' ? -1.0 : 1.0;
+    pre = pre.substr(1);
+  }
+  if (!pre.empty()) {
+    if (pre.back() != '*') return std::nullopt;
+    auto v = plain(pre.substr(0, pre.size() - 1));
+    if (!v) return std::nullopt;
+    a = *v;
+  }
+  if (!post.empty()) {
+    if (post[0] != '/') return std::nullopt;
+    auto v = plain(post.substr(1));
+    if (!v || *v == 0.0) return std::nullopt;
+    b = *v;
+  }
+  return sgn * a * 3.14159265358979323846 / b;
+}
+
+double Scenario::number(const std::string& key) const {
+  auto it = numbers.find(key);
+  if (it == numbers.end()) throw std::logic_error("scenario: no number '" + key + "'");
+  return it->second;
+}
+
+const std::string& Scenario::text(const std::string& key) const {
+  auto it = values.find(key);
+  if (it == values.end()) throw std::logic_error("scenario: no key '" + key + "'");
+  return it->second.text;
+}
+
+nlohmann::json Scenario::parameters_json() const {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, v] : values) {
+    auto n = numbers.find(k);
+    if (n != numbers.end()) j[k] = n->second;
+    else j[k] = v.text;
+  }
+  return j;
+}
+
+Scenario load_scenario(const std::string& yaml_text, const std::string& source,
+                       const std::vector<std::string>& overrides,
+                       const std::function<const std::vector<ParamSpec>*(const std::string&)>& schema_of,
+                       const std::vector<std::string>& known_systems) {
+  Scenario sc;
+  sc.source = source;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("{}:{}:{}: malformed YAML: {}", source, e.mark.line + 1,
+                                 e.mark.column + 1, e.msg));
+  }
+  if (!root.IsMap())
+    throw InputError(fmt::format("{}: a scenario file must be a YAML mapping of keys", source));
+
+  std::map<std::string, ScenarioValue> flat;
+  try {
+    flatten(root, "", source, flat);
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("{}:{}:{}: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+
+  for (const char* k : {"case", "system"}) {
+    if (!flat.count(k)) throw InputError(fmt::format("{}: missing key '{}'", source, k));
+  }
+  sc.case_name = flat["case"].text;
+  sc.system = flat["system"].text;
+  sc.title = flat.count("title") ? flat["title"].text : "";
+  sc.thesis = flat.count("thesis") ? flat["thesis"].text : "";
+  const std::vector<ParamSpec>* schema = schema_of(sc.system);
+  if (!schema) {
+    std::string known;
+    for (const auto& s : known_systems) known += " " + s;
+    throw InputError(fmt::format("{}: unknown system '{}'; known systems:{}", flat["system"].where,
+                                 sc.system, known));
+  }
+  auto spec_of = [&](const std::string& key) -> const ParamSpec* {
+    for (const auto& p : *schema)
+      if (p.key == key) return &p;
+    return nullptr;
+  };
+
+  // Overrides: key=value, key must be a parameter of the system.
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InputError(fmt::format("--set {}: expected key=value", o));
+    const std::string key = o.substr(0, eq);
+    if (!spec_of(key))
+      throw InputError(fmt::format("--set {}: unknown key '{}' for system '{}'; valid keys:{}", o,
+                                   key, sc.system, join_keys(*schema)));
+    flat[key] = ScenarioValue{o.substr(eq + 1), "--set " + o};
+  }
+
+  for (const auto& [key, v] : flat) {
+    if (kMetaKeys.count(key)) continue;
+    if (!spec_of(key))
+      throw InputError(fmt::format("{}: unknown key '{}' for system '{}'; valid keys:{}", v.where,
+                                   key, sc.system, join_keys(*schema)));
+  }
+  for (const auto& p : *schema) {
+    auto it = flat.find(p.key);
+    if (it == flat.end())
+      throw InputError(fmt::format("{}: missing key '{}' ({})", source, p.key, p.doc));
+    const ScenarioValue& v = it->second;
+    if (p.type == ParamType::Choice) {
+      bool ok = false;
+      for (const auto& c : p.choices) ok = ok || c == v.text;
+      if (!ok) {
+        std::string cs;
+        for (const auto& c : p.choices) cs += (cs.empty() ? "" : ", ") + c;
+        throw InputError(fmt::format("{}: {} = '{}' is not one of: {}", v.where, p.key, v.text, cs));
+      }
+    } else {
+      const auto n = parse_number(v.text);
+      if (!n)
+        throw InputError(fmt::format("{}: {} = '{}' is not a number", v.where, p.key, v.text));
+      if (p.check) {
+        const std::string why = p.check(*n);
+        if (!why.empty())
+          throw InputError(fmt::format("{}: {} = {} {}", v.where, p.key, v.text, why));
+      }
+      sc.numbers[p.key] = *n;
+    }
+  }
+  for (auto& [k, v] : flat)
+    if (!kMetaKeys.count(k)) sc.values[k] = v;
+  return sc;
+}
+
+}  // namespace smc::cases

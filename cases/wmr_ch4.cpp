@@ -1,0 +1,170 @@
+// Chapter 4 robot tracking, (4.1)-(4.20), Table 4.2: spec/cases.md section 2.
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "registry.hpp"
+#include "switching_from.hpp"
+#include "wmr_ch4_loop.hpp"
+
+namespace smc::cases {
+
+namespace {
+
+std::vector<ParamSpec> common_params() {
+  std::vector<ParamSpec> p = sim_params();
+  const std::vector<ParamSpec> own = {
+      {"reference.x0", ParamType::Number, "q_xr(0), m", {}, {}},
+      {"reference.y0", ParamType::Number, "q_yr(0), m", {}, {}},
+      {"reference.theta0", ParamType::Number, "theta_r(0), rad", {}, {}},
+      {"reference.v", ParamType::Number, "v_r, m/s", {},
+       nonzero("(4.4) requires v_r != 0: no rest configuration")},
+      {"reference.omega", ParamType::Number, "omega_r, rad/s", {}, {}},
+      {"robot.x0", ParamType::Number, "q_x(0), m", {}, {}},
+      {"robot.y0", ParamType::Number, "q_y(0), m", {}, {}},
+      {"robot.theta0", ParamType::Number, "theta(0), rad", {}, {}},
+      {"controller.c1", ParamType::Number, "sliding surface parameter of (4.9)", {},
+       greater_than(0.5, "the domain (4.8) requires c1 > 0.5")},
+      {"controller.eta1", ParamType::Number, "reaching gain eta1 of (4.14)", {},
+       positive("(4.14) needs positive reaching gains")},
+      {"controller.eta2", ParamType::Number, "reaching gain eta2 of (4.14)", {},
+       positive("(4.14) needs positive reaching gains")},
+      {"controller.switching", ParamType::Choice, "switching law", switching_choices(), {}},
+      {"controller.delta1", ParamType::Number, "boundary layer of sigma1", {},
+       positive("the boundary layer (3.45) needs delta > 0")},
+      {"controller.delta2", ParamType::Number, "boundary layer of sigma2", {},
+       positive("the boundary layer (3.45) needs delta > 0")},
+  };
+  p.insert(p.end(), own.begin(), own.end());
+  return p;
+}
+
+void configure_common(const Scenario& sc, WmrCh4Common& c) {
+  c.ref.v_r = sc.number("reference.v");
+  c.ref.omega_r = sc.number("reference.omega");
+  c.c1 = sc.number("controller.c1");
+  c.delta = Vecd<2>(sc.number("controller.delta1"), sc.number("controller.delta2"));
+  SwitchingLaw<2> law;
+  law.kind = switching_kind(sc.text("controller.switching"));
+  law.eps = c.delta;
+  if (law.kind == SwitchingKind::UnitVectorBoundaryLayer) law.eps(0) = c.delta(0);
+  c.ctl = WmrCh4Controller(c.c1, sc.number("controller.eta1"), sc.number("controller.eta2"), law);
+}
+
+template <class State>
+void initial_pose(const Scenario& sc, State& x) {
+  x[0] = sc.number("robot.x0");
+  x[1] = sc.number("robot.y0");
+  x[2] = sc.number("robot.theta0");
+  x[3] = sc.number("reference.x0");
+  x[4] = sc.number("reference.y0");
+  x[5] = sc.number("reference.theta0");
+}
+
+template <class Loop>
+void require_start_in_domain(const Scenario& sc, const Loop& loop, const typename Loop::State& x0) {
+  const Vecd<3> qe = Loop::qe_of(x0);
+  const auto s = loop.validity(0.0, qe);
+  if (!s.ok())
+    throw InputError(fmt::format(
+        "{}: the initial error q_e(0) = ({:.4g}, {:.4g}, {:.4g}) is outside the domain: {} "
+        "(margin {:.3g})",
+        sc.source, qe(0), qe(1), qe(2), s.what, s.margin));
+}
+
+void robot_metrics(CaseRun& run, const WmrCh4Common& c) {
+  const auto& r = run.result;
+  auto& m = run.metrics;
+  add_position_error_metrics(m, r);
+  if (r.rows) {
+    const std::size_t last = r.rows - 1;
+    const double xe = r.at(last, r.column("xe")), ye = r.at(last, r.column("ye")),
+                 te = r.at(last, r.column("thetae"));
+    m["final_state_norm"] = std::sqrt(xe * xe + ye * ye + te * te);
+  }
+  m["max_abs_u"] = r.rows ? max_abs(r, {"v", "omega"}) : 0.0;
+  m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
+  m["reaching_test"] = fmt::format("|sigma1| <= {} and |sigma2| <= {}", c.delta(0), c.delta(1));
+}
+
+}  // namespace
+
+SystemDef wmr_ch4_system() {
+  SystemDef d;
+  d.name = "wmr-ch4";
+  d.params = common_params();
+  d.run = [](const Scenario& sc, const Progress& progress) {
+    sim::SimConfig cfg = sim_config(sc);
+    cfg.progress = progress;
+    WmrCh4KinematicLoop loop;
+    configure_common(sc, loop);
+    loop.sampled = cfg.mode == sim::Mode::Sampled;
+    WmrCh4KinematicLoop::State x0{};
+    initial_pose(sc, x0);
+    require_start_in_domain(sc, loop, x0);
+    CaseRun run;
+    run.result = sim::simulate(loop, x0, cfg);
+    robot_metrics(run, loop);
+    return run;
+  };
+  return d;
+}
+
+SystemDef wmr_ch4_hw_system() {
+  SystemDef d;
+  d.name = "wmr-ch4-hw";
+  d.params = common_params();
+  const std::vector<ParamSpec> own = {
+      {"hardware.r", ParamType::Number, "wheel radius r of (4.3), m", {}, positive("(4.3)")},
+      {"hardware.R", ParamType::Number, "wheel separation R of (4.3), m", {}, positive("(4.3)")},
+      {"hardware.motor_a", ParamType::Number, "pole a of (4.19) w' = -a w + b u, 1/s", {},
+       positive("a stable motor (4.19)")},
+      {"hardware.motor_b", ParamType::Number, "gain b of (4.19), (rev/s)/(V s)", {},
+       positive("(4.19)")},
+      {"hardware.Kp", ParamType::Number, "PI proportional gain of (4.20), V/(rev/s)", {},
+       nonnegative("PI gains of (4.20) are >= 0")},
+      {"hardware.Ki", ParamType::Number, "PI integral gain of (4.20), V/rev", {},
+       nonnegative("PI gains of (4.20) are >= 0")},
+      {"hardware.u_max", ParamType::Number, "supply voltage, saturation of the PI output, V", {},
+       positive("a supply voltage > 0")},
+      {"hardware.w_max", ParamType::Number, "wheel set-point limit, rev/s (0.25 * 8.7)", {},
+       positive("a set-point limit > 0")},
+      {"hardware.setpoint_limit", ParamType::Choice,
+       "scale (curvature-preserving) | clip (per wheel) | none", {"scale", "clip", "none"}, {}},
+  };
+  d.params.insert(d.params.end(), own.begin(), own.end());
+  d.run = [](const Scenario& sc, const Progress& progress) {
+    sim::SimConfig cfg = sim_config(sc);
+    cfg.progress = progress;
+    if (cfg.mode != sim::Mode::Sampled)
+      throw InputError(fmt::format(
+          "{}: sim.mode = {}: the hardware loop needs sim.mode = sampled (the PI (4.20) is discrete)",
+          sc.values.at("sim.mode").where, sc.text("sim.mode")));
+    WmrCh4HardwareLoop loop;
+    configure_common(sc, loop);
+    loop.fw.smc = loop.ctl;
+    loop.fw.drive = DifferentialDrive{sc.number("hardware.r"), sc.number("hardware.R")};
+    loop.motor = DcMotor{sc.number("hardware.motor_a"), sc.number("hardware.motor_b")};
+    loop.fw.pi_R = DiscretePI{sc.number("hardware.Kp"), sc.number("hardware.Ki"), cfg.Ts,
+                              sc.number("hardware.u_max"), 0.0};
+    loop.fw.pi_L = loop.fw.pi_R;
+    const std::string lim = sc.text("hardware.setpoint_limit");
+    loop.fw.limit.kind = lim == "scale"  ? SetpointLimitKind::Scale
+                         : lim == "clip" ? SetpointLimitKind::Clip
+                                         : SetpointLimitKind::None;
+    loop.fw.limit.limit = sc.number("hardware.w_max");
+    WmrCh4HardwareLoop::State x0{};
+    initial_pose(sc, x0);  // motors at rest: x0[6] = x0[7] = 0
+    require_start_in_domain(sc, loop, x0);
+    CaseRun run;
+    run.result = sim::simulate(loop, x0, cfg);
+    robot_metrics(run, loop);
+    run.metrics["max_abs_voltage"] = run.result.rows ? max_abs(run.result, {"uR", "uL"}) : 0.0;
+    run.metrics["max_abs_wheel_speed_revs"] =
+        run.result.rows ? max_abs(run.result, {"wR", "wL"}) : 0.0;
+    return run;
+  };
+  return d;
+}
+
+}  // namespace smc::cases

@@ -1,0 +1,36 @@
+// Wheel-speed set-point limit (spec/cases.md section 2).
+//  - Scale: if max(|wR*|, |wL*|) exceeds the limit, scale both by the same
+//    factor, which keeps the commanded curvature omega/v.
+//  - Clip: clip each wheel separately (changes the curvature: the robot
+//    drives straighter and can leave Omega (4.8)).
+//  - None: no limit.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "smc/core/types.hpp"
+
+namespace smc {
+
+enum class SetpointLimitKind { Scale, Clip, None };
+
+struct SetpointLimit {
+  SetpointLimitKind kind = SetpointLimitKind::Scale;
+  double limit = 0.0;  // same units as the set-points
+
+  Vecd<2> operator()(const Vecd<2>& w) const {
+    const double m = std::max(std::abs(w(0)), std::abs(w(1)));
+    switch (kind) {
+      case SetpointLimitKind::Scale:
+        return m > limit ? Vecd<2>(w * (limit / m)) : w;
+      case SetpointLimitKind::Clip:
+        return w.cwiseMax(-limit).cwiseMin(limit);
+      case SetpointLimitKind::None:
+        break;
+    }
+    return w;
+  }
+};
+
+}  // namespace smc

@@ -1,0 +1,93 @@
+// Forward-mode automatic differentiation with fixed-size derivative vectors.
+//
+// The derivative vector of AD<N> is an Eigen::Matrix<double, N, 1>, so no
+// operation allocates (Drake's AutoDiffXd would). Model code is written once,
+// templated on the scalar, and `jacobian(f, x)` runs it on AD<N>.
+#pragma once
+
+#include <cmath>
+#include <type_traits>
+
+#include <Eigen/Core>  // before the unsupported module
+#include <unsupported/Eigen/AutoDiff>
+
+#include "smc/core/types.hpp"
+
+namespace Eigen {
+
+// Eigen 3.4 provides no atan for AutoDiffScalar; (4.9) needs one.
+template <typename DerType>
+inline AutoDiffScalar<typename internal::remove_all<DerType>::type::PlainObject> atan(
+    const AutoDiffScalar<DerType>& x) {
+  using std::atan;
+  using Plain = typename internal::remove_all<DerType>::type::PlainObject;
+  const auto v = x.value();
+  return AutoDiffScalar<Plain>(atan(v), x.derivatives() * (1.0 / (1.0 + v * v)));
+}
+
+// Eigen's atan2 returns a *dynamic* derivative vector (heap). This overload,
+// more specialised, keeps fixed-size derivatives when both arguments are
+// plain fixed-size AD scalars.
+template <typename S, int N>
+inline AutoDiffScalar<Matrix<S, N, 1>> atan2(const AutoDiffScalar<Matrix<S, N, 1>>& a,
+                                             const AutoDiffScalar<Matrix<S, N, 1>>& b) {
+  using std::atan2;
+  const S h2 = a.value() * a.value() + b.value() * b.value();
+  return AutoDiffScalar<Matrix<S, N, 1>>(
+      atan2(a.value(), b.value()),
+      (a.derivatives() * b.value() - b.derivatives() * a.value()) / h2);
+}
+
+}  // namespace Eigen
+
+namespace smc {
+
+/// Scalar carrying its value and N partial derivatives (fixed size).
+template <int N>
+using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
+
+/// The value of a scalar, whether it is a double or an AD scalar.
+inline double value_of(double x) { return x; }
+template <class D>
+double value_of(const Eigen::AutoDiffScalar<D>& x) {
+  return x.value();
+}
+
+/// Seed x as the independent variables of an AD<N> evaluation.
+template <int N>
+Vec<AD<N>, N> seed(const Vecd<N>& x) {
+  Vec<AD<N>, N> xa;
+  for (int i = 0; i < N; ++i) xa(i) = AD<N>(x(i), N, i);
+  return xa;
+}
+
+/// Jacobian df/dx of a scalar-templated f : R^N -> R^M at x, by forward AD.
+/// `f` must be callable on Vec<AD<N>, N> and return a fixed-size Vec<AD<N>, M>.
+template <int N, class F>
+auto jacobian(F&& f, const Vecd<N>& x) {
+  const auto ya = f(seed<N>(x));
+  constexpr int M = std::remove_cvref_t<decltype(ya)>::RowsAtCompileTime;
+  static_assert(M != Eigen::Dynamic, "jacobian: f must return a fixed-size vector");
+  Matd<M, N> J;
+  for (int i = 0; i < M; ++i) J.row(i) = ya(i).derivatives().transpose();
+  return J;
+}
+
+/// Value f(x) and Jacobian df/dx from one AD evaluation.
+template <int N, class F>
+auto value_and_jacobian(F&& f, const Vecd<N>& x) {
+  const auto ya = f(seed<N>(x));
+  constexpr int M = std::remove_cvref_t<decltype(ya)>::RowsAtCompileTime;
+  static_assert(M != Eigen::Dynamic, "value_and_jacobian: f must return a fixed-size vector");
+  struct Result {
+    Vecd<M> value;
+    Matd<M, N> jacobian;
+  } r;
+  for (int i = 0; i < M; ++i) {
+    r.value(i) = ya(i).value();
+    r.jacobian.row(i) = ya(i).derivatives().transpose();
+  }
+  return r;
+}
+
+}  // namespace smc

@@ -1,0 +1,62 @@
+// Switching laws used by every sliding mode controller.
+//   sign            (3.44), element-wise, sign(0) = 0
+//   unit vector     sigma/||sigma||, the nonlinear part of (3.42); 0 at sigma = 0
+//   unit-vector boundary layer   sigma/(||sigma|| + eps)        (3.45)
+//   element-wise boundary layer  sigma_k/(|sigma_k| + eps_k)    (3.45) per component
+//   saturation      sat(sigma_k/eps_k), clipped to [-1, 1]
+#pragma once
+
+#include <cmath>
+
+#include "smc/core/types.hpp"
+
+namespace smc {
+
+enum class SwitchingKind {
+  Sign,
+  UnitVector,
+  UnitVectorBoundaryLayer,
+  ElementwiseBoundaryLayer,
+  Saturation,
+};
+
+/// Scalar sign function (3.44): sign(0) = 0.
+inline double sign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+
+/// A switching law chosen at run time (per scenario). `eps` holds the
+/// boundary-layer widths: eps(0) for the unit-vector form, eps(k) per
+/// component for the element-wise and saturation forms.
+template <int M>
+struct SwitchingLaw {
+  SwitchingKind kind = SwitchingKind::Sign;
+  Vecd<M> eps = Vecd<M>::Zero();
+
+  Vecd<M> operator()(const Vecd<M>& s) const {
+    Vecd<M> out;
+    switch (kind) {
+      case SwitchingKind::Sign:
+        for (int k = 0; k < M; ++k) out(k) = sign(s(k));
+        break;
+      case SwitchingKind::UnitVector: {
+        const double n = s.norm();
+        out = n > 0.0 ? Vecd<M>(s / n) : Vecd<M>::Zero();
+        break;
+      }
+      case SwitchingKind::UnitVectorBoundaryLayer:
+        out = s / (s.norm() + eps(0));
+        break;
+      case SwitchingKind::ElementwiseBoundaryLayer:
+        for (int k = 0; k < M; ++k) out(k) = s(k) / (std::abs(s(k)) + eps(k));
+        break;
+      case SwitchingKind::Saturation:
+        for (int k = 0; k < M; ++k) {
+          const double r = s(k) / eps(k);
+          out(k) = r > 1.0 ? 1.0 : (r < -1.0 ? -1.0 : r);
+        }
+        break;
+    }
+    return out;
+  }
+};
+
+}  // namespace smc

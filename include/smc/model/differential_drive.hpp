@@ -1,0 +1,25 @@
+// Differential-drive wheel mapping (4.3), with R the wheel separation
+// (errata: (4.3) is the one to use, (5.61)'s r/(2b) only if b = R/2):
+//   v = (r/2)(w_R + w_L),  omega = (r/R)(w_R - w_L)      wheel speeds in rad/s
+// and its inverse w_R = v/r + R omega/(2r), w_L = v/r - R omega/(2r).
+#pragma once
+
+#include "smc/core/types.hpp"
+
+namespace smc {
+
+struct DifferentialDrive {
+  double r = 0.0315;  // wheel radius, m
+  double R = 0.09;    // wheel separation, m
+
+  /// (4.3): wheel speeds (rad/s) -> (v, omega).
+  Vecd<2> body_velocity(double wR, double wL) const {
+    return Vecd<2>(0.5 * r * (wR + wL), r / R * (wR - wL));
+  }
+  /// inverse of (4.3): (v, omega) -> (w_R, w_L) in rad/s.
+  Vecd<2> wheel_speeds(double v, double omega) const {
+    return Vecd<2>(v / r + R * omega / (2.0 * r), v / r - R * omega / (2.0 * r));
+  }
+};
+
+}  // namespace smc

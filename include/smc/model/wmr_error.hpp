@@ -1,0 +1,51 @@
+// Tracking-error coordinates of the mobile robot, (4.5)-(4.7).
+#pragma once
+
+#include <cmath>
+
+#include "smc/core/angle.hpp"
+#include "smc/core/types.hpp"
+
+namespace smc {
+
+/// T~(q) of (4.5): rotation of the world frame into the robot frame.
+template <class T>
+Mat<T, 3, 3> error_rotation(const T& theta) {
+  using std::cos;
+  using std::sin;
+  Mat<T, 3, 3> R;
+  R << cos(theta), sin(theta), T(0.0), -sin(theta), cos(theta), T(0.0), T(0.0), T(0.0), T(1.0);
+  return R;
+}
+
+/// q_e = T~(q)(q_r - q) (4.5), with theta_e wrapped to (-pi, pi].
+inline Vecd<3> error_coordinates(const Vecd<3>& q, const Vecd<3>& qr) {
+  Vecd<3> qe = error_rotation(q(2)) * (qr - q);
+  qe(2) = wrap_angle(qe(2));
+  return qe;
+}
+
+/// The error system (4.7) as a control-affine model in x = q_e:
+///   q_e' = (v_r cos th_e, v_r sin th_e, omega_r) + [[-1, y_e], [0, -x_e], [0, -1]] u
+/// v_r, omega_r are the reference velocities at the current time.
+struct WmrErrorSystem {
+  static constexpr int nx = 3;
+  static constexpr int nu = 2;
+  double v_r = 0.0;
+  double omega_r = 0.0;
+
+  template <class T>
+  Vec<T, 3> F(double, const Vec<T, 3>& x) const {
+    using std::cos;
+    using std::sin;
+    return Vec<T, 3>(v_r * cos(x(2)), v_r * sin(x(2)), T(omega_r));
+  }
+  template <class T>
+  Mat<T, 3, 2> G(double, const Vec<T, 3>& x) const {
+    Mat<T, 3, 2> G;
+    G << T(-1.0), x(1), T(0.0), -x(0), T(0.0), T(-1.0);
+    return G;
+  }
+};
+
+}  // namespace smc

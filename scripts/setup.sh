@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs what smc needs from Debian 12's packages (as root), only if missing.
+set -euo pipefail
+packages=(
+  g++ cmake ninja-build git pkg-config
+  libeigen3-dev          # fixed-size linear algebra, AutoDiffScalar
+  libboost-dev           # Boost.Odeint (Dormand-Prince), header-only
+  libyaml-cpp-dev        # scenario files
+  libcli11-dev           # the smc command line
+  nlohmann-json3-dev     # metrics.json
+  libfmt-dev             # number formatting of trajectory.csv and messages
+  libgtest-dev libgmock-dev   # tests
+  libbenchmark-dev       # benchmarks
+  python3 python3-matplotlib python3-numpy   # figures, via /usr/bin/python3
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M3 compile check
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

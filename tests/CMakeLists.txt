@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(smc_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE smc_cases GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${SMC_WARNINGS})
+  target_compile_definitions(${name} PRIVATE SMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             SMC_BINARY="$<TARGET_FILE:smc>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+smc_test(test_core test_core.cpp)
+smc_test(test_model test_model.cpp)
+smc_test(test_control test_control.cpp alloc_counter.cpp)
+target_compile_definitions(test_control PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+smc_test(test_sim test_sim.cpp)
+smc_test(test_cases test_cases.cpp)
+smc_test(test_scenario test_scenario.cpp)
+smc_test(test_cli test_cli.cpp)
+add_dependencies(test_cli smc)
+
+add_test(NAME baremetal_cortex_m3
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/baremetal/check.sh ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/baremetal)
+set_tests_properties(baremetal_cortex_m3 PROPERTIES PASS_REGULAR_EXPRESSION "PASS: core")

@@ -1,0 +1,34 @@
+// Compiled with arm-none-eabi-g++ -mcpu=cortex-m3 -mthumb -fno-exceptions
+// -fno-rtti: the core layer and the chapter-4 controller must build for the
+// thesis's Arduino Due (Cortex-M3) and pull in no heap and no exceptions
+// (the test inspects the object's undefined symbols).
+#include "smc/control/double_integrator_smc.hpp"
+#include "smc/control/wmr_ch4.hpp"
+#include "smc/control/wmr_ch4_drive.hpp"
+#include "smc/core/autodiff.hpp"
+#include "smc/core/switching.hpp"
+#include "smc/model/dc_motor.hpp"
+#include "smc/model/unicycle.hpp"
+
+namespace {
+smc::WmrCh4Drive g_drive;
+smc::DoubleIntegratorSmc g_di;
+}  // namespace
+
+// The 100 Hz control step of section 4.4.1, as a firmware would call it.
+extern "C" void smc_control_step(const double* q, const double* qr, double v_r, double omega_r,
+                                 const double* w_meas, double* volts_out) {
+  const smc::Vecd<3> qv(q[0], q[1], q[2]);
+  const smc::Vecd<3> qrv(qr[0], qr[1], qr[2]);
+  const auto o = g_drive.step(0.0, qv, qrv, v_r, omega_r, w_meas[0], w_meas[1]);
+  volts_out[0] = o.volts(0);
+  volts_out[1] = o.volts(1);
+}
+
+extern "C" double smc_di_step(double x1, double x2) { return g_di.control(smc::Vecd<2>(x1, x2)); }
+
+extern "C" void smc_jacobian(const double* x, double* J) {
+  const smc::WmrCh4Sigma s{0.6, 1.0};
+  const auto Jm = smc::jacobian<3>([&](const auto& xa) { return s(xa); }, smc::Vecd<3>(x[0], x[1], x[2]));
+  for (int i = 0; i < 6; ++i) J[i] = Jm.data()[i];
+}

@@ -1,0 +1,152 @@
+// The shipped case files, run end to end, checked against what the theory promises.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "registry.hpp"
+
+using namespace smc;
+using namespace smc::cases;
+
+namespace {
+
+CaseRun run_case(const std::string& name, const std::vector<std::string>& sets = {}) {
+  return run_scenario(load_case(name, sets));
+}
+
+double value_at(const sim::SimResult& r, const std::string& col, double t) {
+  const std::size_t c = r.column(col);
+  for (std::size_t i = 0; i < r.rows; ++i)
+    if (std::abs(r.at(i, 0) - t) < 1e-9) return r.at(i, c);
+  ADD_FAILURE() << "no grid point at t = " << t;
+  return NAN;
+}
+
+double pos_err_at(const sim::SimResult& r, double t) {
+  return std::hypot(value_at(r, "qrx", t) - value_at(r, "qx", t), value_at(r, "qry", t) - value_at(r, "qy", t));
+}
+
+}  // namespace
+
+TEST(DoubleIntegratorIdeal, ReachesAtSigma0OverRhoWithinTs) {
+  // sigma' = -rho sign(sigma): the surface is reached at |sigma(0)|/rho = 1 s.
+  // The case's output grid is Ts, so the reaching time is resolved to one sample.
+  const auto run = run_case("double-integrator-ideal", {"sim.T=3"});
+  ASSERT_TRUE(run.result.ok());
+  ASSERT_TRUE(run.result.reaching_time.has_value());
+  const double bound = run.metrics["reaching_bound"].get<double>();
+  EXPECT_DOUBLE_EQ(bound, 1.0);
+  EXPECT_NEAR(*run.result.reaching_time, bound, 1e-4 + 1e-12);
+  // after reaching, |sigma| stays within the chattering band rho*Ts (one sample of drift)
+  const auto& r = run.result;
+  const std::size_t cs = r.column("sigma");
+  for (std::size_t i = 0; i < r.rows; ++i)
+    if (r.at(i, 0) > *r.reaching_time + 1e-9) {
+      EXPECT_LE(std::abs(r.at(i, cs)), 1e-4 * (1 + 1e-6));
+    }
+}
+
+TEST(DoubleIntegratorBoundaryLayer, ReachingTimeMatchesTheClosedForm) {
+  // sigma' = -rho sigma/(|sigma|+eps): t(eps) = (sigma0 - eps + eps ln(sigma0/eps))/rho
+  for (const char* eps : {"0.01", "0.05"}) {
+    const auto run = run_case("double-integrator-bl", {std::string("controller.eps=") + eps, "sim.T=3"});
+    ASSERT_TRUE(run.result.ok());
+    const double e = std::stod(eps);
+    const double theory = (1.0 - e + e * std::log(1.0 / e)) / 1.0;
+    EXPECT_NEAR(run.metrics["reaching_time_theory"].get<double>(), theory, 1e-12);
+    ASSERT_TRUE(run.result.reaching_time.has_value());
+    // the reaching time is the first 1 ms grid point at or after the exact time
+    EXPECT_GE(*run.result.reaching_time, theory - 1e-9);
+    EXPECT_LT(*run.result.reaching_time, theory + 1e-3 + 1e-9);
+  }
+}
+
+TEST(DoubleIntegratorBoundaryLayer, SlidesOnTheLineAfterReaching) {
+  const auto run = run_case("double-integrator-bl");
+  const auto& r = run.result;
+  // inside the layer the motion is x1' ~ -c x1: x decays to 0
+  EXPECT_LT(run.metrics["final_state_norm"].get<double>(), 1e-3);
+  EXPECT_LE(run.metrics["max_abs_u"].get<double>(), 1.0 + 1e-12);  // |u| <= c|x2| + rho = 1 here
+  EXPECT_EQ(r.rows, 10001u);
+}
+
+TEST(WmrCh4Circle, SlidingVariablesFollowTheDecoupledReachingLaw) {
+  // (4.16) with the element-wise boundary layer: sigma_i' = -eta_i sigma_i/(|sigma_i|+delta_i),
+  // whose implicit solution is |sigma_i| + delta_i ln|sigma_i| + eta_i t = const.
+  const auto run = run_case("wmr-ch4-circle");
+  const auto& r = run.result;
+  ASSERT_TRUE(r.ok()) << r.message;
+  const double eta[2] = {1.2, 0.1}, delta[2] = {0.05, 0.01};
+  for (int i = 0; i < 2; ++i) {
+    const std::size_t c = r.column(i == 0 ? "sigma1" : "sigma2");
+    const double s0 = std::abs(r.at(0, c));
+    const double k0 = s0 + delta[i] * std::log(s0);
+    int checked = 0;
+    for (std::size_t j = 0; j < r.rows; ++j) {
+      const double s = std::abs(r.at(j, c));
+      if (s < 1e-4) break;
+      EXPECT_GT(r.at(j, c) * r.at(0, c), 0.0);  // no sign change while approaching
+      const double resid = s + delta[i] * std::log(s) + eta[i] * r.at(j, 0) - k0;
+      // the residual in units of sigma: d(resid)/ds = 1 + delta/s
+      EXPECT_LT(std::abs(resid) / (1.0 + delta[i] / s), 1e-7) << "sigma" << i + 1 << " t=" << r.at(j, 0);
+      ++checked;
+    }
+    EXPECT_GT(checked, 500);
+  }
+}
+
+TEST(WmrCh4Circle, PositionErrorDecaysOnTheSurface) {
+  const auto run = run_case("wmr-ch4-circle");
+  const auto& r = run.result;
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_LT(pos_err_at(r, 10.0), 2e-3);
+  EXPECT_LT(pos_err_at(r, 20.0), 1e-4);
+  EXPECT_TRUE(run.metrics["in_domain"].get<bool>());
+  ASSERT_TRUE(r.reaching_time.has_value());
+}
+
+TEST(WmrCh4CircleHw, StaysInOmegaAndTracks) {
+  const auto run = run_case("wmr-ch4-circle-hw");
+  const auto& r = run.result;
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_TRUE(run.metrics["in_domain"].get<bool>());
+  EXPECT_EQ(r.samples, 2000);
+  EXPECT_LT(pos_err_at(r, 20.0), 5e-3);
+  ASSERT_TRUE(r.reaching_time.has_value());
+  // the PI never asks for more than the supply, and the motors stay within the limit
+  EXPECT_LE(run.metrics["max_abs_voltage"].get<double>(), 8.7 + 1e-12);
+  EXPECT_LE(run.metrics["max_abs_wheel_speed_revs"].get<double>(), 2.175 * (1 + 1e-6));
+  // the limited set-points keep the commanded curvature omega/v
+  const std::size_t cR = r.column("wR_set"), cL = r.column("wL_set"), cv = r.column("v"), cw = r.column("omega");
+  for (std::size_t i = 0; i < r.rows; i += 97) {
+    const double v = 0.5 * 0.0315 * 2 * M_PI * (r.at(i, cR) + r.at(i, cL));
+    const double w = 0.0315 / 0.09 * 2 * M_PI * (r.at(i, cR) - r.at(i, cL));
+    EXPECT_NEAR(w * r.at(i, cv), v * r.at(i, cw), 1e-9);
+  }
+}
+
+TEST(WmrCh4CircleHw, PlainClipLeavesOmegaAndIsReported) {
+  for (const char* lim : {"clip", "none"}) {
+    const auto run = run_case("wmr-ch4-circle-hw", {std::string("hardware.setpoint_limit=") + lim});
+    const auto& r = run.result;
+    EXPECT_EQ(r.reason, sim::StopReason::LeftDomain) << lim;
+    EXPECT_NE(r.message.find("(4.8)"), std::string::npos) << r.message;
+    EXPECT_GT(r.stop_time, 0.5);
+    EXPECT_LT(r.stop_time, 20.0);
+    EXPECT_FALSE(run.metrics["in_domain"].get<bool>());
+  }
+}
+
+TEST(WmrCh4Circle, SampledAtHundredHertzStillTracks) {
+  // the kinematic loop with a zero-order hold at 100 Hz: same law, still in Omega
+  const auto run = run_case("wmr-ch4-circle", {"sim.mode=sampled", "sim.Ts=0.01"});
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  EXPECT_LT(pos_err_at(run.result, 20.0), 1e-3);
+}
+
+TEST(WmrCh4Circle, NegativeReferenceSpeedUsesTheMirroredSurface) {
+  // v_r < 0: sliding function (4.18) and the mirrored domain; driving backwards round the circle
+  const auto run = run_case("wmr-ch4-circle", {"reference.v=-0.25", "robot.x0=0.2", "robot.y0=0.1"});
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  EXPECT_LT(pos_err_at(run.result, 20.0), 1e-3);
+}

@@ -1,0 +1,116 @@
+// The smc command: exit codes, messages, and the files of a run.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;  // stdout + stderr
+};
+
+Result smc(const std::string& args) {
+  const std::string cmd = std::string(SMC_BINARY) + " " + args + " 2>&1";
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[1024];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int st = ::pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+fs::path tmpdir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("smc_cli_test_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+}  // namespace
+
+TEST(Cli, ListShowsEveryCaseWithItsSection) {
+  const auto r = smc("list");
+  EXPECT_EQ(r.code, 0);
+  for (const char* c : {"double-integrator-ideal", "double-integrator-bl", "wmr-ch4-circle ", "wmr-ch4-circle-hw"})
+    EXPECT_NE(r.out.find(c), std::string::npos) << c;
+  EXPECT_NE(r.out.find("thesis 4.4.1"), std::string::npos);
+}
+
+TEST(Cli, BadInputExitsWithTwoAndSaysWhatIsWrong) {
+  const fs::path out = tmpdir("bad");
+  const std::string o = " --no-figures --out " + out.string();
+  struct Case {
+    std::string args, expect;
+  } cases[] = {
+      {"run no-such-case", "known cases"},
+      {"run wmr-ch4-circle --set controller.c1=0.5", "(4.8)"},
+      {"run wmr-ch4-circle --set controller.eta2=-0.1", "(4.14)"},
+      {"run double-integrator-ideal --set sim.Ts=0", "sim.Ts = 0 must be > 0"},
+      {"run wmr-ch4-circle --set controller.bogus=1", "valid keys"},
+      {"run wmr-ch4-circle --set sim.T=ten", "is not a number"},
+      {"run missing-file.yaml", "cannot open"},
+      {"run wmr-ch4-circle-hw --set sim.mode=continuous", "sim.mode = sampled"},
+      {"frobnicate", ""},
+  };
+  for (const auto& c : cases) {
+    const auto r = smc(c.args + o);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_FALSE(fs::exists(out)) << "bad input must write nothing: " << c.args;
+  }
+  // a malformed scenario file: file:line:column
+  const fs::path yaml = out.parent_path() / "broken.yaml";
+  std::ofstream(yaml) << "case: x\nsystem: wmr-ch4\nsim:\n  T: [1, 2\n";
+  const auto r = smc("run " + yaml.string() + o);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find(yaml.string() + ":"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("malformed YAML"), std::string::npos) << r.out;
+}
+
+TEST(Cli, ARunWritesTheConventionFiles) {
+  const fs::path out = tmpdir("ok");
+  const auto r = smc("run wmr-ch4-circle --set sim.T=3 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream csv(out / "trajectory.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,qx,qy,theta,qrx,qry,thetar,xe,ye,thetae,v,omega,sigma1,sigma2");
+  std::size_t rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 3001u);
+  nlohmann::json m;
+  std::ifstream(out / "metrics.json") >> m;
+  for (const char* k : {"case", "wall_seconds", "rhs_evaluations", "steps", "reaching_time",
+                        "pos_err_rms_after_2s", "pos_err_max_after_2s", "final_state_norm",
+                        "max_abs_u", "in_domain", "parameters"})
+    EXPECT_TRUE(m.contains(k)) << k;
+  EXPECT_EQ(m["parameters"]["sim.T"].get<double>(), 3.0);
+  EXPECT_EQ(m["parameters"]["controller.c1"].get<double>(), 0.6);
+  for (const char* f : {"fig4_11_errors.png", "fig4_12_xy.png", "fig4_13_velocities.png"})
+    EXPECT_GT(fs::file_size(out / "figures" / f), 10000u) << f;
+  // no staging folder left behind
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".ok.partial"), std::string::npos);
+}
+
+TEST(Cli, AFailedRunExitsWithOneAndLeavesNoMetrics) {
+  const fs::path out = tmpdir("fail");
+  const auto r = smc("run wmr-ch4-circle-hw --set hardware.setpoint_limit=clip --no-figures --out " + out.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("left the domain at t = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(4.8) x_e > -c1 (1 + y_e^2)"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out / "metrics.json"));
+  EXPECT_TRUE(fs::exists(out / "failure.json"));
+  nlohmann::json f;
+  std::ifstream(out / "failure.json") >> f;
+  EXPECT_EQ(f["status"], "left the domain");
+  EXPECT_FALSE(f["in_domain"].get<bool>());
+}

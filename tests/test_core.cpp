@@ -1,0 +1,134 @@
+// core: autodiff Jacobians equal central differences; switching laws; angles.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "smc/control/wmr_ch4.hpp"
+#include "smc/core/angle.hpp"
+#include "smc/core/autodiff.hpp"
+#include "smc/core/switching.hpp"
+#include "smc/model/unicycle.hpp"
+#include "smc/model/wmr_error.hpp"
+
+using namespace smc;
+
+namespace {
+
+template <int N, class F>
+auto central_difference(F&& f, const Vecd<N>& x, double h = 1e-6) {
+  const auto f0 = f(x);
+  constexpr int M = std::remove_cvref_t<decltype(f0)>::RowsAtCompileTime;
+  Matd<M, N> J;
+  for (int j = 0; j < N; ++j) {
+    Vecd<N> xp = x, xm = x;
+    xp(j) += h;
+    xm(j) -= h;
+    J.col(j) = (f(xp) - f(xm)) / (2 * h);
+  }
+  return J;
+}
+
+std::mt19937 rng(12345);
+Vecd<3> random_point(double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  return Vecd<3>(u(rng), u(rng), u(rng));
+}
+
+}  // namespace
+
+TEST(Autodiff, SlidingFunctionJacobianMatchesCentralDifferences) {
+  for (double s : {1.0, -1.0}) {
+    const WmrCh4Sigma sigma{0.6, s};
+    for (int k = 0; k < 200; ++k) {
+      const Vecd<3> x = random_point(3.0);
+      const auto J = jacobian<3>([&](const auto& xa) { return sigma(xa); }, x);
+      const auto Jfd = central_difference<3>([&](const Vecd<3>& xx) { return Vecd<2>(sigma(xx)); }, x);
+      EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-8) << "at " << x.transpose();
+      // (4.14)'s printed J_n for v_r > 0 is [0, 1/(1+y^2), c1; 1, 0, 0]
+      if (s > 0) {
+        EXPECT_NEAR(J(0, 1), 1.0 / (1.0 + x(1) * x(1)), 1e-15);
+      }
+    }
+  }
+}
+
+TEST(Autodiff, DriftAndInputMatrixJacobians) {
+  const WmrErrorSystem sys{0.25, 0.5};
+  for (int k = 0; k < 100; ++k) {
+    const Vecd<3> x = random_point(2.0);
+    const auto J = jacobian<3>([&](const auto& xa) { return sys.F(0.0, xa); }, x);
+    const auto Jfd = central_difference<3>([&](const Vecd<3>& xx) { return Vecd<3>(sys.F(0.0, xx)); }, x);
+    EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-8);
+    // a column of the unicycle input matrix as a function of q
+    const auto Jg = jacobian<3>([](const auto& q) {
+      using T = typename std::remove_cvref_t<decltype(q)>::Scalar;
+      return Vec<T, 3>(Unicycle{}.G(0.0, q).col(0));
+    }, x);
+    const auto Jgfd = central_difference<3>([](const Vecd<3>& q) { return Vecd<3>(Unicycle{}.G(0.0, q).col(0)); }, x);
+    EXPECT_LT((Jg - Jgfd).cwiseAbs().maxCoeff(), 1e-8);
+  }
+}
+
+TEST(Autodiff, FixedSizeAtan2AndAtan) {
+  for (int k = 0; k < 100; ++k) {
+    const Vecd<3> x = random_point(2.0);
+    auto f = [](const auto& v) {
+      using T = typename std::remove_cvref_t<decltype(v)>::Scalar;
+      using std::atan;
+      using std::atan2;
+      const T a = v(0) * v(1);
+      const T b = v(2) + T(3.0);
+      return Vec<T, 2>(atan2(a, b), atan(v(0) - v(2)));
+    };
+    const auto J = jacobian<3>(f, x);
+    const auto Jfd = central_difference<3>([&](const Vecd<3>& xx) { return Vecd<2>(f(xx)); }, x);
+    EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-8);
+  }
+  // the atan2 overload keeps a fixed-size derivative (no heap)
+  using A = AD<3>;
+  static_assert(std::is_same_v<decltype(atan2(std::declval<const A&>(), std::declval<const A&>())), A>);
+}
+
+TEST(Switching, SignIsZeroAtZeroAndOtherwiseUnit) {
+  EXPECT_EQ(sign(0.0), 0.0);
+  EXPECT_EQ(sign(-2.0), -1.0);
+  EXPECT_EQ(sign(1e-300), 1.0);
+  SwitchingLaw<2> uv{SwitchingKind::UnitVector, Vecd<2>::Zero()};
+  EXPECT_EQ(uv(Vecd<2>::Zero()).norm(), 0.0);
+  EXPECT_NEAR(uv(Vecd<2>(3, -4)).norm(), 1.0, 1e-15);
+}
+
+TEST(Switching, BoundaryLayersApproachSignOutsideTheLayer) {
+  const Vecd<2> eps(0.01, 0.05);
+  SwitchingLaw<2> ew{SwitchingKind::ElementwiseBoundaryLayer, eps};
+  SwitchingLaw<2> uvbl{SwitchingKind::UnitVectorBoundaryLayer, eps};
+  SwitchingLaw<2> sat{SwitchingKind::Saturation, eps};
+  const Vecd<2> s(0.3, -2.0);
+  const Vecd<2> e = ew(s);
+  EXPECT_DOUBLE_EQ(e(0), 0.3 / 0.31);
+  EXPECT_DOUBLE_EQ(e(1), -2.0 / 2.05);
+  EXPECT_DOUBLE_EQ(uvbl(s).norm(), s.norm() / (s.norm() + 0.01));
+  EXPECT_EQ(sat(s), Vecd<2>(1.0, -1.0));
+  EXPECT_DOUBLE_EQ(sat(Vecd<2>(0.005, 0.01))(0), 0.5);
+  // sigma^T sw(sigma) > 0 for sigma != 0: every law opposes sigma
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 100; ++k) {
+    const Vecd<2> z(u(rng), u(rng));
+    for (auto kind : {SwitchingKind::Sign, SwitchingKind::UnitVector, SwitchingKind::UnitVectorBoundaryLayer,
+                      SwitchingKind::ElementwiseBoundaryLayer, SwitchingKind::Saturation})
+      EXPECT_GT(z.dot(SwitchingLaw<2>{kind, eps}(z)), 0.0);
+  }
+}
+
+TEST(Angle, WrapToMinusPiPi) {
+  EXPECT_DOUBLE_EQ(wrap_angle(kPi), kPi);
+  EXPECT_DOUBLE_EQ(wrap_angle(-kPi), kPi);
+  EXPECT_NEAR(wrap_angle(3 * kPi / 2), -kPi / 2, 1e-15);
+  EXPECT_NEAR(wrap_angle(-7.0), -7.0 + 2 * kPi, 1e-15);
+  for (double a = -20; a < 20; a += 0.37) {
+    const double w = wrap_angle(a);
+    EXPECT_GT(w, -kPi);
+    EXPECT_LE(w, kPi);
+    EXPECT_NEAR(std::remainder(a - w, 2 * kPi), 0.0, 1e-12);
+  }
+}

@@ -1,0 +1,112 @@
+// Scenario files: numbers, locations in error messages, schema validation.
+#include <gtest/gtest.h>
+
+#include "registry.hpp"
+
+using namespace smc::cases;
+
+namespace {
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+const std::string& circle_yaml() { return find_case("wmr-ch4-circle")->yaml; }
+std::string load_text_error(const std::string& text) {
+  return error_of([&] {
+    std::vector<std::string> names;
+    for (const auto& s : systems()) names.push_back(s.name);
+    load_scenario(text, "my.yaml", {},
+                  [](const std::string& s) -> const std::vector<ParamSpec>* {
+                    auto* d = find_system(s);
+                    return d ? &d->params : nullptr;
+                  },
+                  names);
+  });
+}
+std::string replace(std::string s, const std::string& a, const std::string& b) {
+  const auto p = s.find(a);
+  EXPECT_NE(p, std::string::npos) << a;
+  return s.replace(p, a.size(), b);
+}
+}  // namespace
+
+TEST(ParseNumber, DecimalsAndMultiplesOfPi) {
+  EXPECT_DOUBLE_EQ(*parse_number("1.5e-3"), 1.5e-3);
+  EXPECT_DOUBLE_EQ(*parse_number("-2"), -2.0);
+  EXPECT_DOUBLE_EQ(*parse_number("pi/4"), M_PI / 4);
+  EXPECT_DOUBLE_EQ(*parse_number("-pi"), -M_PI);
+  EXPECT_DOUBLE_EQ(*parse_number("3*pi/4"), 3 * M_PI / 4);
+  EXPECT_FALSE(parse_number("abc"));
+  EXPECT_FALSE(parse_number("1.0x"));
+  EXPECT_FALSE(parse_number("pi/0"));
+  EXPECT_FALSE(parse_number("nan"));
+  EXPECT_FALSE(parse_number(""));
+}
+
+TEST(Scenario, EveryBuiltinCaseLoadsAndNamesItsSection) {
+  EXPECT_EQ(builtin_cases().size(), 4u);
+  for (const auto& c : builtin_cases()) {
+    const Scenario sc = load_case(c.name, {});
+    EXPECT_EQ(sc.case_name, c.name);
+    EXPECT_FALSE(sc.thesis.empty());
+    EXPECT_FALSE(sc.title.empty());
+  }
+  EXPECT_DOUBLE_EQ(load_case("wmr-ch4-circle", {}).number("reference.theta0"), M_PI / 4);
+}
+
+TEST(Scenario, MalformedYamlNamesFileLineAndColumn) {
+  const std::string bad = replace(circle_yaml(), "  c1: 0.6", "  c1: [0.6");
+  const std::string e = load_text_error(bad);
+  EXPECT_NE(e.find("my.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("malformed YAML"), std::string::npos) << e;
+}
+
+TEST(Scenario, UnknownKeyListsTheValidOnes) {
+  const std::string bad = replace(circle_yaml(), "  c1: 0.6", "  c1: 0.6\n  c2: 0.6");
+  const std::string e = load_text_error(bad);
+  EXPECT_NE(e.find("unknown key 'controller.c2'"), std::string::npos) << e;
+  EXPECT_NE(e.find("controller.eta1"), std::string::npos) << e;
+  // and it names the line of the key
+  const auto line = std::count(circle_yaml().begin(), circle_yaml().begin() + circle_yaml().find("  c1: 0.6"), '\n') + 2;
+  EXPECT_NE(e.find("my.yaml:" + std::to_string(line) + ":"), std::string::npos) << e;
+}
+
+TEST(Scenario, OutOfRangeValuesNameTheirCondition) {
+  auto e = error_of([] { load_case("wmr-ch4-circle", {"controller.c1=0.5"}); });
+  EXPECT_NE(e.find("(4.8)"), std::string::npos) << e;
+  EXPECT_NE(e.find("c1 > 0.5"), std::string::npos) << e;
+  e = error_of([] { load_case("wmr-ch4-circle", {"controller.eta1=-1"}); });
+  EXPECT_NE(e.find("(4.14)"), std::string::npos) << e;
+  e = error_of([] { load_case("double-integrator-ideal", {"sim.Ts=0"}); });
+  EXPECT_NE(e.find("sim.Ts = 0 must be > 0"), std::string::npos) << e;
+  e = error_of([] { load_case("wmr-ch4-circle", {"reference.v=0"}); });
+  EXPECT_NE(e.find("(4.4)"), std::string::npos) << e;
+  e = error_of([] { load_case("double-integrator-bl", {"controller.rho=abc"}); });
+  EXPECT_NE(e.find("is not a number"), std::string::npos) << e;
+  e = error_of([] { load_case("double-integrator-bl", {"controller.switching=magic"}); });
+  EXPECT_NE(e.find("is not one of"), std::string::npos) << e;
+  e = error_of([] { load_case("double-integrator-bl", {"noequals"}); });
+  EXPECT_NE(e.find("expected key=value"), std::string::npos) << e;
+}
+
+TEST(Scenario, MissingKeyAndUnknownCase) {
+  const std::string bad = replace(circle_yaml(), "  eta2: 0.1\n", "");
+  EXPECT_NE(load_text_error(bad).find("missing key 'controller.eta2'"), std::string::npos);
+  const std::string e = error_of([] { load_case("no-such-case", {}); });
+  EXPECT_NE(e.find("unknown case 'no-such-case'"), std::string::npos);
+  EXPECT_NE(e.find("wmr-ch4-circle-hw"), std::string::npos);
+}
+
+TEST(Scenario, InconsistentParametersAreRejectedBeforeRunning) {
+  // the hardware loop is sampled by nature
+  auto e = error_of([] { run_scenario(load_case("wmr-ch4-circle-hw", {"sim.mode=continuous"})); });
+  EXPECT_NE(e.find("sim.mode = sampled"), std::string::npos) << e;
+  // a robot starting outside Omega (4.8)
+  e = error_of([] { run_scenario(load_case("wmr-ch4-circle", {"robot.x0=2.0", "robot.y0=0"})); });
+  EXPECT_NE(e.find("outside the domain"), std::string::npos) << e;
+  EXPECT_NE(e.find("(4.8)"), std::string::npos) << e;
+}

@@ -1,0 +1,193 @@
+// sim: convergence order, tolerance-proportional accuracy, the output grid,
+// exact zero-order hold, domain-exit location, failure diagnostics.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "smc/sim/simulate.hpp"
+
+using namespace smc;
+using sim::LoopStatus;
+
+namespace {
+
+/// x1' = x2, x2' = -x1 (exact solution cos, -sin).
+struct Oscillator {
+  using State = std::array<double, 2>;
+  std::vector<std::string> columns() const { return {"t", "x1", "x2"}; }
+  void derivative(double, const State& x, State& dx) const { dx = {x[1], -x[0]}; }
+  LoopStatus sample(double, const State&) { return {}; }
+  LoopStatus check(double, const State&) const { return {}; }
+  bool reached(double, const State& x) const { return x[0] < 0.0; }
+  void record(double t, const State& x, double* row) const {
+    row[0] = t;
+    row[1] = x[0];
+    row[2] = x[1];
+  }
+};
+
+double final_error(const sim::SimResult& r) {
+  const std::size_t last = r.rows - 1;
+  const double t = r.at(last, 0);
+  return std::hypot(r.at(last, 1) - std::cos(t), r.at(last, 2) + std::sin(t));
+}
+
+double max_grid_error(const sim::SimResult& r) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < r.rows; ++i) {
+    const double t = r.at(i, 0);
+    e = std::max(e, std::hypot(r.at(i, 1) - std::cos(t), r.at(i, 2) + std::sin(t)));
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST(Simulate, Rk4ConvergesWithOrderFour) {
+  Oscillator osc;
+  sim::SimConfig c;
+  c.solver = sim::Solver::Rk4Fixed;
+  c.T = 5.0;
+  c.output_dt = 0.1;
+  std::vector<double> err;
+  for (double h : {0.1, 0.05, 0.025}) {
+    c.h = h;
+    err.push_back(final_error(sim::simulate(osc, {1.0, 0.0}, c)));
+  }
+  for (int i = 0; i + 1 < 3; ++i) {
+    const double order = std::log2(err[i] / err[i + 1]);
+    EXPECT_GT(order, 3.8);
+    EXPECT_LT(order, 4.2);
+  }
+}
+
+TEST(Simulate, Dopri5AccuracyFollowsTheTolerance) {
+  Oscillator osc;
+  sim::SimConfig c;
+  c.T = 20.0;
+  c.output_dt = 1e-3;
+  double prev = 1.0;
+  for (double tol : {1e-6, 1e-8, 1e-10}) {
+    c.rtol = tol;
+    c.atol = tol * 1e-3;
+    const auto r = sim::simulate(osc, {1.0, 0.0}, c);
+    const double e = max_grid_error(r);  // on every grid point: dense output included
+    EXPECT_LT(e, 200 * tol) << "tol " << tol;
+    EXPECT_LT(e, prev);
+    prev = e;
+  }
+}
+
+TEST(Simulate, UniformOutputGridAndReachingTime) {
+  Oscillator osc;
+  sim::SimConfig c;
+  c.T = 2.0;
+  c.output_dt = 0.001;
+  const auto r = sim::simulate(osc, {1.0, 0.0}, c);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r.rows, 2001u);
+  for (std::size_t i = 0; i < r.rows; ++i) EXPECT_DOUBLE_EQ(r.at(i, 0), 0.001 * static_cast<double>(i));
+  // reached = first grid time with cos t < 0: t = pi/2 rounded up to the grid
+  ASSERT_TRUE(r.reaching_time.has_value());
+  EXPECT_NEAR(*r.reaching_time, std::ceil(M_PI / 2 / 0.001) * 0.001, 1e-12);
+  EXPECT_LT(r.steps, 2000);  // solver steps are not the grid
+}
+
+TEST(Simulate, SampledDataIsAnExactZeroOrderHold) {
+  // Double integrator with sampled feedback u_k = -k1 x1(t_k) - k2 x2(t_k):
+  // the exact discretisation is x_{k+1} = Ad x_k + Bd u_k.
+  struct Loop {
+    using State = std::array<double, 2>;
+    double u = 0.0;
+    std::vector<std::string> columns() const { return {"t", "x1", "x2", "u"}; }
+    void derivative(double, const State& x, State& dx) const { dx = {x[1], u}; }
+    LoopStatus sample(double, const State& x) {
+      u = -2.0 * x[0] - 1.5 * x[1];
+      return {};
+    }
+    LoopStatus check(double, const State&) const { return {}; }
+    bool reached(double, const State&) const { return false; }
+    void record(double t, const State& x, double* row) const {
+      row[0] = t;
+      row[1] = x[0];
+      row[2] = x[1];
+      row[3] = u;
+    }
+  } loop;
+  sim::SimConfig c;
+  c.mode = sim::Mode::Sampled;
+  c.Ts = 0.1;
+  c.T = 3.0;
+  c.output_dt = 0.1;
+  const auto r = sim::simulate(loop, {1.0, 0.0}, c);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.samples, 30);
+  double x1 = 1.0, x2 = 0.0;
+  const double Ts = 0.1;
+  for (std::size_t k = 0; k < r.rows; ++k) {
+    EXPECT_NEAR(r.at(k, 1), x1, 1e-10) << "k = " << k;
+    EXPECT_NEAR(r.at(k, 2), x2, 1e-10);
+    const double u = -2.0 * x1 - 1.5 * x2;
+    if (k + 1 < r.rows) {
+      EXPECT_NEAR(r.at(k, 3), u, 1e-10);  // the held value recorded at t_k
+    }
+    x1 += Ts * x2 + 0.5 * Ts * Ts * u;
+    x2 += Ts * u;
+  }
+}
+
+TEST(Simulate, LocatesTheDomainExitAndStops) {
+  struct Loop {
+    using State = std::array<double, 1>;
+    std::vector<std::string> columns() const { return {"t", "x"}; }
+    void derivative(double t, const State&, State& dx) const { dx = {1.0 + 0.5 * std::cos(t)}; }
+    LoopStatus sample(double, const State&) { return {}; }
+    LoopStatus check(double, const State& x) const {
+      if (x[0] < 0.5) return {};
+      return {sim::StopReason::LeftDomain, "(test) x < 0.5", 0.5 - x[0]};
+    }
+    bool reached(double, const State&) const { return false; }
+    void record(double t, const State& x, double* row) const {
+      row[0] = t;
+      row[1] = x[0];
+    }
+  } loop;
+  sim::SimConfig c;
+  c.T = 10.0;
+  c.output_dt = 0.01;
+  const auto r = sim::simulate(loop, {0.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::LeftDomain);
+  // x(t) = t + 0.5 sin t = 0.5  =>  t* from Newton
+  double ts = 0.3;
+  for (int i = 0; i < 50; ++i) ts -= (ts + 0.5 * std::sin(ts) - 0.5) / (1 + 0.5 * std::cos(ts));
+  EXPECT_NEAR(r.stop_time, ts, 1e-8);
+  EXPECT_NE(r.message.find("(test) x < 0.5"), std::string::npos);
+  EXPECT_NE(r.message.find("left the domain"), std::string::npos);
+  ASSERT_GT(r.rows, 0u);
+  EXPECT_LT(r.at(r.rows - 1, 0), ts);  // no grid row after the exit
+  EXPECT_GT(r.at(r.rows - 1, 0), ts - 0.01 - 1e-12);
+}
+
+TEST(Simulate, NonFiniteDerivativeStopsWithADiagnostic) {
+  struct Loop {
+    using State = std::array<double, 1>;
+    std::vector<std::string> columns() const { return {"t", "x"}; }
+    void derivative(double t, const State&, State& dx) const { dx = {t > 0.3 ? NAN : 1.0}; }
+    LoopStatus sample(double, const State&) { return {}; }
+    LoopStatus check(double, const State&) const { return {}; }
+    bool reached(double, const State&) const { return false; }
+    void record(double t, const State& x, double* row) const {
+      row[0] = t;
+      row[1] = x[0];
+    }
+  } loop;
+  sim::SimConfig c;
+  c.T = 1.0;
+  const auto r = sim::simulate(loop, {0.0}, c);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(r.reason == sim::StopReason::NonFinite || r.reason == sim::StopReason::SolverFailure);
+  EXPECT_LT(r.stop_time, 0.31);  // the state was finite up to the last accepted step
+  EXPECT_NE(r.message.find(r.reason == sim::StopReason::NonFinite ? "non-finite" : "step size"),
+            std::string::npos);
+  for (std::size_t i = 0; i < r.rows; ++i) EXPECT_TRUE(std::isfinite(r.at(i, 1)));
+}

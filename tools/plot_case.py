@@ -1,0 +1,138 @@
+"""Draw a run's figures from its trajectory.csv (matplotlib, Agg backend).
+
+Usage: /usr/bin/python3 plot_case.py RUN_DIR
+Reads RUN_DIR/trajectory.csv and RUN_DIR/metrics.json (or failure.json),
+writes RUN_DIR/figures/*.png named after the thesis figures.
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def load(run_dir):
+    data = np.genfromtxt(os.path.join(run_dir, "trajectory.csv"), delimiter=",", names=True)
+    meta = {}
+    for name in ("metrics.json", "failure.json"):
+        p = os.path.join(run_dir, name)
+        if os.path.exists(p):
+            with open(p) as f:
+                meta = json.load(f)
+            break
+    return data, meta
+
+
+def save(fig, run_dir, name):
+    os.makedirs(os.path.join(run_dir, "figures"), exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "figures", name), dpi=110)
+    plt.close(fig)
+
+
+def title_of(meta):
+    return meta.get("case", "")
+
+
+def double_integrator(d, meta, run_dir):
+    p = meta.get("parameters", {})
+    c = p.get("controller.c", 1.0)
+    fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    ax[0].plot(d["t"], d["x1"], label="$x_1$")
+    ax[0].plot(d["t"], d["x2"], label="$x_2$")
+    ax[0].set_ylabel("state")
+    ax[0].legend()
+    ax[0].grid(True)
+    ax[0].set_title(f"Fig. 3.5: time response, (3.13) with (3.14) [{title_of(meta)}]")
+    ax[1].plot(d["t"], d["u"], lw=0.6, color="C2")
+    ax[1].set_ylabel("u")
+    ax[1].set_xlabel("t (s)")
+    ax[1].grid(True)
+    save(fig, run_dir, "fig3_5_time.png")
+
+    fig, ax = plt.subplots(figsize=(6, 5))
+    ax.plot(d["x1"], d["x2"], label="trajectory")
+    xs = np.linspace(min(d["x1"].min(), -0.1), max(d["x1"].max(), 0.1), 50)
+    ax.plot(xs, -c * xs, "k--", lw=1, label=f"sliding line $x_2 = -{c:g} x_1$")
+    ax.plot(d["x1"][0], d["x2"][0], "o", color="C3", label="x(0)")
+    ax.set_xlabel("$x_1$")
+    ax.set_ylabel("$x_2$")
+    ax.grid(True)
+    ax.legend()
+    ax.set_title(f"Fig. 3.6: phase portrait [{title_of(meta)}]")
+    save(fig, run_dir, "fig3_6_phase.png")
+
+
+def wmr_ch4(d, meta, run_dir):
+    fig, ax = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    for a, col, lab in zip(ax, ("xe", "ye", "thetae"), ("$x_e$ (m)", "$y_e$ (m)", r"$\theta_e$ (rad)")):
+        a.plot(d["t"], d[col])
+        a.set_ylabel(lab)
+        a.grid(True)
+    ax[0].set_title(f"Fig. 4.11: tracking errors (4.5) [{title_of(meta)}]")
+    ax[-1].set_xlabel("t (s)")
+    save(fig, run_dir, "fig4_11_errors.png")
+
+    fig, ax = plt.subplots(figsize=(6, 6))
+    ax.plot(d["qrx"], d["qry"], "k--", lw=1.2, label="reference $q_r$")
+    ax.plot(d["qx"], d["qy"], color="C0", label="robot $q$")
+    ax.plot(d["qx"][0], d["qy"][0], "o", color="C3", label="robot start")
+    ax.plot(d["qrx"][0], d["qry"][0], "s", color="k", label="reference start")
+    ax.set_aspect("equal", "datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True)
+    ax.legend(loc="best")
+    ax.set_title(f"Fig. 4.12: x-y plane [{title_of(meta)}]")
+    save(fig, run_dir, "fig4_12_xy.png")
+
+    hw = "wR" in d.dtype.names
+    n = 4 if hw else 2
+    fig, ax = plt.subplots(n, 1, figsize=(7, 2.2 * n + 1), sharex=True)
+    ax[0].plot(d["t"], d["v"], label="v commanded (4.14)")
+    ax[1].plot(d["t"], d["omega"], label=r"$\omega$ commanded (4.14)")
+    if hw:
+        ax[0].plot(d["t"], d["v_actual"], lw=0.8, label="v of the wheels (4.3)")
+        ax[1].plot(d["t"], d["omega_actual"], lw=0.8, label=r"$\omega$ of the wheels (4.3)")
+        ax[2].plot(d["t"], d["wR"], label="$w_R$")
+        ax[2].plot(d["t"], d["wL"], label="$w_L$")
+        ax[2].plot(d["t"], d["wR_set"], "--", lw=0.8, label="$w_R^*$")
+        ax[2].plot(d["t"], d["wL_set"], "--", lw=0.8, label="$w_L^*$")
+        ax[2].set_ylabel("motor (rev/s)")
+        ax[3].plot(d["t"], d["uR"], label="$u_R$")
+        ax[3].plot(d["t"], d["uL"], label="$u_L$")
+        ax[3].set_ylabel("voltage (V)")
+    ax[0].set_ylabel("v (m/s)")
+    ax[1].set_ylabel(r"$\omega$ (rad/s)")
+    for a in ax:
+        a.grid(True)
+        a.legend(loc="best", fontsize=8)
+    ax[0].set_title(f"Fig. 4.13: velocities [{title_of(meta)}]")
+    ax[-1].set_xlabel("t (s)")
+    save(fig, run_dir, "fig4_13_velocities.png")
+
+
+PLOTS = {
+    "double-integrator": double_integrator,
+    "wmr-ch4": wmr_ch4,
+    "wmr-ch4-hw": wmr_ch4,
+}
+
+
+def main():
+    run_dir = sys.argv[1]
+    d, meta = load(run_dir)
+    system = meta.get("system")
+    if system not in PLOTS:
+        print(f"plot_case.py: no figures for system {system!r}", file=sys.stderr)
+        return 1
+    PLOTS[system](d, meta, run_dir)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
