@@ -31,7 +31,10 @@ target_link_libraries(smc_sim PUBLIC smc_core Boost::headers fmt::fmt nlohmann_j
 target_compile_options(smc_sim PRIVATE ${SMC_WARNINGS})
 
 # ---- case studies and scenario files ----
-set(SMC_CASES double-integrator-ideal double-integrator-bl wmr-ch4-circle wmr-ch4-circle-hw)
+set(SMC_CASES double-integrator-ideal double-integrator-bl wmr-ch4-circle wmr-ch4-circle-hw
+    wmr-ch5-lemniscate-nominal wmr-ch5-lemniscate-uncertain wmr-ch5-corner-nominal
+    wmr-ch5-corner-uncertain wmr-ch5-experiment-nominal wmr-ch5-experiment-uncertain
+    dc-motor-ch5-constant dc-motor-ch5-sine)
 set(SMC_EMBEDDED ${PROJECT_BINARY_DIR}/generated/embedded_cases.cpp)
 set(SMC_CASE_FILES)
 foreach(c IN LISTS SMC_CASES)
@@ -46,7 +49,8 @@ add_custom_command(
   COMMENT "Embedding case files and the plot script"
   VERBATIM)
 add_library(smc_cases STATIC
-  cases/scenario.cpp cases/registry.cpp cases/double_integrator.cpp cases/wmr_ch4.cpp
+  cases/scenario.cpp cases/registry.cpp cases/verify_report.cpp cases/double_integrator.cpp
+  cases/wmr_ch4.cpp cases/wmr_ch5.cpp cases/dc_motor.cpp
   ${SMC_EMBEDDED})
 target_include_directories(smc_cases PUBLIC ${PROJECT_SOURCE_DIR}/cases)
 target_link_libraries(smc_cases PUBLIC smc_sim yaml-cpp)

@@ -10,7 +10,8 @@ namespace smc::cases {
 
 const std::vector<SystemDef>& systems() {
   static const std::vector<SystemDef> s = {double_integrator_system(), wmr_ch4_system(),
-                                           wmr_ch4_hw_system()};
+                                           wmr_ch4_hw_system(), wmr_ch5_system(),
+                                           dc_motor_system()};
   return s;
 }
 
@@ -67,6 +68,16 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
   m["parameters"] = sc.parameters_json();
   run.metrics = std::move(m);
   return run;
+}
+
+VerifyReport verify_scenario(const Scenario& sc) {
+  const SystemDef* d = find_system(sc.system);
+  if (!d) throw InputError("unknown system " + sc.system);
+  if (!d->verify)
+    throw InputError(fmt::format("{}: system '{}' has no design checks yet", sc.source, sc.system));
+  VerifyReport r = d->verify(sc);
+  r.case_name = sc.case_name;
+  return r;
 }
 
 std::vector<ParamSpec> sim_params() {

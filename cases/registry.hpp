@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scenario.hpp"
+#include "verify_report.hpp"
 #include "smc/sim/output.hpp"
 #include "smc/sim/simulate.hpp"
 
@@ -25,6 +26,8 @@ struct SystemDef {
   std::string name;
   std::vector<ParamSpec> params;
   std::function<CaseRun(const Scenario&, const Progress&)> run;
+  /// The design checks of `smc verify` (empty: the system has none yet).
+  std::function<VerifyReport(const Scenario&)> verify;
 };
 
 struct CaseInfo {
@@ -49,6 +52,10 @@ Scenario load_case(const std::string& name_or_file, const std::vector<std::strin
 /// Run a loaded scenario. Throws InputError for inconsistent parameters.
 CaseRun run_scenario(const Scenario& sc, const Progress& progress = {});
 
+/// Run the design checks of a loaded scenario. Throws InputError if the
+/// system has no checks.
+VerifyReport verify_scenario(const Scenario& sc);
+
 // ---- shared pieces of the systems ----
 /// The sim.* keys every system has.
 std::vector<ParamSpec> sim_params();
@@ -65,5 +72,7 @@ double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols);
 SystemDef double_integrator_system();
 SystemDef wmr_ch4_system();
 SystemDef wmr_ch4_hw_system();
+SystemDef wmr_ch5_system();
+SystemDef dc_motor_system();
 
 }  // namespace smc::cases

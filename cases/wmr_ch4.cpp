@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 
 #include "registry.hpp"
+#include "smc/core/norms.hpp"
+#include "smc/design/involutivity.hpp"
 #include "switching_from.hpp"
 #include "wmr_ch4_loop.hpp"
 
@@ -87,6 +89,65 @@ void robot_metrics(CaseRun& run, const WmrCh4Common& c) {
   m["reaching_test"] = fmt::format("|sigma1| <= {} and |sigma2| <= {}", c.delta(0), c.delta(1));
 }
 
+/// Design checks of chapter 4 over |x_e|, |y_e| <= 1, |theta_e| <= pi within Omega (4.8).
+VerifyReport verify_ch4(const Scenario& sc) {
+  const double c1 = sc.number("controller.c1"), vr = sc.number("reference.v"), wr = sc.number("reference.omega");
+  const double s = vr >= 0 ? 1.0 : -1.0;
+  const WmrCh4Sigma sigma{c1, s};
+  const WmrErrorSystem sys{vr, wr};
+  VerifyReport rep;
+  rep.domain = "|x_e| <= 1, |y_e| <= 1, |theta_e| <= pi, inside Omega (4.8); |y_e| <= 5 for (4.13)";
+  design::Box<3> box{Vecd<3>(-1, -1, -kPi), Vecd<3>(1, 1, kPi)};
+  design::SamplingOptions opt;
+  const std::vector<std::string> names = {"x_e", "y_e", "theta_e"};
+  {  // Lambda = J G nonsingular in Omega
+    design::SamplingOptions o = opt;
+    o.accept = 1e-8;
+    o.reject = 1e-14;
+    const auto res = design::check_over_box<3>(
+        [&](const Vecd<3>& x) {
+          // Omega is open and Lambda is singular on its boundary: check Omega shrunk by 0.01
+          if (!(wmr_ch4_domain(x, c1, s).margin > 0.01)) return 1e300;
+          const auto J = jacobian<3>([&](const auto& xa) { return sigma(xa); }, x);
+          return smallest_singular_value<2>(Matd<2, 2>(J * sys.G(0.0, x)));
+        },
+        box, o);
+    rep.conditions.push_back(make_report("Lambda of (4.14)", "(4.14), (4.8)", "Lambda = J_n G invertible in Omega (shrunk by 0.01: margin of (4.8) > 0.01)",
+                                         res, names, "smallest singular value of Lambda",
+                                         "holds: Lambda is invertible for q_e in Omega", true,
+                                         "sigma_min -> 0 on the boundary x_e = -c1 (1 + y_e^2) of Omega"));
+  }
+  {  // (4.13): the sliding motion (4.11) decreases V = y_e^2/2
+    design::SamplingOptions o = opt;
+    o.accept = 0.0;
+    o.reject = -1e-12;
+    design::Box<1> b1{Vecd<1>(-5.0), Vecd<1>(5.0)};
+    const auto res = design::check_over_box<1>(
+        [&](const Vecd<1>& y) {
+          if (std::abs(y(0)) < 1e-9) return 1e300;
+          const double dV = y(0) * vr * std::sin(-s * std::atan(y(0)) / c1);  // (4.11)-(4.13) corrected
+          return -dV / (y(0) * y(0));
+        },
+        b1, o);
+    rep.conditions.push_back(make_report("Sliding motion (4.11)", "(4.13)", "V' = v_r sin(-atan(y_e)/c1) y_e < 0 for y_e != 0",
+                                         res, {"y_e"}, "-V'/y_e^2", "holds: V' negative definite", true,
+                                         "the printed (4.13) has a sign slip (errata)"));
+  }
+  {  // classical regular form of (4.7)
+    design::SamplingOptions o = opt;
+    o.accept = -1e-10;
+    o.reject = -1e-8;
+    const auto res = design::check_over_box<3>(
+        [&](const Vecd<3>& x) { return -design::involutivity(sys, 0.0, x).rank_gap; }, box, o);
+    rep.conditions.push_back(make_report(
+        "Classical regular form (4.7)", "(3.48)-(3.52)", "span{g1, g2} of G in (4.7) involutive", res, names,
+        "-sigma_3/sigma_1 of [g1 g2 [g1,g2]] (0 = involutive)",
+        "not involutive: no global diffeomorphism to the regular form (chapter 5 introduction)", false,
+        "[g1, g2] = (0, 1, 0) is never in span{g1, g2}"));
+  }
+  return rep;
+}
+
 }  // namespace
 
 SystemDef wmr_ch4_system() {
@@ -107,6 +168,7 @@ SystemDef wmr_ch4_system() {
     robot_metrics(run, loop);
     return run;
   };
+  d.verify = verify_ch4;
   return d;
 }
 
@@ -164,6 +226,7 @@ SystemDef wmr_ch4_hw_system() {
         run.result.rows ? max_abs(run.result, {"wR", "wL"}) : 0.0;
     return run;
   };
+  d.verify = verify_ch4;
   return d;
 }
 

@@ -17,6 +17,7 @@ target_compile_definitions(test_control PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 smc_test(test_sim test_sim.cpp)
 smc_test(test_cases test_cases.cpp)
 smc_test(test_scenario test_scenario.cpp)
+smc_test(test_grf test_grf.cpp)
 smc_test(test_cli test_cli.cpp)
 add_dependencies(test_cli smc)
 

@@ -114,3 +114,32 @@ TEST(Cli, AFailedRunExitsWithOneAndLeavesNoMetrics) {
   EXPECT_EQ(f["status"], "left the domain");
   EXPECT_FALSE(f["in_domain"].get<bool>());
 }
+
+TEST(Cli, VerifyPrintsEachConditionAndWritesJson) {
+  const fs::path out = tmpdir("verify");
+  fs::create_directories(out);
+  const fs::path js = out / "v.json";
+  auto r = smc("verify wmr-ch5-corner-uncertain --json " + js.string());
+  EXPECT_EQ(r.code, 1) << r.out;  // Lemma 5.1's (5.18) fails for the thesis's k2 = 1
+  for (const char* s : {"Definition 5.1", "(5.11)", "Lemma 5.1", "(5.18)", "Assumption 5.2", "Theorem 5.1", "(5.25)",
+                        "worst point", "DISAGREES WITH THE THESIS", "Classical regular form"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  nlohmann::json j;
+  std::ifstream(js) >> j;
+  EXPECT_EQ(j["case"], "wmr-ch5-corner-uncertain");
+  EXPECT_GE(j["conditions"].size(), 6u);
+  for (const auto& c : j["conditions"]) {
+    EXPECT_TRUE(c.contains("verdict"));
+    EXPECT_TRUE(c.contains("worst_point"));
+    EXPECT_TRUE(c.contains("equation"));
+  }
+  r = smc("verify dc-motor-ch5-constant --json " + (out / "m.json").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  r = smc("verify double-integrator-bl --json " + (out / "d.json").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("no design checks"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out / "d.json"));
+  r = smc("verify wmr-ch5-corner-uncertain --set controller.c=-1 --json " + (out / "e.json").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("(5.45)"), std::string::npos) << r.out;
+}

@@ -116,7 +116,76 @@ def wmr_ch4(d, meta, run_dir):
     save(fig, run_dir, "fig4_13_velocities.png")
 
 
+CH5_FIGURES = {
+    # curve -> [(x-y, errors, controls) figure numbers]
+    "lemniscate": [("5_1", "5_2", "5_3")],
+    "corner": [("5_4", "5_5", "5_6"), ("5_12", "5_13", "5_14")],
+    "experiment": [("5_9", "5_10", "5_11")],
+}
+
+
+def wmr_ch5(d, meta, run_dir):
+    p = meta.get("parameters", {})
+    curve = p.get("reference.curve", "lemniscate")
+    for fxy, ferr, fu in CH5_FIGURES.get(curve, [("5_1", "5_2", "5_3")]):
+        fig, ax = plt.subplots(figsize=(6.5, 6))
+        ax.plot(d["qrx"], d["qry"], "k--", lw=1.2, label="reference $q_r$ (5.34)")
+        ax.plot(d["qx"], d["qy"], color="C0", label="robot $q$ (5.33)")
+        ax.plot(d["qx"][0], d["qy"][0], "o", color="C3", label="robot start")
+        ax.plot(d["qrx"][0], d["qry"][0], "s", color="k", label="reference start")
+        ax.set_aspect("equal", "datalim")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.grid(True)
+        ax.legend(loc="best", fontsize=8)
+        ax.set_title(f"Fig. {fxy.replace('_', '.')}: x-y plane [{title_of(meta)}]")
+        save(fig, run_dir, f"fig{fxy}_xy.png")
+
+        fig, ax = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+        for a, col, lab in zip(ax, ("x1", "x21", "x22"), ("$x_1$ (m)", "$x_{21}$ (m)", "$x_{22}$ (rad)")):
+            a.plot(d["t"], d[col])
+            a.set_ylabel(lab)
+            a.grid(True)
+        ax[0].set_title(f"Fig. {ferr.replace('_', '.')}: tracking errors (5.35) [{title_of(meta)}]")
+        ax[-1].set_xlabel("t (s)")
+        save(fig, run_dir, f"fig{ferr}_errors.png")
+
+        fig, ax = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+        ax[0].plot(d["t"], d["v"], label="v (5.56)")
+        ax[0].plot(d["t"], d["vr"], "k--", lw=0.8, label="$v_r$")
+        ax[1].plot(d["t"], d["omega"], label=r"$\omega$ (5.56)")
+        ax[1].plot(d["t"], d["omegar"], "k--", lw=0.8, label=r"$\omega_r$")
+        ax[0].set_ylabel("v (m/s)")
+        ax[1].set_ylabel(r"$\omega$ (rad/s)")
+        for a in ax:
+            a.grid(True)
+            a.legend(loc="best", fontsize=8)
+        ax[0].set_title(f"Fig. {fu.replace('_', '.')}: control (v, omega) [{title_of(meta)}]")
+        ax[-1].set_xlabel("t (s)")
+        save(fig, run_dir, f"fig{fu}_controls.png")
+
+
+def dc_motor(d, meta, run_dir):
+    kind = meta.get("parameters", {}).get("setpoint.kind", "constant")
+    fig, ax = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    ax[0].plot(d["t"], d["w_set"], "k--", lw=1, label="set-point")
+    ax[0].plot(d["t"], d["w_m"], label=r"$\omega_m$ (5.62)")
+    ax[0].set_ylabel("speed (rad/s)")
+    ax[1].plot(d["t"], d["u_v"], color="C2", label="$u_v$")
+    ax[1].set_ylabel("voltage (V)")
+    ax[2].plot(d["t"], d["i_m"], color="C1", label="$i_m$")
+    ax[2].set_ylabel("current (A)")
+    for a in ax:
+        a.grid(True)
+        a.legend(loc="best", fontsize=8)
+    ax[0].set_title(f"Fig. 5.8: motor speed loop, {kind} set-point [{title_of(meta)}]")
+    ax[-1].set_xlabel("t (s)")
+    save(fig, run_dir, f"fig5_8_motor_{kind}.png")
+
+
 PLOTS = {
+    "wmr-ch5": wmr_ch5,
+    "dc-motor-ch5": dc_motor,
     "double-integrator": double_integrator,
     "wmr-ch4": wmr_ch4,
     "wmr-ch4-hw": wmr_ch4,

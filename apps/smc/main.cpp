@@ -1,7 +1,8 @@
 // The `smc` command: list the case studies, run one.
 //   smc list
 //   smc run [CASE|FILE.yaml] [--set key=value ...] [--out DIR] [--no-figures]
-// Exit codes: 0 success; 1 the run failed; 2 bad input.
+//   smc verify [CASE|FILE.yaml] [--set key=value ...] [--json FILE]
+// Exit codes: 0 success; 1 the run failed / a condition does not hold; 2 bad input.
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -29,6 +30,14 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "output folder")->capture_default_str();
   run->add_flag("--no-figures", no_figures, "do not draw figures");
 
+  std::string vtarget = smc::app::kDefaultCase;
+  std::vector<std::string> vsets;
+  std::string vjson;
+  auto* verify = app.add_subcommand("verify", "Check the design conditions of a case over its domain");
+  verify->add_option("case", vtarget, "case name or scenario FILE.yaml")->capture_default_str();
+  verify->add_option("--set", vsets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
+  verify->add_option("--json", vjson, "JSON report (default out/verify-CASE.json)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -41,5 +50,6 @@ int main(int argc, char** argv) {
   }
   if (*list) return smc::app::list_command();
   if (*run) return smc::app::run_command(target, sets, out, !no_figures);
+  if (*verify) return smc::app::verify_command(vtarget, vsets, vjson);
   return 2;
 }

@@ -92,6 +92,47 @@ int list_command() {
   return 0;
 }
 
+int verify_command(const std::string& case_or_file, const std::vector<std::string>& sets,
+                   const std::string& json_file) {
+  cases::VerifyReport rep;
+  std::string json_path = json_file;
+  try {
+    const cases::Scenario sc = cases::load_case(case_or_file, sets);
+    rep = cases::verify_scenario(sc);
+    if (json_path.empty()) json_path = fmt::format("out/verify-{}.json", sc.case_name);
+  } catch (const cases::InputError& e) {
+    std::fprintf(stderr, "smc: error: %s\n", e.what());
+    return 2;
+  }
+  std::printf("smc verify %s\n  domain: %s\n\n", rep.case_name.c_str(), rep.domain.c_str());
+  for (const auto& c : rep.conditions) {
+    std::printf("%-30s %-16s %-8s margin %-12s %s\n", c.id.c_str(), c.equation.c_str(),
+                design::to_string(c.verdict), fmt::format("{:.4g}", c.margin).c_str(),
+                c.agrees ? "" : "<- DISAGREES WITH THE THESIS");
+    std::printf("    %s\n    margin: %s\n", c.statement.c_str(), c.margin_meaning.c_str());
+    if (!c.worst_point.empty()) {
+      std::string wp;
+      for (const auto& [k, v] : c.worst_point) wp += fmt::format("{}{} = {:.6g}", wp.empty() ? "" : ", ", k, v);
+      std::printf("    worst point: %s  (%ld evaluations)\n", wp.c_str(), c.evaluations);
+    }
+    std::printf("    thesis: %s\n", c.thesis_claim.c_str());
+    if (!c.note.empty()) std::printf("    note: %s\n", c.note.c_str());
+  }
+  try {
+    const fs::path p(json_path);
+    if (p.has_parent_path()) fs::create_directories(p.parent_path());
+    const fs::path tmp = p.string() + fmt::format(".partial-{}", ::getpid());
+    sim::write_json(tmp, cases::to_json(rep));
+    fs::rename(tmp, p);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "smc: error: writing %s: %s\n", json_path.c_str(), e.what());
+    return 1;
+  }
+  std::printf("\n%s; wrote %s\n", rep.all_hold() ? "every condition holds" : "some conditions do not hold",
+              json_path.c_str());
+  return rep.all_hold() ? 0 : 1;
+}
+
 int run_command(const std::string& case_or_file, const std::vector<std::string>& sets,
                 const std::string& out_dir, bool figures) {
   cases::CaseRun run;

@@ -1,0 +1,310 @@
+// Chapter 5 robot tracking in the generalised regular form, (5.33)-(5.56):
+// spec/cases.md section 3.
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "registry.hpp"
+#include "smc/design/grf_checks.hpp"
+#include "smc/design/involutivity.hpp"
+#include "smc/model/curves.hpp"
+#include "switching_from.hpp"
+#include "wmr_ch5_loop.hpp"
+
+namespace smc::cases {
+
+namespace {
+
+std::vector<ParamSpec> params() {
+  std::vector<ParamSpec> p = sim_params();
+  const std::vector<ParamSpec> own = {
+      {"reference.curve", ParamType::Choice, "lemniscate (5.57)-(5.58) | corner (5.59)-(5.60) | experiment (5.64)-(5.65)",
+       {"lemniscate", "corner", "experiment"}, {}},
+      {"reference.beta", ParamType::Number, "corner smoothing beta of (5.59)-(5.60)", {},
+       positive("(5.59) needs beta > 0")},
+      {"reference.V_m", ParamType::Number, "minimum reference speed V_m of section 5.5.2, m/s", {},
+       positive("section 5.5.2 needs v_r >= V_m > 0")},
+      {"robot.x0", ParamType::Number, "q_x(0), m", {}, {}},
+      {"robot.y0", ParamType::Number, "q_y(0), m", {}, {}},
+      {"robot.theta0", ParamType::Number, "theta(0), rad", {}, {}},
+      {"controller.k1", ParamType::Number, "k1 of (5.45)", {}, positive("(5.9) needs K = diag(k_i), k_i > 0")},
+      {"controller.k2", ParamType::Number, "k2 of (5.45)", {}, positive("(5.9) needs K = diag(k_i), k_i > 0")},
+      {"controller.c", ParamType::Number, "c of (5.45)", {}, positive("(5.45) needs c > 0")},
+      {"controller.eta", ParamType::Number, "reaching gain eta of (5.27)", {}, positive("(5.27) needs eta > 0")},
+      {"controller.alpha", ParamType::Number, "alpha of the bound (5.43)", {},
+       positive("(5.43) needs alpha > 0")},
+      {"controller.switching", ParamType::Choice, "switching law", switching_choices(), {}},
+      {"controller.eps", ParamType::Number, "boundary-layer width", {},
+       positive("the boundary layer (3.45) needs eps > 0")},
+      {"uncertainty.enabled", ParamType::Choice, "on: the realisation of cases.md; off: nominal", {"on", "off"}, {}},
+      {"uncertainty.psi1_gain", ParamType::Number, "Psi1 = gain delta tanh(x1/0.05)", {},
+       nonnegative("a realisation amplitude")},
+      {"uncertainty.psi21_gain", ParamType::Number, "Psi21 = gain mu sin(5t)", {},
+       nonnegative("a realisation amplitude")},
+      {"uncertainty.phi_gain", ParamType::Number, "phi = gain mu (sin 3t, cos 2t)/sqrt 2", {},
+       nonnegative("a realisation amplitude")},
+      {"verify.x1_max", ParamType::Number, "domain of smc verify: |x1| <= x1_max", {}, positive("a domain")},
+      {"verify.x21_max", ParamType::Number, "domain of smc verify: |x21| <= x21_max", {}, positive("a domain")},
+      {"verify.x22_max", ParamType::Number, "domain of smc verify: |x22| <= x22_max (<= pi)", {}, positive("a domain")},
+      {"verify.r_max", ParamType::Number, "Theorem 5.1: w(r) > 0 checked on [1e-3, r_max]", {}, positive("a range")},
+      {"verify.samples", ParamType::Number, "quasi-random samples per condition", {}, positive("a sample count")},
+  };
+  p.insert(p.end(), own.begin(), own.end());
+  return p;
+}
+
+WmrGrfController make_controller(const Scenario& sc) {
+  WmrGrfController c;
+  c.sigma = WmrGrfSigma{sc.number("controller.k1"), sc.number("controller.k2"), sc.number("controller.c")};
+  c.delta = WmrGrfDelta{sc.number("controller.alpha")};
+  c.eta = Vecd<2>::Constant(sc.number("controller.eta"));
+  c.law.kind = switching_kind(sc.text("controller.switching"));
+  c.law.eps = Vecd<2>::Constant(sc.number("controller.eps"));
+  return c;
+}
+
+void check_alpha(const Scenario& sc) {
+  const double a = sc.number("controller.alpha"), vm = sc.number("reference.V_m");
+  if (!(a < vm * vm))
+    throw InputError(fmt::format("{}: controller.alpha = {} must be < V_m^2 = {} (section 5.5.2, below (5.44))",
+                                 sc.values.at("controller.alpha").where, a, vm * vm));
+}
+
+/// The reference must keep v_r >= V_m on [0, T] (section 5.5.2).
+template <class Curve>
+void check_reference_speed(const Scenario& sc, const CurveReference<Curve>& ref, double T, double dt) {
+  const double vm = sc.number("reference.V_m");
+  const auto ms = ref.min_speed(0.0, T, dt);
+  const double vmin = ms.v, tmin = ms.t;
+  if (!(vmin >= vm))
+    throw InputError(fmt::format(
+        "{}: the reference curve '{}' has v_r = {:.4g} m/s < V_m = {} at t = {:.4f} s; the design of "
+        "section 5.5.2 needs v_r(t) >= V_m > 0 (and (5.34) needs v_r != 0)",
+        sc.source, sc.text("reference.curve"), vmin, vm, tmin));
+}
+
+template <class Curve>
+CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& curve) {
+  sim::SimConfig cfg = sim_config(sc);
+  cfg.progress = progress;
+  check_alpha(sc);
+  WmrCh5Loop<Curve> loop;
+  loop.ref.curve = curve;
+  check_reference_speed(sc, loop.ref, cfg.T, 1e-3);
+  for (double b : curve.breakpoints()) cfg.breakpoints.push_back(b);  // restart at kinks
+  loop.ctl = make_controller(sc);
+  loop.reach_eps = sc.number("controller.eps");
+  loop.sampled = cfg.mode == sim::Mode::Sampled;
+  loop.unc.enabled = sc.text("uncertainty.enabled") == "on";
+  loop.unc.a1 = sc.number("uncertainty.psi1_gain");
+  loop.unc.a2 = sc.number("uncertainty.psi21_gain");
+  loop.unc.a3 = sc.number("uncertainty.phi_gain");
+  const Vecd<3> qr0 = loop.ref.start_pose(0.0);
+  typename WmrCh5Loop<Curve>::State x0 = {sc.number("robot.x0"), sc.number("robot.y0"),
+                                          sc.number("robot.theta0"), qr0(0), qr0(1), qr0(2)};
+  CaseRun run;
+  const Vecd<2> sigma0 = loop.ctl.sigma(WmrCh5Loop<Curve>::x_of(x0));
+  run.result = sim::simulate(loop, x0, cfg);
+  auto& m = run.metrics;
+  const auto& r = run.result;
+  m["reaching_bound"] = sigma0.norm() / sc.number("controller.eta");  // ||sigma(0)||/eta
+  m["sigma0_norm"] = sigma0.norm();
+  m["reference_start"] = {qr0(0), qr0(1), qr0(2)};
+  add_position_error_metrics(m, r);
+  if (r.rows) {
+    const std::size_t last = r.rows - 1;
+    m["final_state_norm"] = std::sqrt(std::pow(r.at(last, r.column("x1")), 2) +
+                                      std::pow(r.at(last, r.column("x21")), 2) +
+                                      std::pow(r.at(last, r.column("x22")), 2));
+    m["max_abs_u"] = max_abs(r, {"v", "omega"});
+    // the realisation respects its bounds: |Psi1| <= delta, ||Phi|| <= mu
+    double worst_psi = -INFINITY, worst_phi = -INFINITY;
+    for (std::size_t i = 0; i < r.rows; ++i) {
+      worst_psi = std::max(worst_psi, std::abs(r.at(i, r.column("Psi1"))) - r.at(i, r.column("delta")));
+      worst_phi = std::max(worst_phi, std::hypot(r.at(i, r.column("Phi1")), r.at(i, r.column("Phi2"))) -
+                                          r.at(i, r.column("mu")));
+    }
+    m["max_Psi1_minus_delta"] = worst_psi;
+    m["max_Phi_norm_minus_mu"] = worst_phi;
+  }
+  m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
+  m["reaching_test"] = fmt::format("||sigma|| <= {}", loop.reach_eps);
+  return run;
+}
+
+template <class Curve>
+VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
+  check_alpha(sc);
+  CurveReference<Curve> ref{curve};
+  const double T = sc.number("sim.T");
+  check_reference_speed(sc, ref, T, 1e-3);
+  const WmrGrfController ctl = make_controller(sc);
+  const WmrGrfSigma& sg = ctl.sigma;
+  const double X1 = sc.number("verify.x1_max"), X21 = sc.number("verify.x21_max"),
+               X22 = std::min(sc.number("verify.x22_max"), kPi);
+  const double Vm = sc.number("reference.V_m"), alpha = sc.number("controller.alpha");
+  design::SamplingOptions opt;
+  opt.quasi_random = static_cast<long>(sc.number("verify.samples"));
+  auto model_at = [&](double t) {
+    const CurvePoint cp = ref.at(t);
+    return WmrGrfErrorSystem{cp.v, cp.omega};
+  };
+  VerifyReport rep;
+  rep.domain = fmt::format("t in [0, {}], |x1| <= {}, |x21| <= {}, |x22| <= {:.4g}", T, X1, X21, X22);
+  const std::vector<std::string> tx1 = {"t", "x1"}, txx = {"t", "x1", "x21", "x22"}, xx = {"x1", "x21", "x22"};
+
+  // Definition 5.1 (5.11)
+  {
+    design::Box<2> box{Vecd<2>(0.0, -X1), Vecd<2>(T, X1)};
+    const auto res = design::check_definition_5_1<3, 2>(model_at, sg, box, opt);
+    rep.conditions.push_back(make_report(
+        "Definition 5.1", "(5.11)", "G1(t, x) = 0 on S, at x = (x1, g(x1)) with g from Newton on sigma = 0", res, tx1,
+        "-||G1|| on S (0 = holds)", "holds: on S, x21 = 0 so G1 = [0, -x21] = 0", true,
+        res.non_finite ? "Newton failed at some points" : "Newton solved sigma(x1, x2) = 0 at every sampled x1"));
+  }
+  // Lemma 5.1 (5.18)
+  {
+    design::Box<3> box{Vecd<3>(-X1, -X21, -X22), Vecd<3>(X1, X21, X22)};
+    Vecd<3> wp = Vecd<3>::Zero();
+    const auto lr = design::check_lemma_5_1<3, 2>(sg.K(), [&](const auto& x) { return sg.phi(x); }, box, 0.0,
+                                                  opt, &wp);
+    ConditionReport c;
+    c.id = "Lemma 5.1";
+    c.equation = "(5.18)";
+    c.statement = "k_i >= eps + sum_j sup |d phi_i/d x2_j| (the Jacobian in x2 the proof (5.19)-(5.20) uses), eps -> 0+";
+    c.verdict = lr.margin > 0.0 ? design::Verdict::Holds : design::Verdict::Fails;
+    c.margin = lr.margin;
+    c.margin_meaning = fmt::format("min_i (k_i - sum_j sup|d phi_i/d x2_j|); worst row i = {}; sup = [[{:.4g}, {:.4g}], [{:.4g}, {:.4g}]]",
+                                   lr.worst_row + 1, lr.sup[0][0], lr.sup[0][1], lr.sup[1][0], lr.sup[1][1]);
+    for (int i = 0; i < 3; ++i) c.worst_point.emplace_back(xx[static_cast<std::size_t>(i)], wp(i));
+    c.evaluations = lr.evaluations;
+    c.thesis_claim = "the design k1 = k2 = 1 is used with Lemma 5.1 (section 5.5.2; (5.45) itself asks k2 > 1)";
+    c.agrees = c.verdict == design::Verdict::Holds;
+    c.note = "sufficient condition only: sigma = 0 gives x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2)) explicitly, so g exists "
+             "(see Definition 5.1's Newton solves) even where (5.18) fails";
+    rep.conditions.push_back(c);
+  }
+  // Assumption 5.2
+  {
+    design::Box<4> box{Vecd<4>(0.0, -X1, -X21, -X22), Vecd<4>(T, X1, X21, X22)};
+    const auto res = design::check_assumption_5_2<3, 2>(model_at, sg, box, opt);
+    rep.conditions.push_back(make_report(
+        "Assumption 5.2", "(5.12)", "Gamma_G(t, x) = (d sigma/dx) G(t, x) nonsingular", res, txx,
+        "smallest singular value of Gamma_G", "holds: (5.48) is nonsingular when k2 >= 1", true));
+  }
+  // Theorem 5.1 (5.25) with w of (5.55)
+  {
+    const double k2 = sg.k2, c = sg.c;
+    auto arg = [&](double r) { return r / (k2 * std::sqrt(c + r * r)); };
+    auto w = [&](double r) {
+      const double s = std::sin(arg(r));
+      return (Vm * s - std::sqrt(alpha) * s * s) * r;  // (5.55)
+    };
+    const auto res = design::check_theorem_5_1(w, 1e-3, sc.number("verify.r_max"), opt);
+    // w must also be nondecreasing
+    double worst_inc = INFINITY;
+    for (int i = 0; i < 2000; ++i) {
+      const double r0 = 1e-3 + (sc.number("verify.r_max") - 1e-3) * i / 2000.0;
+      const double r1 = 1e-3 + (sc.number("verify.r_max") - 1e-3) * (i + 1) / 2000.0;
+      worst_inc = std::min(worst_inc, w(r1) - w(r0));
+    }
+    auto rr = make_report("Theorem 5.1", "(5.25)", "w(r) > 0 on [1e-3, r_max], w of (5.55)", res, {"r"},
+                          "min w(r)", "holds: w of (5.55) is positive definite", true,
+                          fmt::format("w nondecreasing on the range: {} (min increment {:.3g})",
+                                      worst_inc >= 0.0 ? "yes" : "no", worst_inc));
+    if (worst_inc < 0.0) {
+      rr.verdict = design::Verdict::Fails;
+      rr.agrees = false;
+    }
+    rep.conditions.push_back(rr);
+  }
+  // Assumption 5.3 (5.22) with V = x1^2/2 and varsigma_3 of (5.51), using v_r(t) >= V_m
+  {
+    const double k2 = sg.k2, c = sg.c;
+    design::Box<2> box{Vecd<2>(0.0, -X1), Vecd<2>(T, X1)};
+    design::SamplingOptions o = opt;
+    o.accept = -1e-12;
+    o.reject = -1e-12;
+    const auto res = design::check_over_box<2>(
+        [&](const Vecd<2>& z) {
+          const double t = z(0);
+          const Vecd<1> x1(z(1));
+          const auto x2 = design::solve_surface<3, 2>(sg, x1);
+          if (!x2) return std::nan("");
+          const Vecd<3> x(z(1), (*x2)(0), (*x2)(1));
+          const double F1s = model_at(t).F(t, x)(0);  // F1 on S (5.16)
+          const double s3 = Vm * std::sin(std::abs(z(1)) / (k2 * std::sqrt(c + z(1) * z(1)))) * std::abs(z(1));
+          return -s3 - z(1) * F1s;  // (5.22): dV/dx1 F1s <= -varsigma_3
+        },
+        box, o);
+    rep.conditions.push_back(make_report("Assumption 5.3", "(5.22), (5.51)",
+                                         "dV/dx1 F1^s(t, x1) <= -varsigma_3(|x1|) on S, V = x1^2/2, v_r(t) of the curve",
+                                         res, tx1, "-varsigma_3 - dV/dx1 F1^s", "holds (5.51)", true));
+  }
+  // (5.24): gamma bounds Psi1 on S, i.e. delta(t, x1, g(x1)) <= gamma(x1)
+  {
+    const double k2 = sg.k2, c = sg.c;
+    design::Box<2> box{Vecd<2>(0.0, -X1), Vecd<2>(T, X1)};
+    design::SamplingOptions o = opt;
+    o.accept = -1e-12;
+    o.reject = -1e-12;
+    const auto res = design::check_over_box<2>(
+        [&](const Vecd<2>& z) {
+          const auto x2 = design::solve_surface<3, 2>(sg, Vecd<1>(z(1)));
+          if (!x2) return std::nan("");
+          const Vecd<3> x(z(1), (*x2)(0), (*x2)(1));
+          const double s = std::sin(z(1) / (k2 * std::sqrt(c + z(1) * z(1))));
+          const double gamma = std::sqrt(alpha) * s * s;  // (5.50)
+          return gamma - ctl.delta(model_at(z(0)), z(0), x);
+        },
+        box, o);
+    rep.conditions.push_back(make_report("Bound (5.24)", "(5.24), (5.50)",
+                                         "delta(t, x)|_S <= gamma(x1): the mismatched bound on the surface",
+                                         res, tx1, "gamma - delta on S", "holds (5.50)", true));
+  }
+  // Classical regular form, section 3.2.4
+  {
+    design::Box<4> box{Vecd<4>(0.0, -X1, -X21, -X22), Vecd<4>(T, X1, X21, X22)};
+    design::SamplingOptions o = opt;
+    o.accept = -1e-10;
+    o.reject = -1e-8;
+    const auto res = design::check_over_box<4>(
+        [&](const Vecd<4>& z) {
+          const Vecd<3> x = z.tail<3>();
+          return -design::involutivity(model_at(z(0)), z(0), x).rank_gap;
+        },
+        box, o);
+    rep.conditions.push_back(make_report(
+        "Classical regular form (5.36)", "(3.48)-(3.52)",
+        "span{g1, g2} of G in (5.36) involutive ([g1, g2] in span{g1, g2}), needed for the classical regular form",
+        res, txx, "-sigma_3/sigma_1 of [g1 g2 [g1,g2]] (0 = involutive)",
+        "not involutive: the classical regular form does not exist (chapter 5 introduction)", false,
+        "[g1, g2] = (1, 0, 0) is never in span{g1, g2}: no classical regular form, hence the generalised one"));
+  }
+  return rep;
+}
+
+template <class F>
+auto with_curve(const Scenario& sc, F&& f) {
+  const std::string c = sc.text("reference.curve");
+  if (c == "lemniscate") return f(LemniscateCurve{});
+  if (c == "corner") return f(CornerCurve{sc.number("reference.beta")});
+  return f(ExperimentCurve{});
+}
+
+}  // namespace
+
+SystemDef wmr_ch5_system() {
+  SystemDef d;
+  d.name = "wmr-ch5";
+  d.params = params();
+  d.run = [](const Scenario& sc, const Progress& progress) {
+    return with_curve(sc, [&](const auto& curve) { return run_curve(sc, progress, curve); });
+  };
+  d.verify = [](const Scenario& sc) {
+    return with_curve(sc, [&](const auto& curve) { return verify_curve(sc, curve); });
+  };
+  return d;
+}
+
+}  // namespace smc::cases

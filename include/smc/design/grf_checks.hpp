@@ -1,0 +1,112 @@
+// The conditions of chapter 5, checked over a domain with check_over_box:
+//   Definition 5.1 (5.11): G1(t, x) = 0 on S, at points x = (x1, g(x1)) found by Newton;
+//   Lemma 5.1 (5.18): k_i >= eps + sum_j sup |d phi_i / d x2_j|;
+//   Assumption 5.2: Gamma_G(t, x) = (d sigma/dx) G nonsingular (smallest singular value);
+//   Theorem 5.1 (5.25): w(r) > 0 on a range of r.
+#pragma once
+
+#include <cmath>
+
+#include "smc/core/autodiff.hpp"
+#include "smc/core/norms.hpp"
+#include "smc/design/domain_check.hpp"
+#include "smc/design/surface.hpp"
+
+namespace smc::design {
+
+/// Definition 5.1. `model_at(t)` gives the model at time t; the box is over
+/// (t, x1). Margin: -||G1|| on S (holds when <= tol).
+template <int NX, int NU, class ModelAt, class Sigma>
+CheckResult<1 + NX - NU> check_definition_5_1(const ModelAt& model_at, const Sigma& sigma,
+                                              const Box<1 + NX - NU>& box, SamplingOptions opt,
+                                              double tol = 1e-10) {
+  constexpr int N1 = NX - NU;
+  opt.accept = -tol;
+  opt.reject = -tol;
+  return check_over_box<1 + N1>(
+      [&](const Vecd<1 + N1>& z) {
+        const double t = z(0);
+        const Vecd<N1> x1 = z.template tail<N1>();
+        const auto x2 = solve_surface<NX, NU>(sigma, x1);
+        if (!x2) return std::nan("");
+        Vecd<NX> x;
+        x << x1, *x2;
+        const auto G = model_at(t).G(t, x);
+        return -Matd<N1, NU>(G.template topRows<N1>()).norm();
+      },
+      box, opt);
+}
+
+/// Lemma 5.1's condition (5.18) with the Jacobian d phi/d x2 the proof uses.
+struct Lemma51Result {
+  double margin = 0.0;   // min_i (k_i - eps - sum_j sup|d phi_i/d x2_j|)
+  int worst_row = 0;
+  std::vector<std::vector<double>> sup;  // sup |d phi_i / d x2_j| found
+  Verdict verdict = Verdict::Unknown;
+  long evaluations = 0;
+};
+
+template <int NX, int NU, class Phi, int NB>
+Lemma51Result check_lemma_5_1(const Vecd<NU>& K, const Phi& phi, const Box<NB>& box, double eps,
+                              SamplingOptions opt, Vecd<NB>* worst_point = nullptr) {
+  static_assert(NB == NX, "the box is over x");
+  Lemma51Result r;
+  r.sup.assign(NU, std::vector<double>(NU, 0.0));
+  r.margin = INFINITY;
+  double worst_entry = -1.0;
+  for (int i = 0; i < NU; ++i) {
+    double rowsum = 0.0;
+    for (int j = 0; j < NU; ++j) {
+      const auto res = check_over_box<NX>(
+          [&](const Vecd<NX>& x) {
+            const auto J = jacobian<NX>([&](const auto& xa) { return phi(xa); }, x);
+            return -std::abs(J(i, NX - NU + j));
+          },
+          box, opt);
+      r.evaluations += res.evaluations;
+      r.sup[i][j] = -res.worst_margin;
+      rowsum += r.sup[i][j];
+      if (worst_point && r.sup[i][j] > worst_entry) {
+        worst_entry = r.sup[i][j];
+        *worst_point = res.worst_point;
+      }
+    }
+    const double m = K(i) - eps - rowsum;  // (5.18)
+    if (m < r.margin) {
+      r.margin = m;
+      r.worst_row = i;
+    }
+  }
+  // a sampled sup is a lower bound of the true sup: a negative margin is certain
+  r.verdict = r.margin < 0.0 ? Verdict::Fails : Verdict::Holds;
+  return r;
+}
+
+/// Assumption 5.2 over a box in (t, x): margin = smallest singular value of Gamma_G.
+template <int NX, int NU, class ModelAt, class Sigma>
+CheckResult<1 + NX> check_assumption_5_2(const ModelAt& model_at, const Sigma& sigma,
+                                         const Box<1 + NX>& box, SamplingOptions opt,
+                                         double min_singular = 1e-8) {
+  opt.accept = min_singular;
+  opt.reject = 1e-14;
+  return check_over_box<1 + NX>(
+      [&](const Vecd<1 + NX>& z) {
+        const double t = z(0);
+        const Vecd<NX> x = z.template tail<NX>();
+        const auto J = jacobian<NX>([&](const auto& xa) { return sigma(xa); }, x);
+        const Matd<NU, NU> GG = J * model_at(t).G(t, x);  // (5.12)
+        return smallest_singular_value<NU>(GG);
+      },
+      box, opt);
+}
+
+/// Theorem 5.1's (5.25): w(r) > 0 for r in [r_lo, r_hi].
+template <class W>
+CheckResult<1> check_theorem_5_1(const W& w, double r_lo, double r_hi, SamplingOptions opt) {
+  opt.accept = 1e-300;  // strictly positive
+  opt.reject = 0.0;
+  Box<1> box{Vecd<1>(r_lo), Vecd<1>(r_hi)};
+  return check_over_box<1>([&](const Vecd<1>& r) { return w(r(0)); }, box, opt);
+}
+
+}  // namespace smc::design

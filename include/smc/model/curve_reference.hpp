@@ -1,0 +1,81 @@
+// A model-based reference (5.34) derived from a parametric curve (x(t), y(t)):
+//   v_r = sqrt(x'^2 + y'^2),  omega_r = (x' y'' - y' x'') / v_r^2,  theta_r = atan2(y', x')
+// The derivatives come from nested forward autodiff of the curve code.
+//
+// A `Curve` provides
+//   template <class T> Vec<T, 2> operator()(const T& t) const;   // position
+//   std::array<double, K> breakpoints() const;                      // kinks, may be empty
+// and is smooth between its breakpoints.
+#pragma once
+
+#include <cmath>
+
+#include "smc/core/autodiff.hpp"
+#include "smc/core/types.hpp"
+
+namespace smc {
+
+struct CurvePoint {
+  Vecd<2> p;    // position
+  Vecd<2> dp;   // velocity
+  Vecd<2> ddp;  // acceleration
+  double v = 0.0;       // v_r
+  double omega = 0.0;   // omega_r
+  double heading = 0.0; // atan2(y', x') in (-pi, pi]
+};
+
+template <class Curve>
+struct CurveReference {
+  Curve curve{};
+
+  /// Position, velocity and acceleration at t (second-order nested AD).
+  CurvePoint at(double t) const {
+    using Inner = AD<1>;
+    using Outer = Eigen::AutoDiffScalar<Eigen::Matrix<Inner, 1, 1>>;
+    Outer to;
+    to.value() = Inner(t, 1, 0);
+    to.derivatives()(0) = Inner(1.0, Eigen::Matrix<double, 1, 1>::Zero());
+    const Vec<Outer, 2> pos = curve(to);
+    CurvePoint cp;
+    for (int i = 0; i < 2; ++i) {
+      cp.p(i) = pos(i).value().value();
+      cp.dp(i) = pos(i).value().derivatives()(0);
+      cp.ddp(i) = pos(i).derivatives()(0).derivatives()(0);
+    }
+    cp.v = cp.dp.norm();
+    cp.omega = (cp.dp(0) * cp.ddp(1) - cp.dp(1) * cp.ddp(0)) / (cp.v * cp.v);
+    cp.heading = std::atan2(cp.dp(1), cp.dp(0));
+    return cp;
+  }
+  double v(double t) const { return at(t).v; }
+  double omega(double t) const { return at(t).omega; }
+  /// Smallest v_r on [t0, t1], sampled every dt and on both sides of every
+  /// breakpoint: the design of section 5.5.2 needs v_r >= V_m > 0.
+  struct MinSpeed {
+    double v = 0.0;
+    double t = 0.0;
+  };
+  MinSpeed min_speed(double t0, double t1, double dt) const {
+    MinSpeed m{at(t0).v, t0};
+    auto visit = [&](double t) {
+      if (t < t0 || t > t1) return;
+      const double v = at(t).v;
+      if (!(v >= m.v)) m = MinSpeed{v, t};
+    };
+    const long n = static_cast<long>((t1 - t0) / dt);
+    for (long i = 0; i <= n; ++i) visit(t0 + static_cast<double>(i) * dt);
+    visit(t1);
+    for (double b : curve.breakpoints()) {
+      visit(b);
+      visit(b - 1e-9);
+    }
+    return m;
+  }
+  /// Initial reference pose (x(t0), y(t0), atan2(y', x')).
+  Vecd<3> start_pose(double t0) const {
+    const CurvePoint cp = at(t0);
+    return Vecd<3>(cp.p(0), cp.p(1), cp.heading);
+  }
+};
+
+}  // namespace smc

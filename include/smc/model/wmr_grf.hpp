@@ -1,0 +1,93 @@
+// The robot in the generalised regular form, section 5.5.
+//   coordinates (5.35): x = T~(q)(q_r - q), T~ = [[-s, c, 0], [c, s, 0], [0, 0, 1]]
+//     (x1 lateral error, x21 longitudinal error, x22 heading error wrapped to (-pi, pi])
+//   error system (5.36): x' = F(t,x) + G(t,x)(u + Phi) + Psi
+//     F = (v_r sin x22, v_r cos x22, omega_r),  G = [[0, -x21], [-1, x1], [0, -1]]
+//   sliding function (5.45): sigma = (k1 x21, k2 x22) + (0, x1/sqrt(c + x1^2 + x21^2))
+//   bounds (5.43)-(5.44) on Psi1 and Phi.
+#pragma once
+
+#include <cmath>
+
+#include "smc/core/angle.hpp"
+#include "smc/core/types.hpp"
+
+namespace smc {
+
+/// T~(q) of (5.35); an involution (T~ T~ = I), so T~^{-1} = T~.
+template <class T>
+Mat<T, 3, 3> grf_rotation(const T& theta) {
+  using std::cos;
+  using std::sin;
+  Mat<T, 3, 3> R;
+  R << -sin(theta), cos(theta), T(0.0), cos(theta), sin(theta), T(0.0), T(0.0), T(0.0), T(1.0);
+  return R;
+}
+
+/// x = T(q) of (5.35), heading error wrapped to (-pi, pi].
+inline Vecd<3> grf_coordinates(const Vecd<3>& q, const Vecd<3>& qr) {
+  Vecd<3> x = grf_rotation(q(2)) * (qr - q);
+  x(2) = wrap_angle(x(2));
+  return x;
+}
+
+/// The error system (5.36), partitioned as (5.40)-(5.41): x1 = x(0), x2 = (x(1), x(2)).
+struct WmrGrfErrorSystem {
+  static constexpr int nx = 3;
+  static constexpr int nu = 2;
+  double v_r = 0.0;
+  double omega_r = 0.0;
+
+  template <class T>
+  Vec<T, 3> F(double, const Vec<T, 3>& x) const {
+    using std::cos;
+    using std::sin;
+    return Vec<T, 3>(v_r * sin(x(2)), v_r * cos(x(2)), T(omega_r));
+  }
+  template <class T>
+  Mat<T, 3, 2> G(double, const Vec<T, 3>& x) const {
+    Mat<T, 3, 2> G;
+    G << T(0.0), -x(1), T(-1.0), x(0), T(0.0), T(-1.0);
+    return G;
+  }
+};
+
+/// sigma(x) = K x2 + phi(x1, x2) of (5.45), K = diag(k1, k2).
+struct WmrGrfSigma {
+  double k1 = 1.0;
+  double k2 = 1.0;
+  double c = 0.01;
+
+  Vecd<2> K() const { return Vecd<2>(k1, k2); }
+  template <class T>
+  Vec<T, 2> phi(const Vec<T, 3>& x) const {
+    using std::sqrt;
+    return Vec<T, 2>(T(0.0), x(0) / sqrt(c + x(0) * x(0) + x(1) * x(1)));
+  }
+  template <class T>
+  Vec<T, 2> operator()(const Vec<T, 3>& x) const {
+    const Vec<T, 2> p = phi(x);
+    return Vec<T, 2>(k1 * x(1) + p(0), k2 * x(2) + p(1));
+  }
+};
+
+/// delta(t,x) of (5.43): ||Psi1|| <= sin^2(x22) sqrt(x21^2 + alpha) + 0.1 |x1 x21| sqrt(x21^2 + alpha).
+struct WmrGrfDelta {
+  double alpha = 5e-5;
+  template <class Model, class X>
+  double operator()(const Model&, double, const X& x) const {
+    const double s = std::sin(x(2));
+    const double r = std::sqrt(x(1) * x(1) + alpha);
+    return s * s * r + 0.1 * std::abs(x(0) * x(1)) * r;
+  }
+};
+
+/// mu(t,x) of (5.44): ||Phi|| <= 0.5 ||x|| + 0.6 |v_r omega_r|.
+struct WmrGrfMu {
+  template <class Model, class X>
+  double operator()(const Model& m, double, const X& x) const {
+    return 0.5 * x.norm() + 0.6 * std::abs(m.v_r * m.omega_r);
+  }
+};
+
+}  // namespace smc

@@ -1,0 +1,340 @@
+// Chapter 5: the generalised-regular-form SMC, its design checks, the curve
+// reference, the six wmr-ch5 cases, and a user system outside the thesis.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "registry.hpp"
+#include "wmr_ch5_loop.hpp"
+#include "smc/control/grf_smc.hpp"
+#include "smc/design/grf_checks.hpp"
+#include "smc/design/involutivity.hpp"
+#include "smc/model/curve_reference.hpp"
+#include "smc/model/curves.hpp"
+#include "smc/model/wmr_error.hpp"
+#include "smc/model/wmr_grf.hpp"
+#include "smc/sim/simulate.hpp"
+
+using namespace smc;
+using namespace smc::cases;
+
+namespace {
+std::mt19937 rng(2024);
+double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
+struct Stopping {  // x = t - t^2/2: v_r = |1 - t| reaches 0 at t = 1
+  template <class T>
+  Vec<T, 2> operator()(const T& t) const {
+    return Vec<T, 2>(t - 0.5 * t * t, T(0.0) * t);
+  }
+  std::array<double, 0> breakpoints() const { return {}; }
+};
+struct Linear {  // constant input matrix: always involutive
+  static constexpr int nx = 3, nu = 2;
+  template <class T> Vec<T, 3> F(double, const Vec<T, 3>& x) const { return x; }
+  template <class T> Mat<T, 3, 2> G(double, const Vec<T, 3>&) const {
+    Mat<T, 3, 2> g;
+    g << T(0), T(0), T(1), T(0), T(0), T(1);
+    return g;
+  }
+};
+struct OtherSigma {
+  template <class T> Vec<T, 1> operator()(const Vec<T, 2>& x) const { return Vec<T, 1>(x(1) + 2.0 * x(0)); }
+};
+const char* kCh5[] = {"wmr-ch5-lemniscate-nominal", "wmr-ch5-lemniscate-uncertain", "wmr-ch5-corner-nominal",
+                      "wmr-ch5-corner-uncertain",   "wmr-ch5-experiment-nominal",   "wmr-ch5-experiment-uncertain"};
+}  // namespace
+
+TEST(GrfSmc, GammaByAutodiffEqualsFiniteDifferencesAndCorrectedPrintedForms) {
+  const WmrGrfSigma sg{1.0, 1.0, 0.01};
+  const WmrGrfErrorSystem sys{0.3, 0.7};
+  GrfSmc<WmrGrfErrorSystem, WmrGrfSigma> ctl;
+  ctl.sigma = sg;
+  for (int k = 0; k < 200; ++k) {
+    const Vecd<3> x(uni(-1, 1), uni(-1, 1), uni(-3, 3));
+    const auto r = ctl.gammas(sys, 0.0, x);
+    Matd<2, 3> Jfd;
+    for (int j = 0; j < 3; ++j) {
+      Vecd<3> xp = x, xm = x;
+      xp(j) += 1e-6;
+      xm(j) -= 1e-6;
+      Jfd.col(j) = (sg(xp) - sg(xm)) / 2e-6;
+    }
+    EXPECT_LT((r.Gamma_G - Jfd * sys.G(0, x)).cwiseAbs().maxCoeff(), 1e-7);
+    EXPECT_LT((r.Gamma_F - Jfd * sys.F(0, x)).cwiseAbs().maxCoeff(), 1e-7);
+    // (5.48) as printed is right
+    const double s2 = 0.01 + x(0) * x(0) + x(1) * x(1), s = std::sqrt(s2);
+    Matd<2, 2> G48;
+    G48 << -1.0, x(0), x(0) * x(1) / (s2 * s), -x(1) / s - 1.0;
+    EXPECT_LT((r.Gamma_G - G48).cwiseAbs().maxCoeff(), 1e-12);
+    // (5.47) row 2 needs (c + x1^2 + x21^2)^{3/2} in the denominator, not the printed square root
+    const double f2 = ((0.01 + x(1) * x(1)) * 0.3 * std::sin(x(2)) - x(0) * x(1) * 0.3 * std::cos(x(2))) / (s2 * s) + 0.7;
+    EXPECT_NEAR(r.Gamma_F(1), f2, 1e-12);
+    EXPECT_NEAR(r.Gamma_F(0), 0.3 * std::cos(x(2)), 1e-12);
+  }
+}
+
+TEST(GrfSmc, ReachingConditionWithBoundsHoldsForEveryAdmissibleUncertainty) {
+  // (5.28)-(5.32): sigma^T sigma' <= -eta ||sigma|| for any Psi, Phi within the bounds.
+  WmrGrfController ctl;
+  ctl.sigma = WmrGrfSigma{1.0, 1.0, 0.01};
+  ctl.delta = WmrGrfDelta{5e-5};
+  ctl.eta = Vecd<2>::Constant(5.0);
+  ctl.law.kind = SwitchingKind::UnitVector;
+  for (int k = 0; k < 300; ++k) {
+    const WmrGrfErrorSystem sys{uni(0.05, 1.0), uni(-2, 2)};
+    const Vecd<3> x(uni(-1, 1), uni(-0.9, 0.9), uni(-3, 3));
+    const auto r = ctl.compute(sys, 0.0, x);
+    ASSERT_EQ(r.status, ControlStatus::Ok);
+    const double d = ctl.delta(sys, 0.0, x), m = ctl.mu(sys, 0.0, x);
+    Vecd<3> psi(uni(-1, 1), uni(-1, 1), uni(-1, 1));
+    psi *= uni(0, 1) * d / psi.norm();
+    Vecd<2> phi(uni(-1, 1), uni(-1, 1));
+    phi *= uni(0, 1) * m / phi.norm();
+    const Vecd<2> sdot = r.J * (sys.F(0, x) + sys.G(0, x) * (r.u + phi) + psi);  // (5.28)
+    EXPECT_LE(r.sigma.dot(sdot), -5.0 * r.sigma.norm() * (1 - 1e-9)) << x.transpose();  // (5.32)
+  }
+}
+
+TEST(CurveReference, VelocitiesFromNestedAutodiffMatchTheCurve) {
+  const CurveReference<LemniscateCurve> L{};
+  for (double t = 0.1; t < 12; t += 0.37) {
+    const auto p = L.at(t);
+    const double w1 = kPi / 3, w2 = 2 * kPi / 3;
+    EXPECT_NEAR(p.dp(0), w1 * std::cos(w1 * t), 1e-12);
+    EXPECT_NEAR(p.dp(1), w2 * std::cos(w2 * t), 1e-12);
+    EXPECT_NEAR(p.ddp(1), -w2 * w2 * std::sin(w2 * t), 1e-12);
+    // omega_r is the derivative of the heading atan2(y', x')
+    const double h = 1e-6;
+    const double dth = std::remainder(L.at(t + h).heading - L.at(t - h).heading, 2 * kPi) / (2 * h);
+    EXPECT_NEAR(p.omega, dth, 1e-5);
+  }
+  EXPECT_NEAR(L.start_pose(0)(2), std::atan(2.0), 1e-15);
+  // the corrected corner is continuous at both breakpoints, with its heading
+  const CurveReference<CornerCurve> C{};
+  for (double b : C.curve.breakpoints()) {
+    EXPECT_LT((C.at(b - 1e-9).p - C.at(b).p).norm(), 1e-8);
+    EXPECT_NEAR(C.at(b - 1e-9).v, C.at(b).v, 1e-6);
+  }
+  EXPECT_NEAR(C.at(2.0).heading, kPi / 2, 1e-12);
+  EXPECT_NEAR(C.at(6.0).heading, 0.0, 1e-12);
+  // (5.65): q_ry(0) = 4.39e-5 (errata)
+  EXPECT_NEAR(CurveReference<ExperimentCurve>{}.at(0.0).p(1), 4.39e-5, 1e-7);
+}
+
+TEST(CurveReference, ACurveThatStopsIsRejected) {
+  const auto m = CurveReference<Stopping>{}.min_speed(0.0, 2.0, 1e-3);
+  EXPECT_LT(m.v, 1e-9);
+  EXPECT_NEAR(m.t, 1.0, 1e-9);
+  // through a scenario: a corner so sharp that v_r drops below V_m
+  try {
+    run_scenario(load_case("wmr-ch5-corner-nominal", {"reference.beta=1e-6"}));
+    ADD_FAILURE() << "not rejected";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("V_m"), std::string::npos) << e.what();
+  }
+}
+
+TEST(WmrCh5, IdealUnitVectorLawReachesBeforeSigma0OverEta) {
+  for (const char* c : kCh5) {
+    const double bound = run_scenario(load_case(c, {"sim.T=0.01"})).metrics["reaching_bound"].get<double>();
+    const auto run = run_scenario(load_case(
+        c, {"controller.switching=unit-vector", "sim.mode=sampled", "sim.Ts=1e-4", "sim.output_dt=1e-4",
+            "sim.T=" + std::to_string(bound + 0.05)}));
+    ASSERT_TRUE(run.result.ok()) << c << ": " << run.result.message;
+    ASSERT_TRUE(run.result.reaching_time.has_value()) << c;
+    EXPECT_LE(*run.result.reaching_time, bound) << c;
+    EXPECT_GT(*run.result.reaching_time, 0.5 * bound) << c;  // and not trivially
+  }
+}
+
+TEST(WmrCh5, RealisedUncertaintiesRespectTheirBounds) {
+  for (const char* c : kCh5) {
+    const auto run = run_scenario(load_case(c, {}));
+    ASSERT_TRUE(run.result.ok()) << c;
+    const auto& r = run.result;
+    const std::size_t cp = r.column("Psi1"), cd = r.column("delta"), c1 = r.column("Phi1"), c2 = r.column("Phi2"),
+                      cm = r.column("mu");
+    for (std::size_t i = 0; i < r.rows; ++i) {
+      EXPECT_LE(std::abs(r.at(i, cp)), r.at(i, cd) + 1e-15);              // |Psi1| <= delta (5.43)
+      EXPECT_LE(std::hypot(r.at(i, c1), r.at(i, c2)), r.at(i, cm) + 1e-15);  // ||Phi|| <= mu (5.44)
+    }
+    if (std::string(c).ends_with("uncertain")) {
+      EXPECT_GT(max_abs(r, {"Psi1", "Psi21", "Phi1", "Phi2"}), 1e-3) << c;
+    }
+  }
+  // a realisation above its bound is visible in the metrics
+  const auto bad = run_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"uncertainty.phi_gain=1.5", "sim.T=2"}));
+  EXPECT_GT(bad.metrics["max_Phi_norm_minus_mu"].get<double>(), 0.0);
+}
+
+TEST(WmrCh5, NominalLemniscateTracksBelowOneMicrometre) {
+  const auto run = run_scenario(load_case("wmr-ch5-lemniscate-nominal", {}));
+  ASSERT_TRUE(run.result.ok());
+  EXPECT_LT(run.metrics["pos_err_max_after_2s"].get<double>(), 1e-6);
+  // the integrated reference (5.34) stays on the curve
+  const CurveReference<LemniscateCurve> L{};
+  const auto& r = run.result;
+  for (std::size_t i = 0; i < r.rows; i += 250) {
+    const auto p = L.at(r.at(i, 0));
+    EXPECT_NEAR(r.at(i, r.column("qrx")), p.p(0), 1e-7);
+    EXPECT_NEAR(r.at(i, r.column("qry")), p.p(1), 1e-7);
+  }
+}
+
+TEST(WmrCh5, UncertainRunsStillTrack) {
+  for (const char* c : {"wmr-ch5-lemniscate-uncertain", "wmr-ch5-corner-uncertain", "wmr-ch5-experiment-uncertain"}) {
+    const auto run = run_scenario(load_case(c, {}));
+    ASSERT_TRUE(run.result.ok()) << c;
+    EXPECT_LT(run.metrics["final_state_norm"].get<double>(), 1e-3) << c;
+  }
+}
+
+TEST(Verify, ThesisDesignFindings) {
+  const VerifyReport rep = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {}));
+  auto find = [&](const std::string& id) -> const ConditionReport& {
+    for (const auto& c : rep.conditions)
+      if (c.id == id) return c;
+    throw std::runtime_error("no condition " + id);
+  };
+  EXPECT_EQ(find("Definition 5.1").verdict, design::Verdict::Holds);
+  EXPECT_EQ(find("Assumption 5.2").verdict, design::Verdict::Holds);
+  EXPECT_EQ(find("Theorem 5.1").verdict, design::Verdict::Holds);
+  EXPECT_EQ(find("Assumption 5.3").verdict, design::Verdict::Holds);
+  EXPECT_EQ(find("Bound (5.24)").verdict, design::Verdict::Holds);
+  // (5.18) fails for k2 = 1: sup |d phi_2/d x21| = 1/(3 sqrt(3 c)) = 1.9245 at |x1| = |x21| = sqrt(c)
+  const auto& l = find("Lemma 5.1");
+  EXPECT_EQ(l.verdict, design::Verdict::Fails);
+  EXPECT_NEAR(l.margin, 1.0 - 1.0 / (3.0 * std::sqrt(3.0 * 0.01)), 1e-6);
+  EXPECT_FALSE(l.agrees);
+  // the error system has no classical regular form
+  EXPECT_EQ(find("Classical regular form (5.36)").verdict, design::Verdict::Fails);
+  EXPECT_TRUE(find("Classical regular form (5.36)").agrees);
+  // and with k2 = 3 > 1.9245 the Lemma holds
+  const VerifyReport ok = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"controller.k2=3"}));
+  for (const auto& c : ok.conditions)
+    if (c.id == "Lemma 5.1") {
+      EXPECT_EQ(c.verdict, design::Verdict::Holds);
+    }
+}
+
+TEST(Verify, FlagsABrokenDesignWithTheWorstPoint) {
+  // k2 = 0.9 < 1: det Gamma_G = k1 (k2 + x21 (c + x21^2)/(c + x1^2 + x21^2)^{3/2}) vanishes inside |x21| <= 1
+  const VerifyReport rep = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"controller.k2=0.9"}));
+  const ConditionReport* a52 = nullptr;
+  for (const auto& c : rep.conditions)
+    if (c.id == "Assumption 5.2") a52 = &c;
+  ASSERT_NE(a52, nullptr);
+  EXPECT_EQ(a52->verdict, design::Verdict::Fails);
+  EXPECT_FALSE(rep.all_hold());
+  // the reported worst point really makes Gamma_G singular
+  const Vecd<3> x(a52->worst_point[1].second, a52->worst_point[2].second, a52->worst_point[3].second);
+  const WmrGrfSigma sg{1.0, 0.9, 0.01};
+  const auto J = jacobian<3>([&](const auto& xa) { return sg(xa); }, x);
+  EXPECT_LT(std::abs(Matd<2, 2>(J * WmrGrfErrorSystem{}.G(0.0, x)).determinant()), 1e-6);
+}
+
+TEST(Involutivity, RobotErrorSystemsAreNotInvolutiveButALinearSystemIs) {
+  for (int k = 0; k < 50; ++k) {
+    const Vecd<3> x(uni(-2, 2), uni(-2, 2), uni(-3, 3));
+    EXPECT_GT(design::involutivity(WmrErrorSystem{0.25, 0.5}, 0.0, x).rank_gap, 0.1);  // (4.7)
+    EXPECT_GT(design::involutivity(WmrGrfErrorSystem{0.25, 0.5}, 0.0, x).rank_gap, 0.1);  // (5.36)
+    // (4.7): [g1, g2] = (0, 1, 0)
+    EXPECT_LT((design::involutivity(WmrErrorSystem{}, 0.0, x).brackets.col(0) - Vecd<3>(0, 1, 0)).norm(), 1e-14);
+  }
+  EXPECT_LT(design::involutivity(Linear{}, 0.0, Vecd<3>(0.3, -1, 2)).rank_gap, 1e-15);
+}
+
+// ---- a user system outside the thesis: only F, G, phi and the bounds ----
+namespace {
+/// x1' = x2 + (x1 + x2)(u + Phi) + Psi1,  x2' = x1^2 + (1 + (x1 + x2)^2)(u + Phi)
+/// sigma = x2 + x1 (K = 1, phi = x1): G1 = sigma vanishes on S only, so the
+/// system is in the generalised (not the classical) regular form; on S, x1' = -x1.
+struct UserSystem {
+  static constexpr int nx = 2, nu = 1;
+  template <class T> Vec<T, 2> F(double, const Vec<T, 2>& x) const { return Vec<T, 2>(x(1), x(0) * x(0)); }
+  template <class T> Mat<T, 2, 1> G(double, const Vec<T, 2>& x) const {
+    const T s = x(0) + x(1);
+    return Mat<T, 2, 1>(s, 1.0 + s * s);
+  }
+};
+struct UserSigma {
+  Vecd<1> K() const { return Vecd<1>(1.0); }
+  template <class T> Vec<T, 1> phi(const Vec<T, 2>& x) const { return Vec<T, 1>(x(0)); }
+  template <class T> Vec<T, 1> operator()(const Vec<T, 2>& x) const { return Vec<T, 1>(x(1) + x(0)); }
+};
+struct UserDelta {  // |Psi| <= 0.2 |x1|
+  template <class M, class X> double operator()(const M&, double, const X& x) const { return 0.2 * std::abs(x(0)); }
+};
+struct UserMu {  // |Phi| <= 0.5 + |x2|
+  template <class M, class X> double operator()(const M&, double, const X& x) const { return 0.5 + std::abs(x(1)); }
+};
+using UserSmc = GrfSmc<UserSystem, UserSigma, UserDelta, UserMu>;
+
+struct UserLoop {
+  using State = std::array<double, 2>;
+  UserSmc ctl;
+  std::vector<std::string> columns() const { return {"t", "x1", "x2", "sigma"}; }
+  void derivative(double t, const State& s, State& ds) const {
+    const Vecd<2> x(s[0], s[1]);
+    const auto r = ctl.compute(UserSystem{}, t, x);
+    const double Phi = 0.9 * (0.5 + std::abs(x(1))) * std::sin(7 * t);  // within mu
+    const double Psi = 0.9 * 0.2 * std::abs(x(0)) * std::cos(3 * t);    // within delta
+    const Vecd<2> d = UserSystem{}.F(t, x) + UserSystem{}.G(t, x) * (r.u(0) + Phi) + Vecd<2>(Psi, 0.0);
+    ds = {d(0), d(1)};
+  }
+  sim::LoopStatus sample(double, const State&) { return {}; }
+  sim::LoopStatus check(double, const State&) const { return {}; }
+  bool reached(double, const State& s) const { return std::abs(s[0] + s[1]) <= 0.011; }
+  void record(double t, const State& s, double* row) const {
+    row[0] = t;
+    row[1] = s[0];
+    row[2] = s[1];
+    row[3] = s[0] + s[1];
+  }
+};
+}  // namespace
+
+TEST(UserSystem, GeneralisedRegularFormOutsideTheThesis) {
+  static_assert(ControlAffineModel<UserSystem>);
+  UserLoop loop;
+  loop.ctl.eta = Vecd<1>(2.0);
+  loop.ctl.law = {SwitchingKind::UnitVectorBoundaryLayer, Vecd<1>(0.001)};
+  sim::SimConfig cfg;
+  cfg.T = 10.0;
+  cfg.output_dt = 0.01;
+  const auto r = sim::simulate(loop, {1.0, 0.5}, cfg);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_TRUE(r.reaching_time.has_value());
+  EXPECT_LE(*r.reaching_time, 1.5 / 2.0);  // ||sigma(0)||/eta
+  EXPECT_LT(std::hypot(r.at(r.rows - 1, 1), r.at(r.rows - 1, 2)), 1e-3);  // x -> 0 on S
+  // its design checks
+  auto model_at = [](double) { return UserSystem{}; };
+  design::SamplingOptions opt;
+  const auto d51 = design::check_definition_5_1<2, 1>(model_at, UserSigma{}, design::Box<2>{Vecd<2>(0, -3), Vecd<2>(1, 3)}, opt);
+  EXPECT_EQ(d51.verdict, design::Verdict::Holds);
+  const auto a52 = design::check_assumption_5_2<2, 1>(model_at, UserSigma{},
+                                                      design::Box<3>{Vecd<3>(0, -3, -3), Vecd<3>(1, 3, 3)}, opt);
+  EXPECT_EQ(a52.verdict, design::Verdict::Holds);
+  EXPECT_NEAR(a52.worst_margin, 0.75, 1e-6);  // Gamma_G = 1 + sigma + sigma^2 >= 3/4
+  // but a sliding function for which G1 does not vanish on S is flagged
+  const auto bad = design::check_definition_5_1<2, 1>(model_at, OtherSigma{}, design::Box<2>{Vecd<2>(0, -3), Vecd<2>(1, 3)}, opt);
+  EXPECT_EQ(bad.verdict, design::Verdict::Fails);
+  EXPECT_NEAR(std::abs(bad.worst_point(1)), 3.0, 1e-9);  // |G1| = |x1 + x2| = |x1| largest at the box edge
+}
+
+TEST(DcMotorCh5, SpeedLoopTracksAndItsDesignChecksHold) {
+  const auto c = run_scenario(load_case("dc-motor-ch5-constant", {}));
+  ASSERT_TRUE(c.result.ok());
+  EXPECT_LT(c.metrics["error_max_after_1s"].get<double>(), 1e-4);  // integral action: no steady error
+  EXPECT_LE(c.metrics["max_abs_u"].get<double>(), 12.0);
+  // steady state of (5.62): w = u/K_e, i = T_L/K_t
+  const auto& r = c.result;
+  EXPECT_NEAR(r.at(r.rows - 1, r.column("u_v")) / 1.04, r.at(r.rows - 1, r.column("w_m")), 1e-4);
+  const auto s = run_scenario(load_case("dc-motor-ch5-sine", {}));
+  ASSERT_TRUE(s.result.ok());
+  EXPECT_LT(s.metrics["error_max_after_1s"].get<double>(), 0.5);  // 3 rad/s amplitude at 0.5 Hz
+  EXPECT_TRUE(verify_scenario(load_case("dc-motor-ch5-sine", {})).all_hold());
+  // a PI far too aggressive for 100 Hz is flagged unstable
+  EXPECT_FALSE(verify_scenario(load_case("dc-motor-ch5-sine", {"pi.Kp=200"})).all_hold());
+}
