@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "registry.hpp"
+#include "wmr_ch5_loop.hpp"
 #include "smc/control/wmr_ch4.hpp"
 #include "smc/control/wmr_ch4_drive.hpp"
 
@@ -31,6 +32,31 @@ static void BM_FirmwareStep_100Hz(benchmark::State& st) {
 }
 BENCHMARK(BM_FirmwareStep_100Hz);
 
+static void BM_GrfControllerStep_5_27(benchmark::State& st) {
+  cases::WmrGrfController ctl;
+  ctl.sigma = WmrGrfSigma{1.0, 1.0, 0.01};
+  ctl.delta = WmrGrfDelta{5e-5};
+  ctl.eta = Vecd<2>::Constant(5.0);
+  ctl.law = {SwitchingKind::UnitVectorBoundaryLayer, Vecd<2>::Constant(0.01)};
+  const WmrGrfErrorSystem sys{0.8, 0.3};
+  Vecd<3> x(0.1, -0.2, 0.4);
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(x);
+    auto r = ctl.compute(sys, 0.0, x);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_GrfControllerStep_5_27);
+
+static void BM_Verify(benchmark::State& st, const char* name) {
+  const cases::Scenario sc = cases::load_case(name, {});
+  for (auto _ : st) {
+    auto rep = cases::verify_scenario(sc);
+    benchmark::DoNotOptimize(rep.conditions.size());
+  }
+}
+BENCHMARK_CAPTURE(BM_Verify, wmr_ch5_lemniscate_uncertain, "wmr-ch5-lemniscate-uncertain")->Unit(benchmark::kMillisecond);
+
 static void BM_CaseRun(benchmark::State& st, const char* name) {
   const cases::Scenario sc = cases::load_case(name, {});
   for (auto _ : st) {
@@ -40,4 +66,6 @@ static void BM_CaseRun(benchmark::State& st, const char* name) {
 }
 BENCHMARK_CAPTURE(BM_CaseRun, wmr_ch4_circle, "wmr-ch4-circle")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CaseRun, wmr_ch4_circle_hw, "wmr-ch4-circle-hw")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CaseRun, wmr_ch5_lemniscate_uncertain, "wmr-ch5-lemniscate-uncertain")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CaseRun, wmr_ch5_corner_uncertain, "wmr-ch5-corner-uncertain")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CaseRun, double_integrator_ideal, "double-integrator-ideal")->Unit(benchmark::kMillisecond);
