@@ -225,18 +225,14 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
     design::SamplingOptions o = opt;
     o.accept = -1e-12;
     o.reject = -1e-12;
-    const auto res = design::check_over_box<2>(
-        [&](const Vecd<2>& z) {
-          const double t = z(0);
-          const Vecd<1> x1(z(1));
-          const auto x2 = design::solve_surface<3, 2>(sg, x1);
-          if (!x2) return std::nan("");
-          const Vecd<3> x(z(1), (*x2)(0), (*x2)(1));
+    const auto res = design::check_on_surface<3, 2>(
+        sg, box,
+        [&](double t, const Vecd<3>& x) {
           const double F1s = model_at(t).F(t, x)(0);  // F1 on S (5.16)
-          const double s3 = Vm * std::sin(std::abs(z(1)) / (k2 * std::sqrt(c + z(1) * z(1)))) * std::abs(z(1));
-          return -s3 - z(1) * F1s;  // (5.22): dV/dx1 F1s <= -varsigma_3
+          const double s3 = Vm * std::sin(std::abs(x(0)) / (k2 * std::sqrt(c + x(0) * x(0)))) * std::abs(x(0));
+          return -s3 - x(0) * F1s;  // (5.22): dV/dx1 F1s <= -varsigma_3
         },
-        box, o);
+        o);
     rep.conditions.push_back(make_report("Assumption 5.3", "(5.22), (5.51)",
                                          "dV/dx1 F1^s(t, x1) <= -varsigma_3(|x1|) on S, V = x1^2/2, v_r(t) of the curve",
                                          res, tx1, "-varsigma_3 - dV/dx1 F1^s", "holds (5.51)", true));
@@ -248,16 +244,14 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
     design::SamplingOptions o = opt;
     o.accept = -1e-12;
     o.reject = -1e-12;
-    const auto res = design::check_over_box<2>(
-        [&](const Vecd<2>& z) {
-          const auto x2 = design::solve_surface<3, 2>(sg, Vecd<1>(z(1)));
-          if (!x2) return std::nan("");
-          const Vecd<3> x(z(1), (*x2)(0), (*x2)(1));
-          const double s = std::sin(z(1) / (k2 * std::sqrt(c + z(1) * z(1))));
+    const auto res = design::check_on_surface<3, 2>(
+        sg, box,
+        [&](double t, const Vecd<3>& x) {
+          const double s = std::sin(x(0) / (k2 * std::sqrt(c + x(0) * x(0))));
           const double gamma = std::sqrt(alpha) * s * s;  // (5.50)
-          return gamma - ctl.delta(model_at(z(0)), z(0), x);
+          return gamma - ctl.delta(model_at(t), t, x);
         },
-        box, o);
+        o);
     rep.conditions.push_back(make_report("Bound (5.24)", "(5.24), (5.50)",
                                          "delta(t, x)|_S <= gamma(x1): the mismatched bound on the surface",
                                          res, tx1, "gamma - delta on S", "holds (5.50)", true));

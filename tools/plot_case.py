@@ -67,6 +67,21 @@ def double_integrator(d, meta, run_dir):
     save(fig, run_dir, "fig3_6_phase.png")
 
 
+def xy_figure(d, meta, run_dir, fig_no, name, ref_label="reference $q_r$", robot_label="robot $q$"):
+    fig, ax = plt.subplots(figsize=(6.5, 6))
+    ax.plot(d["qrx"], d["qry"], "k--", lw=1.2, label=ref_label)
+    ax.plot(d["qx"], d["qy"], color="C0", label=robot_label)
+    ax.plot(d["qx"][0], d["qy"][0], "o", color="C3", label="robot start")
+    ax.plot(d["qrx"][0], d["qry"][0], "s", color="k", label="reference start")
+    ax.set_aspect("equal", "datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"Fig. {fig_no}: x-y plane [{title_of(meta)}]")
+    save(fig, run_dir, name)
+
+
 def wmr_ch4(d, meta, run_dir):
     fig, ax = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
     for a, col, lab in zip(ax, ("xe", "ye", "thetae"), ("$x_e$ (m)", "$y_e$ (m)", r"$\theta_e$ (rad)")):
@@ -77,18 +92,7 @@ def wmr_ch4(d, meta, run_dir):
     ax[-1].set_xlabel("t (s)")
     save(fig, run_dir, "fig4_11_errors.png")
 
-    fig, ax = plt.subplots(figsize=(6, 6))
-    ax.plot(d["qrx"], d["qry"], "k--", lw=1.2, label="reference $q_r$")
-    ax.plot(d["qx"], d["qy"], color="C0", label="robot $q$")
-    ax.plot(d["qx"][0], d["qy"][0], "o", color="C3", label="robot start")
-    ax.plot(d["qrx"][0], d["qry"][0], "s", color="k", label="reference start")
-    ax.set_aspect("equal", "datalim")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.grid(True)
-    ax.legend(loc="best")
-    ax.set_title(f"Fig. 4.12: x-y plane [{title_of(meta)}]")
-    save(fig, run_dir, "fig4_12_xy.png")
+    xy_figure(d, meta, run_dir, "4.12", "fig4_12_xy.png")
 
     hw = "wR" in d.dtype.names
     n = 4 if hw else 2
@@ -128,18 +132,8 @@ def wmr_ch5(d, meta, run_dir):
     p = meta.get("parameters", {})
     curve = p.get("reference.curve", "lemniscate")
     for fxy, ferr, fu in CH5_FIGURES.get(curve, [("5_1", "5_2", "5_3")]):
-        fig, ax = plt.subplots(figsize=(6.5, 6))
-        ax.plot(d["qrx"], d["qry"], "k--", lw=1.2, label="reference $q_r$ (5.34)")
-        ax.plot(d["qx"], d["qy"], color="C0", label="robot $q$ (5.33)")
-        ax.plot(d["qx"][0], d["qy"][0], "o", color="C3", label="robot start")
-        ax.plot(d["qrx"][0], d["qry"][0], "s", color="k", label="reference start")
-        ax.set_aspect("equal", "datalim")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.grid(True)
-        ax.legend(loc="best", fontsize=8)
-        ax.set_title(f"Fig. {fxy.replace('_', '.')}: x-y plane [{title_of(meta)}]")
-        save(fig, run_dir, f"fig{fxy}_xy.png")
+        xy_figure(d, meta, run_dir, fxy.replace("_", "."), f"fig{fxy}_xy.png",
+                  "reference $q_r$ (5.34)", "robot $q$ (5.33)")
 
         fig, ax = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
         for a, col, lab in zip(ax, ("x1", "x21", "x22"), ("$x_1$ (m)", "$x_{21}$ (m)", "$x_{22}$ (rad)")):

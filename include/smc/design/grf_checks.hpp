@@ -14,6 +14,25 @@
 
 namespace smc::design {
 
+/// A margin evaluated on the sliding surface S: for (t, x1) in the box,
+/// x2 = g(x1) solves sigma(x1, x2) = 0 by Newton (Lemma 5.1's g), and
+/// `margin(t, x)` is evaluated at x = (x1, g(x1)); a failed solve is not finite.
+template <int NX, int NU, class Sigma, class Margin>
+CheckResult<1 + NX - NU> check_on_surface(const Sigma& sigma, const Box<1 + NX - NU>& box,
+                                          const Margin& margin, const SamplingOptions& opt) {
+  constexpr int N1 = NX - NU;
+  return check_over_box<1 + N1>(
+      [&](const Vecd<1 + N1>& z) {
+        const Vecd<N1> x1 = z.template tail<N1>();
+        const auto x2 = solve_surface<NX, NU>(sigma, x1);
+        if (!x2) return std::nan("");
+        Vecd<NX> x;
+        x << x1, *x2;
+        return static_cast<double>(margin(z(0), x));
+      },
+      box, opt);
+}
+
 /// Definition 5.1. `model_at(t)` gives the model at time t; the box is over
 /// (t, x1). Margin: -||G1|| on S (holds when <= tol).
 template <int NX, int NU, class ModelAt, class Sigma>
@@ -23,18 +42,13 @@ CheckResult<1 + NX - NU> check_definition_5_1(const ModelAt& model_at, const Sig
   constexpr int N1 = NX - NU;
   opt.accept = -tol;
   opt.reject = -tol;
-  return check_over_box<1 + N1>(
-      [&](const Vecd<1 + N1>& z) {
-        const double t = z(0);
-        const Vecd<N1> x1 = z.template tail<N1>();
-        const auto x2 = solve_surface<NX, NU>(sigma, x1);
-        if (!x2) return std::nan("");
-        Vecd<NX> x;
-        x << x1, *x2;
+  return check_on_surface<NX, NU>(
+      sigma, box,
+      [&](double t, const Vecd<NX>& x) {
         const auto G = model_at(t).G(t, x);
-        return -Matd<N1, NU>(G.template topRows<N1>()).norm();
+        return -Matd<N1, NU>(G.template topRows<N1>()).norm();  // (5.11)
       },
-      box, opt);
+      opt);
 }
 
 /// Lemma 5.1's condition (5.18) with the Jacobian d phi/d x2 the proof uses.

@@ -11,6 +11,7 @@
 
 #include "smc/core/angle.hpp"
 #include "smc/core/types.hpp"
+#include "smc/model/wmr_error.hpp"
 
 namespace smc {
 
@@ -26,9 +27,7 @@ Mat<T, 3, 3> grf_rotation(const T& theta) {
 
 /// x = T(q) of (5.35), heading error wrapped to (-pi, pi].
 inline Vecd<3> grf_coordinates(const Vecd<3>& q, const Vecd<3>& qr) {
-  Vecd<3> x = grf_rotation(q(2)) * (qr - q);
-  x(2) = wrap_angle(x(2));
-  return x;
+  return rotated_pose_error(grf_rotation(q(2)), q, qr);
 }
 
 /// The error system (5.36), partitioned as (5.40)-(5.41): x1 = x(0), x2 = (x(1), x(2)).
