@@ -18,6 +18,7 @@ smc_test(test_sim test_sim.cpp)
 smc_test(test_cases test_cases.cpp)
 smc_test(test_scenario test_scenario.cpp)
 smc_test(test_grf test_grf.cpp)
+smc_test(test_design test_design.cpp)
 smc_test(test_cli test_cli.cpp)
 add_dependencies(test_cli smc)
 
