@@ -34,7 +34,7 @@ target_compile_options(smc_sim PRIVATE ${SMC_WARNINGS})
 set(SMC_CASES double-integrator-ideal double-integrator-bl wmr-ch4-circle wmr-ch4-circle-hw
     wmr-ch5-lemniscate-nominal wmr-ch5-lemniscate-uncertain wmr-ch5-corner-nominal
     wmr-ch5-corner-uncertain wmr-ch5-experiment-nominal wmr-ch5-experiment-uncertain
-    dc-motor-ch5-constant dc-motor-ch5-sine)
+    dc-motor-ch5-constant dc-motor-ch5-sine cstr ahs-platoon6 ahs-platoon)
 set(SMC_EMBEDDED ${PROJECT_BINARY_DIR}/generated/embedded_cases.cpp)
 set(SMC_CASE_FILES)
 foreach(c IN LISTS SMC_CASES)
@@ -50,7 +50,7 @@ add_custom_command(
   VERBATIM)
 add_library(smc_cases STATIC
   cases/scenario.cpp cases/registry.cpp cases/verify_report.cpp cases/double_integrator.cpp
-  cases/wmr_ch4.cpp cases/wmr_ch5.cpp cases/dc_motor.cpp
+  cases/wmr_ch4.cpp cases/wmr_ch5.cpp cases/dc_motor.cpp cases/platoon.cpp cases/cstr.cpp
   ${SMC_EMBEDDED})
 target_include_directories(smc_cases PUBLIC ${PROJECT_SOURCE_DIR}/cases)
 target_link_libraries(smc_cases PUBLIC smc_sim yaml-cpp)

@@ -11,7 +11,8 @@ namespace smc::cases {
 const std::vector<SystemDef>& systems() {
   static const std::vector<SystemDef> s = {double_integrator_system(), wmr_ch4_system(),
                                            wmr_ch4_hw_system(), wmr_ch5_system(),
-                                           dc_motor_system()};
+                                           dc_motor_system(), platoon_system(),
+                                           cstr_system()};
   return s;
 }
 
@@ -84,8 +85,9 @@ std::vector<ParamSpec> sim_params() {
   return {
       {"sim.mode", ParamType::Choice, "continuous | sampled (zero-order hold at sim.Ts)",
        {"continuous", "sampled"}, {}},
-      {"sim.solver", ParamType::Choice, "dopri5 (adaptive, rtol/atol) | rk4 (fixed step sim.h)",
-       {"dopri5", "rk4"}, {}},
+      {"sim.solver", ParamType::Choice,
+       "dopri5 (adaptive, rtol/atol) | rk4 (fixed step sim.h) | rosenbrock4 (stiff, autodiff Jacobian)",
+       {"dopri5", "rk4", "rosenbrock4"}, {}},
       {"sim.T", ParamType::Number, "final time", {}, positive("the run needs T > 0")},
       {"sim.Ts", ParamType::Number, "sampling period of the controller", {},
        positive("a sampling period Ts > 0")},
@@ -101,7 +103,9 @@ std::vector<ParamSpec> sim_params() {
 sim::SimConfig sim_config(const Scenario& sc) {
   sim::SimConfig c;
   c.mode = sc.text("sim.mode") == "sampled" ? sim::Mode::Sampled : sim::Mode::Continuous;
-  c.solver = sc.text("sim.solver") == "rk4" ? sim::Solver::Rk4Fixed : sim::Solver::Dopri5;
+  const std::string& solver = sc.text("sim.solver");
+  c.solver = solver == "rk4" ? sim::Solver::Rk4Fixed
+             : solver == "rosenbrock4" ? sim::Solver::Rosenbrock4 : sim::Solver::Dopri5;
   c.T = sc.number("sim.T");
   c.Ts = sc.number("sim.Ts");
   c.output_dt = sc.number("sim.output_dt");

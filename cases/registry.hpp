@@ -74,5 +74,7 @@ SystemDef wmr_ch4_system();
 SystemDef wmr_ch4_hw_system();
 SystemDef wmr_ch5_system();
 SystemDef dc_motor_system();
+SystemDef platoon_system();
+SystemDef cstr_system();
 
 }  // namespace smc::cases

@@ -19,6 +19,7 @@ smc_test(test_cases test_cases.cpp)
 smc_test(test_scenario test_scenario.cpp)
 smc_test(test_grf test_grf.cpp)
 smc_test(test_design test_design.cpp)
+smc_test(test_ch6 test_ch6.cpp)
 smc_test(test_cli test_cli.cpp)
 add_dependencies(test_cli smc)
 
@@ -26,3 +27,9 @@ add_test(NAME baremetal_cortex_m3
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/baremetal/check.sh ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/baremetal)
 set_tests_properties(baremetal_cortex_m3 PROPERTIES PASS_REGULAR_EXPRESSION "PASS: core")
+
+add_test(NAME decentralised_compile_fail
+         COMMAND ${CMAKE_COMMAND} -E env CXX=${CMAKE_CXX_COMPILER}
+                 bash ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/check.sh ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/compile_fail)
+set_tests_properties(decentralised_compile_fail PROPERTIES PASS_REGULAR_EXPRESSION "PASS: reading")

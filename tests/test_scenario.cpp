@@ -48,7 +48,7 @@ TEST(ParseNumber, DecimalsAndMultiplesOfPi) {
 }
 
 TEST(Scenario, EveryBuiltinCaseLoadsAndNamesItsSection) {
-  EXPECT_EQ(builtin_cases().size(), 12u);
+  EXPECT_EQ(builtin_cases().size(), 15u);
   for (const auto& c : builtin_cases()) {
     const Scenario sc = load_case(c.name, {});
     EXPECT_EQ(sc.case_name, c.name);

@@ -177,7 +177,78 @@ def dc_motor(d, meta, run_dir):
     save(fig, run_dir, f"fig5_8_motor_{kind}.png")
 
 
+def vehicles_in(d):
+    n = 0
+    while f"x{n + 1}1" in d.dtype.names:
+        n += 1
+    return n
+
+
+def platoon(d, meta, run_dir):
+    n = vehicles_in(d)
+    t = d["t"]
+    fig, ax = plt.subplots(3, 1, figsize=(7.5, 7.5), sharex=True)
+    for k, lab in enumerate(("$x_{i1}$ spacing error (m)", "$x_{i2}$ speed error (m/s)", "$x_{i3}$ (kN)")):
+        for i in range(1, n + 1):
+            ax[k].plot(t, d[f"x{i}{k + 1}"], lw=0.9, label=f"car {i}")
+        ax[k].set_ylabel(lab)
+        ax[k].grid(True)
+    ax[0].legend(fontsize=7, ncol=3)
+    ax[0].set_title(f"Fig. 6.3: states (6.62)-(6.64) [{title_of(meta)}]")
+    ax[-1].set_xlabel("t (s)")
+    save(fig, run_dir, "fig6_3_states.png")
+    for fig_no, col, ylab, name in (("6.4", "v", "speed (m/s)", "fig6_4_velocities.png"),
+                                    ("6.5", "f", "force f_i (N)", "fig6_5_forces.png"),
+                                    ("6.7", "u", "input u_i (N)", "fig6_7_inputs.png")):
+        fig, ax = plt.subplots(figsize=(7.5, 4.5))
+        for i in range(1, n + 1):
+            ax.plot(t, d[f"{col}{i}"], lw=0.9, label=f"car {i}")
+        ax.set_ylabel(ylab)
+        ax.set_xlabel("t (s)")
+        ax.grid(True)
+        ax.legend(fontsize=7, ncol=3)
+        ax.set_title(f"Fig. {fig_no} [{title_of(meta)}]")
+        save(fig, run_dir, name)
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for i in range(1, n + 1):
+        line, = ax.plot(t, d[f"gap{i}"], lw=0.9, label=f"gap {i}")
+        ax.plot(t, d[f"safe{i}"], "--", lw=0.8, color=line.get_color())
+    ax.set_ylabel("distance (m); dashed: safe distance (6.61)")
+    ax.set_xlabel("t (s)")
+    ax.grid(True)
+    ax.legend(fontsize=7, ncol=3)
+    ax.set_title(f"Fig. 6.6: gaps and safe distances [{title_of(meta)}]")
+    save(fig, run_dir, "fig6_6_gaps.png")
+
+
+def cstr(d, meta, run_dir):
+    t = d["t"]
+    fig, ax = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
+    for i in (1, 2, 3):
+        ax[0].plot(t, d[f"CA{i}"], label=f"$C_{{A{i}}}$")
+        ax[1].plot(t, d[f"T{i}"], label=f"$T_{i}$")
+    ax[0].set_ylabel("concentration (kmol/m$^3$)")
+    ax[1].set_ylabel("temperature (K)")
+    for a in ax:
+        a.grid(True)
+        a.legend(fontsize=8)
+    ax[0].set_title(f"Fig. 6.1: CSTR states (3.89)-(3.94) [{title_of(meta)}]")
+    ax[-1].set_xlabel("t (h)")
+    save(fig, run_dir, "fig6_1_states.png")
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for i in (1, 2, 3):
+        ax.plot(t, d[f"Q{i}"], label=f"$Q_{i}$")
+    ax.set_ylabel("heat rate Q_i (kJ/h)")
+    ax.set_xlabel("t (h)")
+    ax.grid(True)
+    ax.legend(fontsize=8)
+    ax.set_title(f"Fig. 6.2: control inputs (6.28) [{title_of(meta)}]")
+    save(fig, run_dir, "fig6_2_inputs.png")
+
+
 PLOTS = {
+    "cstr": cstr,
+    "ahs-platoon": platoon,
     "wmr-ch5": wmr_ch5,
     "dc-motor-ch5": dc_motor,
     "double-integrator": double_integrator,

@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   run->add_option("--out", out, "output folder")->capture_default_str();
   run->add_flag("--no-figures", no_figures, "do not draw figures");
+  long vehicles = 0;
+  run->add_option("--vehicles", vehicles, "platoon length N (same as --set platoon.vehicles=N)")
+      ->check(CLI::PositiveNumber);
 
   std::string vtarget = smc::app::kDefaultCase;
   std::vector<std::string> vsets;
@@ -49,7 +52,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (*list) return smc::app::list_command();
-  if (*run) return smc::app::run_command(target, sets, out, !no_figures);
+  if (*run) {
+    if (vehicles > 0) sets.push_back("platoon.vehicles=" + std::to_string(vehicles));
+    return smc::app::run_command(target, sets, out, !no_figures);
+  }
   if (*verify) return smc::app::verify_command(vtarget, vsets, vjson);
   return 2;
 }

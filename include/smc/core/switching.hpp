@@ -23,6 +23,12 @@ enum class SwitchingKind {
 /// Scalar sign function (3.44): sign(0) = 0.
 inline double sign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
 
+inline double value_of_scalar(double x) { return x; }
+template <class T>
+double value_of_scalar(const T& x) {
+  return value_of_scalar(x.value());
+}
+
 /// A switching law chosen at run time (per scenario). `eps` holds the
 /// boundary-layer widths: eps(0) for the unit-vector form, eps(k) per
 /// component for the element-wise and saturation forms.
@@ -30,6 +36,34 @@ template <int M>
 struct SwitchingLaw {
   SwitchingKind kind = SwitchingKind::Sign;
   Vecd<M> eps = Vecd<M>::Zero();
+
+  /// The law on any scalar type (autodiff included): the smooth laws are
+  /// differentiable; sign and unit vector use the value only.
+  template <class T>
+  Vec<T, M> apply(const Vec<T, M>& s) const {
+    using std::abs;
+    using std::sqrt;
+    Vec<T, M> out;
+    switch (kind) {
+      case SwitchingKind::ElementwiseBoundaryLayer:
+        for (int k = 0; k < M; ++k) out(k) = s(k) / (abs(s(k)) + eps(k));
+        return out;
+      case SwitchingKind::UnitVectorBoundaryLayer: {
+        T n2 = T(0.0);
+        for (int k = 0; k < M; ++k) n2 += s(k) * s(k);
+        const T den = sqrt(n2) + eps(0);
+        for (int k = 0; k < M; ++k) out(k) = s(k) / den;
+        return out;
+      }
+      default: {
+        Vecd<M> v;
+        for (int k = 0; k < M; ++k) v(k) = value_of_scalar(s(k));
+        const Vecd<M> w = (*this)(v);
+        for (int k = 0; k < M; ++k) out(k) = T(w(k));
+        return out;
+      }
+    }
+  }
 
   Vecd<M> operator()(const Vecd<M>& s) const {
     Vecd<M> out;

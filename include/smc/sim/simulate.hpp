@@ -31,10 +31,12 @@
 
 #include <boost/numeric/odeint.hpp>
 
+#include "smc/sim/rosenbrock4.hpp"
+
 namespace smc::sim {
 
 enum class Mode { Continuous, Sampled };
-enum class Solver { Dopri5, Rk4Fixed };
+enum class Solver { Dopri5, Rk4Fixed, Rosenbrock4 };
 
 enum class StopReason { Completed, LeftDomain, SingularControl, NonFinite, SolverFailure };
 
@@ -71,6 +73,7 @@ struct SimResult {
   std::vector<double> data;        // row-major, rows x columns.size()
   std::size_t rows = 0;
   long rhs_evaluations = 0;
+  long jacobian_evaluations = 0;
   long steps = 0;
   long samples = 0;
   double wall_seconds = 0.0;
@@ -91,6 +94,13 @@ concept ClosedLoop = requires(L& l, const L& cl, double t, const typename L::Sta
   { l.check(t, x) } -> std::same_as<LoopStatus>;   // domain, singularities
   { l.reached(t, x) } -> std::convertible_to<bool>;  // the case's reaching test
   l.record(t, x, row);                          // one output row
+};
+
+/// A loop that also gives the Jacobian d f/dx (row-major n x n) and d f/dt,
+/// for the stiff solver (Rosenbrock4).
+template <class L>
+concept StiffLoop = ClosedLoop<L> && requires(L& l, double t, const typename L::State& x, double* J, double* dfdt) {
+  l.jacobian(t, x, J, dfdt);
 };
 
 namespace detail {
@@ -169,6 +179,65 @@ SimResult simulate(Loop& loop, typename Loop::State x, const SimConfig& cfg) {
 
   double t = t0;
   double dt_guess = cfg.h;
+
+  // One segment [t, b] with a dense-output stepper (Dopri5 or Rosenbrock4):
+  // grid points from the dense output, checks after every accepted step,
+  // bisection to the first failing time. Returns false when the run stops.
+  auto dense_segment = [&](auto& stepper, auto system, auto to_s, auto from_s, double b,
+                           auto in_segment) -> bool {
+    auto sx = from_s(x);
+    stepper.initialize(sx, t, std::min(dt_guess, b - t));
+    auto si = sx;
+    State xi = x, xc = x;
+    auto state_at = [&](double tt, State& out) {
+      stepper.calc_state(tt, si);
+      to_s(si, out);
+    };
+    while (g < n_grid && in_segment(grid_t(g)) && grid_t(g) <= t + tiny) emit(grid_t(g++), x);
+    while (stepper.current_time() < b - tiny) {
+      std::pair<double, double> span;
+      try {
+        span = stepper.do_step(system);
+      } catch (const std::exception&) {  // odeint: step size adjustment failed
+        fail(LoopStatus{StopReason::SolverFailure, "the step size could not be adjusted", 0.0},
+             stepper.current_time());
+        return false;
+      }
+      ++res.steps;
+      const double t_old = span.first;
+      const double t_new = span.second;
+      dt_guess = stepper.current_time_step();
+      const double t_chk = std::min(t_new, b);
+      if (t_new > b) state_at(b, xc);
+      else to_s(stepper.current_state(), xc);
+      if (LoopStatus s = status_of(t_chk, xc); !s.ok()) {
+        double lo = t_old, hi = t_chk;
+        for (int it = 0; it < 60 && hi - lo > 1e-12 * std::max(1.0, std::abs(hi)); ++it) {
+          const double mid = 0.5 * (lo + hi);
+          state_at(mid, xi);
+          if (status_of(mid, xi).ok()) lo = mid;
+          else hi = mid;
+        }
+        state_at(hi, xi);
+        const LoopStatus sh = status_of(hi, xi);
+        while (g < n_grid && grid_t(g) < hi && in_segment(grid_t(g))) {
+          state_at(grid_t(g), xi);
+          emit(grid_t(g++), xi);
+        }
+        fail(sh.ok() ? s : sh, hi);
+        return false;
+      }
+      while (g < n_grid && in_segment(grid_t(g)) && grid_t(g) <= t_chk + tiny) {
+        const double tg = grid_t(g++);
+        state_at(std::min(tg, t_new), xi);
+        emit(tg, xi);
+      }
+      if (cfg.progress) cfg.progress(t_chk);
+    }
+    state_at(b, x);
+    t = b;
+    return true;
+  };
   // Checks at t0.
   if (cfg.mode == Mode::Sampled) {
     const LoopStatus s = loop.sample(t, x);
@@ -208,57 +277,55 @@ SimResult simulate(Loop& loop, typename Loop::State x, const SimConfig& cfg) {
         if (cfg.progress) cfg.progress(t);
       }
       t = b;
+    } else if (cfg.solver == Solver::Rosenbrock4) {
+      if constexpr (StiffLoop<Loop>) {
+        using UV = Eigen::VectorXd;
+        using UM = Eigen::MatrixXd;
+        const std::size_t n = x.size();
+        std::vector<double> Jbuf(n * n), dfbuf(n);
+        State a = x, da = x;
+        // Autonomous form: time is state n, tau' = 1. Odeint's rosenbrock4
+        // prints its d_i (time-derivative) coefficients to 4 digits, which costs
+        // accuracy on non-autonomous problems; with tau in the state they drop out.
+        const auto N1 = static_cast<Eigen::Index>(n) + 1;
+        auto sys = [&](const UV& xs, UV& dx, double) {
+          for (std::size_t k = 0; k < n; ++k) a[k] = xs[static_cast<Eigen::Index>(k)];
+          rhs(a, da, xs[N1 - 1]);
+          for (std::size_t k = 0; k < n; ++k) dx[static_cast<Eigen::Index>(k)] = da[k];
+          dx[N1 - 1] = 1.0;
+        };
+        auto jac = [&](const UV& xs, UM& J, double, UV& dfdt) {
+          for (std::size_t k = 0; k < n; ++k) a[k] = xs[static_cast<Eigen::Index>(k)];
+          loop.jacobian(xs[N1 - 1], a, Jbuf.data(), dfbuf.data());
+          ++res.jacobian_evaluations;
+          J.setZero();
+          dfdt.setZero();
+          for (std::size_t r = 0; r < n; ++r) {
+            J(static_cast<Eigen::Index>(r), N1 - 1) = dfbuf[r];  // d f / d tau
+            for (std::size_t c = 0; c < n; ++c)
+              J(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = Jbuf[r * n + c];
+          }
+        };
+        auto to_s = [n](const UV& u, State& out) {
+          for (std::size_t k = 0; k < n; ++k) out[k] = u[static_cast<Eigen::Index>(k)];
+        };
+        auto from_s = [n, &t](const State& in) {
+          UV u(static_cast<Eigen::Index>(n) + 1);
+          for (std::size_t k = 0; k < n; ++k) u[static_cast<Eigen::Index>(k)] = in[k];
+          u[static_cast<Eigen::Index>(n)] = t;
+          return u;
+        };
+        Rosenbrock4Dense stepper(cfg.atol, cfg.rtol);
+        if (!dense_segment(stepper, std::make_pair(sys, jac), to_s, from_s, b, in_segment)) goto done;
+      } else {
+        fail(LoopStatus{StopReason::SolverFailure, "rosenbrock4 needs a loop with a jacobian()", 0.0}, t);
+        goto done;
+      }
     } else {
       auto stepper = ode::make_dense_output(cfg.atol, cfg.rtol, ode::runge_kutta_dopri5<State>());
-      stepper.initialize(x, t, std::min(dt_guess, b - t));
-      State xi;
-      // a grid point at the segment start
-      while (g < n_grid && in_segment(grid_t(g)) && grid_t(g) <= t + tiny) emit(grid_t(g++), x);
-      while (stepper.current_time() < b - tiny) {
-        std::pair<double, double> span;
-        try {
-          span = stepper.do_step(rhs);
-        } catch (const std::exception&) {  // odeint: step size adjustment failed
-          fail(LoopStatus{StopReason::SolverFailure, "the step size could not be adjusted", 0.0},
-               stepper.current_time());
-          goto done;
-        }
-        ++res.steps;
-        const double t_old = span.first;
-        const double t_new = span.second;
-        dt_guess = stepper.current_time_step();
-        const State& xn = stepper.current_state();
-        const double t_chk = std::min(t_new, b);
-        State xc;
-        if (t_new > b) stepper.calc_state(b, xc);
-        else xc = xn;
-        if (LoopStatus s = status_of(t_chk, xc); !s.ok()) {
-          // locate the first failing time by bisection on the dense output
-          double lo = t_old, hi = t_chk;
-          for (int it = 0; it < 60 && hi - lo > 1e-12 * std::max(1.0, std::abs(hi)); ++it) {
-            const double mid = 0.5 * (lo + hi);
-            stepper.calc_state(mid, xi);
-            if (status_of(mid, xi).ok()) lo = mid;
-            else hi = mid;
-          }
-          stepper.calc_state(hi, xi);
-          const LoopStatus sh = status_of(hi, xi);
-          while (g < n_grid && grid_t(g) < hi && in_segment(grid_t(g))) {
-            stepper.calc_state(grid_t(g), xi);
-            emit(grid_t(g++), xi);
-          }
-          fail(sh.ok() ? s : sh, hi);
-          goto done;
-        }
-        while (g < n_grid && in_segment(grid_t(g)) && grid_t(g) <= t_chk + tiny) {
-          const double tg = grid_t(g++);
-          stepper.calc_state(std::min(tg, t_new), xi);
-          emit(tg, xi);
-        }
-        if (cfg.progress) cfg.progress(t_chk);
-      }
-      stepper.calc_state(b, x);
-      t = b;
+      auto same = [](const State& a, State& out) { out = a; };
+      auto copy = [](const State& a) { return a; };
+      if (!dense_segment(stepper, rhs, same, copy, b, in_segment)) goto done;
     }
     if (!last && cfg.mode == Mode::Sampled) {
       const LoopStatus s = loop.sample(t, x);

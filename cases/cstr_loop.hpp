@@ -1,0 +1,210 @@
+// Three-tank CSTR cascade with recycle, (3.89)-(3.94), Table 6.1, under the
+// decentralised SMC (6.28): spec/cases.md section 4, thesis 6.5.1.
+// Time in hours; Q_i in kJ/h. The closed loop is written once, templated on
+// the scalar, so that the stiff solver gets its Jacobian by autodiff.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "smc/control/decentralised_smc.hpp"
+#include "smc/core/autodiff.hpp"
+#include "smc/sim/simulate.hpp"
+
+namespace smc::cases {
+
+/// sqrt(a^2 + b^2 + ...) with a finite derivative at 0 (for the autodiff Jacobian).
+template <class S>
+S safe_sqrt(const S& v) {
+  using std::sqrt;
+  return sqrt(v + 1e-300);
+}
+
+struct CstrParams {  // Table 6.1
+  double F0[3] = {4.998, 30.0, 60.0}, V[3] = {1.0, 3.0, 9.0};
+  double T0[3] = {300.0, 300.0, 300.0}, CA0[3] = {4.0, 3.0, 2.0};
+  double dH[3] = {-5.0e4, -5.2e4, -5.4e4}, k0[3] = {3.0e6, 3.0e5, 3.0e5}, E[3] = {5.0e4, 7.53e4, 7.53e4};
+  double rho = 1000.0, cp = 0.231, R = 8.314;
+  double Fr = 94.998;  // = 0.5 F3
+  double Cs[3] = {1.8864, 2.0510, 1.8302}, Ts[3] = {432.8113, 422.1458, 427.8888};  // Table 6.2
+  int up[3] = {2, 0, 1};  // tank 1 is fed by the recycle from tank 3
+  double Fup(int i) const {
+    const double F1 = F0[0] + Fr, F2 = F1 + F0[1];
+    return i == 0 ? Fr : (i == 1 ? F1 : F2);
+  }
+  double a(int i) const { return -(F0[i] + Fup(i)) / V[i]; }  // A_i = a I, (6.37)-(6.39)
+  double b(int i) const { return 1.0 / (rho * cp * V[i]); }   // B_i = (0, b)
+  /// (3.89)-(3.94) for tank i: (C, T) own, (Cu, Tu) upstream, Q heat rate.
+  template <class S>
+  Vec<S, 2> tank(int i, const S& C, const S& T, const S& Cu, const S& Tu, const S& Q) const {
+    using std::exp;
+    S rate = S(0.0), heat = S(0.0);
+    for (int j = 0; j < 3; ++j) {
+      const S Rj = k0[j] * exp(-E[j] / (R * T)) * C;
+      rate += Rj;
+      heat += (-dH[j] / (rho * cp)) * Rj;
+    }
+    const double f0 = F0[i] / V[i], fu = Fup(i) / V[i];
+    return Vec<S, 2>(f0 * (CA0[i] - C) + fu * (Cu - C) - rate, f0 * (T0[i] - T) + fu * (Tu - T) + heat + Q / (rho * cp * V[i]));
+  }
+  /// Xi_ii(x_i) of (6.37)-(6.39), computed from the model (not the printed (6.40)-(6.45)).
+  template <class S>
+  Vec<S, 2> Xi_ii(int i, const Vec<S, 2>& x) const {
+    const int u = up[i];
+    const Vec<S, 2> f = tank<S>(i, S(Cs[i]) + x(0), S(Ts[i]) + x(1), S(Cs[u]), S(Ts[u]), S(0.0));
+    return f - a(i) * x;
+  }
+};
+
+/// sum_j Gamma^b_ji(t, z_i): [T Xi_ii(T^{-1} z)]^b plus the effect c z_i2 on the downstream tank.
+struct CstrKnown {
+  const CstrParams* p = nullptr;
+  int i = 0;
+  Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();
+  double c_down = 0.0;  // F/V of the downstream tank's inflow from this one
+  template <class S>
+  Vec<S, 1> operator()(double, const Vec<S, 2>& z) const {
+    const Vec<S, 2> x = Tinv.template cast<S>() * z;
+    const Vec<S, 2> g = T.template cast<S>() * p->Xi_ii<S>(i, x);
+    return Vec<S, 1>(g(1) + c_down * z(1));
+  }
+};
+/// rho_i of (6.46)-(6.47): a |x_i1| + b |x_i2|.
+struct CstrRho {
+  Matd<2, 2> Tinv = Matd<2, 2>::Identity();
+  double a = 0.0, b = 0.0;
+  template <class S>
+  S operator()(double, const Vec<S, 2>& z) const {
+    using std::abs;
+    const Vec<S, 2> x = Tinv.template cast<S>() * z;
+    return a * abs(x(0)) + b * abs(x(1));
+  }
+};
+/// The superposition parts assigned to each tank (spec/cases.md section 4).
+struct CstrMu {
+  int i = 0;
+  template <class S>
+  S operator()(double, const Vec<S, 2>& z) const {
+    using std::abs;
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    const S n = safe_sqrt(S(z(0) * z(0) + z(1) * z(1)));
+    if (i == 0) { const S s = sin(z(0)); return 0.5 * s * s * n; }
+    if (i == 1) return 6.0 * abs(z(0)) + 5.0 * abs(z(1)) + 0.7 * abs(z(1));
+    const S c = cos(z(0));
+    return 0.2 * c * c * n;
+  }
+};
+struct CstrZeta {
+  double base = 100.0, c = 0.0;
+  template <class S>
+  S operator()(double, const Vec<S, 2>& z) const {
+    using std::sqrt;
+    return base + c * safe_sqrt(S(z(0) * z(0) + z(1) * z(1)));
+  }
+};
+using CstrLaw = DecentralisedSmc<2, 1, CstrKnown, CstrRho, CstrMu, CstrZeta>;
+
+struct CstrLoop {
+  using State = std::array<double, 6>;  // (C_A1, T_1, C_A2, T_2, C_A3, T_3)
+  CstrParams p{};
+  std::array<CstrLaw, 3> laws{};
+  Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();
+  bool uncertain = true;
+  double eps = 0.01;
+
+  template <class S>
+  void closed_loop(double t, const S* s, S* ds, S* Q_out = nullptr) const {
+    using std::abs;
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    Vec<S, 2> x[3], z[3];
+    for (int i = 0; i < 3; ++i) {
+      x[i] = Vec<S, 2>(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]);
+      z[i] = T.template cast<S>() * x[i];
+    }
+    S Q[3];
+    for (int i = 0; i < 3; ++i) Q[i] = laws[static_cast<std::size_t>(i)].template control_of<S>(t, x[i])(0);  // (6.28): x_i only
+    if (Q_out)
+      for (int i = 0; i < 3; ++i) Q_out[i] = Q[i];
+    S phi[3] = {S(0.0), S(0.0), S(0.0)};
+    Vec<S, 2> psi[3] = {Vec<S, 2>::Zero(), Vec<S, 2>::Zero(), Vec<S, 2>::Zero()};
+    if (uncertain) {
+      phi[0] = 0.9 * (1000.0 * abs(x[0](0)) + 800.0 * abs(x[0](1))) * sin(60.0 * t);
+      phi[1] = 0.9 * (2000.0 * abs(x[1](0)) + 600.0 * abs(x[1](1))) * cos(85.0 * t);
+      S n[3];
+      for (int i = 0; i < 3; ++i) n[i] = safe_sqrt(S(z[i](0) * z[i](0) + z[i](1) * z[i](1)));
+      const S nz = safe_sqrt(S(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
+      const S s11 = sin(z[0](0)), c11 = cos(z[0](0)), c31 = cos(z[2](0));
+      const Vec<S, 2> d1(0.9 * 5.0 * s11 * s11 * nz * sin(40.0 * t), 0.9 * 0.5 * s11 * s11 * (n[0] + n[1] + n[2]) * cos(70.0 * t));
+      const Vec<S, 2> d2(S(0.0), 0.9 * (6.0 * abs(z[1](0)) + 5.0 * abs(z[1](1))) * sin(55.0 * t));
+      const Vec<S, 2> d3(0.9 * 2.0 * c31 * c31 * n[2] * cos(45.0 * t),
+                         0.9 * (0.2 * c11 * c11 * c31 * c31 * n[2] + 0.7 * abs(z[1](1))) * sin(95.0 * t));
+      psi[0] = Tinv.template cast<S>() * d1;  // psi_i = T_i^{-1} delta_i
+      psi[1] = Tinv.template cast<S>() * d2;
+      psi[2] = Tinv.template cast<S>() * d3;
+    }
+    for (int i = 0; i < 3; ++i) {
+      const int u = p.up[i];
+      const Vec<S, 2> f = p.tank<S>(i, s[2 * i], s[2 * i + 1], s[2 * u], s[2 * u + 1], Q[i] + phi[i]);  // (3.89)-(3.94)
+      ds[2 * i] = f(0) + psi[i](0);
+      ds[2 * i + 1] = f(1) + psi[i](1);
+    }
+  }
+
+  std::vector<std::string> columns() const {
+    return {"t", "CA1", "T1", "CA2", "T2", "CA3", "T3", "Q1", "Q2", "Q3", "sigma1", "sigma2", "sigma3", "x_norm"};
+  }
+  void derivative(double t, const State& s, State& ds) const { closed_loop<double>(t, s.data(), ds.data()); }
+  /// d f/dx by forward autodiff of the closed loop; d f/dt by central differences.
+  void jacobian(double t, const State& s, double* J, double* dfdt) const {
+    const auto xa = seed<6>(Eigen::Map<const Vecd<6>>(s.data()));
+    AD<6> xs[6], dx[6];
+    for (int k = 0; k < 6; ++k) xs[k] = xa(k);
+    closed_loop<AD<6>>(t, xs, dx);
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) J[r * 6 + c] = dx[r].derivatives()(c);
+    const double h = 1e-7 * std::max(1.0, std::abs(t));
+    State fp, fm;
+    derivative(t + h, s, fp);
+    derivative(t - h, s, fm);
+    for (int r = 0; r < 6; ++r) dfdt[r] = (fp[r] - fm[r]) / (2 * h);
+  }
+  sim::LoopStatus sample(double, const State&) { return {}; }
+  sim::LoopStatus check(double, const State& s) const {
+    for (int i = 0; i < 3; ++i) {
+      if (!(s[2 * i] >= 0.0)) return {sim::StopReason::LeftDomain, "D of 6.5.1: x_i1 >= -C_Ai^s (C_Ai >= 0)", s[2 * i]};
+      if (!(std::abs(s[2 * i + 1] - p.Ts[i]) <= 100.0))
+        return {sim::StopReason::LeftDomain, "D of 6.5.1: |x_i2| <= 100 K", 100.0 - std::abs(s[2 * i + 1] - p.Ts[i])};
+    }
+    return {};
+  }
+  double sigma(const State& s, int i) const {
+    return (T * Vecd<2>(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]))(1);  // sigma_i = z_i2 (6.13)
+  }
+  bool reached(double, const State& s) const {
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(sigma(s, i)) > eps) return false;
+    return true;
+  }
+  void record(double t, const State& s, double* row) const {
+    State ds;
+    double Q[3];
+    closed_loop<double>(t, s.data(), ds.data(), Q);
+    row[0] = t;
+    for (int k = 0; k < 6; ++k) row[1 + k] = s[k];
+    for (int i = 0; i < 3; ++i) row[7 + i] = Q[i];
+    double n2 = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      row[10 + i] = sigma(s, i);
+      n2 += std::pow(s[2 * i] - p.Cs[i], 2) + std::pow(s[2 * i + 1] - p.Ts[i], 2);
+    }
+    row[13] = std::sqrt(n2);
+  }
+};
+
+}  // namespace smc::cases

@@ -1,0 +1,218 @@
+// Highway platoon, decentralised SMC: spec/cases.md section 5, thesis 6.5.2.
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+#include <fmt/format.h>
+
+#include "platoon_loop.hpp"
+#include "registry.hpp"
+#include "smc/design/domain_check.hpp"
+#include "smc/design/linear.hpp"
+
+namespace smc::cases {
+
+namespace {
+
+using S = BoundTerm::Shape;
+
+/// The printed bounds of section 6.5.2 (thesis indices 1..6 -> 0..5).
+std::vector<BoundTerm> printed6_terms() {
+  auto a = [](int tgt, int src, S sh, double c, int k) { return BoundTerm{tgt - 1, src - 1, false, sh, c, k - 1}; };
+  auto b = [](int tgt, int src, S sh, double c, int k) { return BoundTerm{tgt - 1, src - 1, true, sh, c, k - 1}; };
+  auto bs = [](int tgt, int src, double c, int k1, int k2, double c2, int k3) {
+    return BoundTerm{tgt - 1, src - 1, true, S::AbsSumPlusAbs, c, k1 - 1, k2 - 1, c2, k3 - 1};
+  };
+  return {
+      // delta^a (mismatched, a-part)
+      a(1, 1, S::CosSqNorm, 0.01, 2), a(1, 2, S::SinSqNorm, 0.008, 1),
+      a(2, 2, S::CosSqNorm, 0.009, 1), a(2, 1, S::SinSqNorm, 0.016, 3), a(2, 3, S::CosSqNorm, 0.0096, 3),
+      a(3, 3, S::SinSqNorm, 0.008, 2), a(3, 1, S::CosSqNorm, 0.007, 1), a(3, 2, S::CosSqNorm, 0.011, 2),
+      a(3, 4, S::CosSqNorm, 0.0095, 2),
+      a(4, 4, S::CosSqNorm, 0.011, 1), a(4, 2, S::CosSqNorm, 0.012, 2), a(4, 3, S::CosSqNorm, 0.01, 1),
+      a(4, 5, S::CosSqNorm, 0.0078, 1),
+      a(5, 5, S::SinSqNorm, 0.012, 1), a(5, 2, S::CosSqNorm, 0.016, 3), a(5, 4, S::SinSqNorm, 0.009, 2),
+      a(5, 6, S::CosSqNorm, 0.0074, 3),
+      a(6, 6, S::SinSqNorm, 0.02, 3), a(6, 1, S::SinSqNorm, 0.0075, 3), a(6, 5, S::SinSqNorm, 0.012, 1),
+      // delta^b superposition parts mu_ij (6.27)
+      b(1, 1, S::CosSqNorm, 0.24, 2), b(1, 2, S::Abs, 0.192, 2),
+      b(2, 2, S::CosSqNorm, 0.18, 1), b(2, 1, S::SinSqNorm, 0.38, 3),
+      bs(3, 2, 0.2, 1, 2, 0.1, 3),
+      bs(4, 1, 0.3, 1, 3, 0.2, 2), bs(4, 5, 0.6, 1, 2, 0.4, 3),
+      bs(6, 2, 0.6, 1, 2, 0.4, 3),
+  };
+}
+
+/// nu_2 of the printed delta_2^b: 0.32 sin^2(z22) ||z1|| + 0.192 sin^2(z22 z33) ||z3||.
+double printed6_nu(std::size_t i, const std::vector<Vecd<3>>& z) {
+  if (i != 1) return 0.0;
+  return 0.32 * std::pow(std::sin(z[1](1)), 2) * z[0].norm() +
+         0.192 * std::pow(std::sin(z[1](1) * z[2](2)), 2) * z[2].norm();
+}
+
+/// The N-vehicle generalisation: each vehicle bounded by itself and its predecessor only.
+std::vector<BoundTerm> pattern_terms(std::size_t N) {
+  std::vector<BoundTerm> t;
+  for (std::size_t i = 0; i < N; ++i) {
+    const int v = static_cast<int>(i);
+    t.push_back({v, v, false, S::CosSqNorm, 0.01, 1});
+    t.push_back({v, v, true, S::CosSqNorm, 0.24, 1});
+    if (i > 0) {
+      t.push_back({v, v - 1, false, S::SinSqNorm, 0.008, 0});
+      t.push_back({v, v - 1, true, S::Abs, 0.192, 1});
+    }
+  }
+  return t;
+}
+
+const double kRhoA[6] = {20, 25, 30, 35, 40, 45}, kRhoB[6] = {80, 75, 70, 65, 60, 55};  // (6.66)-(6.71)
+const double kX1[6] = {1, 0.5, 1.5, 0.8, 1.2, 0.6}, kX2[6] = {1, -1, 0.5, -0.5, 1.5, -1.5};
+
+std::vector<ParamSpec> params() {
+  std::vector<ParamSpec> p = sim_params();
+  const std::vector<ParamSpec> own = {
+      {"vehicle.m", ParamType::Number, "mass m_i, kg", {}, positive("(3.96)")},
+      {"vehicle.A_p", ParamType::Number, "aerodynamic coefficient A_ip, N s^2/m^2", {}, nonnegative("(3.96)")},
+      {"vehicle.d", ParamType::Number, "constant friction d_i, N", {}, nonnegative("(3.96)")},
+      {"vehicle.kappa", ParamType::Number, "engine time constant kappa_i, s", {}, positive("(3.97)")},
+      {"vehicle.v0", ParamType::Number, "leader speed v_0 = v_d, m/s", {}, positive("(6.63)")},
+      {"spacing.xi_d0", ParamType::Number, "standstill distance of (6.61), m", {}, nonnegative("(6.61)")},
+      {"spacing.beta", ParamType::Number, "headway time of (6.61), s", {}, nonnegative("(6.61)")},
+      {"design.pole1", ParamType::Number, "sliding-mode pole 1 (real)", {}, [](double v) {
+         return v < 0 ? std::string() : std::string("must be < 0 (A_i1 of (6.7) must be Hurwitz)");
+       }},
+      {"design.pole2", ParamType::Number, "sliding-mode pole 2 (real)", {}, [](double v) {
+         return v < 0 ? std::string() : std::string("must be < 0 (A_i1 of (6.7) must be Hurwitz)");
+       }},
+      {"controller.eps", ParamType::Number, "boundary layer of sgn(z_i^b) in (6.28)", {},
+       positive("the boundary layer (3.45) needs eps > 0")},
+      {"platoon.vehicles", ParamType::Number, "number of following vehicles N", {},
+       [](double v) { return v >= 1 && v == std::floor(v) ? std::string() : std::string("must be an integer >= 1"); }},
+      {"platoon.bounds", ParamType::Choice, "printed6 (section 6.5.2, N = 6) | pattern (any N)", {"printed6", "pattern"}, {}},
+      {"platoon.record_vehicles", ParamType::Number, "vehicles with their own columns in trajectory.csv", {},
+       [](double v) { return v >= 0 && v == std::floor(v) ? std::string() : std::string("must be an integer >= 0"); }},
+      {"uncertainty.enabled", ParamType::Choice, "on: the realisation of cases.md; off", {"on", "off"}, {}},
+  };
+  p.insert(p.end(), own.begin(), own.end());
+  for (int i = 1; i <= 6; ++i)
+    p.push_back({fmt::format("design.Q{}", i), ParamType::Number, fmt::format("Q_{} = q I_2 of (6.15) (cycled for N > 6)", i), {},
+                 positive("(6.15) needs Q_i > 0")});
+  return p;
+}
+
+struct Design {
+  design::MatrixXd A, B, Tt, K, T, Az;
+  double q1 = 0, q2 = 0;
+};
+
+Design design_of(const PlatoonParams& pp, double p1, double p2) {
+  Design d;
+  d.A = design::MatrixXd(3, 3);
+  const double a12 = 2.0 * pp.Ap * pp.v0 / pp.m, a13 = 1000.0 / pp.m;
+  d.A << 0, 1 + pp.beta * a12, -pp.beta * a13, 0, -a12, a13, 0, 0, -1.0 / pp.kappa;  // (6.65)
+  d.B = design::MatrixXd(3, 1);
+  d.B << 0, 0, 1.0 / (1000.0 * pp.kappa);
+  d.q1 = pp.beta * pp.Ap / pp.m;  // errata: 0.15/1300
+  d.q2 = -pp.Ap / pp.m;
+  d.Tt = design::regular_form(d.B);
+  const design::MatrixXd At = d.Tt * d.A * d.Tt.inverse();
+  d.K = design::place(At.topLeftCorner(2, 2), At.topRightCorner(2, 1), {{p1, 0.0}, {p2, 0.0}});
+  d.T = design::sliding_transform(d.Tt, d.K);
+  d.Az = d.T * d.A * d.T.inverse();
+  return d;
+}
+
+void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
+  PlatoonParams& pp = L.p;
+  pp = PlatoonParams{sc.number("vehicle.m"), sc.number("vehicle.A_p"), sc.number("vehicle.d"), sc.number("vehicle.kappa"),
+                     sc.number("vehicle.v0"), sc.number("spacing.xi_d0"), sc.number("spacing.beta")};
+  L.N = static_cast<std::size_t>(sc.number("platoon.vehicles"));
+  const bool printed = sc.text("platoon.bounds") == "printed6";
+  if (printed && L.N != 6)
+    throw InputError(fmt::format("{}: platoon.bounds = printed6 are the bounds of six vehicles; use platoon.bounds = pattern for N = {}",
+                                 sc.values.at("platoon.bounds").where, L.N));
+  if (!design::is_controllable(design_of(pp, -1, -2).A, design_of(pp, -1, -2).B))
+    throw InputError(fmt::format("{}: (A_i, B_i) of (6.65) is not controllable (Assumption 6.1)", sc.source));
+  D = design_of(pp, sc.number("design.pole1"), sc.number("design.pole2"));
+  L.T = D.T;
+  L.Tinv = D.T.inverse();
+  L.terms = printed ? printed6_terms() : pattern_terms(L.N);
+  if (printed) L.nu = printed6_nu;
+  L.mu_out.assign(L.N, {});
+  for (const auto& t : L.terms)
+    if (t.b_part) L.mu_out[static_cast<std::size_t>(t.source)].push_back(t);
+  L.eps = sc.number("controller.eps");
+  L.uncertain = sc.text("uncertainty.enabled") == "on";
+  L.record_vehicles = static_cast<std::size_t>(sc.number("platoon.record_vehicles"));
+  L.laws.assign(L.N, PlatoonLaw{});
+  for (std::size_t i = 0; i < L.N; ++i) {
+    PlatoonLaw& w = L.laws[i];
+    w.T = L.T;
+    w.A3 = D.Az.block(2, 0, 1, 2);
+    w.A4 = D.Az.block(2, 2, 1, 1);
+    w.B2 = (D.T * D.B).block(2, 0, 1, 1);
+    w.offset = Vecd<1>(pp.Ap * pp.v0 * pp.v0 + pp.d);  // u_i = 220 + (6.28)
+    w.known = PlatoonKnown{L.T, L.Tinv, D.q1, D.q2, i + 1 < L.N};
+    w.rho = PlatoonRho{L.Tinv, kRhoA[i % 6], kRhoB[i % 6]};
+    w.mu = PlatoonMu{L.mu_out[i].data(), static_cast<int>(L.mu_out[i].size())};
+    w.zeta = PlatoonZeta{200.0, printed ? (i == 0 ? 0.32 : (i == 2 ? 0.192 : 0.0)) : 0.0};
+    w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(L.eps)};
+  }
+  L.finish_setup();
+}
+
+PlatoonLoop::State initial_state(const PlatoonLoop& L) {
+  PlatoonLoop::State s(3 * L.N);
+  for (std::size_t i = 0; i < L.N; ++i) {
+    const double x1 = kX1[i % 6], x2 = kX2[i % 6], x3 = 0.0;
+    const double v = x2 + L.p.v0;
+    s[3 * i] = x1 + L.p.xi_d0 + L.p.beta * v;
+    s[3 * i + 1] = v;
+    s[3 * i + 2] = 1000.0 * x3 + L.p.Ap * L.p.v0 * L.p.v0 + L.p.d;
+  }
+  return s;
+}
+
+}  // namespace
+
+SystemDef platoon_system() {
+  SystemDef d;
+  d.name = "ahs-platoon";
+  d.params = params();
+  d.run = [](const Scenario& sc, const Progress& progress) {
+    sim::SimConfig cfg = sim_config(sc);
+    cfg.progress = progress;
+    PlatoonLoop L;
+    Design D;
+    build(sc, L, D);
+    const auto x0 = initial_state(L);
+    CaseRun run;
+    run.result = sim::simulate(L, x0, cfg);
+    const auto& r = run.result;
+    auto& m = run.metrics;
+    m["K_i"] = {D.K(0, 0), D.K(0, 1)};
+    m["T_i"] = {{D.T(0, 0), D.T(0, 1), D.T(0, 2)}, {D.T(1, 0), D.T(1, 1), D.T(1, 2)}, {D.T(2, 0), D.T(2, 1), D.T(2, 2)}};
+    m["A_i1"] = {{D.Az(0, 0), D.Az(0, 1)}, {D.Az(1, 0), D.Az(1, 1)}};
+    m["vehicles"] = L.N;
+    if (r.rows) {
+      const auto xn = sim::column_values(r, "x_norm");
+      const auto t = sim::column_values(r, "t");
+      std::optional<double> settle;
+      for (std::size_t i = 0; i < r.rows; ++i)
+        if (xn[i] > 0.02 * xn[0]) settle = t[i];
+      // last grid time with ||x|| > 2% of ||x(0)||; null if that still holds at the end
+      m["settling_time_2pct"] = (settle && *settle >= t.back()) ? nlohmann::json(nullptr)
+                                : settle ? nlohmann::json(*settle) : nlohmann::json(0.0);
+      m["final_state_norm"] = xn.back();
+      m["max_abs_u"] = max_abs(r, {"max_abs_u"});
+      double mm = INFINITY;
+      for (double v : sim::column_values(r, "min_spacing_margin")) mm = std::min(mm, v);
+      m["min_spacing_margin"] = mm;
+    }
+    m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
+    m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.eps);
+    return run;
+  };
+  return d;
+}
+
+}  // namespace smc::cases

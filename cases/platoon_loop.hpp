@@ -1,0 +1,217 @@
+// The highway platoon of section 6.5.2: plant (3.95)-(3.97), design form
+// (6.65) (errata-corrected), decentralised SMC (6.28) per vehicle.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "smc/control/decentralised_smc.hpp"
+#include "smc/model/interconnected.hpp"
+#include "smc/sim/simulate.hpp"
+
+namespace smc::cases {
+
+/// One term of an interconnection bound: c * shape(z_source), contributing to
+/// the a- or b-part bound of subsystem `target` (0-based indices).
+struct BoundTerm {
+  enum class Shape { CosSqNorm, SinSqNorm, Abs, AbsSumPlusAbs };
+  int target = 0, source = 0;
+  bool b_part = false;
+  Shape shape = Shape::Abs;
+  double c = 0.0;
+  int k1 = 0, k2 = 0;  // components of z_source
+  double c2 = 0.0;
+  int k3 = 0;
+  template <class T>
+  T eval(const Vec<T, 3>& z) const {
+    using std::abs;
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    const T n = sqrt(z(0) * z(0) + z(1) * z(1) + z(2) * z(2));
+    switch (shape) {
+      case Shape::CosSqNorm: { const T cz = cos(z(k1)); return c * cz * cz * n; }
+      case Shape::SinSqNorm: { const T sz = sin(z(k1)); return c * sz * sz * n; }
+      case Shape::Abs: return c * abs(z(k1));
+      case Shape::AbsSumPlusAbs: return c * abs(z(k1) + z(k2)) + c2 * abs(z(k3));
+    }
+    return T(0.0);
+  }
+};
+
+struct PlatoonParams {
+  double m = 1300.0, Ap = 0.3, d = 100.0, kappa = 0.2, v0 = 20.0;
+  double xi_d0 = 1.0, beta = 0.5;  // (6.61)
+};
+
+/// Known effects of x_i, b-rows in z: Gamma^b_ii(z_i) + Gamma^b_(i+1)i(z_i).
+struct PlatoonKnown {
+  Matd<3, 3> T = Matd<3, 3>::Identity(), Tinv = Matd<3, 3>::Identity();
+  double q1 = 0.0, q2 = 0.0;  // Xi_ii = (q1 x2^2, q2 x2^2, 0)
+  bool has_follower = false;
+  template <class S>
+  Vec<S, 1> operator()(double, const Vec<S, 3>& z) const {
+    const Vec<S, 3> x = Tinv.template cast<S>() * z;
+    const S x2s = x(1) * x(1);
+    S g = T(2, 0) * q1 * x2s + T(2, 1) * q2 * x2s;  // [T Xi_ii]^b
+    if (has_follower) g += T(2, 0) * (-x(1));      // [T Xi_(i+1)i]^b, Xi = (-x_i2, 0, 0)
+    return Vec<S, 1>(g);
+  }
+};
+/// rho_i of (6.66)-(6.71): a |x1 + x2| + b |x3|, x = T^{-1} z.
+struct PlatoonRho {
+  Matd<3, 3> Tinv = Matd<3, 3>::Identity();
+  double a = 0.0, b = 0.0;
+  template <class S>
+  S operator()(double, const Vec<S, 3>& z) const {
+    using std::abs;
+    const Vec<S, 3> x = Tinv.template cast<S>() * z;
+    return a * abs(x(0) + x(1)) + b * abs(x(2));
+  }
+};
+/// sum_j mu_ji(t, z_i): the superposition terms whose source is this vehicle.
+struct PlatoonMu {
+  const BoundTerm* terms = nullptr;
+  int n = 0;
+  template <class S>
+  S operator()(double, const Vec<S, 3>& z) const {
+    S s = S(0.0);
+    for (int k = 0; k < n; ++k) s += terms[k].eval(z);
+    return s;
+  }
+};
+struct PlatoonZeta {
+  double base = 200.0, c = 0.0;
+  template <class S>
+  S operator()(double, const Vec<S, 3>& z) const {
+    using std::sqrt;
+    return base + c * sqrt(z(0) * z(0) + z(1) * z(1) + z(2) * z(2));
+  }
+};
+using PlatoonLaw = DecentralisedSmc<3, 1, PlatoonKnown, PlatoonRho, PlatoonMu, PlatoonZeta>;
+
+/// Closed loop with N vehicles; physical state (xi_i, v_i, f_i) per vehicle.
+struct PlatoonLoop {
+  using State = std::vector<double>;
+  std::size_t N = 6;
+  PlatoonParams p{};
+  Matd<3, 3> T = Matd<3, 3>::Identity(), Tinv = Matd<3, 3>::Identity();
+  std::vector<PlatoonLaw> laws;
+  std::vector<BoundTerm> terms;                    // all bound terms (a and b)
+  std::vector<std::vector<int>> terms_to;          // per target: term indices
+  std::vector<std::vector<BoundTerm>> mu_out;      // per source: its b-terms (for the laws)
+  std::function<double(std::size_t, const std::vector<Vecd<3>>&)> nu;  // coupling parts (may be empty)
+  bool uncertain = true;
+  double eps = 0.05;
+  std::size_t record_vehicles = 6;
+  // workspace (preallocated: no allocation per step)
+  mutable std::vector<double> xw, uw;
+  mutable std::vector<Vecd<3>> zw;
+
+  void finish_setup() {
+    terms_to.assign(N, {});
+    for (std::size_t k = 0; k < terms.size(); ++k) terms_to[static_cast<std::size_t>(terms[k].target)].push_back(static_cast<int>(k));
+    xw.assign(3 * N, 0.0);
+    uw.assign(N, 0.0);
+    zw.assign(N, Vecd<3>::Zero());
+  }
+  /// x of (6.62)-(6.64) from the physical state.
+  Vecd<3> x_of(const State& s, std::size_t i) const {
+    const double xi = s[3 * i], v = s[3 * i + 1], f = s[3 * i + 2];
+    return Vecd<3>(xi - (p.xi_d0 + p.beta * v), v - p.v0, (f - p.Ap * p.v0 * p.v0 - p.d) / 1000.0);
+  }
+  void fill_x(const State& s) const {
+    for (std::size_t i = 0; i < N; ++i) {
+      const Vecd<3> x = x_of(s, i);
+      for (int k = 0; k < 3; ++k) xw[3 * i + k] = x(k);
+      zw[i] = T * x;
+    }
+  }
+  void controls(double t) const {
+    decentralised_control<3, 1>(laws.data(), GlobalStateView<3>(xw.data(), N), t, uw.data());
+  }
+  double bound(std::size_t i, bool b_part) const {
+    double s = 0.0;
+    for (int k : terms_to[i])
+      if (terms[static_cast<std::size_t>(k)].b_part == b_part)
+        s += terms[static_cast<std::size_t>(k)].eval(zw[static_cast<std::size_t>(terms[static_cast<std::size_t>(k)].source)]);
+    if (b_part && nu) s += nu(i, zw);
+    return s;
+  }
+
+  std::vector<std::string> columns() const {
+    std::vector<std::string> c = {"t"};
+    for (std::size_t i = 1; i <= std::min(N, record_vehicles); ++i)
+      for (const char* n : {"1", "2", "3"}) c.push_back("x" + std::to_string(i) + n);
+    for (std::size_t i = 1; i <= std::min(N, record_vehicles); ++i)
+      for (const char* n : {"gap", "v", "f", "u", "sigma", "safe"}) c.push_back(n + std::to_string(i));
+    for (const char* n : {"x_norm", "max_abs_sigma", "min_spacing_margin", "max_abs_u"}) c.emplace_back(n);
+    return c;
+  }
+  void derivative(double t, const State& s, State& ds) const {
+    fill_x(s);
+    controls(t);
+    if (ds.size() != s.size()) ds.resize(s.size());
+    for (std::size_t i = 0; i < N; ++i) {
+      const double v = s[3 * i + 1], f = s[3 * i + 2];
+      const double v_prev = i == 0 ? p.v0 : s[3 * (i - 1) + 1];  // the leader drives at v0
+      double phi = 0.0;
+      Vecd<3> psi = Vecd<3>::Zero();
+      if (uncertain) {
+        const double ti = static_cast<double>(i);
+        phi = 0.9 * laws[i].rho(t, zw[i]) * std::sin(2.0 * t + ti);  // matched, i = 1.. -> i - 1
+        const double w = 1.0 + 0.3 * ti;
+        const double ba = bound(i, false), bb = bound(i, true);
+        const Vecd<3> delta(0.9 * ba * std::cos(w * t), 0.9 * ba * std::sin(w * t), 0.9 * bb * std::sin(1.5 * w * t + 0.5));
+        psi = Tinv * delta;  // mismatched, x-coordinates
+      }
+      const double vdot = (-p.Ap * v * v - p.d + f) / p.m + psi(1);          // (3.96)
+      ds[3 * i] = v - v_prev + psi(0) + p.beta * psi(1);                      // (3.95) as printed
+      ds[3 * i + 1] = vdot;
+      ds[3 * i + 2] = (-f + uw[i] + phi) / p.kappa + 1000.0 * psi(2);          // (3.97)
+    }
+  }
+  sim::LoopStatus sample(double, const State&) { return {}; }
+  sim::LoopStatus check(double, const State& s) const {
+    for (std::size_t i = 0; i < N; ++i) {
+      const double x2 = s[3 * i + 1] - p.v0;
+      if (!(std::abs(x2) < 20.0)) return {sim::StopReason::LeftDomain, "(6.72) |x_i2| < 20", 20.0 - std::abs(x2)};
+    }
+    return {};
+  }
+  bool reached(double, const State& s) const {
+    fill_x(s);
+    for (std::size_t i = 0; i < N; ++i)
+      if (std::abs(zw[i](2)) > eps) return false;
+    return true;
+  }
+  void record(double t, const State& s, double* row) const {
+    fill_x(s);
+    controls(t);
+    std::size_t c = 0;
+    row[c++] = t;
+    const std::size_t R = std::min(N, record_vehicles);
+    for (std::size_t i = 0; i < R; ++i)
+      for (int k = 0; k < 3; ++k) row[c++] = xw[3 * i + k];
+    double xn = 0.0, ms = 0.0, mm = INFINITY, mu = 0.0;
+    for (std::size_t i = 0; i < N; ++i) {
+      for (int k = 0; k < 3; ++k) xn += xw[3 * i + k] * xw[3 * i + k];
+      ms = std::max(ms, std::abs(zw[i](2)));
+      mm = std::min(mm, s[3 * i] - (p.xi_d0 + p.beta * s[3 * i + 1]));
+      mu = std::max(mu, std::abs(uw[i]));
+    }
+    for (std::size_t i = 0; i < R; ++i) {
+      const double safe = p.xi_d0 + p.beta * s[3 * i + 1];  // (6.61)
+      const double vals[] = {s[3 * i], s[3 * i + 1], s[3 * i + 2], uw[i], zw[i](2), safe};
+      for (double v : vals) row[c++] = v;
+    }
+    row[c++] = std::sqrt(xn);
+    row[c++] = ms;
+    row[c++] = mm;
+    row[c++] = mu;
+  }
+};
+
+}  // namespace smc::cases

@@ -1,0 +1,79 @@
+// Decentralised sliding mode control of interconnected systems, (6.28).
+//
+// In the coordinates z_i = T_i x_i of (6.6)-(6.7), z_i = (z_i^a, z_i^b),
+//   u_i = -B2^{-1} ( A_i3 z_a + A_i4 z_b + sum_j Gamma^b_ji(t, z_i) )
+//         -B2^{-1} sw(z_b) ( ||B2|| rho_i(t, z_i) + sum_j mu_ji(t, z_i) + zeta_i(t, z_i) )   (6.28)
+// Every term depends on (t, z_i) only: sum_j Gamma^b_ji(t, z_i) is the known
+// effect of x_i on all subsystems (b-rows), sum_j mu_ji the superposition
+// parts (6.27) of the bounds that x_i contributes; the coupling parts nu_i
+// are covered by zeta_i (Theorem 6.2's (6.29)).
+// No heap, no exceptions, no I/O.
+#pragma once
+
+#include <concepts>
+
+#include <Eigen/LU>
+
+#include "smc/control/switching_law.hpp"
+#include "smc/core/norms.hpp"
+#include "smc/core/types.hpp"
+#include "smc/model/interconnected.hpp"
+
+namespace smc {
+
+/// A decentralised law: u_i from (t, x_i) only.
+template <class L, int NX, int NU>
+concept LocalLaw = requires(const L& l, double t, const LocalState<NX>& xi) {
+  { l.control(t, xi) } -> std::convertible_to<Vecd<NU>>;
+};
+
+/// Apply one law per subsystem; the law sees LocalState only.
+template <int NX, int NU, class Law>
+void decentralised_control(const Law* laws, const GlobalStateView<NX>& x, double t, double* u_out) {
+  static_assert(LocalLaw<Law, NX, NU>,
+                "decentralised: the law of subsystem i may read only (t, x_i): it must be callable as "
+                "law.control(double t, const LocalState<NX>& x_i)");
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const Vecd<NU> u = laws[i].control(t, x.local(i));
+    for (int k = 0; k < NU; ++k) u_out[i * NU + k] = u(k);
+  }
+}
+
+/// Callables (t, z_i) -> value, templated on the scalar of z_i: `Known`
+/// returns Vec<S, NU> (sum_j Gamma^b_ji), `Rho`, `Mu`, `Zeta` return S.
+template <int NX, int NU, class Known, class Rho, class Mu, class Zeta>
+struct DecentralisedSmc {
+  static constexpr int NA = NX - NU;
+  Matd<NX, NX> T = Matd<NX, NX>::Identity();  // (6.6)
+  Matd<NU, NA> A3 = Matd<NU, NA>::Zero();    // rows of T A T^{-1} (6.7)
+  Matd<NU, NU> A4 = Matd<NU, NU>::Zero();
+  Matd<NU, NU> B2 = Matd<NU, NU>::Identity();
+  Vecd<NU> offset = Vecd<NU>::Zero();        // added to u_i (e.g. the platoon's 220 N)
+  Known known{};
+  Rho rho{};
+  Mu mu{};
+  Zeta zeta{};
+  SwitchingLaw<NU> law{};
+
+  Vecd<NX> z_of(const Vecd<NX>& x) const { return T * x; }
+  /// sigma_i = z_i^b (6.13)
+  Vecd<NU> sigma(const Vecd<NX>& x) const { return z_of(x).template tail<NU>(); }
+
+  /// (6.28) on any scalar type: double for the controller, autodiff for the
+  /// Jacobian a stiff solver needs. Takes x_i only.
+  template <class S>
+  Vec<S, NU> control_of(double t, const Vec<S, NX>& x) const {
+    const Vec<S, NX> z = T.template cast<S>() * x;
+    const Vec<S, NA> za = z.template head<NA>();
+    const Vec<S, NU> zb = z.template tail<NU>();
+    const Matd<NU, NU> B2inv = B2.inverse();
+    const S gain = spectral_norm(B2) * rho(t, z) + mu(t, z) + zeta(t, z);
+    const Vec<S, NU> inner = A3.template cast<S>() * za + A4.template cast<S>() * zb + known(t, z);
+    return offset.template cast<S>() - B2inv.template cast<S>() * inner -
+           B2inv.template cast<S>() * (law.apply(zb) * gain);  // (6.28)
+  }
+
+  Vecd<NU> control(double t, const LocalState<NX>& xi) const { return control_of<double>(t, xi.x()); }
+};
+
+}  // namespace smc

@@ -1,0 +1,48 @@
+// Interconnected systems (6.1): N subsystems with local states x_i in R^NX,
+//   x_i' = A_i x_i + B_i (u_i + phi_i) + sum_j Xi_ij(t, x_j) + psi_i(t, x).
+// The stacked state lives in one contiguous buffer; a decentralised
+// controller is handed a LocalState — x_i and nothing else. LocalState can
+// only be made by GlobalStateView::local(i), and it has no way to reach
+// another subsystem: reading x_j in the law of subsystem i does not compile.
+#pragma once
+
+#include <cstddef>
+
+#include "smc/core/types.hpp"
+
+namespace smc {
+
+template <int NX>
+class GlobalStateView;
+
+/// What the controller of subsystem i may see: its own state x_i.
+template <int NX>
+class LocalState {
+ public:
+  const Vecd<NX>& x() const { return x_; }
+  double operator()(int k) const { return x_(k); }
+  int index() const { return i_; }  // which subsystem this is (for per-subsystem parameters)
+
+ private:
+  LocalState(const double* p, int i) : x_(Eigen::Map<const Vecd<NX>>(p)), i_(i) {}
+  friend class GlobalStateView<NX>;
+  Vecd<NX> x_;
+  int i_;
+};
+
+/// The stacked state (x_1, ..., x_N) of an interconnected system, for the
+/// plant and the simulation — never handed to a decentralised law.
+template <int NX>
+class GlobalStateView {
+ public:
+  GlobalStateView(const double* p, std::size_t n) : p_(p), n_(n) {}
+  std::size_t size() const { return n_; }
+  Eigen::Map<const Vecd<NX>> sub(std::size_t i) const { return Eigen::Map<const Vecd<NX>>(p_ + NX * i); }
+  LocalState<NX> local(std::size_t i) const { return LocalState<NX>(p_ + NX * i, static_cast<int>(i)); }
+
+ private:
+  const double* p_;
+  std::size_t n_;
+};
+
+}  // namespace smc

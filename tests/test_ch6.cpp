@@ -1,0 +1,166 @@
+// Chapter 6: the CSTR cascade and the platoon under the decentralised SMC (6.28).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cstr_loop.hpp"
+#include "platoon_loop.hpp"
+#include "registry.hpp"
+#include "smc/sim/simulate.hpp"
+
+using namespace smc;
+using namespace smc::cases;
+
+TEST(Cstr, PlantWithoutHeatHasTheTable62Equilibrium) {
+  // Newton's method on (3.89)-(3.94) with Q_i = 0, started at Table 6.2
+  const CstrParams p{};
+  Vecd<6> s;
+  for (int i = 0; i < 3; ++i) s.segment<2>(2 * i) = Vecd<2>(p.Cs[i], p.Ts[i]);
+  const Vecd<6> table = s;
+  auto f = [&](const auto& v) {
+    using S = typename std::remove_cvref_t<decltype(v)>::Scalar;
+    Vec<S, 6> out;
+    for (int i = 0; i < 3; ++i) {
+      const int u = p.up[i];
+      out.template segment<2>(2 * i) = p.tank<S>(i, v(2 * i), v(2 * i + 1), v(2 * u), v(2 * u + 1), S(0.0));
+    }
+    return out;
+  };
+  for (int it = 0; it < 20; ++it) {
+    const auto vj = value_and_jacobian<6>(f, s);
+    s -= vj.jacobian.fullPivLu().solve(vj.value);
+  }
+  EXPECT_LT(Vecd<6>(f(s)).norm(), 1e-9);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(s(k), table(k), 1e-4) << k;  // Table 6.2 to its 4 decimals
+  // and the design form's numbers: A_1 = -99.996 I, B_1 = (0, 0.00433), Xi_13 = 94.998 I
+  EXPECT_NEAR(p.a(0), -99.996, 1e-9);
+  EXPECT_NEAR(p.a(1), -43.332, 1e-3);
+  EXPECT_NEAR(p.a(2), -21.111, 1e-3);
+  EXPECT_NEAR(1.0 / p.b(0), 231.0, 1e-9);  // rho c_p V_1; the printed 230.9469 is 1/0.00433 (B rounded)
+}
+
+TEST(Cstr, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
+  const auto sc = load_case("cstr", {});
+  // a loop exactly as the case builds it, through a run of zero length
+  CstrLoop L;
+  (void)sc;
+  const double Tm[4] = {1, 0, -0.1, 1};
+  L.T << Tm[0], Tm[1], Tm[2], Tm[3];
+  L.Tinv = L.T.inverse();
+  for (int i = 0; i < 3; ++i) {
+    auto& w = L.laws[static_cast<std::size_t>(i)];
+    w.T = L.T;
+    w.A4 = Matd<1, 1>(L.p.a(i));
+    w.B2 = Matd<1, 1>(L.p.b(i));
+    w.known = CstrKnown{&L.p, i, L.T, L.Tinv, L.p.Fup((i + 1) % 3) / L.p.V[(i + 1) % 3]};
+    w.rho = CstrRho{L.Tinv, 1000, 800};
+    w.mu = CstrMu{i};
+    w.zeta = CstrZeta{250, 0.5};
+    w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(0.01)};
+  }
+  CstrLoop::State s = {2.0, 436.0, 1.9, 419.0, 1.95, 430.0};
+  double J[36], dfdt[6];
+  L.jacobian(0.3, s, J, dfdt);
+  for (int c = 0; c < 6; ++c) {
+    CstrLoop::State sp = s, sm = s, fp, fm;
+    const double h = 1e-6 * std::max(1.0, std::abs(s[static_cast<std::size_t>(c)]));
+    sp[static_cast<std::size_t>(c)] += h;
+    sm[static_cast<std::size_t>(c)] -= h;
+    L.derivative(0.3, sp, fp);
+    L.derivative(0.3, sm, fm);
+    for (int r = 0; r < 6; ++r) {
+      const double fd = (fp[static_cast<std::size_t>(r)] - fm[static_cast<std::size_t>(r)]) / (2 * h);
+      EXPECT_NEAR(J[r * 6 + c], fd, 1e-5 * std::max(1.0, std::abs(fd))) << r << "," << c;
+    }
+  }
+}
+
+TEST(Cstr, ClosedLoopReachesAndConvergesWithTheStiffSolver) {
+  const auto run = run_scenario(load_case("cstr", {}));
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  ASSERT_TRUE(run.result.reaching_time.has_value());
+  EXPECT_LT(run.metrics["final_state_norm"].get<double>(), 1e-3);
+  EXPECT_GT(run.result.jacobian_evaluations, 0);
+  // the same run with the explicit solver agrees
+  const auto ex = run_scenario(load_case("cstr", {"sim.solver=dopri5"}));
+  ASSERT_TRUE(ex.result.ok());
+  ASSERT_EQ(ex.result.rows, run.result.rows);
+  double worst = 0.0;
+  for (const char* c : {"CA1", "T1", "CA2", "T2", "CA3", "T3"}) {
+    const std::size_t k = run.result.column(c);
+    for (std::size_t i = 0; i < run.result.rows; ++i)
+      worst = std::max(worst, std::abs(run.result.at(i, k) - ex.result.at(i, k)));
+  }
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_LT(run.result.steps * 10, ex.result.steps);  // and needs far fewer steps
+}
+
+TEST(Rosenbrock4, SolvesAStiffEquationToItsTolerance) {
+  // x' = -1e5 (x - cos t) - sin t, x(0) = 1: x = cos t
+  struct Stiff {
+    using State = std::array<double, 1>;
+    std::vector<std::string> columns() const { return {"t", "x"}; }
+    void derivative(double t, const State& x, State& dx) const { dx = {-1e5 * (x[0] - std::cos(t)) - std::sin(t)}; }
+    void jacobian(double t, const State&, double* J, double* dfdt) const {
+      J[0] = -1e5;
+      dfdt[0] = -1e5 * std::sin(t) - std::cos(t);
+    }
+    sim::LoopStatus sample(double, const State&) { return {}; }
+    sim::LoopStatus check(double, const State&) const { return {}; }
+    bool reached(double, const State&) const { return false; }
+    void record(double t, const State& x, double* row) const {
+      row[0] = t;
+      row[1] = x[0];
+    }
+  } loop;
+  sim::SimConfig c;
+  c.solver = sim::Solver::Rosenbrock4;
+  c.T = 10.0;
+  c.output_dt = 0.01;
+  c.rtol = 1e-8;
+  c.atol = 1e-10;
+  const auto r = sim::simulate(loop, {1.0}, c);
+  ASSERT_TRUE(r.ok());
+  double e = 0.0;
+  for (std::size_t i = 0; i < r.rows; ++i) e = std::max(e, std::abs(r.at(i, 1) - std::cos(r.at(i, 0))));
+  EXPECT_LT(e, 1e-4);  // on the grid: the 3rd-order dense output of rosenbrock4 sets this, not rtol
+  c.solver = sim::Solver::Dopri5;
+  const auto d = sim::simulate(loop, {1.0}, c);
+  EXPECT_LT(r.steps * 5, d.steps);  // the explicit method is limited by stability
+}
+
+TEST(Platoon6, DesignReachesTheSurfaceAndConverges) {
+  const auto run = run_scenario(load_case("ahs-platoon6", {}));
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  EXPECT_NEAR(run.metrics["K_i"][0].get<double>(), 13.0, 1e-6);
+  EXPECT_NEAR(run.metrics["K_i"][1].get<double>(), 20.788, 1e-3);  // printed 20.79
+  ASSERT_TRUE(run.result.reaching_time.has_value());
+  EXPECT_TRUE(run.metrics["in_domain"].get<bool>());
+  EXPECT_LT(run.metrics["final_state_norm"].get<double>(), 0.05);
+  EXPECT_TRUE(run.metrics["settling_time_2pct"].is_number());
+  EXPECT_TRUE(run.metrics["min_spacing_margin"].is_number());
+  // after reaching, every sliding variable stays in its boundary layer
+  const auto& r = run.result;
+  for (int i = 1; i <= 6; ++i) {
+    const std::size_t c = r.column("sigma" + std::to_string(i));
+    for (std::size_t k = 0; k < r.rows; ++k)
+      if (r.at(k, 0) > *r.reaching_time + 0.5) {
+        EXPECT_LE(std::abs(r.at(k, c)), 0.05) << i;
+      }
+  }
+}
+
+TEST(Platoon, ScalesToAThousandVehicles) {
+#if defined(__SANITIZE_ADDRESS__)
+  const std::string T = "sim.T=1";  // sanitizers are slow; the full run is in the default build
+#else
+  const std::string T = "sim.T=15";
+#endif
+  const auto run = run_scenario(load_case("ahs-platoon", {"platoon.vehicles=1000", T}));
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  EXPECT_EQ(run.metrics["vehicles"].get<int>(), 1000);
+  ASSERT_TRUE(run.result.reaching_time.has_value());
+  EXPECT_TRUE(run.metrics["in_domain"].get<bool>());
+  // the printed6 bounds are for six vehicles only
+  EXPECT_THROW(run_scenario(load_case("ahs-platoon6", {"platoon.vehicles=7"})), InputError);
+}
