@@ -69,3 +69,25 @@ BENCHMARK_CAPTURE(BM_CaseRun, wmr_ch4_circle_hw, "wmr-ch4-circle-hw")->Unit(benc
 BENCHMARK_CAPTURE(BM_CaseRun, wmr_ch5_lemniscate_uncertain, "wmr-ch5-lemniscate-uncertain")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CaseRun, wmr_ch5_corner_uncertain, "wmr-ch5-corner-uncertain")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CaseRun, double_integrator_ideal, "double-integrator-ideal")->Unit(benchmark::kMillisecond);
+
+// Platoon cost against N: wall time per simulated second over the first
+// 5 ms (the busiest part: every vehicle reaches its surface then).
+static void BM_PlatoonPerSimulatedSecond(benchmark::State& st) {
+  const long N = st.range(0);
+  const double T = 0.005;
+  const cases::Scenario sc = cases::load_case(
+      "ahs-platoon", {"platoon.vehicles=" + std::to_string(N), "platoon.record_vehicles=0",
+                      "sim.T=" + std::to_string(T), "sim.output_dt=" + std::to_string(T)});
+  double wall = 0.0;
+  long steps = 0;
+  for (auto _ : st) {
+    auto run = cases::run_scenario(sc);
+    wall += run.result.wall_seconds;
+    steps += run.result.steps;
+    benchmark::DoNotOptimize(run.result.rows);
+  }
+  const double it = static_cast<double>(st.iterations());
+  st.counters["s_per_sim_s"] = wall / it / T;
+  st.counters["us_per_vehicle_step"] = 1e6 * wall / static_cast<double>(steps) / static_cast<double>(N);
+}
+BENCHMARK(BM_PlatoonPerSimulatedSecond)->RangeMultiplier(10)->Range(10, 100000)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -162,7 +162,8 @@ struct PlatoonLoop {
       if (uncertain) {
         const double ti = static_cast<double>(i);
         phi = 0.9 * laws[i].rho(t, zw[i]) * std::sin(2.0 * t + ti);  // matched, i = 1.. -> i - 1
-        const double w = 1.0 + 0.3 * ti;
+        // w_i = 1 + 0.3 (i - 1) for the six cars; cycled beyond six (docs/cases.md)
+        const double w = 1.0 + 0.3 * static_cast<double>(i % 6);
         const double ba = bound(i, false), bb = bound(i, true);
         const Vecd<3> delta(0.9 * ba * std::cos(w * t), 0.9 * ba * std::sin(w * t), 0.9 * bb * std::sin(1.5 * w * t + 0.5));
         psi = Tinv * delta;  // mismatched, x-coordinates
