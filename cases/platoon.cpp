@@ -6,6 +6,7 @@
 
 #include "platoon_loop.hpp"
 #include "registry.hpp"
+#include "smc/design/decentralised_checks.hpp"
 #include "smc/design/domain_check.hpp"
 #include "smc/design/linear.hpp"
 
@@ -172,6 +173,157 @@ PlatoonLoop::State initial_state(const PlatoonLoop& L) {
   return s;
 }
 
+VerifyReport verify_platoon(const Scenario& sc) {
+  PlatoonLoop L;
+  Design D;
+  build(sc, L, D);
+  if (L.N != 6)
+    throw InputError(fmt::format("{}: smc verify searches a fixed 12-dimensional domain: it needs platoon.vehicles = 6, not {}",
+                                 sc.source, L.N));
+  VerifyReport rep;
+  rep.domain = "(6.72) on the sliding surface: |z_i2| = |x_i2| < 20, z_i1 over one period [-pi, pi] (the bounds are periodic in it)";
+  design::SamplingOptions opt;
+  {
+    Eigen::JacobiSVD<design::MatrixXd> svd(design::ctrb(D.A, D.B));
+    ConditionReport c;
+    c.id = "Assumption 6.1";
+    c.equation = "(6.65)";
+    c.statement = "(A_i, B_i) controllable and rank B_i = 1 (the same for every car)";
+    c.verdict = design::is_controllable(D.A, D.B) ? design::Verdict::Holds : design::Verdict::Fails;
+    c.margin = svd.singularValues()(2) / svd.singularValues()(0);
+    c.margin_meaning = "sigma_min / sigma_max of ctrb(A_i, B_i)";
+    c.thesis_claim = "holds (Assumption 6.1)";
+    c.agrees = c.verdict == design::Verdict::Holds;
+    rep.conditions.push_back(c);
+  }
+  const design::MatrixXd A1 = D.Az.topLeftCorner(2, 2);
+  std::vector<Matd<2, 2>> P(6);
+  std::vector<double> q(6), normP(6);
+  const double printedP11[6] = {1577.27, 369.08, 36.28, 2.05, 0.079, 0.016};
+  for (int i = 0; i < 6; ++i) {
+    q[static_cast<std::size_t>(i)] = sc.number(fmt::format("design.Q{}", i + 1));
+    const design::MatrixXd Q = q[static_cast<std::size_t>(i)] * design::MatrixXd::Identity(2, 2);
+    const design::MatrixXd Pm = design::lyap(A1, Q);
+    P[static_cast<std::size_t>(i)] = Pm;
+    normP[static_cast<std::size_t>(i)] = spectral_norm<2, 2>(Pm);
+    const double res = (A1.transpose() * Pm + Pm * A1 + Q).norm() / Q.norm();
+    const double lmin = Eigen::SelfAdjointEigenSolver<design::MatrixXd>(Pm).eigenvalues().minCoeff();
+    ConditionReport c;
+    c.id = fmt::format("Lyapunov (6.15), car {}", i + 1);
+    c.equation = "(6.15)";
+    c.statement = fmt::format("A_i1^T P_i + P_i A_i1 = -Q_i, Q_i = {} I, P_i > 0", q[static_cast<std::size_t>(i)]);
+    c.verdict = lmin > 0 && res < 1e-10 ? design::Verdict::Holds : design::Verdict::Fails;
+    c.margin = lmin;
+    c.margin_meaning = fmt::format("lambda_min(P_i); P_i = [[{:.5g}, {:.5g}], [{:.5g}, {:.5g}]], relative residual {:.2g}",
+                                   Pm(0, 0), Pm(0, 1), Pm(1, 0), Pm(1, 1), res);
+    c.thesis_claim = fmt::format("printed P_{}(1,1) = {}", i + 1, printedP11[i]);
+    c.agrees = std::abs(Pm(0, 0) - printedP11[i]) <= 0.01 * printedP11[i] + 0.001;
+    if (!c.agrees) {
+      const design::MatrixXd Pt = design::lyap(A1.transpose(), Q);
+      c.note = fmt::format("the printed P_i solve the transposed equation A_i1 P + P A_i1^T = -Q_i (MATLAB's lyap(A, Q)): "
+                           "that gives P(1,1) = {:.6g}, P(1,2) = {:.6g}",
+                           Pt(0, 0), Pt(0, 1));
+    }
+    rep.conditions.push_back(c);
+  }
+  // Theorem 6.1 over z^a = (z_i1, z_i2), i = 1..6 (z_i3 = 0 on S)
+  {
+    const PlatoonParams pp = L.p;
+    const Matd<3, 3> Tinv = L.Tinv, T = L.T;
+    auto gamma_ii = [&](const auto& za) {  // [T Xi_ii(T^{-1}(z_a, 0))]^a
+      using Sc = typename std::remove_cvref_t<decltype(za)>::Scalar;
+      const Vec<Sc, 3> x = Tinv.template cast<Sc>() * Vec<Sc, 3>(za(0), za(1), Sc(0.0));
+      const Vec<Sc, 3> xi(D.q1 * x(1) * x(1), D.q2 * x(1) * x(1), Sc(0.0));
+      const Vec<Sc, 3> z = T.template cast<Sc>() * xi;
+      return Vec<Sc, 2>(z(0), z(1));
+    };
+    auto gamma_prev = [&](const auto& za) {  // [T Xi_i(i-1)(T^{-1}(z_(i-1)^a, 0))]^a, Xi = (-x_(i-1)2, 0, 0)
+      using Sc = typename std::remove_cvref_t<decltype(za)>::Scalar;
+      const Vec<Sc, 3> x = Tinv.template cast<Sc>() * Vec<Sc, 3>(za(0), za(1), Sc(0.0));
+      const Vec<Sc, 3> z = T.template cast<Sc>() * Vec<Sc, 3>(-x(1), Sc(0.0), Sc(0.0));
+      return Vec<Sc, 2>(z(0), z(1));
+    };
+    (void)pp;
+    Vecd<12> lo, hi;
+    for (int i = 0; i < 6; ++i) {
+      lo(2 * i) = -kPi;
+      hi(2 * i) = kPi;
+      lo(2 * i + 1) = -20.0;
+      hi(2 * i + 1) = 20.0;
+    }
+    design::SamplingOptions o = opt;
+    o.accept = 1e-9;
+    o.reject = 0.0;
+    auto sym_norm = [](const Matd<2, 2>& Pi, const Matd<2, 2>& G) {
+      return spectral_norm<2, 2>(Matd<2, 2>(Pi * G + G.transpose() * Pi));
+    };
+    const auto res = design::check_over_box<12>(
+        [&](const Vecd<12>& za) {
+          std::vector<Vecd<3>> z(6);
+          for (int i = 0; i < 6; ++i) z[static_cast<std::size_t>(i)] = Vecd<3>(za(2 * i), za(2 * i + 1), 0.0);
+          Eigen::MatrixXd M = Eigen::MatrixXd::Zero(6, 6);
+          for (int i = 0; i < 6; ++i) {
+            const std::size_t ui = static_cast<std::size_t>(i);
+            // gamma_ij: the coefficient of ||z_j|| in the terms (target i, source j)
+            for (const auto& t : L.terms) {
+              if (t.b_part || t.target != i) continue;
+              const Vecd<3>& zj = z[static_cast<std::size_t>(t.source)];
+              const double n = zj.norm();
+              const double coef = n > 0 ? t.eval(zj) / n : t.c;  // c f(z_j) for the ||z_j||-proportional shapes
+              M(i, t.source) -= 2.0 * normP[ui] * coef;
+            }
+            const Matd<2, 2> Gii = design::mean_value_jacobian<2>(gamma_ii, Vecd<2>(za(2 * i), za(2 * i + 1)));
+            M(i, i) += q[ui] - sym_norm(P[ui], Gii);  // lambda_min(Q_i) - varsigma_ii
+            if (i > 0) {
+              const Matd<2, 2> G = design::mean_value_jacobian<2>(gamma_prev, Vecd<2>(za(2 * i - 2), za(2 * i - 1)));
+              M(i, i - 1) -= sym_norm(P[ui], G);  // varsigma_i(i-1)
+            }
+          }
+          return design::theorem61_margin(M);
+        },
+        design::Box<12>{lo, hi}, o);
+    std::vector<std::string> names;
+    for (int i = 1; i <= 6; ++i) {
+      names.push_back(fmt::format("z{}1", i));
+      names.push_back(fmt::format("z{}2", i));
+    }
+    rep.conditions.push_back(make_report("Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain", res,
+                                         names, "lambda_min((M + M^T)/2)",
+                                         "holds in T(D_1 x ... x D_6) (section 6.5.2)", true,
+                                         "Gamma~ by the mean-value form (6.19); gamma_ij from the printed delta^a bounds (Lemma 6.1)"));
+  }
+  // Theorem 6.2 (6.29)
+  {
+    Vecd<18> lo, hi;
+    for (int i = 0; i < 6; ++i) {
+      lo.segment<3>(3 * i) = Vecd<3>(-kPi, -20.0, -kPi);
+      hi.segment<3>(3 * i) = Vecd<3>(kPi, 20.0, kPi);
+    }
+    design::SamplingOptions o = opt;
+    o.accept = 1e-9;
+    o.reject = 0.0;
+    const auto res = design::check_over_box<18>(
+        [&](const Vecd<18>& zz) {
+          std::vector<Vecd<3>> z(6);
+          double zeta = 0.0, nu = 0.0;
+          for (std::size_t i = 0; i < 6; ++i) z[i] = zz.segment<3>(3 * static_cast<Eigen::Index>(i));
+          for (std::size_t i = 0; i < 6; ++i) {
+            zeta += L.laws[i].zeta(0.0, z[i]);
+            if (L.nu) nu += L.nu(i, z);
+          }
+          return zeta - nu;
+        },
+        design::Box<18>{lo, hi}, o);
+    std::vector<std::string> names;
+    for (int i = 1; i <= 6; ++i)
+      for (int k = 1; k <= 3; ++k) names.push_back(fmt::format("z{}{}", i, k));
+    rep.conditions.push_back(make_report("Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) (nu_2 of the printed delta_2^b)",
+                                         res, names, "sum zeta - sum nu", "satisfied (\"(8.35)\" in the text means (6.29))",
+                                         true, "z_i1, z_i3 over one period: nu_2 depends on them through sin^2 only; it is linear in ||z_1||, ||z_3||, which the zeta_i outgrow"));
+  }
+  return rep;
+}
+
 }  // namespace
 
 SystemDef platoon_system() {
@@ -212,6 +364,7 @@ SystemDef platoon_system() {
     m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.eps);
     return run;
   };
+  d.verify = verify_platoon;
   return d;
 }
 

@@ -164,3 +164,38 @@ TEST(Platoon, ScalesToAThousandVehicles) {
   // the printed6 bounds are for six vehicles only
   EXPECT_THROW(run_scenario(load_case("ahs-platoon6", {"platoon.vehicles=7"})), InputError);
 }
+
+TEST(VerifyCh6, CstrFindings) {
+  const VerifyReport rep = verify_scenario(load_case("cstr", {}));
+  int fails61 = 0;
+  for (const auto& c : rep.conditions) {
+    if (c.id.rfind("Assumption 6.1", 0) == 0) fails61 += c.verdict == design::Verdict::Fails;  // A_i = a_i I
+    if (c.id.rfind("Lyapunov", 0) == 0) {
+      EXPECT_EQ(c.verdict, design::Verdict::Holds);
+      EXPECT_GT(c.margin, 0.0);  // the printed P_i < 0 cannot solve (6.15)
+    }
+    if (c.id == "Theorem 6.1" || c.id == "Theorem 6.2") {
+      EXPECT_EQ(c.verdict, design::Verdict::Holds) << c.id;
+    }
+  }
+  EXPECT_EQ(fails61, 3);
+}
+
+TEST(VerifyCh6, PlatoonFindingsAndTheTransposedLyapunovEquation) {
+  const VerifyReport rep = verify_scenario(load_case("ahs-platoon6", {}));
+  for (const auto& c : rep.conditions) {
+    if (c.id == "Assumption 6.1" || c.id == "Theorem 6.1" || c.id == "Theorem 6.2") {
+      EXPECT_EQ(c.verdict, design::Verdict::Holds) << c.id;
+    }
+    if (c.id == "Lyapunov (6.15), car 1") {
+      EXPECT_FALSE(c.agrees);
+      EXPECT_NE(c.note.find("1577.27"), std::string::npos) << c.note;  // printed P_1(1,1), from A P + P A^T = -Q
+    }
+  }
+  // a far smaller Q_1 breaks Theorem 6.1: car 2's coupling to car 1 then dominates
+  const VerifyReport bad = verify_scenario(load_case("ahs-platoon6", {"design.Q1=1"}));
+  bool t61_fails = false;
+  for (const auto& c : bad.conditions)
+    if (c.id == "Theorem 6.1") t61_fails = c.verdict == design::Verdict::Fails;
+  EXPECT_TRUE(t61_fails);
+}
