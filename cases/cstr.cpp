@@ -196,17 +196,7 @@ SystemDef cstr_system() {
     m["T_i"] = {{L.T(0, 0), L.T(0, 1)}, {L.T(1, 0), L.T(1, 1)}};
     m["B2_inverse"] = {1.0 / L.laws[0].B2(0, 0), 1.0 / L.laws[1].B2(0, 0), 1.0 / L.laws[2].B2(0, 0)};
     m["jacobian_evaluations"] = r.jacobian_evaluations;
-    if (r.rows) {
-      const auto xn = sim::column_values(r, "x_norm");
-      const auto t = sim::column_values(r, "t");
-      std::optional<double> settle;
-      for (std::size_t i = 0; i < r.rows; ++i)
-        if (xn[i] > 0.02 * xn[0]) settle = t[i];
-      m["settling_time_2pct"] = (settle && *settle >= t.back()) ? nlohmann::json(nullptr)
-                                : settle ? nlohmann::json(*settle) : nlohmann::json(0.0);
-      m["final_state_norm"] = xn.back();
-      m["max_abs_u"] = max_abs(r, {"Q1", "Q2", "Q3"});
-    }
+    add_large_scale_metrics(m, r, {"Q1", "Q2", "Q3"});
     m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
     m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.eps);
     return run;

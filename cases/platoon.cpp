@@ -345,18 +345,9 @@ SystemDef platoon_system() {
     m["T_i"] = {{D.T(0, 0), D.T(0, 1), D.T(0, 2)}, {D.T(1, 0), D.T(1, 1), D.T(1, 2)}, {D.T(2, 0), D.T(2, 1), D.T(2, 2)}};
     m["A_i1"] = {{D.Az(0, 0), D.Az(0, 1)}, {D.Az(1, 0), D.Az(1, 1)}};
     m["vehicles"] = L.N;
+    add_large_scale_metrics(m, r, {"max_abs_u"});
     if (r.rows) {
-      const auto xn = sim::column_values(r, "x_norm");
-      const auto t = sim::column_values(r, "t");
-      std::optional<double> settle;
-      for (std::size_t i = 0; i < r.rows; ++i)
-        if (xn[i] > 0.02 * xn[0]) settle = t[i];
-      // last grid time with ||x|| > 2% of ||x(0)||; null if that still holds at the end
-      m["settling_time_2pct"] = (settle && *settle >= t.back()) ? nlohmann::json(nullptr)
-                                : settle ? nlohmann::json(*settle) : nlohmann::json(0.0);
-      m["final_state_norm"] = xn.back();
-      m["max_abs_u"] = max_abs(r, {"max_abs_u"});
-      double mm = INFINITY;
+      double mm = INFINITY;  // min over vehicles and time of gap - safe distance (6.61)
       for (double v : sim::column_values(r, "min_spacing_margin")) mm = std::min(mm, v);
       m["min_spacing_margin"] = mm;
     }

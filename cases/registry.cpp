@@ -1,6 +1,7 @@
 #include "registry.hpp"
 
 #include <cmath>
+#include <optional>
 #include <fstream>
 #include <sstream>
 
@@ -127,6 +128,19 @@ double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols) {
   for (const auto& c : cols)
     for (double v : sim::column_values(r, c)) m = std::max(m, std::abs(v));
   return m;
+}
+
+void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols) {
+  if (!r.rows) return;
+  const auto xn = sim::column_values(r, "x_norm");
+  const auto t = sim::column_values(r, "t");
+  std::optional<double> settle;
+  for (std::size_t i = 0; i < r.rows; ++i)
+    if (xn[i] > 0.02 * xn[0]) settle = t[i];
+  m["settling_time_2pct"] = (settle && *settle >= t.back()) ? nlohmann::json(nullptr)
+                            : settle ? nlohmann::json(*settle) : nlohmann::json(0.0);
+  m["final_state_norm"] = xn.back();
+  m["max_abs_u"] = max_abs(r, u_cols);
 }
 
 void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r) {

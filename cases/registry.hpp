@@ -65,6 +65,10 @@ sim::SimConfig sim_config(const Scenario& sc);
 std::vector<std::string> switching_choices();
 /// Position-error metrics of the robot cases (spec/conventions.md).
 void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r);
+/// settling_time_2pct (last grid time with ||x|| > 0.02 ||x(0)||, from the
+/// column x_norm; null if that still holds at the end), final_state_norm,
+/// max_abs_u over the given control columns (spec/conventions.md).
+void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols);
 /// Largest absolute value over the given columns.
 double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols);
 
