@@ -228,7 +228,6 @@ VerifyReport verify_platoon(const Scenario& sc) {
   }
   // Theorem 6.1 over z^a = (z_i1, z_i2), i = 1..6 (z_i3 = 0 on S)
   {
-    const PlatoonParams pp = L.p;
     const Matd<3, 3> Tinv = L.Tinv, T = L.T;
     auto gamma_ii = [&](const auto& za) {  // [T Xi_ii(T^{-1}(z_a, 0))]^a
       using Sc = typename std::remove_cvref_t<decltype(za)>::Scalar;
@@ -243,7 +242,6 @@ VerifyReport verify_platoon(const Scenario& sc) {
       const Vec<Sc, 3> z = T.template cast<Sc>() * Vec<Sc, 3>(-x(1), Sc(0.0), Sc(0.0));
       return Vec<Sc, 2>(z(0), z(1));
     };
-    (void)pp;
     Vecd<12> lo, hi;
     for (int i = 0; i < 6; ++i) {
       lo(2 * i) = -kPi;

@@ -18,7 +18,6 @@ template <int NX, int NU, class Sigma>
 std::optional<Vecd<NU>> solve_surface(const Sigma& sigma, const Vecd<NX - NU>& x1,
                                       Vecd<NU> x2 = Vecd<NU>::Zero(), double tol = 1e-12,
                                       int max_iter = 60) {
-  constexpr int N1 = NX - NU;
   auto full = [&](const Vecd<NU>& z2) {
     Vecd<NX> x;
     x << x1, z2;
@@ -45,7 +44,6 @@ std::optional<Vecd<NU>> solve_surface(const Sigma& sigma, const Vecd<NX - NU>& x
       }
       if (ls == 29) return std::nullopt;
     }
-    (void)N1;
   }
   const double r = Vecd<NU>(sigma(full(x2))).norm();
   if (r <= tol * 10) return x2;
