@@ -218,40 +218,37 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
     }
     rep.conditions.push_back(rr);
   }
+  // The two non-strict inequalities on S share their domain (t, x1) and tolerance;
+  // on S, x22 = -a(x1) with a(x1) = x1/(k2 sqrt(c + x1^2)).
+  const design::Box<2> surface_box{Vecd<2>(0.0, -X1), Vecd<2>(T, X1)};
+  design::SamplingOptions nonstrict = opt;
+  nonstrict.accept = -1e-12;
+  nonstrict.reject = -1e-12;
+  auto a_of = [&](double x1) { return x1 / (sg.k2 * std::sqrt(sg.c + x1 * x1)); };
   // Assumption 5.3 (5.22) with V = x1^2/2 and varsigma_3 of (5.51), using v_r(t) >= V_m
   {
-    const double k2 = sg.k2, c = sg.c;
-    design::Box<2> box{Vecd<2>(0.0, -X1), Vecd<2>(T, X1)};
-    design::SamplingOptions o = opt;
-    o.accept = -1e-12;
-    o.reject = -1e-12;
     const auto res = design::check_on_surface<3, 2>(
-        sg, box,
+        sg, surface_box,
         [&](double t, const Vecd<3>& x) {
           const double F1s = model_at(t).F(t, x)(0);  // F1 on S (5.16)
-          const double s3 = Vm * std::sin(std::abs(x(0)) / (k2 * std::sqrt(c + x(0) * x(0)))) * std::abs(x(0));
+          const double s3 = Vm * std::sin(a_of(std::abs(x(0)))) * std::abs(x(0));
           return -s3 - x(0) * F1s;  // (5.22): dV/dx1 F1s <= -varsigma_3
         },
-        o);
+        nonstrict);
     rep.conditions.push_back(make_report("Assumption 5.3", "(5.22), (5.51)",
                                          "dV/dx1 F1^s(t, x1) <= -varsigma_3(|x1|) on S, V = x1^2/2, v_r(t) of the curve",
                                          res, tx1, "-varsigma_3 - dV/dx1 F1^s", "holds (5.51)", true));
   }
   // (5.24): gamma bounds Psi1 on S, i.e. delta(t, x1, g(x1)) <= gamma(x1)
   {
-    const double k2 = sg.k2, c = sg.c;
-    design::Box<2> box{Vecd<2>(0.0, -X1), Vecd<2>(T, X1)};
-    design::SamplingOptions o = opt;
-    o.accept = -1e-12;
-    o.reject = -1e-12;
     const auto res = design::check_on_surface<3, 2>(
-        sg, box,
+        sg, surface_box,
         [&](double t, const Vecd<3>& x) {
-          const double s = std::sin(x(0) / (k2 * std::sqrt(c + x(0) * x(0))));
+          const double s = std::sin(a_of(x(0)));
           const double gamma = std::sqrt(alpha) * s * s;  // (5.50)
           return gamma - ctl.delta(model_at(t), t, x);
         },
-        o);
+        nonstrict);
     rep.conditions.push_back(make_report("Bound (5.24)", "(5.24), (5.50)",
                                          "delta(t, x)|_S <= gamma(x1): the mismatched bound on the surface",
                                          res, tx1, "gamma - delta on S", "holds (5.50)", true));
