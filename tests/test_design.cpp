@@ -102,3 +102,108 @@ TEST(SlidingSurface, PlatoonDesignReproducesThePrintedKi) {
   EXPECT_NEAR(ev[0], -10.0, 1e-9);
   EXPECT_NEAR(ev[1], -1.0, 1e-9);
 }
+
+// ---- input checks (issue: every input gets a clear answer) ----
+
+namespace {
+std::vector<std::complex<double>> reals(std::initializer_list<double> v) {
+  std::vector<std::complex<double>> p;
+  for (double x : v) p.emplace_back(x, 0.0);
+  return p;
+}
+/// Largest distance between sorted closed-loop eigenvalues and the requested real poles, relative.
+double pole_error(const MatrixXd& A, const MatrixXd& B, const MatrixXd& K, std::vector<double> p) {
+  auto e = sorted_real(Eigen::EigenSolver<MatrixXd>(A - B * K).eigenvalues());
+  std::sort(p.begin(), p.end());
+  double err = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) err = std::max(err, std::abs(e[i] - p[i]) / std::abs(p[i]));
+  return err;
+}
+template <class F>
+std::string design_error_of(F&& f) {
+  try {
+    f();
+  } catch (const DesignError& e) {
+    return e.what();
+  }
+  return "(no DesignError)";
+}
+}  // namespace
+
+TEST(DesignInput, WrongDimensionsAreErrorsNotGains) {
+  const MatrixXd A = randn(4, 4);
+  EXPECT_NE(design_error_of([&] { place(A, randn(3, 2), reals({-1, -2, -3, -4})); }).find("B must have n = 4 rows"),
+            std::string::npos);
+  EXPECT_NE(design_error_of([&] { lyap(-MatrixXd::Identity(2, 2), MatrixXd::Identity(3, 3)); }).find("Q must be 2x2"),
+            std::string::npos);
+  EXPECT_NE(design_error_of([&] { regular_form(randn(2, 3)); }).find("1 <= m <= n"), std::string::npos);
+  EXPECT_NE(design_error_of([&] { regular_form(MatrixXd::Zero(3, 1)); }).find("full column rank"), std::string::npos);
+  EXPECT_NE(design_error_of([&] { place(A, randn(4, 1), reals({-1, -2})); }).find("need n = 4 poles"), std::string::npos);
+  EXPECT_NE(design_error_of([&] { sliding_transform(MatrixXd::Identity(2, 2), randn(1, 2)); }).find("n x n"),
+            std::string::npos);
+  EXPECT_NE(design_error_of([&] { ctrb(randn(2, 3), randn(2, 1)); }).find("square"), std::string::npos);
+}
+
+TEST(DesignInput, NonFiniteEntriesAreNamed) {
+  MatrixXd A = randn(3, 3);
+  A(1, 1) = NAN;
+  EXPECT_NE(design_error_of([&] { place(A, randn(3, 1), reals({-1, -2, -3})); }).find("A has a NaN"), std::string::npos);
+  MatrixXd Q = MatrixXd::Identity(2, 2);
+  Q(0, 0) = INFINITY;
+  EXPECT_NE(design_error_of([&] { lyap(-MatrixXd::Identity(2, 2), Q); }).find("Q has a NaN or infinite"), std::string::npos);
+  EXPECT_NE(design_error_of([&] { place(-MatrixXd::Identity(1, 1), MatrixXd::Ones(1, 1), {{NAN, 0}}); }).find("pole"),
+            std::string::npos);
+}
+
+TEST(DesignInput, ANonSymmetricQIsAnErrorNotSilentlySymmetrised) {
+  const MatrixXd A = -MatrixXd::Identity(2, 2) + 0.1 * randn(2, 2);
+  MatrixXd Q = MatrixXd::Identity(2, 2);
+  Q(0, 1) = 0.5;
+  EXPECT_NE(design_error_of([&] { lyap(A, Q); }).find("symmetric"), std::string::npos);
+}
+
+TEST(DesignInput, TestsAreRelativeToTheScaleOfTheData) {
+  // a stable A scaled by 1e-15 is still a well-posed Lyapunov equation
+  MatrixXd A = -MatrixXd::Identity(3, 3) + 0.2 * randn(3, 3);
+  for (double s : {1e-15, 1.0, 1e12}) {
+    const MatrixXd As = s * A, Q = MatrixXd::Identity(3, 3);
+    const MatrixXd P = lyap(As, Q);
+    EXPECT_LT((As.transpose() * P + P * As + Q).norm() / (P.norm() * As.norm() + 1.0), 1e-12) << s;
+  }
+  // place on time-scaled copies: the same relative pole error, the gain scales
+  const MatrixXd Ap = randn(4, 4), Bp = randn(4, 1), B2 = randn(4, 2);
+  const std::vector<double> p = {-1, -2, -3, -4};
+  for (double s : {1e-3, 1.0, 1e2}) {
+    std::vector<std::complex<double>> ps;
+    std::vector<double> pr;
+    for (double x : p) {
+      ps.emplace_back(s * x, 0.0);
+      pr.push_back(s * x);
+    }
+    const MatrixXd K1 = place(s * Ap, Bp, ps);
+    EXPECT_LT(pole_error(s * Ap, Bp, K1, pr), 1e-8) << s;
+    const MatrixXd K2 = place(s * Ap, B2, ps);
+    EXPECT_LT(pole_error(s * Ap, B2, K2, pr), 1e-6) << s;
+    EXPECT_TRUE(is_controllable(s * Ap, 1e-6 * Bp)) << s;
+  }
+}
+
+TEST(DesignInput, RepeatedPolesBeyondRankBAreAnError) {
+  const MatrixXd A = randn(3, 3), b = randn(3, 1), B2 = randn(3, 2);
+  // python-control's place: multiplicity <= rank B
+  EXPECT_NE(design_error_of([&] { place(A, b, reals({-1, -1, -2})); }).find("more than rank B = 1"), std::string::npos);
+  EXPECT_NE(design_error_of([&] { place(A, B2, reals({-1, -1, -1})); }).find("more than rank B = 2"), std::string::npos);
+  EXPECT_LT(pole_error(A, B2, place(A, B2, reals({-1, -1, -2})), {-1, -1, -2}), 1e-5);
+  // acker places repeated single-input poles (a Jordan block)
+  const MatrixXd K = acker(A, b, reals({-1, -1, -2}));
+  const Eigen::VectorXd c = poly_from_roots(reals({-1, -1, -2}));
+  const MatrixXd Acl = A - b * K;
+  const MatrixXd pA = Acl * Acl * Acl + c(1) * Acl * Acl + c(2) * Acl + c(3) * MatrixXd::Identity(3, 3);
+  EXPECT_LT(pA.norm(), 1e-8 * (1 + K.norm()));  // Cayley-Hamilton with the requested polynomial
+}
+
+TEST(DesignInput, UncontrollablePairsAreNamed) {
+  EXPECT_NE(design_error_of([&] { place(MatrixXd::Identity(2, 2), (MatrixXd(2, 1) << 1, 0).finished(), reals({-1, -2})); })
+                .find("not controllable"),
+            std::string::npos);
+}
