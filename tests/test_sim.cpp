@@ -191,3 +191,92 @@ TEST(Simulate, NonFiniteDerivativeStopsWithADiagnostic) {
             std::string::npos);
   for (std::size_t i = 0; i < r.rows; ++i) EXPECT_TRUE(std::isfinite(r.at(i, 1)));
 }
+
+// ---- progress guards: a run ends with a named failure instead of hanging ----
+
+namespace {
+/// x' = -k x with a huge k: Dopri5's stable step is ~3/k.
+struct VeryStiff {
+  using State = std::array<double, 1>;
+  double k = 1e19;
+  std::vector<std::string> columns() const { return {"t", "x"}; }
+  void derivative(double, const State& x, State& dx) const { dx = {-k * x[0] + 1.0}; }
+  LoopStatus sample(double, const State&) { return {}; }
+  LoopStatus check(double, const State&) const { return {}; }
+  bool reached(double, const State&) const { return false; }
+  void record(double t, const State& x, double* row) const {
+    row[0] = t;
+    row[1] = x[0];
+  }
+};
+}  // namespace
+
+TEST(Guards, Rk4StepThatNoLongerAdvancesTimeFails) {
+  Oscillator osc;
+  sim::SimConfig c;
+  c.solver = sim::Solver::Rk4Fixed;
+  c.t0 = 1e10;  // ulp(1e10) = 1.9e-6 > h: t + h == t
+  c.T = 1e10 + 1.0;
+  c.h = 1e-7;
+  c.output_dt = 0.5;
+  const auto r = sim::simulate(osc, {1.0, 0.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::SolverFailure);
+  EXPECT_NE(r.message.find("t + h == t"), std::string::npos) << r.message;
+}
+
+TEST(Guards, ACollapsedStepSizeFailsInsteadOfRunningForever) {
+  VeryStiff s;
+  sim::SimConfig c;
+  c.T = 1.0;
+  c.output_dt = 0.1;
+  const auto r = sim::simulate(s, {1.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::SolverFailure);
+  EXPECT_NE(r.message.find("step size collapsed"), std::string::npos) << r.message;
+  EXPECT_LT(r.steps, 1000);
+}
+
+TEST(Guards, TheStepLimitEndsTheRun) {
+  Oscillator osc;
+  sim::SimConfig c;
+  c.solver = sim::Solver::Rk4Fixed;
+  c.T = 10.0;
+  c.h = 1e-3;
+  c.output_dt = 0.1;
+  c.max_steps = 500;
+  const auto r = sim::simulate(osc, {1.0, 0.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::SolverFailure);
+  EXPECT_NE(r.message.find("step limit"), std::string::npos) << r.message;
+  EXPECT_EQ(r.steps, 501);
+}
+
+TEST(Guards, AStopRequestEndsTheRunKeepingTheRowsSoFar) {
+  Oscillator osc;
+  sim::SimConfig c;
+  c.T = 10.0;
+  c.output_dt = 0.01;
+  c.rtol = 1e-10;
+  long polls = 0;
+  c.stop_requested = [&] { return ++polls > 20; };
+  const auto r = sim::simulate(osc, {1.0, 0.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::Interrupted);
+  EXPECT_GT(r.rows, 1u);
+  EXPECT_LT(r.rows, 1001u);
+  EXPECT_NEAR(r.at(r.rows - 1, 0), r.stop_time, 0.01 + 1e-12);
+  EXPECT_LT(max_grid_error(r), 1e-8);
+}
+
+TEST(Guards, AnOutputAboveTheLimitIsRefusedBeforeAnyWork) {
+  Oscillator osc;
+  sim::SimConfig c;
+  c.T = 1e6;
+  c.output_dt = 1e-3;
+  c.max_output_bytes = 1e9;
+  const auto r = sim::simulate(osc, {1.0, 0.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::TooLarge);
+  EXPECT_EQ(r.steps, 0);
+  EXPECT_EQ(r.rows, 0u);
+  EXPECT_NE(r.message.find("rows"), std::string::npos) << r.message;
+  c.T = 1e300;  // not representable as a count
+  c.max_output_bytes = 0.0;
+  EXPECT_EQ(sim::simulate(osc, {1.0, 0.0}, c).reason, sim::StopReason::TooLarge);
+}

@@ -9,6 +9,8 @@ const char* to_string(StopReason r) {
     case StopReason::SingularControl: return "singular control matrix";
     case StopReason::NonFinite: return "non-finite state";
     case StopReason::SolverFailure: return "solver failure";
+    case StopReason::Interrupted: return "interrupted";
+    case StopReason::TooLarge: return "refused: output too large";
   }
   return "unknown";
 }

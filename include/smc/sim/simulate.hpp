@@ -38,7 +38,15 @@ namespace smc::sim {
 enum class Mode { Continuous, Sampled };
 enum class Solver { Dopri5, Rk4Fixed, Rosenbrock4 };
 
-enum class StopReason { Completed, LeftDomain, SingularControl, NonFinite, SolverFailure };
+enum class StopReason {
+  Completed,
+  LeftDomain,
+  SingularControl,
+  NonFinite,
+  SolverFailure,  // step size collapsed, step limit, rejected steps
+  Interrupted,    // cfg.stop_requested() said so (SIGINT/SIGTERM in `smc run`)
+  TooLarge,       // refused before any work: the output would exceed cfg.max_output_bytes
+};
 
 const char* to_string(StopReason r);
 
@@ -62,7 +70,41 @@ struct SimConfig {
   double h = 1e-3;         // step of the fixed-step solver; first trial step of Dopri5
   std::vector<double> breakpoints;       // restart the solver here
   std::function<void(double)> progress;  // called with t after accepted steps
+  /// Polled after every accepted step and sample; true stops the run with
+  /// StopReason::Interrupted, keeping what was recorded.
+  std::function<bool()> stop_requested;
+  /// Progress guards: a run stops with a named SolverFailure after this many
+  /// solver steps, or when a step is shorter than min_step_fraction (T - t0)
+  /// (a collapsed step size would otherwise never finish).
+  long max_steps = 100'000'000;
+  long max_samples = 10'000'000;  // sampled mode: controller samples (each restarts the solver)
+  double min_step_fraction = 1e-13;
+  /// Refuse (StopReason::TooLarge, before any work) when the estimated output
+  /// (rows x columns, CSV text) exceeds this many bytes; 0: no limit.
+  double max_output_bytes = 0.0;
 };
+
+/// What a run will produce, estimated before it starts.
+struct RunPlan {
+  double rows = 0;         // output grid points
+  double columns = 0;
+  double samples = 0;      // controller samples (sampled mode)
+  double csv_bytes = 0;    // trajectory.csv: ~22 characters per value
+  double memory_bytes = 0; // the recorded table in memory
+};
+/// Bytes of one value in trajectory.csv (15 significant digits, sign,
+/// exponent, separator), used for the estimate.
+inline constexpr double kCsvBytesPerValue = 22.0;
+
+inline RunPlan plan_run(const SimConfig& cfg, std::size_t columns) {
+  RunPlan p;
+  p.rows = std::floor((cfg.T - cfg.t0) / cfg.output_dt + 1e-9) + 1.0;
+  p.columns = static_cast<double>(columns);
+  p.samples = cfg.mode == Mode::Sampled ? std::ceil((cfg.T - cfg.t0) / cfg.Ts - 1e-9) + 1.0 : 0.0;
+  p.csv_bytes = p.rows * p.columns * kCsvBytesPerValue;
+  p.memory_bytes = p.rows * p.columns * 8.0;
+  return p;
+}
 
 struct SimResult {
   StopReason reason = StopReason::Completed;
@@ -125,8 +167,32 @@ SimResult simulate(Loop& loop, typename Loop::State x, const SimConfig& cfg) {
   const std::size_t ncol = res.columns.size();
   const double T = cfg.T;
   const double t0 = cfg.t0;
+  // Before any work: the output must be representable and within the limit,
+  // and the sample count bounded (each sample restarts the solver).
+  {
+    const RunPlan plan = plan_run(cfg, ncol);
+    char buf[400];
+    if (!(plan.rows >= 1.0 && plan.rows < 1e15) ||
+        (cfg.max_output_bytes > 0.0 && !(plan.csv_bytes <= cfg.max_output_bytes))) {
+      std::snprintf(buf, sizeof buf,
+                    "the output would be %.4g rows x %.0f columns = %.3g bytes of trajectory.csv "
+                    "(%.3g bytes in memory); the limit is %.3g bytes",
+                    plan.rows, plan.columns, plan.csv_bytes, plan.memory_bytes, cfg.max_output_bytes);
+      res.reason = StopReason::TooLarge;
+      res.message = buf;
+      return res;
+    }
+    if (!(plan.samples <= static_cast<double>(cfg.max_samples))) {
+      std::snprintf(buf, sizeof buf, "sampled mode would need %.4g controller samples, more than the limit of %ld",
+                    plan.samples, cfg.max_samples);
+      res.reason = StopReason::TooLarge;
+      res.message = buf;
+      return res;
+    }
+  }
   const long n_grid = static_cast<long>(std::floor((T - t0) / cfg.output_dt + 1e-9)) + 1;
-  res.data.reserve(static_cast<std::size_t>(n_grid) * ncol);
+  // (a hint only: a very long run grows the table as it goes)
+  res.data.reserve(std::min<std::size_t>(static_cast<std::size_t>(n_grid) * ncol, std::size_t{1} << 24));
   const double tiny = 1e-9 * std::min(cfg.output_dt, cfg.mode == Mode::Sampled ? cfg.Ts : cfg.output_dt);
 
   long g = 0;  // next grid index
@@ -146,10 +212,41 @@ SimResult simulate(Loop& loop, typename Loop::State x, const SimConfig& cfg) {
   auto fail = [&](const LoopStatus& st, double t) {
     res.reason = st.reason;
     res.stop_time = t;
-    char buf[320];
-    std::snprintf(buf, sizeof buf, "%s at t = %.6f s: %s (margin %.3g)", to_string(st.reason), t,
-                  st.what, st.margin);
+    char buf[400];
+    if (st.reason == StopReason::LeftDomain || st.reason == StopReason::SingularControl)
+      std::snprintf(buf, sizeof buf, "%s at t = %.6f s: %s (margin %.3g)", to_string(st.reason), t, st.what, st.margin);
+    else
+      std::snprintf(buf, sizeof buf, "%s at t = %.6f s: %s", to_string(st.reason), t, st.what);
     res.message = buf;
+  };
+  const double min_step = cfg.min_step_fraction * (T - t0);
+  int tiny_steps = 0;  // consecutive steps shorter than min_step
+  // Progress guards after a solver step from t_old to t_new: false (and the
+  // run's failure recorded) when the step limit is hit, the step size has
+  // collapsed, or a stop was requested.
+  auto keep_going = [&](double t_old, double t_new) {
+    if (res.steps > cfg.max_steps) {
+      fail(LoopStatus{StopReason::SolverFailure, "more solver steps than the step limit (SimConfig::max_steps)", 0.0}, t_new);
+      return false;
+    }
+    if (!(t_new > t_old)) {
+      fail(LoopStatus{StopReason::SolverFailure, "the step no longer advances time (t + h == t)", 0.0}, t_old);
+      return false;
+    }
+    tiny_steps = (t_new - t_old < min_step) ? tiny_steps + 1 : 0;
+    if (tiny_steps >= 50) {
+      fail(LoopStatus{StopReason::SolverFailure,
+                      "the step size collapsed (50 steps shorter than 1e-13 of the run): the problem is stiff "
+                      "or singular here (sim.solver = rosenbrock4 may help)",
+                      0.0},
+           t_new);
+      return false;
+    }
+    if (cfg.stop_requested && cfg.stop_requested()) {
+      fail(LoopStatus{StopReason::Interrupted, "stopped on request (signal)", 0.0}, t_new);
+      return false;
+    }
+    return true;
   };
 
   auto rhs = [&](const State& xs, State& dx, double t) {
@@ -233,6 +330,10 @@ SimResult simulate(Loop& loop, typename Loop::State x, const SimConfig& cfg) {
         emit(tg, xi);
       }
       if (cfg.progress) cfg.progress(t_chk);
+      if (!keep_going(t_old, t_new)) {
+        res.stop_time = t_chk;
+        return false;
+      }
     }
     state_at(b, x);
     t = b;
@@ -266,8 +367,13 @@ SimResult simulate(Loop& loop, typename Loop::State x, const SimConfig& cfg) {
         // a fixed step may not cross a grid point: stop on it
         double tn = t + h;
         if (g < n_grid && grid_t(g) < tn - tiny && in_segment(grid_t(g))) tn = grid_t(g);
+        if (!(tn > t)) {
+          fail(LoopStatus{StopReason::SolverFailure, "the step no longer advances time (t + h == t): sim.h is too small", 0.0}, t);
+          goto done;
+        }
         rk4.do_step(rhs, x, t, tn - t);
         ++res.steps;
+        const double t_old = t;
         t = tn;
         if (const LoopStatus s = status_of(t, x); !s.ok()) {
           fail(s, t);
@@ -275,6 +381,7 @@ SimResult simulate(Loop& loop, typename Loop::State x, const SimConfig& cfg) {
         }
         while (g < n_grid && in_segment(grid_t(g)) && grid_t(g) <= t + tiny) emit(grid_t(g++), x);
         if (cfg.progress) cfg.progress(t);
+        if (!keep_going(t_old, t)) goto done;
       }
       t = b;
     } else if (cfg.solver == Solver::Rosenbrock4) {
@@ -334,6 +441,10 @@ SimResult simulate(Loop& loop, typename Loop::State x, const SimConfig& cfg) {
         fail(s, t);
         goto done;
       }
+    }
+    if (!last && cfg.stop_requested && cfg.stop_requested()) {
+      fail(LoopStatus{StopReason::Interrupted, "stopped on request (signal)", 0.0}, t);
+      goto done;
     }
   }
   res.stop_time = t;
