@@ -43,11 +43,15 @@ inline void require_pair(const char* fn, const MatrixXd& A, const MatrixXd& B) {
   require_finite(fn, "A", A);
   require_finite(fn, "B", B);
 }
-/// M / ||M||_F (M itself when it is zero): the scale-free copy used by the rank tests.
-inline MatrixXd normalised(const MatrixXd& M) {
+/// The power of two nearest ||M||_F (1 for M = 0): scaling by it is exact in
+/// floating point (as LAPACK's balancing scales by powers of the radix), so a
+/// well-scaled problem gives bit-identical results with or without it.
+inline double scale_of(const MatrixXd& M) {
   const double s = M.norm();
-  return s > 0.0 ? MatrixXd(M / s) : M;
+  return s > 0.0 && std::isfinite(s) ? std::ldexp(1.0, std::ilogb(s)) : 1.0;
 }
+/// M / scale_of(M): the scale-free copy used by the rank tests.
+inline MatrixXd normalised(const MatrixXd& M) { return M / scale_of(M); }
 }  // namespace detail
 
 inline MatrixXd ctrb(const MatrixXd& A, const MatrixXd& B) {
@@ -161,13 +165,13 @@ inline Eigen::RowVectorXd acker_unit(const MatrixXd& A, const VectorXd& b, const
 
 /// Single-input pole placement by Ackermann's formula: k = e_n^T C^{-1} p(A).
 /// Repeated poles are allowed (as python-control's acker). Solved on the
-/// scaled problem A/a, b/b0, poles/a (a = ||A||, b0 = ||b||), k = a k'/b0:
-/// a problem and its time-scaled copy get the same answer.
+/// scaled problem A/a, b/b0, poles/a (a, b0 the powers of two nearest ||A||,
+/// ||b||), k = a k'/b0: a problem and its time-scaled copy get the same answer.
 inline Eigen::RowVectorXd acker(const MatrixXd& A, const VectorXd& b, const std::vector<std::complex<double>>& poles) {
   detail::require_pair("acker", A, b);
   detail::require_poles("acker", A.rows(), poles);
-  const double a = A.norm() > 0.0 ? A.norm() : 1.0, b0 = b.norm();
-  if (b0 == 0.0) detail::design_fail("acker", "(A, B) is not controllable (B = 0)");
+  if (b.norm() == 0.0) detail::design_fail("acker", "(A, B) is not controllable (B = 0)");
+  const double a = detail::scale_of(A), b0 = detail::scale_of(b);
   std::vector<std::complex<double>> ps;
   for (const auto& p : poles) ps.push_back(p / a);
   return (a / b0) * detail::acker_unit(A / a, b / b0, ps);
@@ -193,7 +197,7 @@ inline MatrixXd place(const MatrixXd& A, const MatrixXd& B, const std::vector<st
     detail::design_fail("place", "(A, B) is not controllable (numerically: the controllability matrix of A/||A||, "
                                  "B/||B|| has rank < n at relative tolerance 1e-10)");
   if (m == 1) return acker(A, B.col(0), poles);
-  const double a = A.norm() > 0.0 ? A.norm() : 1.0, b0 = B.norm();
+  const double a = detail::scale_of(A), b0 = detail::scale_of(B);
   const MatrixXd An = A / a;
   std::vector<std::complex<double>> ps;
   for (const auto& p : poles) ps.push_back(p / a);
@@ -214,7 +218,7 @@ inline MatrixXd place(const MatrixXd& A, const MatrixXd& B, const std::vector<st
     const MatrixXd Af = An - Bn * F0;
     const VectorXd b = Bn * v;
     if (rank(ctrb(detail::normalised(Af), detail::normalised(b)), 1e-9) < n) continue;
-    const double an = Af.norm() > 0.0 ? Af.norm() : 1.0, bn = b.norm();
+    const double an = detail::scale_of(Af), bn = detail::scale_of(b);
     std::vector<std::complex<double>> pf;
     for (const auto& p : ps) pf.push_back(p / an);
     const Eigen::RowVectorXd k = (an / bn) * detail::acker_unit(Af / an, b / bn, pf);
