@@ -66,7 +66,7 @@ VerifyReport verify_cstr(const Scenario& sc) {
   const double K = sc.number("design.K");
   VerifyReport rep;
   rep.domain = "D of 6.5.1: C_Ai in [0, 4] kmol/m^3 (0 to the largest feed), |T_i - T_i^s| <= 100 K";
-  design::SamplingOptions opt;
+  design::SamplingOptions opt = sampling_options(sc);
   // Assumption 6.1
   for (int i = 0; i < 3; ++i) {
     const design::MatrixXd A = p.a(i) * design::MatrixXd::Identity(2, 2);
@@ -178,12 +178,14 @@ VerifyReport verify_cstr(const Scenario& sc) {
 SystemDef cstr_system() {
   SystemDef d;
   d.name = "cstr";
+  d.solvers = {"dopri5", "rk4", "rosenbrock4"};
   d.params = params();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;
     CstrLoop L;
     build(sc, L);
+    L.sampled = cfg.mode == sim::Mode::Sampled;
     CstrLoop::State x0;
     for (int i = 0; i < 3; ++i) {
       x0[static_cast<std::size_t>(2 * i)] = L.p.Cs[i] + sc.number(fmt::format("initial.dCA{}", i + 1));

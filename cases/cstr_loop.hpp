@@ -115,6 +115,8 @@ struct CstrLoop {
   Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();
   bool uncertain = true;
   double eps = 0.01;
+  bool sampled = false;            // sim.mode = sampled: Q_held between samples (zero-order hold)
+  std::array<double, 3> Q_held{};
 
   template <class S>
   void closed_loop(double t, const S* s, S* ds, S* Q_out = nullptr) const {
@@ -128,7 +130,9 @@ struct CstrLoop {
       z[i] = T.template cast<S>() * x[i];
     }
     S Q[3];
-    for (int i = 0; i < 3; ++i) Q[i] = laws[static_cast<std::size_t>(i)].template control_of<S>(t, x[i])(0);  // (6.28): x_i only
+    for (int i = 0; i < 3; ++i)
+      Q[i] = sampled ? S(Q_held[static_cast<std::size_t>(i)])
+                     : S(laws[static_cast<std::size_t>(i)].template control_of<S>(t, x[i])(0));  // (6.28): x_i only
     if (Q_out)
       for (int i = 0; i < 3; ++i) Q_out[i] = Q[i];
     S phi[3] = {S(0.0), S(0.0), S(0.0)};
@@ -174,7 +178,14 @@ struct CstrLoop {
     derivative(t - h, s, fm);
     for (int r = 0; r < 6; ++r) dfdt[r] = (fp[r] - fm[r]) / (2 * h);
   }
-  sim::LoopStatus sample(double, const State&) { return {}; }
+  /// Sampled mode: (6.28) at t_k from x_i(t_k), held until t_{k+1}.
+  sim::LoopStatus sample(double t, const State& s) {
+    for (int i = 0; i < 3; ++i) {
+      const Vecd<2> x(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]);
+      Q_held[static_cast<std::size_t>(i)] = laws[static_cast<std::size_t>(i)].template control_of<double>(t, x)(0);
+    }
+    return {};
+  }
   sim::LoopStatus check(double, const State& s) const {
     for (int i = 0; i < 3; ++i) {
       if (!(s[2 * i] >= 0.0)) return {sim::StopReason::LeftDomain, "D of 6.5.1: x_i1 >= -C_Ai^s (C_Ai >= 0)", s[2 * i]};

@@ -63,6 +63,8 @@ DcMotorWithCurrent motor_of(const Scenario& sc) {
 SystemDef dc_motor_system() {
   SystemDef d;
   d.name = "dc-motor-ch5";
+  d.modes = {"sampled"};  // the PI speed loop is discrete
+  d.error_columns = {"error"};  // final_state_norm
   d.params = sim_params();
   const std::vector<ParamSpec> own = {
       {"motor.J", ParamType::Number, "inertia J_m of (5.62), kg m^2", {}, positive("(5.62)")},

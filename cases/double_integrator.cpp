@@ -10,6 +10,7 @@ namespace smc::cases {
 SystemDef double_integrator_system() {
   SystemDef d;
   d.name = "double-integrator";
+  d.error_columns = {"x1", "x2"};  // final_state_norm
   d.params = sim_params();
   const std::vector<ParamSpec> own = {
       {"plant.x1_0", ParamType::Number, "x1(0)", {}, {}},

@@ -65,6 +65,7 @@ std::vector<BoundTerm> pattern_terms(std::size_t N) {
   return t;
 }
 
+constexpr double kBytesPerVehicle = 2048.0;  // estimate with margin, see build()
 const double kRhoA[6] = {20, 25, 30, 35, 40, 45}, kRhoB[6] = {80, 75, 70, 65, 60, 55};  // (6.66)-(6.71)
 const double kX1[6] = {1, 0.5, 1.5, 0.8, 1.2, 0.6}, kX2[6] = {1, -1, 0.5, -0.5, 1.5, -1.5};
 
@@ -87,10 +88,10 @@ std::vector<ParamSpec> params() {
       {"controller.eps", ParamType::Number, "boundary layer of sgn(z_i^b) in (6.28)", {},
        positive("the boundary layer (3.45) needs eps > 0")},
       {"platoon.vehicles", ParamType::Number, "number of following vehicles N", {},
-       [](double v) { return v >= 1 && v == std::floor(v) ? std::string() : std::string("must be an integer >= 1"); }},
+       count_in(1, 1e7, "the number of following vehicles")},
       {"platoon.bounds", ParamType::Choice, "printed6 (section 6.5.2, N = 6) | pattern (any N)", {"printed6", "pattern"}, {}},
       {"platoon.record_vehicles", ParamType::Number, "vehicles with their own columns in trajectory.csv", {},
-       [](double v) { return v >= 0 && v == std::floor(v) ? std::string() : std::string("must be an integer >= 0"); }},
+       count_in(0, 1e7, "a number of vehicles")},
       {"uncertainty.enabled", ParamType::Choice, "on: the realisation of cases.md; off", {"on", "off"}, {}},
   };
   p.insert(p.end(), own.begin(), own.end());
@@ -127,6 +128,14 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   pp = PlatoonParams{sc.number("vehicle.m"), sc.number("vehicle.A_p"), sc.number("vehicle.d"), sc.number("vehicle.kappa"),
                      sc.number("vehicle.v0"), sc.number("spacing.xi_d0"), sc.number("spacing.beta")};
   L.N = static_cast<std::size_t>(sc.number("platoon.vehicles"));
+  // The state and the per-vehicle laws, bounds and solver copies, measured at
+  // about 1.3 kB a vehicle: refuse before allocating what cannot fit.
+  const double state_bytes = static_cast<double>(L.N) * kBytesPerVehicle;
+  if (state_bytes > sc.limits.max_state_bytes)
+    throw InputError(fmt::format("{}: platoon.vehicles = {} needs about {:.3g} bytes of state and workspace ({} bytes a "
+                                 "vehicle), more than the limit of {:.3g} bytes: lower --vehicles or raise --max-output",
+                                 sc.values.at("platoon.vehicles").where, L.N, state_bytes, kBytesPerVehicle,
+                                 sc.limits.max_state_bytes));
   const bool printed = sc.text("platoon.bounds") == "printed6";
   if (printed && L.N != 6)
     throw InputError(fmt::format("{}: platoon.bounds = printed6 are the bounds of six vehicles; use platoon.bounds = pattern for N = {}",
@@ -182,7 +191,7 @@ VerifyReport verify_platoon(const Scenario& sc) {
                                  sc.source, L.N));
   VerifyReport rep;
   rep.domain = "(6.72) on the sliding surface: |z_i2| = |x_i2| < 20, z_i1 over one period [-pi, pi] (the bounds are periodic in it)";
-  design::SamplingOptions opt;
+  design::SamplingOptions opt = sampling_options(sc);
   {
     Eigen::JacobiSVD<design::MatrixXd> svd(design::ctrb(D.A, D.B));
     ConditionReport c;
@@ -334,6 +343,7 @@ SystemDef platoon_system() {
     PlatoonLoop L;
     Design D;
     build(sc, L, D);
+    L.sampled = cfg.mode == sim::Mode::Sampled;
     const auto x0 = initial_state(L);
     CaseRun run;
     run.result = sim::simulate(L, x0, cfg);

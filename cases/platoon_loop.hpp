@@ -106,6 +106,8 @@ struct PlatoonLoop {
   bool uncertain = true;
   double eps = 0.05;
   std::size_t record_vehicles = 6;
+  bool sampled = false;        // sim.mode = sampled: u_held between samples
+  std::vector<double> u_held;  // the held controls
   // workspace (preallocated: no allocation per step)
   mutable std::vector<double> xw, uw;
   mutable std::vector<Vecd<3>> zw;
@@ -115,6 +117,7 @@ struct PlatoonLoop {
     for (std::size_t k = 0; k < terms.size(); ++k) terms_to[static_cast<std::size_t>(terms[k].target)].push_back(static_cast<int>(k));
     xw.assign(3 * N, 0.0);
     uw.assign(N, 0.0);
+    u_held.assign(N, 0.0);
     zw.assign(N, Vecd<3>::Zero());
   }
   /// x of (6.62)-(6.64) from the physical state.
@@ -130,6 +133,10 @@ struct PlatoonLoop {
     }
   }
   void controls(double t) const {
+    if (sampled) {
+      uw = u_held;  // zero-order hold
+      return;
+    }
     decentralised_control<3, 1>(laws.data(), GlobalStateView<3>(xw.data(), N), t, uw.data());
   }
   double bound(std::size_t i, bool b_part) const {
@@ -174,7 +181,12 @@ struct PlatoonLoop {
       ds[3 * i + 2] = (-f + uw[i] + phi) / p.kappa + 1000.0 * psi(2);          // (3.97)
     }
   }
-  sim::LoopStatus sample(double, const State&) { return {}; }
+  /// Sampled mode: (6.28) per vehicle at t_k, held until t_{k+1}.
+  sim::LoopStatus sample(double t, const State& s) {
+    fill_x(s);
+    decentralised_control<3, 1>(laws.data(), GlobalStateView<3>(xw.data(), N), t, u_held.data());
+    return {};
+  }
   sim::LoopStatus check(double, const State& s) const {
     for (std::size_t i = 0; i < N; ++i) {
       const double x2 = s[3 * i + 1] - p.v0;

@@ -1,11 +1,14 @@
 #include "registry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
+
+#include "smc/design/linear.hpp"
 
 namespace smc::cases {
 
@@ -49,23 +52,60 @@ Scenario load_case(const std::string& name_or_file, const std::vector<std::strin
     throw InputError(fmt::format("unknown case '{}'; known cases:{}\n(or give a scenario file ending in .yaml)",
                                  name_or_file, known));
   }
+  return load_text(text, source, overrides);
+}
+
+Scenario load_text(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   std::vector<std::string> names;
   for (const auto& s : systems()) names.push_back(s.name);
-  return load_scenario(
+  Scenario sc = load_scenario(
       text, source, overrides,
       [](const std::string& sys) -> const std::vector<ParamSpec>* {
         const SystemDef* d = find_system(sys);
         return d ? &d->params : nullptr;
       },
       names);
+  // Every mode and solver a system accepts is real: refuse the others here.
+  const SystemDef* d = find_system(sc.system);
+  auto supported = [&](const char* key, const std::vector<std::string>& ok) {
+    auto it = sc.values.find(key);
+    if (it == sc.values.end()) return;
+    for (const auto& v : ok)
+      if (v == it->second.text) return;
+    std::string list;
+    for (const auto& v : ok) list += (list.empty() ? "" : ", ") + v;
+    throw InputError(fmt::format("{}: {} = {} is not supported by system '{}': use {} = {}", it->second.where, key,
+                                 it->second.text, sc.system, key, list));
+  };
+  supported("sim.mode", d->modes);
+  supported("sim.solver", d->solvers);
+  return sc;
 }
 
 CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
   const SystemDef* d = find_system(sc.system);
   if (!d) throw InputError("unknown system " + sc.system);
-  CaseRun run = d->run(sc, progress);
+  CaseRun run;
+  try {
+    run = d->run(sc, progress);
+  } catch (const design::DesignError& e) {
+    throw InputError(fmt::format("{}: the design of the case fails for these parameters: {}", sc.source, e.what()));
+  }
+  if (run.result.reason == sim::StopReason::TooLarge)
+    throw InputError(fmt::format("{}: refused before simulating: {}.\n  Change sim.output_dt, sim.T or sim.Ts (or the "
+                                 "platoon's --vehicles), or raise --max-output",
+                                 sc.source, run.result.message));
   nlohmann::json m = sim::common_metrics(sc.case_name, run.result);
   m.update(run.metrics);
+  if (!m.contains("final_state_norm") && !d->error_columns.empty() && run.result.rows) {
+    double n2 = 0.0;
+    for (const auto& c : d->error_columns) {
+      const double v = run.result.at(run.result.rows - 1, run.result.column(c));
+      n2 += v * v;
+    }
+    m["final_state_norm"] = std::sqrt(n2);
+    m["final_state_columns"] = d->error_columns;
+  }
   m["system"] = sc.system;
   m["parameters"] = sc.parameters_json();
   run.metrics = std::move(m);
@@ -77,7 +117,12 @@ VerifyReport verify_scenario(const Scenario& sc) {
   if (!d) throw InputError("unknown system " + sc.system);
   if (!d->verify)
     throw InputError(fmt::format("{}: system '{}' has no design checks yet", sc.source, sc.system));
-  VerifyReport r = d->verify(sc);
+  VerifyReport r;
+  try {
+    r = d->verify(sc);
+  } catch (const design::DesignError& e) {
+    throw InputError(fmt::format("{}: the design of the case fails for these parameters: {}", sc.source, e.what()));
+  }
   r.case_name = sc.case_name;
   return r;
 }
@@ -116,7 +161,34 @@ sim::SimConfig sim_config(const Scenario& sc) {
   if (c.output_dt > c.T)
     throw InputError(fmt::format("{}: sim.output_dt = {} exceeds sim.T = {}",
                                  sc.values.at("sim.output_dt").where, c.output_dt, c.T));
+  // Counts derived from the keys: representable and bounded, before any work.
+  const RunLimits& lim = sc.limits;
+  auto too_many = [&](const char* key, double n, double limit, const std::string& what) {
+    if (n <= limit) return;
+    throw InputError(fmt::format("{}: sim.T = {:.6g} with {} = {:.6g} means {:.4g} {}, more than the limit of {:.4g}; "
+                                 "raise {} or shorten sim.T",
+                                 sc.values.at(key).where, c.T, key, sc.number(key), n, what, limit, key));
+  };
+  const double rows = c.T / c.output_dt + 1.0;
+  too_many("sim.output_dt", rows, 1e12,
+           fmt::format("output rows (at least {:.3g} bytes of trajectory.csv)", rows * 2 * sim::kCsvBytesPerValue));
+  if (c.mode == sim::Mode::Sampled)
+    too_many("sim.Ts", c.T / c.Ts, static_cast<double>(c.max_samples), "controller samples");
+  c.max_steps = lim.max_steps;
+  if (c.solver == sim::Solver::Rk4Fixed)
+    too_many("sim.h", c.T / c.h, static_cast<double>(sim::SimConfig{}.max_steps), "rk4 steps");
+  c.max_output_bytes = lim.max_output_bytes;
+  c.stop_requested = lim.stop_requested;
   return c;
+}
+
+design::SamplingOptions sampling_options(const Scenario& sc) {
+  design::SamplingOptions o;
+  const double e = std::clamp(sc.limits.verify_effort, 1e-4, 1.0);
+  o.quasi_random = std::max(1L, static_cast<long>(static_cast<double>(std::min(o.quasi_random, sc.limits.max_verify_samples)) * e));
+  o.max_grid = std::max(2L, static_cast<long>(static_cast<double>(o.max_grid) * e));
+  o.refine_iters = std::max(1, static_cast<int>(o.refine_iters * e));
+  return o;
 }
 
 std::vector<std::string> switching_choices() {

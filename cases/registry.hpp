@@ -12,6 +12,7 @@
 #include "verify_report.hpp"
 #include "smc/sim/output.hpp"
 #include "smc/sim/simulate.hpp"
+#include "smc/design/domain_check.hpp"
 
 namespace smc::cases {
 
@@ -25,6 +26,13 @@ struct CaseRun {
 struct SystemDef {
   std::string name;
   std::vector<ParamSpec> params;
+  /// The sim.mode and sim.solver values this system really supports; others
+  /// are refused when the scenario is loaded (exit 2).
+  std::vector<std::string> modes{"continuous", "sampled"};
+  std::vector<std::string> solvers{"dopri5", "rk4"};
+  /// Columns whose final values make final_state_norm (the case's error
+  /// state); empty when the case reports final_state_norm itself.
+  std::vector<std::string> error_columns;
   std::function<CaseRun(const Scenario&, const Progress&)> run;
   /// The design checks of `smc verify` (empty: the system has none yet).
   std::function<VerifyReport(const Scenario&)> verify;
@@ -49,6 +57,9 @@ const CaseInfo* find_case(const std::string& name);
 /// Throws InputError for an unknown case (listing the known ones).
 Scenario load_case(const std::string& name_or_file, const std::vector<std::string>& overrides);
 
+/// Load a scenario from its text (`source` names it in messages).
+Scenario load_text(const std::string& yaml, const std::string& source, const std::vector<std::string>& overrides);
+
 /// Run a loaded scenario. Throws InputError for inconsistent parameters.
 CaseRun run_scenario(const Scenario& sc, const Progress& progress = {});
 
@@ -59,8 +70,12 @@ VerifyReport verify_scenario(const Scenario& sc);
 // ---- shared pieces of the systems ----
 /// The sim.* keys every system has.
 std::vector<ParamSpec> sim_params();
-/// SimConfig from the sim.* keys.
+/// SimConfig from the sim.* keys and the scenario's run limits. Throws
+/// InputError when a count derived from them (output rows, samples, rk4
+/// steps) is not representable or above the limits.
 sim::SimConfig sim_config(const Scenario& sc);
+/// Sampling options of `smc verify` with the scenario's limits applied.
+design::SamplingOptions sampling_options(const Scenario& sc);
 /// Switching-law choice names.
 std::vector<std::string> switching_choices();
 /// Position-error metrics of the robot cases (spec/conventions.md).

@@ -4,7 +4,10 @@
 #include <set>
 
 #include <fmt/format.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
+#include <sstream>
 
 namespace smc::cases {
 
@@ -37,6 +40,38 @@ void flatten(const YAML::Node& node, const std::string& prefix, const std::strin
   }
 }
 
+/// Refuses anchors and aliases while the text is parsed as events, before
+/// any node graph is built (a self-referencing alias makes a cycle, a small
+/// alias bomb expands to gigabytes).
+class NoAliases : public YAML::EventHandler {
+ public:
+  explicit NoAliases(std::string source) : source_(std::move(source)) {}
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t a) override { anchor(a); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override {
+    throw InputError(fmt::format("{}: YAML aliases (*name) are not accepted in a scenario file: write the value out",
+                                 where_of(source_, m)));
+  }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t a, const std::string&) override { anchor(a, m); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+    anchor(a, m);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+    anchor(a, m);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void anchor(YAML::anchor_t a, const YAML::Mark& m = YAML::Mark::null_mark()) {
+    if (a != YAML::NullAnchor)
+      throw InputError(fmt::format("{}: YAML anchors (&name) are not accepted in a scenario file: write the value out",
+                                   where_of(source_, m)));
+  }
+  std::string source_;
+};
+
 std::string join_keys(const std::vector<ParamSpec>& schema) {
   std::string s;
   for (const auto& p : schema) s += "\n    " + p.key + "  (" + p.doc + ")";
@@ -54,6 +89,12 @@ std::function<std::string(double)> nonnegative(std::string why) {
 std::function<std::string(double)> greater_than(double lo, std::string why) {
   return [lo, why](double v) {
     return v > lo ? std::string() : fmt::format("must be > {} ({})", lo, why);
+  };
+}
+std::function<std::string(double)> count_in(double lo, double hi, std::string why) {
+  return [lo, hi, why](double v) {
+    if (v == std::floor(v) && v >= lo && v <= hi) return std::string();
+    return fmt::format("must be an integer from {:.15g} to {:.15g} ({})", lo, hi, why);
   };
 }
 std::function<std::string(double)> nonzero(std::string why) {
@@ -99,7 +140,9 @@ std::optional<double> parse_number(const std::string& text_in) {
     if (!v || *v == 0.0) return std::nullopt;
     b = *v;
   }
-  return sgn * a * 3.14159265358979323846 / b;
+  const double v = sgn * a * 3.14159265358979323846 / b;
+  if (!std::isfinite(v)) return std::nullopt;
+  return v;
 }
 
 double Scenario::number(const std::string& key) const {
@@ -130,8 +173,20 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source,
                        const std::vector<std::string>& known_systems) {
   Scenario sc;
   sc.source = source;
+  if (yaml_text.size() > kMaxScenarioBytes)
+    throw InputError(fmt::format("{}: the file has {} bytes; a scenario file may have at most {}", source,
+                                 yaml_text.size(), kMaxScenarioBytes));
+  if (yaml_text.find('\0') != std::string::npos)
+    throw InputError(fmt::format("{}: the file is not text (it contains a NUL byte)", source));
   YAML::Node root;
   try {
+    {
+      std::istringstream in(yaml_text);
+      YAML::Parser parser(in);
+      NoAliases handler(source);
+      while (parser.HandleNextDocument(handler)) {
+      }
+    }
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}:{}:{}: malformed YAML: {}", source, e.mark.line + 1,

@@ -33,6 +33,8 @@ struct ParamSpec {
 };
 
 /// Common checks.
+/// A count that becomes an integer (vehicles, samples): integer, lo <= v <= hi.
+std::function<std::string(double)> count_in(double lo, double hi, std::string why);
 std::function<std::string(double)> positive(std::string why);
 std::function<std::string(double)> nonnegative(std::string why);
 std::function<std::string(double)> greater_than(double lo, std::string why);
@@ -43,8 +45,20 @@ struct ScenarioValue {
   std::string where;  // "file:line:col" or "--set key=value"
 };
 
+/// Limits of a run, set by the command line (not by the file): how much a
+/// run may write, and how it is told to stop.
+struct RunLimits {
+  double max_output_bytes = 1e9;          // --max-output: trajectory.csv estimate, state memory
+  std::function<bool()> stop_requested;   // SIGINT/SIGTERM in `smc run`
+  long max_steps = 100'000'000;           // solver steps of one run
+  long max_verify_samples = 10'000'000;   // quasi-random samples of one condition
+  double max_state_bytes = 1e9;           // a system's state and workspace (platoon: --vehicles)
+  double verify_effort = 1.0;             // scales grid, samples and refinement of smc verify
+};
+
 class Scenario {
  public:
+  RunLimits limits;
   std::string source;  // file name as shown in messages
   std::string case_name, title, thesis, system;
   std::map<std::string, ScenarioValue> values;
@@ -57,10 +71,16 @@ class Scenario {
 };
 
 /// Parse a number: a decimal literal, or a multiple/fraction of pi
-/// ("pi/4", "-pi", "3*pi/4"). nullopt if it is neither.
+/// ("pi/4", "-pi", "3*pi/4"). nullopt if it is neither, or not finite
+/// ("1e308*pi" overflows).
 std::optional<double> parse_number(const std::string& text);
 
-/// Load and validate a scenario. `schema` is looked up by the file's
+/// Scenario files larger than this are refused (a scenario is a few hundred bytes).
+inline constexpr std::size_t kMaxScenarioBytes = 1 << 20;
+
+/// Load and validate a scenario. YAML anchors and aliases are refused (a
+/// scenario needs none, and an alias can expand without bound or refer to
+/// itself); nesting deeper than yaml-cpp's guard (2000) is malformed. `schema` is looked up by the file's
 /// `system` key; `overrides` are "key=value" strings from --set.
 Scenario load_scenario(const std::string& yaml_text, const std::string& source,
                        const std::vector<std::string>& overrides,

@@ -4,6 +4,7 @@ namespace smc::cases {
 
 nlohmann::json to_json(const VerifyReport& r) {
   nlohmann::json j;
+  j["written_by"] = "smc verify";
   j["case"] = r.case_name;
   j["domain"] = r.domain;
   j["all_hold"] = r.all_hold();

@@ -98,7 +98,7 @@ VerifyReport verify_ch4(const Scenario& sc) {
   VerifyReport rep;
   rep.domain = "|x_e| <= 1, |y_e| <= 1, |theta_e| <= pi, inside Omega (4.8); |y_e| <= 5 for (4.13)";
   design::Box<3> box{Vecd<3>(-1, -1, -kPi), Vecd<3>(1, 1, kPi)};
-  design::SamplingOptions opt;
+  design::SamplingOptions opt = sampling_options(sc);
   const std::vector<std::string> names = {"x_e", "y_e", "theta_e"};
   {  // Lambda = J G nonsingular in Omega
     design::SamplingOptions o = opt;
@@ -153,6 +153,7 @@ VerifyReport verify_ch4(const Scenario& sc) {
 SystemDef wmr_ch4_system() {
   SystemDef d;
   d.name = "wmr-ch4";
+  d.error_columns = {"xe", "ye", "thetae"};  // final_state_norm
   d.params = common_params();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);
@@ -175,6 +176,8 @@ SystemDef wmr_ch4_system() {
 SystemDef wmr_ch4_hw_system() {
   SystemDef d;
   d.name = "wmr-ch4-hw";
+  d.modes = {"sampled"};  // the PI (4.20) is discrete
+  d.error_columns = {"xe", "ye", "thetae"};  // final_state_norm
   d.params = common_params();
   const std::vector<ParamSpec> own = {
       {"hardware.r", ParamType::Number, "wheel radius r of (4.3), m", {}, positive("(4.3)")},

@@ -1,5 +1,6 @@
 // Chapter 5 robot tracking in the generalised regular form, (5.33)-(5.56):
 // spec/cases.md section 3.
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -47,7 +48,8 @@ std::vector<ParamSpec> params() {
       {"verify.x21_max", ParamType::Number, "domain of smc verify: |x21| <= x21_max", {}, positive("a domain")},
       {"verify.x22_max", ParamType::Number, "domain of smc verify: |x22| <= x22_max (<= pi)", {}, positive("a domain")},
       {"verify.r_max", ParamType::Number, "Theorem 5.1: w(r) > 0 checked on [1e-3, r_max]", {}, positive("a range")},
-      {"verify.samples", ParamType::Number, "quasi-random samples per condition", {}, positive("a sample count")},
+      {"verify.samples", ParamType::Number, "quasi-random samples per condition", {},
+       count_in(1, 1e7, "a sample count; 1e7 samples take about a minute")},
   };
   p.insert(p.end(), own.begin(), own.end());
   return p;
@@ -143,8 +145,10 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
   const double X1 = sc.number("verify.x1_max"), X21 = sc.number("verify.x21_max"),
                X22 = std::min(sc.number("verify.x22_max"), kPi);
   const double Vm = sc.number("reference.V_m"), alpha = sc.number("controller.alpha");
-  design::SamplingOptions opt;
-  opt.quasi_random = static_cast<long>(sc.number("verify.samples"));
+  design::SamplingOptions opt = sampling_options(sc);
+  opt.quasi_random = std::max(1L, static_cast<long>(std::min(sc.number("verify.samples"),
+                                                             static_cast<double>(sc.limits.max_verify_samples)) *
+                                                    std::clamp(sc.limits.verify_effort, 1e-4, 1.0)));
   auto model_at = [&](double t) {
     const CurvePoint cp = ref.at(t);
     return WmrGrfErrorSystem{cp.v, cp.omega};
@@ -288,6 +292,7 @@ auto with_curve(const Scenario& sc, F&& f) {
 SystemDef wmr_ch5_system() {
   SystemDef d;
   d.name = "wmr-ch5";
+  d.error_columns = {"x1", "x21", "x22"};  // final_state_norm
   d.params = params();
   d.run = [](const Scenario& sc, const Progress& progress) {
     return with_curve(sc, [&](const auto& curve) { return run_curve(sc, progress, curve); });

@@ -150,3 +150,31 @@ TEST(WmrCh4Circle, NegativeReferenceSpeedUsesTheMirroredSurface) {
   ASSERT_TRUE(run.result.ok()) << run.result.message;
   EXPECT_LT(pos_err_at(run.result, 20.0), 1e-3);
 }
+
+// Sampled-data mode holds the control (zero-order hold) for every case that
+// accepts it: the recorded control is constant on each [k Ts, (k+1) Ts).
+namespace {
+void expect_piecewise_constant(const smc::sim::SimResult& r, const std::string& col, double Ts) {
+  const auto t = smc::sim::column_values(r, "t");
+  const auto u = smc::sim::column_values(r, col);
+  long changes_inside = 0, changes_at_samples = 0;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const long k0 = static_cast<long>(std::floor(t[i - 1] / Ts + 1e-9)), k1 = static_cast<long>(std::floor(t[i] / Ts + 1e-9));
+    if (u[i] != u[i - 1]) (k0 == k1 ? changes_inside : changes_at_samples)++;
+  }
+  EXPECT_EQ(changes_inside, 0) << col;
+  EXPECT_GT(changes_at_samples, 5) << col;
+}
+}  // namespace
+
+TEST(SampledMode, CstrHoldsTheHeatInputs) {
+  const auto run = run_case("cstr", {"sim.mode=sampled", "sim.Ts=0.002", "sim.output_dt=0.0005", "sim.T=0.05"});
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  for (const char* c : {"Q1", "Q2", "Q3"}) expect_piecewise_constant(run.result, c, 0.002);
+}
+
+TEST(SampledMode, PlatoonHoldsTheEngineInputs) {
+  const auto run = run_case("ahs-platoon6", {"sim.mode=sampled", "sim.Ts=0.01", "sim.output_dt=0.001", "sim.T=1"});
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  for (const char* c : {"u1", "u6"}) expect_piecewise_constant(run.result, c, 0.01);
+}

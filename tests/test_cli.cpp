@@ -8,33 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_helpers.hpp"
+
 namespace fs = std::filesystem;
 
-namespace {
-
-struct Result {
-  int code;
-  std::string out;  // stdout + stderr
-};
-
-Result smc(const std::string& args) {
-  const std::string cmd = std::string(SMC_BINARY) + " " + args + " 2>&1";
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[1024];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int st = ::pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-fs::path tmpdir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("smc_cli_test_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
-
-}  // namespace
+using namespace smc_test;
 
 TEST(Cli, ListShowsEveryCaseWithItsSection) {
   const auto r = smc("list");
@@ -58,7 +36,7 @@ TEST(Cli, BadInputExitsWithTwoAndSaysWhatIsWrong) {
       {"run wmr-ch4-circle --set sim.T=ten", "is not a number"},
       {"run missing-file.yaml", "cannot open"},
       {"run wmr-ch4-circle-hw --set sim.mode=continuous", "sim.mode = sampled"},
-      {"frobnicate", ""},
+      {"frobnicate", "A subcommand is required"},
   };
   for (const auto& c : cases) {
     const auto r = smc(c.args + o);
@@ -122,7 +100,7 @@ TEST(Cli, VerifyPrintsEachConditionAndWritesJson) {
   auto r = smc("verify wmr-ch5-corner-uncertain --json " + js.string());
   EXPECT_EQ(r.code, 1) << r.out;  // Lemma 5.1's (5.18) fails for the thesis's k2 = 1
   for (const char* s : {"Definition 5.1", "(5.11)", "Lemma 5.1", "(5.18)", "Assumption 5.2", "Theorem 5.1", "(5.25)",
-                        "worst point", "DISAGREES WITH THE THESIS", "Classical regular form"})
+                        "worst point", "DISAGREE", "Classical regular form"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
   nlohmann::json j;
   std::ifstream(js) >> j;

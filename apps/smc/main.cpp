@@ -1,9 +1,12 @@
-// The `smc` command: list the case studies, run one.
+// The `smc` command: list the case studies, run one, verify one.
 //   smc list
-//   smc run [CASE|FILE.yaml] [--set key=value ...] [--out DIR] [--no-figures]
-//   smc verify [CASE|FILE.yaml] [--set key=value ...] [--json FILE]
-// Exit codes: 0 success; 1 the run failed / a condition does not hold; 2 bad input.
+//   smc run [CASE|FILE.yaml] [--set key=value ...] [--out DIR] [--force] [--no-figures] [--max-output BYTES]
+//   smc verify [CASE|FILE.yaml] [--set key=value ...] [--json FILE] [--force]
+// Exit codes: see run.hpp and the README. No exception leaves main: every
+// failure becomes a message and an exit code.
 #include <cstdio>
+#include <exception>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -11,35 +14,44 @@
 
 #include "run.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+int run_main(int argc, char** argv) {
   CLI::App app{"smc - design, simulate and verify sliding mode controllers (thesis: J. Mu, Kent 2018)"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all");
+  app.footer(
+      "Exit codes: 0 ok; 1 run failed / a condition fails or is undecided; 2 bad input; 3 I/O error; "
+      "130 interrupted (smc run keeps the trajectory so far).");
 
   auto* list = app.add_subcommand("list", "List the case studies with their thesis sections");
 
   std::string target = smc::app::kDefaultCase;
   std::vector<std::string> sets;
-  std::string out = "out";
+  smc::app::RunOptions ro;
   bool no_figures = false;
+  std::string max_output = "1G";
   auto* run = app.add_subcommand("run", "Run a case study or a scenario file");
-  run->add_option("case", target, "case name (see `smc list`) or scenario FILE.yaml")
-      ->capture_default_str();
-  run->add_option("--set", sets, "override a parameter, key=value (repeatable)")
-      ->allow_extra_args(false);
-  run->add_option("--out", out, "output folder")->capture_default_str();
+  run->add_option("case", target, "case name (see `smc list`) or scenario FILE.yaml")->capture_default_str();
+  run->add_option("--set", sets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
+  run->add_option("--out", ro.out_dir, "output folder (default out/CASE); see README for the rules");
+  run->add_flag("--force", ro.force, "write into a non-empty folder smc did not create (replaces only smc's own file names)");
   run->add_flag("--no-figures", no_figures, "do not draw figures");
+  run->add_option("--max-output", max_output, "refuse runs whose trajectory.csv (or state) would exceed this size, "
+                                              "e.g. 1G, 500M, 2e9")
+      ->capture_default_str();
   long vehicles = 0;
   run->add_option("--vehicles", vehicles, "platoon length N (same as --set platoon.vehicles=N)")
       ->check(CLI::PositiveNumber);
 
   std::string vtarget = smc::app::kDefaultCase;
   std::vector<std::string> vsets;
-  std::string vjson;
+  smc::app::VerifyOptions vo;
   auto* verify = app.add_subcommand("verify", "Check the design conditions of a case over its domain");
   verify->add_option("case", vtarget, "case name or scenario FILE.yaml")->capture_default_str();
   verify->add_option("--set", vsets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
-  verify->add_option("--json", vjson, "JSON report (default out/verify-CASE.json)");
+  verify->add_option("--json", vo.json_file, "JSON report (default out/CASE/verify.json)");
+  verify->add_flag("--force", vo.force, "replace a --json file smc did not write");
 
   try {
     app.parse(argc, argv);
@@ -49,13 +61,36 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
-    return 2;
+    return smc::app::kBadInput;
   }
   if (*list) return smc::app::list_command();
   if (*run) {
     if (vehicles > 0) sets.push_back("platoon.vehicles=" + std::to_string(vehicles));
-    return smc::app::run_command(target, sets, out, !no_figures);
+    ro.figures = !no_figures;
+    ro.max_output = smc::app::parse_bytes(max_output);
+    if (!(ro.max_output > 0)) {
+      std::fprintf(stderr, "smc: error: --max-output %s: expected a size such as 1G, 500M or 2e9 bytes\n",
+                   max_output.c_str());
+      return smc::app::kBadInput;
+    }
+    return smc::app::run_command(target, sets, ro);
   }
-  if (*verify) return smc::app::verify_command(vtarget, vsets, vjson);
-  return 2;
+  if (*verify) return smc::app::verify_command(vtarget, vsets, vo);
+  return smc::app::kBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run_main(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "smc: error: out of memory (the run needs more memory than this machine has; "
+                         "lower sim.T, the output rate or the size of the system)\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "smc: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "smc: internal error (unknown exception)\n");
+  }
+  return smc::app::kFailed;
 }

@@ -1,17 +1,30 @@
 #include "run.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <sstream>
+#include <thread>
 
 #include <fmt/format.h>
 
 #include "registry.hpp"
 #include "smc/sim/output.hpp"
+
+extern char** environ;
 
 namespace smc::app {
 
@@ -19,29 +32,66 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// A progress line on stderr, only for runs longer than a second.
-class ProgressLine {
+// ---- signals: SIGINT/SIGTERM/SIGHUP only set a flag; the run stops at its
+// next step and the normal path writes what was computed and cleans up.
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal flag must be lock-free");
+
+extern "C" void on_signal(int sig) { g_signal.store(sig); }
+
+class SignalGuard {
  public:
-  ProgressLine(std::string name, double T) : name_(std::move(name)), T_(T) {}
-  void operator()(double t) {
-    const double el = elapsed();
-    if (el < 1.0 || el - last_ < 0.25) return;
-    last_ = el;
-    shown_ = true;
-    std::fprintf(stderr, "\rsmc: %s  t = %.3f / %.3f  (%3.0f%%, %.1f s)", name_.c_str(), t, T_,
-                 100.0 * t / T_, el);
-    std::fflush(stderr);
+  SignalGuard() {
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;  // no SA_RESTART: a blocking wait returns EINTR
+    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &sa, &old_[i]);
   }
-  ~ProgressLine() {
-    if (shown_) std::fprintf(stderr, "\n");
+  ~SignalGuard() {
+    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &old_[i], nullptr);
+  }
+  static bool raised() { return g_signal.load() != 0; }
+  static const char* name() {
+    switch (g_signal.load()) {
+      case SIGINT: return "SIGINT";
+      case SIGTERM: return "SIGTERM";
+      case SIGHUP: return "SIGHUP";
+      default: return "a signal";
+    }
   }
 
  private:
-  double elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
+  struct sigaction old_[3];
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// A progress line on stderr, only for runs longer than a second; on a
+/// terminal it rewrites itself, in a log it prints a line every 10 s.
+class ProgressLine {
+ public:
+  ProgressLine(std::string name, double T) : name_(std::move(name)), T_(T), tty_(::isatty(2) == 1) {}
+  void operator()(double t) {
+    const double el = seconds_since(start_);
+    if (el < 1.0 || el - last_ < (tty_ ? 0.25 : 10.0)) return;
+    last_ = el;
+    shown_ = true;
+    std::fprintf(stderr, "%ssmc: %s  t = %.3f / %.3f  (%3.0f%%, %.1f s)%s", tty_ ? "\r" : "", name_.c_str(), t, T_,
+                 100.0 * t / T_, el, tty_ ? "" : "\n");
+    std::fflush(stderr);
   }
+  ~ProgressLine() {
+    if (shown_ && tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
   std::string name_;
   double T_;
+  bool tty_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   double last_ = 0.0;
   bool shown_ = false;
@@ -52,133 +102,259 @@ std::string python() {
   return p && *p ? p : "/usr/bin/python3";
 }
 
-/// Draw the figures of a run folder with matplotlib; false (and a warning) if that fails.
-bool draw_figures(const fs::path& dir) {
-  const fs::path script = fs::temp_directory_path() / fmt::format("smc_plot_{}.py", ::getpid());
+enum class Figures { Drawn, Failed, Interrupted };
+
+/// Draw the figures of a staged run folder with matplotlib. The script and
+/// its log are temporary files in that folder, removed here. A signal kills
+/// the plotter and returns Interrupted.
+Figures draw_figures(const fs::path& dir) {
+  const fs::path script = dir / ".plot_case.py", log = dir / ".plot.log";
   {
     std::ofstream f(script);
     f << cases::plot_script();
   }
-  const std::string cmd = fmt::format("'{}' '{}' '{}' 2>&1", python(), script.string(), dir.string());
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  if (p) {
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const std::string py = python(), s = script.string(), d = dir.string(), l = log.string();
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, l.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  char* args[] = {const_cast<char*>(py.c_str()), const_cast<char*>(s.c_str()), const_cast<char*>(d.c_str()), nullptr};
+  pid_t pid = 0;
+  const int rc_spawn = posix_spawn(&pid, py.c_str(), &fa, nullptr, args, environ);
+  posix_spawn_file_actions_destroy(&fa);
+  int status = 0;
+  bool killed = false;
+  if (rc_spawn == 0) {
+    while (true) {
+      const pid_t w = ::waitpid(pid, &status, WNOHANG);
+      if (w == pid) break;
+      if (w < 0 && errno != EINTR) break;
+      if (SignalGuard::raised() && !killed) {
+        ::kill(pid, SIGTERM);
+        killed = true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
   }
-  const int rc = p ? ::pclose(p) : -1;
+  std::string out;
+  {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    out = ss.str();
+  }
   std::error_code ec;
   fs::remove(script, ec);
-  if (rc != 0) {
-    std::fprintf(stderr, "smc: warning: figures not drawn (%s):\n%s", python().c_str(), out.c_str());
-    return false;
+  fs::remove(log, ec);
+  if (SignalGuard::raised()) return Figures::Interrupted;
+  if (rc_spawn != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::fprintf(stderr, "smc: warning: figures not drawn (%s%s):\n%s", py.c_str(),
+                 rc_spawn != 0 ? ": cannot start it" : "", out.c_str());
+    return Figures::Failed;
   }
-  return true;
+  return Figures::Drawn;
 }
 
-std::string fmt_opt(const nlohmann::json& j, const char* key) {
-  if (!j.contains(key) || j[key].is_null()) return "null";
-  if (j[key].is_number()) return fmt::format("{:.6g}", j[key].get<double>());
-  return j[key].dump();
+/// A number for people: 4 significant digits, never "-0", "n/a" if not finite.
+std::string num(double v) {
+  if (!std::isfinite(v)) return "n/a";
+  if (v == 0.0) return "0";
+  std::string s = fmt::format("{:.4g}", v);
+  if (s == "-0") s = "0";
+  return s;
+}
+
+std::string num_of(const nlohmann::json& m, const char* key) {
+  if (!m.contains(key) || m[key].is_null()) return "n/a";
+  if (m[key].is_number()) return num(m[key].get<double>());
+  return m[key].dump();
+}
+
+/// The one-line summary of a run: status, reaching, final state norm,
+/// settling, safety margins, tracking errors, times.
+std::string summary(const cases::Scenario& sc, const sim::SimResult& r, const nlohmann::json& m, double total) {
+  std::string s = fmt::format("{}: {}", sc.case_name, r.ok() ? "completed" : to_string(r.reason));
+  if (m.contains("reaching_time")) {
+    s += m["reaching_time"].is_null() ? "; surface not reached"
+                                      : fmt::format("; reached the surface at t = {} s", num_of(m, "reaching_time"));
+    if (m.contains("reaching_bound")) s += fmt::format(" (bound ||sigma0||/eta = {} s)", num_of(m, "reaching_bound"));
+  }
+  if (m.contains("final_state_norm")) s += fmt::format("; final ||x|| = {}", num_of(m, "final_state_norm"));
+  if (m.contains("settling_time_2pct"))
+    s += m["settling_time_2pct"].is_null() ? "; NOT settled (||x|| > 2% of ||x0|| at the end)"
+                                           : fmt::format("; settled (2%) at {} s", num_of(m, "settling_time_2pct"));
+  if (m.contains("min_spacing_margin")) {
+    const double mm = m["min_spacing_margin"].is_number() ? m["min_spacing_margin"].get<double>() : NAN;
+    s += fmt::format("; min spacing margin {} m{}", num(mm), mm < 0 ? " (UNSAFE: below the safe distance (6.61))" : "");
+  }
+  if (m.contains("pos_err_rms_after_2s"))
+    s += fmt::format("; position error after 2 s rms {} max {}", num_of(m, "pos_err_rms_after_2s"),
+                     num_of(m, "pos_err_max_after_2s"));
+  if (m.contains("max_abs_u")) s += fmt::format("; max |u| {}", num_of(m, "max_abs_u"));
+  s += fmt::format("; simulated in {} s, {} s in all", num(r.wall_seconds), num(total));
+  return s;
 }
 
 }  // namespace
+
+double parse_bytes(const std::string& text) {
+  if (text.empty()) return -1;
+  double mult = 1.0;
+  std::string t = text;
+  const char last = t.back();
+  if (last == 'k' || last == 'K') mult = 1e3;
+  if (last == 'M' || last == 'm') mult = 1e6;
+  if (last == 'G' || last == 'g') mult = 1e9;
+  if (last == 'T' || last == 't') mult = 1e12;
+  if (mult != 1.0) t.pop_back();
+  const auto v = cases::parse_number(t);
+  if (!v || !(*v > 0)) return -1;
+  const double b = *v * mult;
+  return std::isfinite(b) ? b : -1;
+}
 
 int list_command() {
   for (const auto& c : cases::builtin_cases()) {
     const cases::Scenario sc = cases::load_case(c.name, {});
     std::printf("%-26s %s  [thesis %s]\n", c.name.c_str(), sc.title.c_str(), sc.thesis.c_str());
   }
-  return 0;
+  return kOk;
 }
 
-int verify_command(const std::string& case_or_file, const std::vector<std::string>& sets,
-                   const std::string& json_file) {
+int verify_command(const std::string& case_or_file, const std::vector<std::string>& sets, const VerifyOptions& opt) {
   cases::VerifyReport rep;
-  std::string json_path = json_file;
+  std::string json_path = opt.json_file;
   try {
     const cases::Scenario sc = cases::load_case(case_or_file, sets);
     rep = cases::verify_scenario(sc);
-    if (json_path.empty()) json_path = fmt::format("out/verify-{}.json", sc.case_name);
+    if (json_path.empty()) json_path = (fs::path("out") / sc.case_name / "verify.json").string();
   } catch (const cases::InputError& e) {
     std::fprintf(stderr, "smc: error: %s\n", e.what());
-    return 2;
+    return kBadInput;
   }
   std::printf("smc verify %s\n  domain: %s\n\n", rep.case_name.c_str(), rep.domain.c_str());
+  auto cut = [](std::string s, std::size_t n) {
+    if (s.size() > n) s = s.substr(0, n - 3) + "...";
+    return s;
+  };
+  std::size_t wid = 9, weq = 8;
   for (const auto& c : rep.conditions) {
-    std::printf("%-30s %-16s %-8s margin %-12s %s\n", c.id.c_str(), c.equation.c_str(),
-                design::to_string(c.verdict), fmt::format("{:.4g}", c.margin).c_str(),
-                c.agrees ? "" : "<- DISAGREES WITH THE THESIS");
-    std::printf("    %s\n    margin: %s\n", c.statement.c_str(), c.margin_meaning.c_str());
-    if (!c.worst_point.empty()) {
-      std::string wp;
-      for (const auto& [k, v] : c.worst_point) wp += fmt::format("{}{} = {:.6g}", wp.empty() ? "" : ", ", k, v);
-      std::printf("    worst point: %s  (%ld evaluations)\n", wp.c_str(), c.evaluations);
-    }
-    std::printf("    thesis: %s\n", c.thesis_claim.c_str());
+    wid = std::max(wid, std::min<std::size_t>(c.id.size(), 34));
+    weq = std::max(weq, c.equation.size());
+  }
+  auto row = [&](const std::string& id, const std::string& eq, const std::string& verdict, const std::string& margin,
+                 const std::string& agrees, const std::string& claim, const std::string& where) {
+    std::printf("%-*s  %-*s  %-7s  %-10s  %-6s  %-36s  %s\n", static_cast<int>(wid), cut(id, 34).c_str(),
+                static_cast<int>(weq), eq.c_str(), verdict.c_str(), margin.c_str(), agrees.c_str(),
+                cut(claim, 36).c_str(), where.c_str());
+  };
+  row("condition", "equation", "verdict", "margin", "agrees", "thesis says", "worst point");
+  for (const auto& c : rep.conditions) {
+    std::string wp;
+    for (std::size_t k = 0; k < c.worst_point.size() && k < 4; ++k)
+      wp += fmt::format("{}{} = {}", k ? ", " : "", c.worst_point[k].first, num(c.worst_point[k].second));
+    if (c.worst_point.size() > 4) wp += fmt::format(", ... ({} coordinates)", c.worst_point.size());
+    if (wp.empty()) wp = "-";
+    row(c.id, c.equation, design::to_string(c.verdict), num(c.margin), c.agrees ? "yes" : "NO", c.thesis_claim, wp);
+  }
+  std::printf("\ndetails:\n");
+  for (const auto& c : rep.conditions) {
+    std::printf("  %s %s: %s\n    margin = %s: %s\n", c.id.c_str(), c.equation.c_str(), c.statement.c_str(),
+                num(c.margin).c_str(), c.margin_meaning.c_str());
+    std::printf("    thesis: %s -- we %s\n", c.thesis_claim.c_str(), c.agrees ? "agree" : "DISAGREE");
     if (!c.note.empty()) std::printf("    note: %s\n", c.note.c_str());
   }
   try {
-    const fs::path p(json_path);
-    if (p.has_parent_path()) fs::create_directories(p.parent_path());
-    const fs::path tmp = p.string() + fmt::format(".partial-{}", ::getpid());
-    sim::write_json(tmp, cases::to_json(rep));
-    fs::rename(tmp, p);
+    sim::write_report_file(json_path, cases::to_json(rep), opt.force);
+  } catch (const sim::OutputRefused& e) {
+    std::fprintf(stderr, "smc: error: --json: %s\n", e.what());
+    return kBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "smc: error: writing %s: %s\n", json_path.c_str(), e.what());
-    return 1;
+    return kIoError;
   }
-  std::printf("\n%s; wrote %s\n", rep.all_hold() ? "every condition holds" : "some conditions do not hold",
-              json_path.c_str());
-  return rep.all_hold() ? 0 : 1;
+  long holds = 0;
+  for (const auto& c : rep.conditions) holds += c.verdict == design::Verdict::Holds ? 1 : 0;
+  std::printf("\n%ld of %zu conditions hold%s; wrote %s\n", holds, rep.conditions.size(),
+              rep.all_hold() ? "" : " (exit 1)", json_path.c_str());
+  return rep.all_hold() ? kOk : kFailed;
 }
 
-int run_command(const std::string& case_or_file, const std::vector<std::string>& sets,
-                const std::string& out_dir, bool figures) {
-  cases::CaseRun run;
+int run_command(const std::string& case_or_file, const std::vector<std::string>& sets, const RunOptions& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  g_signal.store(0);
   cases::Scenario sc;
   try {
     sc = cases::load_case(case_or_file, sets);
+  } catch (const cases::InputError& e) {
+    std::fprintf(stderr, "smc: error: %s\n", e.what());
+    return kBadInput;
+  }
+  const std::string out_dir = opt.out_dir.empty() ? (fs::path("out") / sc.case_name).string() : opt.out_dir;
+  // The output place is checked (rules, writability) before any work.
+  std::optional<sim::StagedDir> staged;
+  try {
+    staged.emplace(fs::path(out_dir), opt.force);
+  } catch (const sim::OutputRefused& e) {
+    std::fprintf(stderr, "smc: error: %s\n", e.what());
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "smc: error: cannot write the output: %s\n", e.what());
+    return kIoError;
+  }
+  SignalGuard signals;
+  sc.limits.max_output_bytes = opt.max_output;
+  sc.limits.max_state_bytes = opt.max_output;
+  sc.limits.stop_requested = [] { return SignalGuard::raised(); };
+  cases::CaseRun run;
+  try {
     ProgressLine progress(sc.case_name, sc.number("sim.T"));
     run = cases::run_scenario(sc, [&](double t) { progress(t); });
   } catch (const cases::InputError& e) {
     std::fprintf(stderr, "smc: error: %s\n", e.what());
-    return 2;
+    return kBadInput;  // the staging folder goes with `staged`
   }
   const sim::SimResult& r = run.result;
+  const bool interrupted = r.reason == sim::StopReason::Interrupted;
+  bool figures_interrupted = false;
   try {
-    sim::StagedDir staged{fs::path(out_dir)};
-    sim::write_trajectory_csv(staged.path() / "trajectory.csv", r);
+    sim::write_trajectory_csv(staged->path() / "trajectory.csv", r);
     if (r.ok()) {
-      sim::write_json(staged.path() / "metrics.json", run.metrics);
+      sim::write_json(staged->path() / "metrics.json", run.metrics);
     } else {
       nlohmann::json f = run.metrics;
-      f["failure"] = r.message;
-      sim::write_json(staged.path() / "failure.json", f);
+      f["failure"] = interrupted ? fmt::format("interrupted at t = {:.6f} s ({})", r.stop_time, SignalGuard::name())
+                                 : r.message;
+      sim::write_json(staged->path() / "failure.json", f);
     }
-    bool drew = false;
-    if (figures && r.rows > 1) drew = draw_figures(staged.path());
-    (void)drew;
-    staged.commit();
+    if (opt.figures && r.rows > 1 && !SignalGuard::raised())
+      figures_interrupted = draw_figures(staged->path()) == Figures::Interrupted;
+    if (figures_interrupted) fs::remove_all(staged->path() / "figures");  // half-drawn
+    staged->commit();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "smc: error: writing %s: %s\n", out_dir.c_str(), e.what());
-    return 1;
+    return kIoError;
   }
-  const auto& m = run.metrics;
+  const double total = seconds_since(t_start);
+  if (interrupted) {
+    std::fprintf(stderr, "smc: interrupted (%s) at t = %.6f s of %s: the trajectory so far and failure.json are in %s\n",
+                 SignalGuard::name(), r.stop_time, sc.case_name.c_str(), out_dir.c_str());
+    return kInterrupted;
+  }
   if (!r.ok()) {
     std::fprintf(stderr, "smc: run failed: %s: %s\n  (trajectory up to the failure and failure.json in %s)\n",
                  sc.case_name.c_str(), r.message.c_str(), out_dir.c_str());
-    return 1;
+    std::printf("%s\n", summary(sc, r, run.metrics, total).c_str());
+    return kFailed;
   }
-  std::printf("%s: completed in %.3f s wall; reaching_time %s", sc.case_name.c_str(),
-              m["wall_seconds"].get<double>(), fmt_opt(m, "reaching_time").c_str());
-  if (m.contains("reaching_bound")) std::printf(" (bound %s)", fmt_opt(m, "reaching_bound").c_str());
-  if (m.contains("pos_err_rms_after_2s"))
-    std::printf("; pos_err_rms_after_2s %s, pos_err_max_after_2s %s",
-                fmt_opt(m, "pos_err_rms_after_2s").c_str(), fmt_opt(m, "pos_err_max_after_2s").c_str());
-  std::printf("\n  wrote %s/{trajectory.csv, metrics.json%s}\n", out_dir.c_str(),
-              figures ? ", figures/" : "");
-  return 0;
+  std::printf("%s\n  wrote %s/{trajectory.csv, metrics.json%s}\n", summary(sc, r, run.metrics, total).c_str(),
+              out_dir.c_str(), opt.figures && !figures_interrupted ? ", figures/" : "");
+  if (figures_interrupted || SignalGuard::raised()) {
+    std::fprintf(stderr, "smc: interrupted (%s) while drawing figures: the run's files are in %s, figures/ is not\n",
+                 SignalGuard::name(), out_dir.c_str());
+    return kInterrupted;
+  }
+  return kOk;
 }
 
 }  // namespace smc::app

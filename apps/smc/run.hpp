@@ -1,4 +1,12 @@
-// `smc run`: load a scenario, simulate, write the run's files.
+// The subcommands of `smc`.
+//
+// Exit codes (README "Exit codes"):
+//   smc run     0 completed; 1 the run failed (left the domain, diverged, a
+//               solver limit); 2 bad input (nothing written); 3 I/O error;
+//               130 interrupted (SIGINT/SIGTERM/SIGHUP: the trajectory so far
+//               and failure.json are kept)
+//   smc verify  0 every condition holds; 1 at least one fails or is
+//               undecided; 2 bad input; 3 I/O error
 #pragma once
 
 #include <string>
@@ -8,14 +16,27 @@ namespace smc::app {
 
 inline constexpr const char* kDefaultCase = "wmr-ch5-lemniscate-uncertain";
 
-/// Exit codes: 0 success, 1 the run failed (diverged, left the domain), 2 bad input.
-int run_command(const std::string& case_or_file, const std::vector<std::string>& sets,
-                const std::string& out_dir, bool figures);
+enum Exit : int { kOk = 0, kFailed = 1, kBadInput = 2, kIoError = 3, kInterrupted = 130 };
+
+struct RunOptions {
+  std::string out_dir;        // empty: out/CASE
+  bool figures = true;
+  bool force = false;         // write into a folder smc did not create
+  double max_output = 1e9;    // bytes (--max-output)
+};
+
+int run_command(const std::string& case_or_file, const std::vector<std::string>& sets, const RunOptions& opt);
 
 int list_command();
 
-/// `smc verify`: 0 every condition holds; 1 some condition fails or is unknown; 2 bad input.
-int verify_command(const std::string& case_or_file, const std::vector<std::string>& sets,
-                   const std::string& json_file);
+struct VerifyOptions {
+  std::string json_file;      // empty: out/CASE/verify.json
+  bool force = false;
+};
+
+int verify_command(const std::string& case_or_file, const std::vector<std::string>& sets, const VerifyOptions& opt);
+
+/// "1e9", "500M", "2G", "64k" -> bytes; nullopt-like -1 when malformed.
+double parse_bytes(const std::string& text);
 
 }  // namespace smc::app

@@ -1,6 +1,10 @@
 #include "smc/sim/output.hpp"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
 
 #include <cstdio>
 #include <fstream>
@@ -13,34 +17,179 @@ namespace smc::sim {
 
 namespace fs = std::filesystem;
 
-StagedDir::StagedDir(fs::path final_dir) : final_(std::move(final_dir)) {
-  if (final_.filename().empty()) final_ = final_.parent_path();  // "out/" -> "out"
-  const fs::path parent = final_.has_parent_path() ? final_.parent_path() : fs::path(".");
-  fs::create_directories(parent);
-  tmp_ = parent / fmt::format(".{}.partial-{}", final_.filename().string(), ::getpid());
-  fs::remove_all(tmp_);
-  fs::create_directories(tmp_);
+namespace {
+
+std::string describe(const std::error_code& ec) { return ec.message(); }
+
+/// "out/" -> "out", "." -> the current folder's absolute path.
+fs::path normal_dir(const fs::path& p) {
+  fs::path q = p.lexically_normal();
+  if (q.filename().empty()) q = q.parent_path();
+  if (q.empty() || q == "." || q == "..") q = fs::absolute(q).lexically_normal();
+  if (q.filename().empty()) q = q.parent_path();
+  return q;
 }
 
-StagedDir::~StagedDir() {
-  if (!committed_) {
-    std::error_code ec;
-    fs::remove_all(tmp_, ec);
+bool pid_alive(long pid) { return pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH); }
+
+/// Remove `.NAME.partial-PID` folders of smc processes that no longer run.
+void remove_stale_staging(const fs::path& parent, const std::string& name) {
+  const std::string prefix = "." + name + ".partial-";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string f = e.path().filename().string();
+    if (f.rfind(prefix, 0) != 0) continue;
+    char* end = nullptr;
+    const long pid = std::strtol(f.c_str() + prefix.size(), &end, 10);
+    if (!end || *end != '\0' || pid == ::getpid() || pid_alive(pid)) continue;
+    if (!is_smc_folder(e.path())) continue;  // not ours: leave it
+    std::error_code ec2;
+    fs::remove_all(e.path(), ec2);
   }
 }
 
+void write_marker(const fs::path& dir) {
+  std::ofstream f(dir / kMarkerFile);
+  f << "{\"written_by\": \"smc\", \"note\": \"a folder smc created: smc replaces the files it wrote here "
+       "(trajectory.csv, metrics.json, failure.json, figures/, verify.json) and keeps everything else\"}\n";
+  if (!f) throw OutputError("cannot write " + (dir / kMarkerFile).string());
+}
+
+}  // namespace
+
+const std::vector<std::string>& run_file_names() {
+  static const std::vector<std::string> names = {"trajectory.csv", "metrics.json", "failure.json", "figures"};
+  return names;
+}
+
+bool is_smc_folder(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_regular_file(dir / kMarkerFile, ec);
+}
+
+void ensure_smc_folder(const fs::path& dir_in) {
+  const fs::path dir = normal_dir(dir_in);
+  std::error_code ec;
+  const bool existed = fs::exists(dir, ec);
+  if (existed && !fs::is_directory(dir, ec))
+    throw OutputError("cannot create folder " + dir.string() + ": an existing file is in the way");
+  if (!existed) {
+    fs::create_directories(dir, ec);
+    if (ec) throw OutputError("cannot create folder " + dir.string() + ": " + describe(ec));
+  }
+  if (!is_smc_folder(dir) && fs::is_empty(dir, ec)) write_marker(dir);
+}
+
+StagedDir::StagedDir(fs::path final_dir, bool force) : final_(normal_dir(final_dir)) {
+  std::error_code ec;
+  if (final_.filename().empty())
+    throw OutputRefused(fmt::format("--out {}: not a folder smc can write into", final_dir.string()));
+  const auto st = fs::status(final_, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(st))
+      throw OutputRefused(fmt::format("--out {}: an existing file, not a folder; smc writes a folder of files "
+                                      "(trajectory.csv, metrics.json, figures/): choose another path",
+                                      final_dir.string()));
+    ours_ = is_smc_folder(final_);
+    if (!ours_ && !fs::is_empty(final_, ec) && !force)
+      throw OutputRefused(fmt::format(
+          "--out {}: the folder holds files smc did not write (it has no {} marker); smc will not replace them. "
+          "Choose a new or empty folder, or pass --force to write into it anyway (smc then replaces only files "
+          "of its own names: trajectory.csv, metrics.json, failure.json, figures/*)",
+          final_dir.string(), kMarkerFile));
+  }
+  const fs::path parent = final_.has_parent_path() ? final_.parent_path() : fs::path(".");
+  fs::create_directories(parent, ec);
+  if (ec) throw OutputError(fmt::format("cannot create folder {}: {}", parent.string(), describe(ec)));
+  remove_stale_staging(parent, final_.filename().string());
+  tmp_ = parent / fmt::format(".{}.partial-{}", final_.filename().string(), ::getpid());
+  if (fs::exists(tmp_, ec)) {
+    if (!is_smc_folder(tmp_)) throw OutputRefused(fmt::format("{} exists and is not smc's: remove it or choose another --out", tmp_.string()));
+    fs::remove_all(tmp_, ec);
+  }
+  fs::create_directories(tmp_, ec);
+  if (ec) throw OutputError(fmt::format("cannot write into {}: {}", parent.string(), describe(ec)));
+  write_marker(tmp_);
+}
+
+StagedDir::~StagedDir() {
+  std::error_code ec;
+  if (!tmp_.empty()) fs::remove_all(tmp_, ec);
+}
+
+namespace {
+/// Move `from` onto `to`; a folder onto an existing folder is merged file by
+/// file when `merge`, else replaces it.
+void move_entry(const fs::path& from, const fs::path& to, bool merge) {
+  std::error_code ec;
+  if (fs::is_directory(from) && fs::is_directory(to)) {
+    if (merge) {
+      for (const auto& e : fs::directory_iterator(from)) move_entry(e.path(), to / e.path().filename(), true);
+      return;
+    }
+    fs::remove_all(to, ec);
+  } else if (fs::is_directory(to)) {
+    if (!merge) fs::remove_all(to, ec);
+    else throw OutputError(fmt::format("{} is a folder; smc would write a file there", to.string()));
+  }
+  fs::rename(from, to, ec);
+  if (ec) throw OutputError(fmt::format("cannot move {} to {}: {}", from.string(), to.string(), describe(ec)));
+}
+}  // namespace
+
 void StagedDir::commit() {
-  const fs::path old = final_.parent_path() / fmt::format(".{}.old-{}", final_.filename().string(), ::getpid());
-  const bool had_old = fs::exists(final_);
-  if (had_old) fs::rename(final_, old);
-  fs::rename(tmp_, final_);
+  std::error_code ec;
+  if (!fs::exists(final_, ec)) {
+    fs::rename(tmp_, final_, ec);
+    if (ec) throw OutputError(fmt::format("cannot rename {} to {}: {}", tmp_.string(), final_.string(), describe(ec)));
+  } else {
+    // smc's folder: the previous run's files that this run does not write go
+    // (a stale metrics.json next to a new failure.json would mislead).
+    if (ours_)
+      for (const auto& n : run_file_names())
+        if (!fs::exists(tmp_ / n, ec) && fs::exists(final_ / n, ec)) fs::remove_all(final_ / n, ec);
+    for (const auto& e : fs::directory_iterator(tmp_)) move_entry(e.path(), final_ / e.path().filename(), !ours_);
+    fs::remove_all(tmp_, ec);
+  }
   committed_ = true;
-  if (had_old) fs::remove_all(old);
+  tmp_.clear();
+}
+
+void write_report_file(const fs::path& file, const nlohmann::json& j, bool force) {
+  std::error_code ec;
+  if (fs::exists(file, ec)) {
+    if (fs::is_directory(file, ec)) throw OutputRefused(fmt::format("{} is a folder, not a file", file.string()));
+    bool ours = false;
+    {
+      std::ifstream in(file);
+      const nlohmann::json old = nlohmann::json::parse(in, nullptr, false);
+      ours = old.is_object() && old.contains("written_by") && old["written_by"].is_string() &&
+             old["written_by"].get<std::string>().rfind("smc", 0) == 0;
+    }
+    if (!ours && !force)
+      throw OutputRefused(fmt::format("{} exists and was not written by smc; smc will not replace it. Choose "
+                                      "another file, or pass --force",
+                                      file.string()));
+  }
+  if (file.has_parent_path()) ensure_smc_folder(file.parent_path());
+  const fs::path tmp = file.string() + fmt::format(".partial-{}", ::getpid());
+  try {
+    write_json(tmp, j);
+  } catch (const std::exception& e) {
+    fs::remove(tmp, ec);
+    throw OutputError(e.what());
+  }
+  fs::rename(tmp, file, ec);
+  if (ec) {
+    std::error_code ec2;
+    fs::remove(tmp, ec2);
+    throw OutputError(fmt::format("cannot write {}: {}", file.string(), describe(ec)));
+  }
 }
 
 void write_trajectory_csv(const fs::path& file, const SimResult& r) {
   std::FILE* f = std::fopen(file.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + file.string());
+  if (!f) throw OutputError("cannot write " + file.string());
   std::string line;
   for (std::size_t c = 0; c < r.columns.size(); ++c) {
     if (c) line += ',';
@@ -59,13 +208,13 @@ void write_trajectory_csv(const fs::path& file, const SimResult& r) {
     buf.push_back('\n');
     std::fwrite(buf.data(), 1, buf.size(), f);
   }
-  if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + file.string());
+  if (std::fclose(f) != 0) throw OutputError("cannot write " + file.string());
 }
 
 void write_json(const fs::path& file, const nlohmann::json& j) {
   std::ofstream out(file);
   out << j.dump(2) << '\n';
-  if (!out) throw std::runtime_error("cannot write " + file.string());
+  if (!out) throw OutputError("cannot write " + file.string());
 }
 
 nlohmann::json common_metrics(const std::string& case_name, const SimResult& r) {

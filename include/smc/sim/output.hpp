@@ -4,7 +4,9 @@
 #pragma once
 
 #include <filesystem>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -12,24 +14,63 @@
 
 namespace smc::sim {
 
-/// A folder that appears under its final name only on commit().
+/// The output path is one smc may not use (an existing file, a folder of
+/// the user's own files): bad input, exit 2. Nothing was written.
+struct OutputRefused : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+/// Writing failed (permissions, disk full, a path through a file): exit 3.
+struct OutputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// The file smc writes into every folder it creates: a folder holding it is
+/// smc's own, and smc may replace the files it wrote there.
+inline constexpr const char* kMarkerFile = ".smc-output";
+/// What a run writes into its folder (a later run replaces exactly these).
+const std::vector<std::string>& run_file_names();
+/// True if `dir` holds smc's marker.
+bool is_smc_folder(const std::filesystem::path& dir);
+/// Create `dir` (and its parents) if missing; give it smc's marker when smc
+/// created it or it is empty. Throws OutputError.
+void ensure_smc_folder(const std::filesystem::path& dir);
+
+/// A run's output folder, written in a hidden staging folder beside it and
+/// moved into place only on commit(); the staging folder is removed on every
+/// other exit (the destructor), and stale ones of dead smc processes are
+/// removed when the next run starts there.
+///
+/// Rules for the final path (checked in the constructor, before any work):
+///   - an existing file: refused (OutputRefused);
+///   - a folder with smc's marker: its run files are replaced, other files
+///     (verify.json, the user's notes) are kept;
+///   - an empty folder, or a new path: used;
+///   - a non-empty folder without the marker: refused, unless `force`, when
+///     smc writes its files into it, replacing only same-named ones.
+/// Creating the staging folder proves the place writable (OutputError if not).
 class StagedDir {
  public:
-  explicit StagedDir(std::filesystem::path final_dir);
+  StagedDir(std::filesystem::path final_dir, bool force = false);
   ~StagedDir();
   StagedDir(const StagedDir&) = delete;
   StagedDir& operator=(const StagedDir&) = delete;
 
   const std::filesystem::path& path() const { return tmp_; }
   const std::filesystem::path& final_path() const { return final_; }
-  /// Replace the final folder by the staged one.
+  /// Move the staged files into the final folder.
   void commit();
 
  private:
   std::filesystem::path final_;
   std::filesystem::path tmp_;
   bool committed_ = false;
+  bool ours_ = false;  // the final folder exists and holds the marker
 };
+
+/// Write a report file (e.g. verify.json) atomically (temporary file +
+/// rename). An existing file is replaced only if smc wrote it (it holds
+/// "written_by": "smc ...") or `force`; otherwise OutputRefused.
+void write_report_file(const std::filesystem::path& file, const nlohmann::json& j, bool force = false);
 
 /// Header row, then one row per grid point, 15 significant digits.
 void write_trajectory_csv(const std::filesystem::path& file, const SimResult& r);
