@@ -8,6 +8,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SMC_BUILD_TESTS "Build the tests" ON)
 option(SMC_BUILD_BENCH "Build the benchmarks" ON)
+option(SMC_BUILD_FUZZ "Build the libFuzzer harness (clang; preset fuzz)" OFF)
+option(SMC_WERROR "Treat warnings as errors" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)            # Odeint, header-only
@@ -16,7 +18,10 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 
-set(SMC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Werror)
+set(SMC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
+if(SMC_WERROR)
+  list(APPEND SMC_WARNINGS -Werror)
+endif()
 
 # ---- smc::core: core/ model/ control/ — header-only, builds for bare metal ----
 add_library(smc_core INTERFACE)
@@ -61,9 +66,14 @@ add_executable(smc apps/smc/main.cpp apps/smc/run.cpp)
 target_link_libraries(smc PRIVATE smc_cases CLI11::CLI11)
 target_compile_options(smc PRIVATE ${SMC_WARNINGS})
 
-if(SMC_BUILD_TESTS)
+if(SMC_BUILD_TESTS OR SMC_BUILD_FUZZ)
   enable_testing()
+endif()
+if(SMC_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(SMC_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(SMC_BUILD_BENCH)
   add_subdirectory(bench)

@@ -13,6 +13,7 @@ packages=(
   libbenchmark-dev       # benchmarks
   python3 python3-matplotlib python3-numpy   # figures, via /usr/bin/python3
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M3 compile check
+  clang-14 libclang-rt-14-dev   # libFuzzer harness (preset fuzz)
 )
 missing=()
 for p in "${packages[@]}"; do

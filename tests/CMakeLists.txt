@@ -22,6 +22,10 @@ smc_test(test_design test_design.cpp)
 smc_test(test_ch6 test_ch6.cpp)
 smc_test(test_cli test_cli.cpp)
 add_dependencies(test_cli smc)
+smc_test(test_cli_safety test_cli_safety.cpp)
+add_dependencies(test_cli_safety smc)
+smc_test(test_fuzz_regressions fuzz/test_fuzz_regressions.cpp fuzz/fuzz_one.cpp)
+target_include_directories(test_fuzz_regressions PRIVATE fuzz)
 
 add_test(NAME baremetal_cortex_m3
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/baremetal/check.sh ${PROJECT_SOURCE_DIR}
