@@ -37,3 +37,4 @@ add_test(NAME decentralised_compile_fail
                  bash ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/check.sh ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/compile_fail)
 set_tests_properties(decentralised_compile_fail PROPERTIES PASS_REGULAR_EXPRESSION "PASS: reading")
+smc_test(test_regression test_regression.cpp)

@@ -1,0 +1,98 @@
+// Every built-in case gives the trajectory, metrics and verify verdicts it
+// gave before the toolkit refactor: tests/regression/CASE.json holds 25
+// sampled rows (all columns), the metrics and the verdicts, written by
+// tools/regression_baseline.py from the build before it (commit 69c6378).
+// Values agree to 1e-12 relative to the column's scale.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "registry.hpp"
+
+namespace fs = std::filesystem;
+using namespace smc;
+
+namespace {
+
+constexpr double kRel = 1e-12;
+
+bool close(double a, double b, double scale) { return std::abs(a - b) <= kRel * std::max({std::abs(b), scale, 1e-300}); }
+
+/// Numbers to 1e-12 relative (also inside arrays), everything else equal.
+void expect_same(const nlohmann::json& got, const nlohmann::json& want, const std::string& key) {
+  if (want.is_number() && got.is_number()) {
+    EXPECT_TRUE(close(got.get<double>(), want.get<double>(), 0.0)) << key << ": " << got << " vs " << want;
+  } else if (want.is_array() && got.is_array() && want.size() == got.size()) {
+    for (std::size_t i = 0; i < want.size(); ++i) expect_same(got[i], want[i], key + "[" + std::to_string(i) + "]");
+  } else {
+    EXPECT_EQ(got, want) << key;
+  }
+}
+
+class Regression : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Regression, SameTrajectoryMetricsAndVerdicts) {
+  const fs::path f = fs::path(SMC_SOURCE_DIR) / "tests" / "regression" / (GetParam() + ".json");
+  nlohmann::json base;
+  std::ifstream(f) >> base;
+  const cases::CaseRun run = cases::run_scenario(cases::load_case(GetParam(), {}));
+  const sim::SimResult& r = run.result;
+  EXPECT_EQ(r.ok(), base["exit"].get<int>() == 0);
+  ASSERT_EQ(r.rows, base["rows"].get<std::size_t>());
+  ASSERT_EQ(r.columns, base["columns"].get<std::vector<std::string>>());
+  const std::size_t nc = r.columns.size();
+  std::vector<double> scale(nc, 0.0);
+  for (const auto& [i, row] : base["samples"].items())
+    for (std::size_t c = 0; c < nc; ++c) scale[c] = std::max(scale[c], std::abs(row[c].get<double>()));
+  int bad = 0;
+  for (const auto& [i, row] : base["samples"].items()) {
+    const std::size_t k = std::stoul(i);
+    for (std::size_t c = 0; c < nc; ++c) {
+      const double want = row[c].get<double>(), got = r.at(k, c);
+      if (!close(got, want, scale[c]) && bad++ < 10)
+        ADD_FAILURE() << GetParam() << " row " << k << " column " << r.columns[c] << ": " << got << " vs " << want
+                      << " (diff " << got - want << ", scale " << scale[c] << ")";
+    }
+  }
+  for (const auto& [key, want] : base["metrics"].items()) {
+    if (key == "parameters") continue;  // inputs, compared through the trajectory
+    ASSERT_TRUE(run.metrics.contains(key)) << key;
+    const auto& got = run.metrics[key];
+    expect_same(got, want, key);
+  }
+  if (base["verify"].is_null()) return;
+  const cases::VerifyReport rep = cases::verify_scenario(cases::load_case(GetParam(), {}));
+  ASSERT_EQ(rep.conditions.size(), base["verify"].size());
+  for (std::size_t k = 0; k < rep.conditions.size(); ++k) {
+    const auto& want = base["verify"][k];
+    EXPECT_EQ(rep.conditions[k].id, want["id"].get<std::string>());
+    EXPECT_EQ(design::to_string(rep.conditions[k].verdict), want["verdict"].get<std::string>()) << want["id"];
+    if (want["margin"].is_number()) {
+      EXPECT_NEAR(rep.conditions[k].margin, want["margin"].get<double>(), 1e-9 * (1 + std::abs(want["margin"].get<double>())))
+          << want["id"];
+    }
+  }
+}
+
+std::vector<std::string> all_cases() {
+  std::vector<std::string> v;
+  for (const auto& c : cases::builtin_cases()) v.push_back(c.name);
+  return v;
+}
+
+std::string test_name(const ::testing::TestParamInfo<std::string>& p) {
+  std::string n = p.param;
+  for (char& ch : n)
+    if (ch == '-') ch = '_';
+  return n;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllCases, Regression, ::testing::ValuesIn(all_cases()), test_name);
+
+
+
+}  // namespace
