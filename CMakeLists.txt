@@ -23,17 +23,56 @@ if(SMC_WERROR)
   list(APPEND SMC_WARNINGS -Werror)
 endif()
 
-# ---- smc::core: core/ model/ control/ — header-only, builds for bare metal ----
-add_library(smc_core INTERFACE)
-add_library(smc::core ALIAS smc_core)
-target_include_directories(smc_core INTERFACE ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(smc_core INTERFACE Eigen3::Eigen)
+# ---- the layers (DESIGN.md): one target each, dependence points down ----
+# Each layer's include root is a tree of symbolic links in the build folder
+# holding only its own headers and those of the layers below it, so a header
+# that includes a layer above its own does not compile: `smc_layer_check_L`
+# compiles every header of layer L against smc::L alone.
+set(SMC_LAYERS core model control design sim)
+set(SMC_LAYER_ROOTS ${PROJECT_BINARY_DIR}/layers)
+set(_below "")
+foreach(layer IN LISTS SMC_LAYERS)
+  list(APPEND _below ${layer})
+  file(MAKE_DIRECTORY ${SMC_LAYER_ROOTS}/${layer}/smc)
+  foreach(dep IN LISTS _below)
+    if(NOT EXISTS ${SMC_LAYER_ROOTS}/${layer}/smc/${dep})
+      file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/smc/${dep} ${SMC_LAYER_ROOTS}/${layer}/smc/${dep} SYMBOLIC)
+    endif()
+  endforeach()
+endforeach()
+
+function(smc_header_layer layer)  # smc_header_layer(model core): INTERFACE target smc_model on smc_core
+  add_library(smc_${layer} INTERFACE)
+  add_library(smc::${layer} ALIAS smc_${layer})
+  target_include_directories(smc_${layer} INTERFACE ${SMC_LAYER_ROOTS}/${layer})
+  target_link_libraries(smc_${layer} INTERFACE ${ARGN})
+endfunction()
+smc_header_layer(core Eigen3::Eigen)   # core/, model/, control/ build for bare metal:
+smc_header_layer(model smc_core)       # no heap, no exceptions, no I/O
+smc_header_layer(control smc_model)
+smc_header_layer(design smc_control)   # host-only (dynamic sizes, DesignError)
 
 # ---- smc::sim: simulation engine and output files ----
 add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp)
 add_library(smc::sim ALIAS smc_sim)
-target_link_libraries(smc_sim PUBLIC smc_core Boost::headers fmt::fmt nlohmann_json::nlohmann_json)
+target_include_directories(smc_sim PUBLIC ${SMC_LAYER_ROOTS}/sim)
+target_link_libraries(smc_sim PUBLIC smc_design Boost::headers fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(smc_sim PRIVATE ${SMC_WARNINGS})
+
+# every header of a layer, compiled against that layer's target alone
+foreach(layer IN LISTS SMC_LAYERS)
+  file(GLOB _hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/smc/${layer}/*.hpp)
+  set(_src ${PROJECT_BINARY_DIR}/generated/layer_check_${layer}.cpp)
+  set(_text "// generated: every header of smc/${layer}, against smc::${layer} only\n")
+  foreach(h IN LISTS _hdrs)
+    get_filename_component(_n ${h} NAME)
+    string(APPEND _text "#include \"smc/${layer}/${_n}\"\n")
+  endforeach()
+  file(CONFIGURE OUTPUT ${_src} CONTENT "${_text}")
+  add_library(smc_layer_check_${layer} OBJECT ${_src})
+  target_link_libraries(smc_layer_check_${layer} PRIVATE smc_${layer})
+  target_compile_options(smc_layer_check_${layer} PRIVATE ${SMC_WARNINGS})
+endforeach()
 
 # ---- case studies and scenario files ----
 set(SMC_CASES double-integrator-ideal double-integrator-bl wmr-ch4-circle wmr-ch4-circle-hw

@@ -38,3 +38,6 @@ add_test(NAME decentralised_compile_fail
                  ${CMAKE_CURRENT_BINARY_DIR}/compile_fail)
 set_tests_properties(decentralised_compile_fail PROPERTIES PASS_REGULAR_EXPRESSION "PASS: reading")
 smc_test(test_regression test_regression.cpp)
+
+add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/check.sh ${CMAKE_CXX_COMPILER} ${SMC_LAYER_ROOTS})
+set_tests_properties(layering PROPERTIES PASS_REGULAR_EXPRESSION "PASS: layers")
