@@ -30,6 +30,12 @@ struct VerifyReport {
   std::string case_name;
   std::string domain;  // the domain searched, in words
   std::vector<ConditionReport> conditions;
+  /// The condition with this id, or nullptr.
+  const ConditionReport* find(const std::string& id) const {
+    for (const auto& c : conditions)
+      if (c.id == id) return &c;
+    return nullptr;
+  }
   bool all_hold() const {
     for (const auto& c : conditions)
       if (c.verdict != design::Verdict::Holds) return false;

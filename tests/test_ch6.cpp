@@ -165,37 +165,35 @@ TEST(Platoon, ScalesToAThousandVehicles) {
   EXPECT_THROW(run_scenario(load_case("ahs-platoon6", {"platoon.vehicles=7"})), InputError);
 }
 
+namespace {
+/// The condition with this id; a test fails (not passes vacuously) if it is missing.
+const ConditionReport& condition(const VerifyReport& rep, const std::string& id) {
+  const ConditionReport* c = rep.find(id);
+  if (!c) throw std::runtime_error("verify report has no condition '" + id + "'");
+  return *c;
+}
+}  // namespace
+
 TEST(VerifyCh6, CstrFindings) {
   const VerifyReport rep = verify_scenario(load_case("cstr", {}));
-  int fails61 = 0;
-  for (const auto& c : rep.conditions) {
-    if (c.id.rfind("Assumption 6.1", 0) == 0) fails61 += c.verdict == design::Verdict::Fails;  // A_i = a_i I
-    if (c.id.rfind("Lyapunov", 0) == 0) {
-      EXPECT_EQ(c.verdict, design::Verdict::Holds);
-      EXPECT_GT(c.margin, 0.0);  // the printed P_i < 0 cannot solve (6.15)
-    }
-    if (c.id == "Theorem 6.1" || c.id == "Theorem 6.2") {
-      EXPECT_EQ(c.verdict, design::Verdict::Holds) << c.id;
-    }
+  for (int i = 1; i <= 3; ++i) {
+    EXPECT_EQ(condition(rep, "Assumption 6.1, tank " + std::to_string(i)).verdict, design::Verdict::Fails);  // A_i = a_i I
+    const auto& l = condition(rep, "Lyapunov (6.15), tank " + std::to_string(i));
+    EXPECT_EQ(l.verdict, design::Verdict::Holds);
+    EXPECT_GT(l.margin, 0.0);  // the printed P_i < 0 cannot solve (6.15)
   }
-  EXPECT_EQ(fails61, 3);
+  EXPECT_EQ(condition(rep, "Theorem 6.1").verdict, design::Verdict::Holds);
+  EXPECT_EQ(condition(rep, "Theorem 6.2").verdict, design::Verdict::Holds);
 }
 
 TEST(VerifyCh6, PlatoonFindingsAndTheTransposedLyapunovEquation) {
   const VerifyReport rep = verify_scenario(load_case("ahs-platoon6", {}));
-  for (const auto& c : rep.conditions) {
-    if (c.id == "Assumption 6.1" || c.id == "Theorem 6.1" || c.id == "Theorem 6.2") {
-      EXPECT_EQ(c.verdict, design::Verdict::Holds) << c.id;
-    }
-    if (c.id == "Lyapunov (6.15), car 1") {
-      EXPECT_FALSE(c.agrees);
-      EXPECT_NE(c.note.find("1577.27"), std::string::npos) << c.note;  // printed P_1(1,1), from A P + P A^T = -Q
-    }
-  }
+  for (const char* id : {"Assumption 6.1", "Theorem 6.1", "Theorem 6.2"})
+    EXPECT_EQ(condition(rep, id).verdict, design::Verdict::Holds) << id;
+  const auto& l1 = condition(rep, "Lyapunov (6.15), car 1");
+  EXPECT_FALSE(l1.agrees);
+  EXPECT_NE(l1.note.find("1577.27"), std::string::npos) << l1.note;  // printed P_1(1,1), from A P + P A^T = -Q
   // a far smaller Q_1 breaks Theorem 6.1: car 2's coupling to car 1 then dominates
   const VerifyReport bad = verify_scenario(load_case("ahs-platoon6", {"design.Q1=1"}));
-  bool t61_fails = false;
-  for (const auto& c : bad.conditions)
-    if (c.id == "Theorem 6.1") t61_fails = c.verdict == design::Verdict::Fails;
-  EXPECT_TRUE(t61_fails);
+  EXPECT_EQ(condition(bad, "Theorem 6.1").verdict, design::Verdict::Fails);
 }

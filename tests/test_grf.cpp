@@ -212,18 +212,14 @@ TEST(Verify, ThesisDesignFindings) {
   EXPECT_TRUE(find("Classical regular form (5.36)").agrees);
   // and with k2 = 3 > 1.9245 the Lemma holds
   const VerifyReport ok = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"controller.k2=3"}));
-  for (const auto& c : ok.conditions)
-    if (c.id == "Lemma 5.1") {
-      EXPECT_EQ(c.verdict, design::Verdict::Holds);
-    }
+  ASSERT_NE(ok.find("Lemma 5.1"), nullptr);
+  EXPECT_EQ(ok.find("Lemma 5.1")->verdict, design::Verdict::Holds);
 }
 
 TEST(Verify, FlagsABrokenDesignWithTheWorstPoint) {
   // k2 = 0.9 < 1: det Gamma_G = k1 (k2 + x21 (c + x21^2)/(c + x1^2 + x21^2)^{3/2}) vanishes inside |x21| <= 1
   const VerifyReport rep = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"controller.k2=0.9"}));
-  const ConditionReport* a52 = nullptr;
-  for (const auto& c : rep.conditions)
-    if (c.id == "Assumption 5.2") a52 = &c;
+  const ConditionReport* a52 = rep.find("Assumption 5.2");
   ASSERT_NE(a52, nullptr);
   EXPECT_EQ(a52->verdict, design::Verdict::Fails);
   EXPECT_FALSE(rep.all_hold());

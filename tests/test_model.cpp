@@ -87,7 +87,11 @@ TEST(DcMotor, DcGainMatchesTable41) {
   const DcMotor m{};
   // errata: rev/s per volt; at 8.7 V Table 4.1 reads 71 counts/32 = 2.22 rev/s
   EXPECT_NEAR(m.dc_gain() * 8.697, 2.22, 0.05);
-  EXPECT_NEAR(m.derivative(m.dc_gain() * 5.0, 5.0), 0.0, 1e-12);
+  // the step response of (4.19) settles at dc_gain * u (integrated, not an identity of the formulas)
+  double w = 0.0;
+  const double h = 1e-3 / m.a;
+  for (int k = 0; k < 20000; ++k) w += h * m.derivative(w, 5.0);  // 20 time constants, explicit Euler
+  EXPECT_NEAR(w, 5.0 * m.dc_gain(), 1e-6 * m.dc_gain());
 }
 
 TEST(Reference, ClosedFormSatisfiesTheReferenceDynamics) {
