@@ -188,6 +188,7 @@ design::SamplingOptions sampling_options(const Scenario& sc) {
   o.quasi_random = std::max(1L, static_cast<long>(static_cast<double>(std::min(o.quasi_random, sc.limits.max_verify_samples)) * e));
   o.max_grid = std::max(2L, static_cast<long>(static_cast<double>(o.max_grid) * e));
   o.refine_iters = std::max(1, static_cast<int>(o.refine_iters * e));
+  o.strict_grid_cap = e < 1.0;  // a reduced effort caps the corner grid too
   return o;
 }
 

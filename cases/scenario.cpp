@@ -176,16 +176,30 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source,
   if (yaml_text.size() > kMaxScenarioBytes)
     throw InputError(fmt::format("{}: the file has {} bytes; a scenario file may have at most {}", source,
                                  yaml_text.size(), kMaxScenarioBytes));
-  if (yaml_text.find('\0') != std::string::npos)
-    throw InputError(fmt::format("{}: the file is not text (it contains a NUL byte)", source));
+  // YAML allows no C0 control characters but tab, LF and CR; yaml-cpp 0.7
+  // can loop forever on some of them (found by the fuzzer), so refuse them here.
+  {
+    int line = 1, col = 1;
+    for (const char ch : yaml_text) {
+      const auto c = static_cast<unsigned char>(ch);
+      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
+        throw InputError(fmt::format("{}:{}:{}: control character 0x{:02x}: a scenario file is text", source, line,
+                                     col, c));
+      if (c == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
+    }
+  }
   YAML::Node root;
   try {
     {
       std::istringstream in(yaml_text);
       YAML::Parser parser(in);
       NoAliases handler(source);
-      while (parser.HandleNextDocument(handler)) {
-      }
+      parser.HandleNextDocument(handler);  // the first document, the one YAML::Load reads
     }
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {

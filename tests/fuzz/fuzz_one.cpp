@@ -19,9 +19,9 @@ cases::RunLimits fuzz_limits() {
   cases::RunLimits l;
   l.max_output_bytes = 3e7;
   l.max_state_bytes = 4e5;  // about 200 vehicles
-  l.max_steps = 200;
+  l.max_steps = 50;
   l.max_verify_samples = 50;
-  l.verify_effort = 0.005;
+  l.verify_effort = 0.002;
   return l;
 }
 

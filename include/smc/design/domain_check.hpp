@@ -45,6 +45,10 @@ struct SamplingOptions {
   int refine_iters = 400;      // pattern-search iterations around the worst point
   double accept = 0.0;         // holds where m >= accept
   double reject = 0.0;         // fails where m < reject
+  /// The grid has at least 2 points a dimension (the corners): in many
+  /// dimensions that exceeds max_grid (2^18 corners for 18). false: all of
+  /// them (thorough); true: max_grid of them, evenly strided (a quick look).
+  bool strict_grid_cap = false;
 };
 
 template <int N>
@@ -97,7 +101,8 @@ CheckResult<N> check_over_box(Margin&& m, const Box<N>& box, const SamplingOptio
   while (per > 2 && std::pow(static_cast<double>(per), N) > static_cast<double>(opt.max_grid)) --per;
   long total = 1;
   for (int d = 0; d < N; ++d) total *= per;
-  for (long k = 0; k < total; ++k) {
+  const long stride = opt.strict_grid_cap && total > opt.max_grid ? (total + opt.max_grid - 1) / std::max(1L, opt.max_grid) : 1;
+  for (long k = 0; k < total; k += stride) {
     long rem = k;
     Vecd<N> z;
     for (int d = 0; d < N; ++d) {
