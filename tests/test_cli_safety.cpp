@@ -127,13 +127,17 @@ TEST(Interrupts, SigintStopsTheRunAndKeepsTheTrajectory) {
 TEST(Interrupts, ASignalWhileDrawingFiguresLeavesNoStagingFolder) {
   const fs::path d = tmpdir("figint");
   const fs::path slow = d.string() + "-python.sh";
-  std::ofstream(slow) << "#!/bin/sh\necho plotting\nsleep 30\n";
+  const fs::path started = d.string() + "-plotter-started";
+  fs::remove(started);
+  // the fake plotter says it started (its stdout goes to the staging folder's
+  // .plot.log, not to smc's log, so it writes a file of its own), then sleeps
+  std::ofstream(slow) << "#!/bin/sh\necho plotting > '" << started.string() << "'\nsleep 30\n";
   fs::permissions(slow, fs::perms::owner_all);
   const fs::path log = d.string() + ".log";
   const pid_t pid = smc_background("run wmr-ch4-circle --set sim.T=1 --out " + d.string(), log,
                                    "SMC_PYTHON='" + slow.string() + "' ");
-  // the run itself takes milliseconds; the fake plotter then sleeps
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // the signal arrives while the figures are being drawn, not before
+  ASSERT_TRUE(wait_for_text(started, "plotting", 120)) << slurp(log);
   ::kill(pid, SIGTERM);
   EXPECT_EQ(wait_exit(pid), 130) << slurp(log);
   EXPECT_EQ(staging_left(d.parent_path()), "");
@@ -248,11 +252,15 @@ TEST(Numbers, AbsurdValuesAreBadInputNotCrashesOrSilentResults) {
 
 TEST(Numbers, ACollapsingStepSizeEndsTheRunWithANamedFailure) {
   const fs::path d = tmpdir("stiff");
+  // R = 1e19 makes the current's time constant L/R ~ 1e-22 s: Dopri5's step
+  // collapses at once; the progress guard names it (before: 10^8 steps or a hang)
   const auto r = smc("run dc-motor-ch5-constant --no-figures --set motor.R=1e19 --out " + d.string());
-  EXPECT_TRUE(r.code == 0 || r.code == 1) << r.out;
-  if (r.code == 1) {
-    EXPECT_NE(r.out.find("solver failure"), std::string::npos) << r.out;
-  }
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("solver failure"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("step size collapsed"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(d / "failure.json"));
+  EXPECT_TRUE(fs::exists(d / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(d / "metrics.json"));
   EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
 }
 

@@ -29,6 +29,16 @@ struct Stopping {  // x = t - t^2/2: v_r = |1 - t| reaches 0 at t = 1
   }
   std::array<double, 0> breakpoints() const { return {}; }
 };
+struct NarrowDip {  // x = (t - tc)^3 / 3 + 1e-9 t: v_r = (t - tc)^2 + 1e-9, a dip between grid points
+  static inline long evaluations = 0;
+  template <class T>
+  Vec<T, 2> operator()(const T& t) const {
+    ++evaluations;
+    const T s = t - 1234.5678;
+    return Vec<T, 2>(s * s * s / 3.0 + 1e-9 * t, T(0.0) * t);
+  }
+  std::array<double, 0> breakpoints() const { return {}; }
+};
 struct Linear {  // constant input matrix: always involutive
   static constexpr int nx = 3, nu = 2;
   template <class T> Vec<T, 3> F(double, const Vec<T, 3>& x) const { return x; }
@@ -133,6 +143,16 @@ TEST(CurveReference, ACurveThatStopsIsRejected) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("V_m"), std::string::npos) << e.what();
   }
+}
+
+TEST(CurveReference, ALongHorizonIsScannedOnBoundedSamplesAndTheDipStillFound) {
+  // 3000 s at dt = 1 ms would be 3e6 evaluations (the fuzzer's sim.T = 2070 took > 25 s
+  // under ASan); the grid widens to 0.03 s and golden-section search finds the dip.
+  NarrowDip::evaluations = 0;
+  const auto m = CurveReference<NarrowDip>{}.min_speed(0.0, 3000.0, 1e-3);
+  EXPECT_LE(NarrowDip::evaluations, CurveReference<NarrowDip>::kMaxSpeedSamples + 200);
+  EXPECT_LT(m.v, 1e-8);  // the grid alone sees (0.0078)^2 = 6e-5
+  EXPECT_NEAR(m.t, 1234.5678, 1e-3);
 }
 
 TEST(WmrCh5, IdealUnitVectorLawReachesBeforeSigma0OverEta) {

@@ -8,6 +8,7 @@
 // and is smooth between its breakpoints.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "smc/core/autodiff.hpp"
@@ -49,12 +50,17 @@ struct CurveReference {
   }
   double v(double t) const { return at(t).v; }
   double omega(double t) const { return at(t).omega; }
-  /// Smallest v_r on [t0, t1], sampled every dt and on both sides of every
-  /// breakpoint: the design of section 5.5.2 needs v_r >= V_m > 0.
+  /// Smallest v_r on [t0, t1]: the design of section 5.5.2 needs v_r >= V_m > 0.
+  /// Sampled every dt, but on at most kMaxSpeedSamples points (a long horizon
+  /// widens the step instead of taking minutes: sim.T = 2070 s was 2e6
+  /// nested-AD evaluations), on both sides of every breakpoint, and the
+  /// smallest sample is refined by golden-section search between its grid
+  /// neighbours, so a dip narrower than the step is still located.
   struct MinSpeed {
     double v = 0.0;
     double t = 0.0;
   };
+  static constexpr long kMaxSpeedSamples = 100000;
   MinSpeed min_speed(double t0, double t1, double dt) const {
     MinSpeed m{at(t0).v, t0};
     auto visit = [&](double t) {
@@ -62,12 +68,29 @@ struct CurveReference {
       const double v = at(t).v;
       if (!(v >= m.v)) m = MinSpeed{v, t};
     };
-    const long n = static_cast<long>((t1 - t0) / dt);
-    for (long i = 0; i <= n; ++i) visit(t0 + static_cast<double>(i) * dt);
+    const double span = t1 - t0;
+    const double step = std::max(dt, span / static_cast<double>(kMaxSpeedSamples));
+    const long n = static_cast<long>(span / step);
+    for (long i = 0; i <= n; ++i) visit(t0 + static_cast<double>(i) * step);
     visit(t1);
-    for (double b : curve.breakpoints()) {
-      visit(b);
-      visit(b - 1e-9);
+    // golden-section refinement in [t_min - step, t_min + step] (between breakpoints
+    // the curve is smooth; a kink is visited on both sides below)
+    double a = std::max(t0, m.t - step), b = std::min(t1, m.t + step);
+    constexpr double g = 0.6180339887498949;  // (sqrt 5 - 1)/2
+    double c = b - g * (b - a), d = a + g * (b - a);
+    double vc = at(c).v, vd = at(d).v;
+    for (int it = 0; it < 40 && b - a > 1e-12 * (1.0 + std::abs(a)); ++it) {
+      if (vc < vd) {
+        b = d; d = c; vd = vc; c = b - g * (b - a); vc = at(c).v;
+      } else {
+        a = c; c = d; vc = vd; d = a + g * (b - a); vd = at(d).v;
+      }
+    }
+    visit(c);
+    visit(d);
+    for (double bp : curve.breakpoints()) {
+      visit(bp);
+      visit(bp - 1e-9);
     }
     return m;
   }

@@ -332,7 +332,7 @@ class Run {
     if (tiny_steps_ >= 50) {
       fail(LoopStatus{StopReason::SolverFailure,
                       "the step size collapsed (50 steps shorter than 1e-13 of the run): the problem is stiff "
-                      "or singular here (sim.solver = rosenbrock4 may help)",
+                      "or singular here (a stiff solver may help: sim.solver = rosenbrock4, where the case offers it)",
                       0.0},
            t_new);
       return false;

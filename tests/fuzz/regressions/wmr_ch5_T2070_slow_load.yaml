@@ -1,3 +1,5 @@
+# expect: verified
+# fuzzer finding: sim.T = 2070 made the V_m check (5.5.2) scan the curve every 1 ms, > 25 s under ASan; now at most 1e5 samples + golden-section refinement
 # Robnt tracking inÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿapter 5: spec/cases.md section 3.
 case: wmrtain
 title: Robot tracks the experiment curve (5.64)-(5.65), with uncertainty
