@@ -125,14 +125,18 @@ struct CstrLoop {
     using std::sin;
     using std::sqrt;
     Vec<S, 2> x[3], z[3];
+    S xs[6];  // stacked deviation state (x_1, x_2, x_3)
     for (int i = 0; i < 3; ++i) {
       x[i] = Vec<S, 2>(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]);
       z[i] = T.template cast<S>() * x[i];
+      xs[2 * i] = x[i](0);
+      xs[2 * i + 1] = x[i](1);
     }
     S Q[3];
-    for (int i = 0; i < 3; ++i)
-      Q[i] = sampled ? S(Q_held[static_cast<std::size_t>(i)])
-                     : S(laws[static_cast<std::size_t>(i)].template control_of<S>(t, x[i])(0));  // (6.28): x_i only
+    if (sampled)
+      for (int i = 0; i < 3; ++i) Q[i] = S(Q_held[static_cast<std::size_t>(i)]);
+    else  // (6.28): each law gets x_i only, through LocalState
+      decentralised_control<2, 1>(laws.data(), GlobalStateView<2, S>(xs, 3), t, Q);
     if (Q_out)
       for (int i = 0; i < 3; ++i) Q_out[i] = Q[i];
     S phi[3] = {S(0.0), S(0.0), S(0.0)};
@@ -164,26 +168,14 @@ struct CstrLoop {
     return {"t", "CA1", "T1", "CA2", "T2", "CA3", "T3", "Q1", "Q2", "Q3", "sigma1", "sigma2", "sigma3", "x_norm"};
   }
   void derivative(double t, const State& s, State& ds) const { closed_loop<double>(t, s.data(), ds.data()); }
-  /// d f/dx by forward autodiff of the closed loop; d f/dt by central differences.
-  void jacobian(double t, const State& s, double* J, double* dfdt) const {
-    const auto xa = seed<6>(Eigen::Map<const Vecd<6>>(s.data()));
-    AD<6> xs[6], dx[6];
-    for (int k = 0; k < 6; ++k) xs[k] = xa(k);
-    closed_loop<AD<6>>(t, xs, dx);
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c) J[r * 6 + c] = dx[r].derivatives()(c);
-    const double h = 1e-7 * std::max(1.0, std::abs(t));
-    State fp, fm;
-    derivative(t + h, s, fp);
-    derivative(t - h, s, fm);
-    for (int r = 0; r < 6; ++r) dfdt[r] = (fp[r] - fm[r]) / (2 * h);
-  }
   /// Sampled mode: (6.28) at t_k from x_i(t_k), held until t_{k+1}.
   sim::LoopStatus sample(double t, const State& s) {
+    double xs[6];
     for (int i = 0; i < 3; ++i) {
-      const Vecd<2> x(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]);
-      Q_held[static_cast<std::size_t>(i)] = laws[static_cast<std::size_t>(i)].template control_of<double>(t, x)(0);
+      xs[2 * i] = s[2 * i] - p.Cs[i];
+      xs[2 * i + 1] = s[2 * i + 1] - p.Ts[i];
     }
+    decentralised_control<2, 1>(laws.data(), GlobalStateView<2>(xs, 3), t, Q_held.data());
     return {};
   }
   sim::LoopStatus check(double, const State& s) const {

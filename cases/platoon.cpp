@@ -43,13 +43,6 @@ std::vector<BoundTerm> printed6_terms() {
   };
 }
 
-/// nu_2 of the printed delta_2^b: 0.32 sin^2(z22) ||z1|| + 0.192 sin^2(z22 z33) ||z3||.
-double printed6_nu(std::size_t i, const std::vector<Vecd<3>>& z) {
-  if (i != 1) return 0.0;
-  return 0.32 * std::pow(std::sin(z[1](1)), 2) * z[0].norm() +
-         0.192 * std::pow(std::sin(z[1](1) * z[2](2)), 2) * z[2].norm();
-}
-
 /// The N-vehicle generalisation: each vehicle bounded by itself and its predecessor only.
 std::vector<BoundTerm> pattern_terms(std::size_t N) {
   std::vector<BoundTerm> t;
@@ -130,12 +123,18 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   L.N = static_cast<std::size_t>(sc.number("platoon.vehicles"));
   // The state and the per-vehicle laws, bounds and solver copies, measured at
   // about 1.3 kB a vehicle: refuse before allocating what cannot fit.
-  const double state_bytes = static_cast<double>(L.N) * kBytesPerVehicle;
+  double state_bytes = static_cast<double>(L.N) * kBytesPerVehicle;
+  // rosenbrock4 holds four dense (3N+1)^2 matrices: the Jacobian, its copy in
+  // the stepper, I/(gamma h) - J and its LU factors
+  const bool stiff = sc.text("sim.solver") == "rosenbrock4";
+  const double n1 = 3.0 * static_cast<double>(L.N) + 1.0;
+  if (stiff) state_bytes += 4.0 * 8.0 * n1 * n1;
   if (state_bytes > sc.limits.max_state_bytes)
     throw InputError(fmt::format("{}: platoon.vehicles = {} needs about {:.3g} bytes of state and workspace ({} bytes a "
-                                 "vehicle), more than the limit of {:.3g} bytes: lower --vehicles or raise --max-output",
+                                 "vehicle{}), more than the limit of {:.3g} bytes: lower --vehicles{} or raise --max-output",
                                  sc.values.at("platoon.vehicles").where, L.N, state_bytes, kBytesPerVehicle,
-                                 sc.limits.max_state_bytes));
+                                 stiff ? " and four dense Jacobian-sized matrices for sim.solver = rosenbrock4" : "",
+                                 sc.limits.max_state_bytes, stiff ? ", use sim.solver = dopri5" : ""));
   const bool printed = sc.text("platoon.bounds") == "printed6";
   if (printed && L.N != 6)
     throw InputError(fmt::format("{}: platoon.bounds = printed6 are the bounds of six vehicles; use platoon.bounds = pattern for N = {}",
@@ -146,7 +145,7 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   L.T = D.T;
   L.Tinv = D.T.inverse();
   L.terms = printed ? printed6_terms() : pattern_terms(L.N);
-  if (printed) L.nu = printed6_nu;
+  L.printed_nu = printed;
   L.mu_out.assign(L.N, {});
   for (const auto& t : L.terms)
     if (t.b_part) L.mu_out[static_cast<std::size_t>(t.source)].push_back(t);
@@ -316,7 +315,7 @@ VerifyReport verify_platoon(const Scenario& sc) {
           for (std::size_t i = 0; i < 6; ++i) z[i] = zz.segment<3>(3 * static_cast<Eigen::Index>(i));
           for (std::size_t i = 0; i < 6; ++i) {
             zeta += L.laws[i].zeta(0.0, z[i]);
-            if (L.nu) nu += L.nu(i, z);
+            if (L.printed_nu) nu += printed6_nu(i, z.data());
           }
           return zeta - nu;
         },
@@ -336,6 +335,7 @@ VerifyReport verify_platoon(const Scenario& sc) {
 SystemDef platoon_system() {
   SystemDef d;
   d.name = "ahs-platoon";
+  d.solvers = {"dopri5", "rk4", "rosenbrock4"};  // rosenbrock4: Jacobian by autodiff of the loop (sim/ad_jacobian.hpp)
   d.params = params();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);

@@ -92,7 +92,19 @@ struct PlatoonZeta {
 };
 using PlatoonLaw = DecentralisedSmc<3, 1, PlatoonKnown, PlatoonRho, PlatoonMu, PlatoonZeta>;
 
+/// nu_2 of the printed delta_2^b (six cars): 0.32 sin^2(z22) ||z1|| + 0.192 sin^2(z22 z33) ||z3||,
+/// the coupling part of the bound that (6.28) cannot take from z_2 alone.
+template <class S>
+S printed6_nu(std::size_t i, const Vec<S, 3>* z) {
+  using std::sin;
+  if (i != 1) return S(0.0);
+  const S s1 = sin(z[1](1)), s2 = sin(z[1](1) * z[2](2));
+  return 0.32 * (s1 * s1) * z[0].norm() + 0.192 * (s2 * s2) * z[2].norm();
+}
+
 /// Closed loop with N vehicles; physical state (xi_i, v_i, f_i) per vehicle.
+/// The right-hand side is written once, templated on the scalar: double for
+/// the integrators, autodiff for the stiff solver's Jacobian (sim/ad_jacobian.hpp).
 struct PlatoonLoop {
   using State = std::vector<double>;
   std::size_t N = 6;
@@ -102,49 +114,63 @@ struct PlatoonLoop {
   std::vector<BoundTerm> terms;                    // all bound terms (a and b)
   std::vector<std::vector<int>> terms_to;          // per target: term indices
   std::vector<std::vector<BoundTerm>> mu_out;      // per source: its b-terms (for the laws)
-  std::function<double(std::size_t, const std::vector<Vecd<3>>&)> nu;  // coupling parts (may be empty)
+  bool printed_nu = false;                         // the coupling part nu_2 of the printed six-car bounds
   bool uncertain = true;
   double eps = 0.05;
   std::size_t record_vehicles = 6;
   bool sampled = false;        // sim.mode = sampled: u_held between samples
   std::vector<double> u_held;  // the held controls
-  // workspace (preallocated: no allocation per step)
-  mutable std::vector<double> xw, uw;
-  mutable std::vector<Vecd<3>> zw;
+
+  /// Per-scalar workspace: x of (6.62)-(6.64), z = T x, the controls.
+  template <class S>
+  struct Work {
+    std::vector<S> x, u;
+    std::vector<Vec<S, 3>> z;
+    void resize(std::size_t n) {
+      x.assign(3 * n, S(0.0));
+      u.assign(n, S(0.0));
+      z.assign(n, Vec<S, 3>::Zero());
+    }
+  };
+  mutable Work<double> w_;  // the double path's (preallocated: no allocation per step)
 
   void finish_setup() {
     terms_to.assign(N, {});
     for (std::size_t k = 0; k < terms.size(); ++k) terms_to[static_cast<std::size_t>(terms[k].target)].push_back(static_cast<int>(k));
-    xw.assign(3 * N, 0.0);
-    uw.assign(N, 0.0);
     u_held.assign(N, 0.0);
-    zw.assign(N, Vecd<3>::Zero());
+    w_.resize(N);
   }
   /// x of (6.62)-(6.64) from the physical state.
-  Vecd<3> x_of(const State& s, std::size_t i) const {
-    const double xi = s[3 * i], v = s[3 * i + 1], f = s[3 * i + 2];
-    return Vecd<3>(xi - (p.xi_d0 + p.beta * v), v - p.v0, (f - p.Ap * p.v0 * p.v0 - p.d) / 1000.0);
+  template <class S>
+  Vec<S, 3> x_of(const S* s, std::size_t i) const {
+    const S xi = s[3 * i], v = s[3 * i + 1], f = s[3 * i + 2];
+    return Vec<S, 3>(xi - (p.xi_d0 + p.beta * v), v - p.v0, (f - p.Ap * p.v0 * p.v0 - p.d) / 1000.0);
   }
-  void fill_x(const State& s) const {
+  template <class S>
+  void fill_x(const S* s, Work<S>& w) const {
+    const Mat<S, 3, 3> Ts = T.template cast<S>();
     for (std::size_t i = 0; i < N; ++i) {
-      const Vecd<3> x = x_of(s, i);
-      for (int k = 0; k < 3; ++k) xw[3 * i + k] = x(k);
-      zw[i] = T * x;
+      const Vec<S, 3> x = x_of(s, i);
+      for (int k = 0; k < 3; ++k) w.x[3 * i + k] = x(k);
+      w.z[i] = Ts * x;
     }
   }
-  void controls(double t) const {
+  template <class S>
+  void controls(double t, Work<S>& w) const {
     if (sampled) {
-      uw = u_held;  // zero-order hold
+      for (std::size_t i = 0; i < N; ++i) w.u[i] = S(u_held[i]);  // zero-order hold
       return;
     }
-    decentralised_control<3, 1>(laws.data(), GlobalStateView<3>(xw.data(), N), t, uw.data());
+    // (6.28): each law gets x_i only, through LocalState
+    decentralised_control<3, 1>(laws.data(), GlobalStateView<3, S>(w.x.data(), N), t, w.u.data());
   }
-  double bound(std::size_t i, bool b_part) const {
-    double s = 0.0;
+  template <class S>
+  S bound(std::size_t i, bool b_part, const Work<S>& w) const {
+    S s = S(0.0);
     for (int k : terms_to[i])
       if (terms[static_cast<std::size_t>(k)].b_part == b_part)
-        s += terms[static_cast<std::size_t>(k)].eval(zw[static_cast<std::size_t>(terms[static_cast<std::size_t>(k)].source)]);
-    if (b_part && nu) s += nu(i, zw);
+        s += terms[static_cast<std::size_t>(k)].eval(w.z[static_cast<std::size_t>(terms[static_cast<std::size_t>(k)].source)]);
+    if (b_part && printed_nu) s += printed6_nu(i, w.z.data());
     return s;
   }
 
@@ -157,34 +183,50 @@ struct PlatoonLoop {
     for (const char* n : {"x_norm", "max_abs_sigma", "min_spacing_margin", "max_abs_u"}) c.emplace_back(n);
     return c;
   }
-  void derivative(double t, const State& s, State& ds) const {
-    fill_x(s);
-    controls(t);
-    if (ds.size() != s.size()) ds.resize(s.size());
+  /// Plant (3.95)-(3.97) under (6.28), with the realisation of docs/cases.md.
+  template <class S>
+  void closed_loop(double t, const S* s, S* ds, Work<S>& w) const {
+    using std::cos;
+    using std::sin;
+    fill_x(s, w);
+    controls(t, w);
+    const Mat<S, 3, 3> Ti = Tinv.template cast<S>();
     for (std::size_t i = 0; i < N; ++i) {
-      const double v = s[3 * i + 1], f = s[3 * i + 2];
-      const double v_prev = i == 0 ? p.v0 : s[3 * (i - 1) + 1];  // the leader drives at v0
-      double phi = 0.0;
-      Vecd<3> psi = Vecd<3>::Zero();
+      const S v = s[3 * i + 1], f = s[3 * i + 2];
+      const S v_prev = i == 0 ? S(p.v0) : s[3 * (i - 1) + 1];  // the leader drives at v0
+      S phi = S(0.0);
+      Vec<S, 3> psi = Vec<S, 3>::Zero();
       if (uncertain) {
         const double ti = static_cast<double>(i);
-        phi = 0.9 * laws[i].rho(t, zw[i]) * std::sin(2.0 * t + ti);  // matched, i = 1.. -> i - 1
+        phi = 0.9 * laws[i].rho(t, w.z[i]) * std::sin(2.0 * t + ti);  // matched, i = 1.. -> i - 1
         // w_i = 1 + 0.3 (i - 1) for the six cars; cycled beyond six (docs/cases.md)
-        const double w = 1.0 + 0.3 * static_cast<double>(i % 6);
-        const double ba = bound(i, false), bb = bound(i, true);
-        const Vecd<3> delta(0.9 * ba * std::cos(w * t), 0.9 * ba * std::sin(w * t), 0.9 * bb * std::sin(1.5 * w * t + 0.5));
-        psi = Tinv * delta;  // mismatched, x-coordinates
+        const double wi = 1.0 + 0.3 * static_cast<double>(i % 6);
+        const S ba = bound(i, false, w), bb = bound(i, true, w);
+        const Vec<S, 3> delta(0.9 * ba * std::cos(wi * t), 0.9 * ba * std::sin(wi * t), 0.9 * bb * std::sin(1.5 * wi * t + 0.5));
+        psi = Ti * delta;  // mismatched, x-coordinates
       }
-      const double vdot = (-p.Ap * v * v - p.d + f) / p.m + psi(1);          // (3.96)
-      ds[3 * i] = v - v_prev + psi(0) + p.beta * psi(1);                      // (3.95) as printed
+      const S vdot = (-p.Ap * v * v - p.d + f) / p.m + psi(1);          // (3.96)
+      ds[3 * i] = v - v_prev + psi(0) + p.beta * psi(1);                // (3.95) as printed
       ds[3 * i + 1] = vdot;
-      ds[3 * i + 2] = (-f + uw[i] + phi) / p.kappa + 1000.0 * psi(2);          // (3.97)
+      ds[3 * i + 2] = (-f + w.u[i] + phi) / p.kappa + 1000.0 * psi(2);  // (3.97)
     }
+  }
+  /// The scalar-generic right-hand side the engine differentiates (allocates
+  /// its own workspace: used for the Jacobian, once per Rosenbrock step).
+  template <class S>
+  void closed_loop(double t, const S* s, S* ds) const {
+    Work<S> w;
+    w.resize(N);
+    closed_loop(t, s, ds, w);
+  }
+  void derivative(double t, const State& s, State& ds) const {
+    if (ds.size() != s.size()) ds.resize(s.size());
+    closed_loop(t, s.data(), ds.data(), w_);
   }
   /// Sampled mode: (6.28) per vehicle at t_k, held until t_{k+1}.
   sim::LoopStatus sample(double t, const State& s) {
-    fill_x(s);
-    decentralised_control<3, 1>(laws.data(), GlobalStateView<3>(xw.data(), N), t, u_held.data());
+    fill_x(s.data(), w_);
+    decentralised_control<3, 1>(laws.data(), GlobalStateView<3>(w_.x.data(), N), t, u_held.data());
     return {};
   }
   sim::LoopStatus check(double, const State& s) const {
@@ -195,14 +237,17 @@ struct PlatoonLoop {
     return {};
   }
   bool reached(double, const State& s) const {
-    fill_x(s);
+    fill_x(s.data(), w_);
     for (std::size_t i = 0; i < N; ++i)
-      if (std::abs(zw[i](2)) > eps) return false;
+      if (std::abs(w_.z[i](2)) > eps) return false;
     return true;
   }
   void record(double t, const State& s, double* row) const {
-    fill_x(s);
-    controls(t);
+    fill_x(s.data(), w_);
+    controls(t, w_);
+    const auto& xw = w_.x;
+    const auto& zw = w_.z;
+    const auto& uw = w_.u;
     std::size_t c = 0;
     row[c++] = t;
     const std::size_t R = std::min(N, record_vehicles);

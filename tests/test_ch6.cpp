@@ -60,7 +60,7 @@ TEST(Cstr, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
   }
   CstrLoop::State s = {2.0, 436.0, 1.9, 419.0, 1.95, 430.0};
   double J[36], dfdt[6];
-  L.jacobian(0.3, s, J, dfdt);
+  sim::ad_jacobian(L, 0.3, s, J, dfdt);  // the engine's, in chunks of AD<8>
   for (int c = 0; c < 6; ++c) {
     CstrLoop::State sp = s, sm = s, fp, fm;
     const double h = 1e-6 * std::max(1.0, std::abs(s[static_cast<std::size_t>(c)]));
@@ -148,6 +148,84 @@ TEST(Platoon6, DesignReachesTheSurfaceAndConverges) {
         EXPECT_LE(std::abs(r.at(k, c)), 0.05) << i;
       }
   }
+}
+
+TEST(Platoon, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
+  // 4 cars (12 states: two AD<8> chunks), the pattern bounds and the printed
+  // nu_2 term, uncertainty on; design matrices made up but invertible
+  PlatoonLoop L;
+  L.N = 4;
+  L.T << 1, 0, 0, 0, 1, 0, 13, 20.8, 1;
+  L.Tinv = L.T.inverse();
+  L.terms = {{0, 0, false, BoundTerm::Shape::CosSqNorm, 0.01, 1}, {0, 0, true, BoundTerm::Shape::CosSqNorm, 0.24, 1},
+             {1, 0, true, BoundTerm::Shape::Abs, 0.192, 1},       {2, 1, false, BoundTerm::Shape::SinSqNorm, 0.008, 0},
+             {3, 2, true, BoundTerm::Shape::AbsSumPlusAbs, 0.2, 1, 2, 0.1, 2}};
+  L.printed_nu = true;
+  L.mu_out.assign(L.N, {});
+  for (const auto& t : L.terms)
+    if (t.b_part) L.mu_out[static_cast<std::size_t>(t.source)].push_back(t);
+  L.laws.assign(L.N, PlatoonLaw{});
+  for (std::size_t i = 0; i < L.N; ++i) {
+    PlatoonLaw& w = L.laws[i];
+    w.T = L.T;
+    w.A3 << -3.0, 1.5;
+    w.A4 = Matd<1, 1>(-5.0);
+    w.B2 = Matd<1, 1>(5.0);
+    w.offset = Vecd<1>(220.0);
+    w.known = PlatoonKnown{L.T, L.Tinv, 0.01, -0.02, i + 1 < L.N};
+    w.rho = PlatoonRho{L.Tinv, 20.0 + 5.0 * static_cast<double>(i), 80.0};
+    w.mu = PlatoonMu{L.mu_out[i].data(), static_cast<int>(L.mu_out[i].size())};
+    w.zeta = PlatoonZeta{200.0, 0.32};
+    w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(0.05)};
+  }
+  L.finish_setup();
+  PlatoonLoop::State s(12);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double di = static_cast<double>(i);
+    s[3 * i] = 11.0 + 0.3 * di;
+    s[3 * i + 1] = 20.0 + 0.7 - 0.4 * di;
+    s[3 * i + 2] = 220.0 + 3.0 * di - 1.0;
+  }
+  std::vector<double> J(144), dfdt(12);
+  sim::ad_jacobian(L, 0.7, s, J.data(), dfdt.data());
+  for (std::size_t c = 0; c < 12; ++c) {
+    PlatoonLoop::State sp = s, sm = s, fp, fm;
+    const double h = 1e-6 * std::max(1.0, std::abs(s[c]));
+    sp[c] += h;
+    sm[c] -= h;
+    L.derivative(0.7, sp, fp);
+    L.derivative(0.7, sm, fm);
+    for (std::size_t r = 0; r < 12; ++r) {
+      const double fd = (fp[r] - fm[r]) / (2 * h);
+      EXPECT_NEAR(J[r * 12 + c], fd, 1e-5 * std::max(1.0, std::abs(fd))) << r << "," << c;
+    }
+  }
+  // d f/dt against a difference quotient with a different step
+  PlatoonLoop::State fp, fm;
+  L.derivative(0.7 + 1e-5, s, fp);
+  L.derivative(0.7 - 1e-5, s, fm);
+  for (std::size_t r = 0; r < 12; ++r)
+    EXPECT_NEAR(dfdt[r], (fp[r] - fm[r]) / 2e-5, 1e-4 * std::max(1.0, std::abs(dfdt[r]))) << r;
+}
+
+TEST(Platoon6, TheStiffSolverRunsAndMatchesDopri5) {
+  const auto rb = run_scenario(load_case("ahs-platoon6", {"sim.solver=rosenbrock4"}));
+  ASSERT_TRUE(rb.result.ok()) << rb.result.message;
+  EXPECT_GT(rb.result.jacobian_evaluations, 0);
+  const auto dp = run_scenario(load_case("ahs-platoon6", {}));
+  ASSERT_TRUE(dp.result.ok());
+  ASSERT_EQ(rb.result.rows, dp.result.rows);
+  double worst = 0.0;
+  for (int i = 1; i <= 6; ++i)
+    for (const char* n : {"1", "2", "3"}) {
+      const std::size_t k = rb.result.column("x" + std::to_string(i) + n);
+      ASSERT_LT(k, rb.result.columns.size());
+      for (std::size_t r = 0; r < rb.result.rows; ++r)
+        worst = std::max(worst, std::abs(rb.result.at(r, k) - dp.result.at(r, k)));
+    }
+  RecordProperty("max_abs_difference", std::to_string(worst));
+  EXPECT_LT(worst, 5e-5);  // measured 3e-6 at rtol 1e-7 / atol 1e-9 (x up to ~20)
+  EXPECT_NEAR(*rb.result.reaching_time, *dp.result.reaching_time, 0.02);
 }
 
 TEST(Platoon, ScalesToAThousandVehicles) {

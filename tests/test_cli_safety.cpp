@@ -189,9 +189,18 @@ TEST(Limits, HugeOutputsAreRefusedWithTheEstimateAndTheKeys) {
 // ---- 4. every mode a case accepts is real (the hold itself: test_cases) ----
 
 TEST(Modes, AnUnsupportedSolverIsRefusedAtLoadTime) {
-  const auto r = smc("run ahs-platoon6 --no-figures --set sim.solver=rosenbrock4 --out " + tmpdir("rb").string());
+  const auto r = smc("run double-integrator-ideal --no-figures --set sim.solver=rosenbrock4 --out " + tmpdir("rb").string());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("sim.solver = rosenbrock4 is not supported"), std::string::npos) << r.out;
+}
+
+TEST(Modes, TheStiffSolverForALargePlatoonIsSizedBeforeAllocating) {
+  // 5000 cars: four dense 15001^2 matrices are 7.2 GB; refused before any allocation
+  const fs::path d = tmpdir("rbbig");
+  const auto r = smc("run ahs-platoon --vehicles 5000 --no-figures --set sim.solver=rosenbrock4 --out " + d.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("dense Jacobian-sized matrices"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d));
 }
 
 // ---- 6. exit codes and reports ----

@@ -21,20 +21,21 @@
 
 namespace smc {
 
-/// A decentralised law: u_i from (t, x_i) only.
-template <class L, int NX, int NU>
-concept LocalLaw = requires(const L& l, double t, const LocalState<NX>& xi) {
-  { l.control(t, xi) } -> std::convertible_to<Vecd<NU>>;
+/// A decentralised law: u_i from (t, x_i) only, on the scalar S of the state.
+template <class L, int NX, int NU, class S = double>
+concept LocalLaw = requires(const L& l, double t, const LocalState<NX, S>& xi) {
+  { l.control(t, xi) } -> std::convertible_to<Vec<S, NU>>;
 };
 
-/// Apply one law per subsystem; the law sees LocalState only.
-template <int NX, int NU, class Law>
-void decentralised_control(const Law* laws, const GlobalStateView<NX>& x, double t, double* u_out) {
-  static_assert(LocalLaw<Law, NX, NU>,
+/// Apply one law per subsystem; the law sees LocalState only. S is double
+/// for the controller and autodiff for the Jacobian of the closed loop.
+template <int NX, int NU, class Law, class S>
+void decentralised_control(const Law* laws, const GlobalStateView<NX, S>& x, double t, S* u_out) {
+  static_assert(LocalLaw<Law, NX, NU, S>,
                 "decentralised: the law of subsystem i may read only (t, x_i): it must be callable as "
-                "law.control(double t, const LocalState<NX>& x_i)");
+                "law.control(double t, const LocalState<NX, S>& x_i)");
   for (std::size_t i = 0; i < x.size(); ++i) {
-    const Vecd<NU> u = laws[i].control(t, x.local(i));
+    const Vec<S, NU> u = laws[i].control(t, x.local(i));
     for (int k = 0; k < NU; ++k) u_out[i * NU + k] = u(k);
   }
 }
@@ -60,10 +61,10 @@ struct DecentralisedSmc {
   Vecd<NU> sigma(const Vecd<NX>& x) const { return z_of(x).template tail<NU>(); }
 
   /// (6.28) on any scalar type: double for the controller, autodiff for the
-  /// Jacobian a stiff solver needs. Takes x_i only.
+  /// Jacobian a stiff solver needs. Takes x_i only, as a LocalState.
   template <class S>
-  Vec<S, NU> control_of(double t, const Vec<S, NX>& x) const {
-    const Vec<S, NX> z = T.template cast<S>() * x;
+  Vec<S, NU> control(double t, const LocalState<NX, S>& xi) const {
+    const Vec<S, NX> z = T.template cast<S>() * xi.x();
     const Vec<S, NA> za = z.template head<NA>();
     const Vec<S, NU> zb = z.template tail<NU>();
     const Matd<NU, NU> B2inv = B2.inverse();
@@ -72,8 +73,6 @@ struct DecentralisedSmc {
     return offset.template cast<S>() - B2inv.template cast<S>() * inner -
            B2inv.template cast<S>() * (law.apply(zb) * gain);  // (6.28)
   }
-
-  Vecd<NU> control(double t, const LocalState<NX>& xi) const { return control_of<double>(t, xi.x()); }
 };
 
 }  // namespace smc

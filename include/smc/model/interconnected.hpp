@@ -4,6 +4,9 @@
 // controller is handed a LocalState — x_i and nothing else. LocalState can
 // only be made by GlobalStateView::local(i), and it has no way to reach
 // another subsystem: reading x_j in the law of subsystem i does not compile.
+// Both are templated on the scalar S (double for the controller, autodiff
+// for the Jacobian of the closed loop, intervals later), so that the stiff
+// solver's Jacobian goes through the same "sees only x_i" path.
 #pragma once
 
 #include <cstddef>
@@ -12,36 +15,37 @@
 
 namespace smc {
 
-template <int NX>
+template <int NX, class S>
 class GlobalStateView;
 
 /// What the controller of subsystem i may see: its own state x_i.
-template <int NX>
+template <int NX, class S = double>
 class LocalState {
  public:
-  const Vecd<NX>& x() const { return x_; }
-  double operator()(int k) const { return x_(k); }
+  using Scalar = S;
+  const Vec<S, NX>& x() const { return x_; }
+  const S& operator()(int k) const { return x_(k); }
   int index() const { return i_; }  // which subsystem this is (for per-subsystem parameters)
 
  private:
-  LocalState(const double* p, int i) : x_(Eigen::Map<const Vecd<NX>>(p)), i_(i) {}
-  friend class GlobalStateView<NX>;
-  Vecd<NX> x_;
+  LocalState(const S* p, int i) : x_(Eigen::Map<const Vec<S, NX>>(p)), i_(i) {}
+  friend class GlobalStateView<NX, S>;
+  Vec<S, NX> x_;
   int i_;
 };
 
 /// The stacked state (x_1, ..., x_N) of an interconnected system, for the
 /// plant and the simulation — never handed to a decentralised law.
-template <int NX>
+template <int NX, class S = double>
 class GlobalStateView {
  public:
-  GlobalStateView(const double* p, std::size_t n) : p_(p), n_(n) {}
+  GlobalStateView(const S* p, std::size_t n) : p_(p), n_(n) {}
   std::size_t size() const { return n_; }
-  Eigen::Map<const Vecd<NX>> sub(std::size_t i) const { return Eigen::Map<const Vecd<NX>>(p_ + NX * i); }
-  LocalState<NX> local(std::size_t i) const { return LocalState<NX>(p_ + NX * i, static_cast<int>(i)); }
+  Eigen::Map<const Vec<S, NX>> sub(std::size_t i) const { return Eigen::Map<const Vec<S, NX>>(p_ + NX * i); }
+  LocalState<NX, S> local(std::size_t i) const { return LocalState<NX, S>(p_ + NX * i, static_cast<int>(i)); }
 
  private:
-  const double* p_;
+  const S* p_;
   std::size_t n_;
 };
 

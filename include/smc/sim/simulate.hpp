@@ -31,6 +31,7 @@
 
 #include <boost/numeric/odeint.hpp>
 
+#include "smc/sim/ad_jacobian.hpp"
 #include "smc/sim/rosenbrock4.hpp"
 
 namespace smc::sim {
@@ -138,12 +139,25 @@ concept ClosedLoop = requires(L& l, const L& cl, double t, const typename L::Sta
   l.record(t, x, row);                          // one output row
 };
 
-/// A loop that also gives the Jacobian d f/dx (row-major n x n) and d f/dt,
-/// for the stiff solver (Rosenbrock4).
+/// A loop the stiff solver (Rosenbrock4) can run: its right-hand side is
+/// templated on the scalar (the engine differentiates it, ad_jacobian.hpp),
+/// or it gives the Jacobian d f/dx (row-major n x n) and d f/dt itself.
 template <class L>
-concept StiffLoop = ClosedLoop<L> && requires(L& l, double t, const typename L::State& x, double* J, double* dfdt) {
+concept HasJacobian = requires(L& l, double t, const typename L::State& x, double* J, double* dfdt) {
   l.jacobian(t, x, J, dfdt);
 };
+template <class L>
+concept StiffLoop = ClosedLoop<L> && (HasJacobian<L> || ScalarGenericLoop<L>);
+
+/// d f/dx and d f/dt of a stiff loop: its own, or by autodiff.
+template <class Loop>
+  requires StiffLoop<Loop>
+void loop_jacobian(const Loop& loop, double t, const typename Loop::State& x, double* J, double* dfdt) {
+  if constexpr (HasJacobian<Loop>)
+    loop.jacobian(t, x, J, dfdt);
+  else
+    ad_jacobian(loop, t, x, J, dfdt);
+}
 
 namespace detail {
 
@@ -410,7 +424,7 @@ class Run {
       };
       auto jac = [&](const UV& xs, UM& J, double, UV& dfdt) {
         for (std::size_t k = 0; k < n; ++k) a[k] = xs[static_cast<Eigen::Index>(k)];
-        loop_.jacobian(xs[N1 - 1], a, Jbuf.data(), dfbuf.data());
+        loop_jacobian(loop_, xs[N1 - 1], a, Jbuf.data(), dfbuf.data());
         ++res_.jacobian_evaluations;
         J.setZero();
         dfdt.setZero();
@@ -432,7 +446,7 @@ class Run {
       Rosenbrock4Dense stepper(cfg_.atol, cfg_.rtol);
       return dense_segment(stepper, std::make_pair(sys, jac), to_s, from_s, b, last);
     } else {
-      fail(LoopStatus{StopReason::SolverFailure, "rosenbrock4 needs a loop with a jacobian()", 0.0}, t_);
+      fail(LoopStatus{StopReason::SolverFailure, "rosenbrock4 needs a loop with a scalar-templated closed_loop() or a jacobian()", 0.0}, t_);
       return false;
     }
   }

@@ -1,4 +1,4 @@
-# expect: bad input
+# expect: verified
 #set sim.solver=rosenbrock4
 # Six-car highway platoon with the printed bounds: spec/cases.md section 5.
 case: ahs-platoon6
