@@ -375,10 +375,14 @@ class Run {
     return dense_segment(stepper, system, same, copy, b, last);
   }
 
-  /// RK4 with the fixed step h; a step never crosses a grid point.
+  /// RK4 with the fixed step h; a step never crosses a grid point. A domain
+  /// exit or singularity inside a step is located by bisection on the cubic
+  /// Hermite interpolant of the step (its error O(h^4) is below RK4's global
+  /// O(h^4)); before, the failure was reported at the end of the step.
   bool rk4_segment(double b, bool last) {
     boost::numeric::odeint::runge_kutta4<State> rk4;
     auto system = [this](const State& xs, State& dx, double t) { rhs(xs, dx, t); };
+    State x_prev = x_;  // sized once: copying into it does not allocate
     while (grid_->more() && in_segment(grid_->next(), b, last) && grid_->next() <= t_ + tiny_) grid_->emit(x_);
     while (t_ < b - tiny_) {
       const double h = std::min(cfg_.h, b - t_);
@@ -388,12 +392,23 @@ class Run {
         fail(LoopStatus{StopReason::SolverFailure, "the step no longer advances time (t + h == t): sim.h is too small", 0.0}, t_);
         return false;
       }
+      x_prev = x_;
       rk4.do_step(system, x_, t_, tn - t_);
       ++res_.steps;
       const double t_old = t_;
       t_ = tn;
       if (const LoopStatus s = status_of(t_, x_); !s.ok()) {
-        fail(s, t_);
+        State f0 = x_, f1 = x_, xi = x_;
+        rhs(x_prev, f0, t_old);
+        rhs(x_, f1, t_);
+        const double hh = t_ - t_old;
+        auto state_at = [&](double tt, State& out) {  // cubic Hermite on [t_old, t_]
+          const double u = (tt - t_old) / hh, u2 = u * u, u3 = u2 * u;
+          const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
+          for (std::size_t k = 0; k < out.size(); ++k)
+            out[k] = h00 * x_prev[k] + h10 * hh * f0[k] + h01 * x_[k] + h11 * hh * f1[k];
+        };
+        locate_failure(state_at, xi, s, t_old, t_, b, last);
         return false;
       }
       while (grid_->more() && in_segment(grid_->next(), b, last) && grid_->next() <= t_ + tiny_) grid_->emit(x_);
