@@ -75,15 +75,14 @@ foreach(layer IN LISTS SMC_LAYERS)
 endforeach()
 
 # ---- case studies and scenario files ----
-set(SMC_CASES double-integrator-ideal double-integrator-bl wmr-ch4-circle wmr-ch4-circle-hw
-    wmr-ch5-lemniscate-nominal wmr-ch5-lemniscate-uncertain wmr-ch5-corner-nominal
-    wmr-ch5-corner-uncertain wmr-ch5-experiment-nominal wmr-ch5-experiment-uncertain
-    dc-motor-ch5-constant dc-motor-ch5-sine cstr ahs-platoon6 ahs-platoon)
-set(SMC_EMBEDDED ${PROJECT_BINARY_DIR}/generated/embedded_cases.cpp)
-set(SMC_CASE_FILES)
-foreach(c IN LISTS SMC_CASES)
-  list(APPEND SMC_CASE_FILES ${PROJECT_SOURCE_DIR}/cases/${c}.yaml)
+# every cases/*.yaml is a built-in case (globbed: adding one needs no edit here)
+file(GLOB SMC_CASE_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/*.yaml)
+set(SMC_CASES)
+foreach(f IN LISTS SMC_CASE_FILES)
+  get_filename_component(c ${f} NAME_WLE)
+  list(APPEND SMC_CASES ${c})
 endforeach()
+set(SMC_EMBEDDED ${PROJECT_BINARY_DIR}/generated/embedded_cases.cpp)
 string(REPLACE ";" "," SMC_CASES_CSV "${SMC_CASES}")
 add_custom_command(
   OUTPUT ${SMC_EMBEDDED}
@@ -92,10 +91,11 @@ add_custom_command(
   DEPENDS ${SMC_CASE_FILES} ${PROJECT_SOURCE_DIR}/tools/plot_case.py ${PROJECT_SOURCE_DIR}/tools/embed.cmake
   COMMENT "Embedding case files and the plot script"
   VERBATIM)
-add_library(smc_cases STATIC
-  cases/scenario.cpp cases/registry.cpp cases/verify_report.cpp cases/double_integrator.cpp
-  cases/wmr_ch4.cpp cases/wmr_ch5.cpp cases/dc_motor.cpp cases/platoon.cpp cases/cstr.cpp
-  ${SMC_EMBEDDED})
+# An object library: every case file is linked, so its SMC_REGISTER_SYSTEM
+# registrar runs (a static archive would drop the unreferenced ones). The
+# case sources are globbed too: a system is one .cpp in cases/.
+file(GLOB SMC_CASE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/*.cpp)
+add_library(smc_cases OBJECT ${SMC_CASE_SOURCES} ${SMC_EMBEDDED})
 target_include_directories(smc_cases PUBLIC ${PROJECT_SOURCE_DIR}/cases)
 target_link_libraries(smc_cases PUBLIC smc_sim yaml-cpp)
 target_compile_options(smc_cases PRIVATE ${SMC_WARNINGS})

@@ -207,4 +207,6 @@ SystemDef cstr_system() {
   return d;
 }
 
+SMC_REGISTER_SYSTEM(cstr_system);
+
 }  // namespace smc::cases

@@ -169,4 +169,6 @@ SystemDef dc_motor_system() {
   return d;
 }
 
+SMC_REGISTER_SYSTEM(dc_motor_system);
+
 }  // namespace smc::cases

@@ -64,4 +64,6 @@ SystemDef double_integrator_system() {
   return d;
 }
 
+SMC_REGISTER_SYSTEM(double_integrator_system);
+
 }  // namespace smc::cases

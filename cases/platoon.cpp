@@ -367,4 +367,6 @@ SystemDef platoon_system() {
   return d;
 }
 
+SMC_REGISTER_SYSTEM(platoon_system);
+
 }  // namespace smc::cases

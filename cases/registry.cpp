@@ -5,6 +5,7 @@
 #include <optional>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -12,12 +13,58 @@
 
 namespace smc::cases {
 
+namespace {
+/// The makers registered by the case files (a function-local static: the
+/// registrars run during static initialisation, in no particular order).
+std::vector<SystemDef (*)()>& makers() {
+  static std::vector<SystemDef (*)()> m;
+  return m;
+}
+}  // namespace
+
+SystemRegistrar::SystemRegistrar(SystemDef (*make)()) { makers().push_back(make); }
+
 const std::vector<SystemDef>& systems() {
-  static const std::vector<SystemDef> s = {double_integrator_system(), wmr_ch4_system(),
-                                           wmr_ch4_hw_system(), wmr_ch5_system(),
-                                           dc_motor_system(), platoon_system(),
-                                           cstr_system()};
+  static const std::vector<SystemDef> s = [] {
+    std::vector<SystemDef> v;
+    for (auto* make : makers()) v.push_back(make());
+    std::sort(v.begin(), v.end(), [](const SystemDef& a, const SystemDef& b) { return a.name < b.name; });
+    for (std::size_t i = 1; i < v.size(); ++i)
+      if (v[i].name == v[i - 1].name) throw std::logic_error("two systems registered as '" + v[i].name + "'");
+    return v;
+  }();
   return s;
+}
+
+const std::vector<CaseInfo>& builtin_cases() {
+  static const std::vector<CaseInfo> c = in_thesis_order(builtin_cases_as_found());
+  return c;
+}
+
+std::vector<CaseInfo> in_thesis_order(std::vector<CaseInfo> cases) {
+  // "5.5.2, (5.59)-(5.60); ..." -> {5, 5, 2}; no section -> sorts last
+  auto section = [](const CaseInfo& c) {
+    std::vector<int> sec;
+    std::size_t p = c.yaml.find("\nthesis:");
+    if (p == std::string::npos) return std::vector<int>{1 << 30};
+    p += 9;
+    while (p < c.yaml.size() && (c.yaml[p] == ' ' || c.yaml[p] == '"' || c.yaml[p] == '\'')) ++p;
+    int n = -1;
+    for (; p < c.yaml.size(); ++p) {
+      const char ch = c.yaml[p];
+      if (ch >= '0' && ch <= '9') n = (n < 0 ? 0 : 10 * n) + (ch - '0');
+      else if (ch == '.' && n >= 0) { sec.push_back(n); n = -1; }
+      else break;
+    }
+    if (n >= 0) sec.push_back(n);
+    if (sec.empty()) sec.push_back(1 << 30);
+    return sec;
+  };
+  std::stable_sort(cases.begin(), cases.end(), [&](const CaseInfo& a, const CaseInfo& b) {
+    const auto sa = section(a), sb = section(b);
+    return sa != sb ? sa < sb : a.name < b.name;
+  });
+  return cases;
 }
 
 const SystemDef* find_system(const std::string& name) {
@@ -108,6 +155,16 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
   }
   m["system"] = sc.system;
   m["parameters"] = sc.parameters_json();
+  if (!d->figures.empty()) {  // for the generic plotter
+    nlohmann::json figs = nlohmann::json::array();
+    for (const auto& f : d->figures) {
+      nlohmann::json panels = nlohmann::json::array();
+      for (const auto& p : f.panels)
+        panels.push_back({{"x", p.x}, {"y", p.y}, {"xlabel", p.xlabel}, {"ylabel", p.ylabel}});
+      figs.push_back({{"file", f.file}, {"title", f.title}, {"panels", panels}});
+    }
+    m["figures"] = figs;
+  }
   run.metrics = std::move(m);
   return run;
 }
@@ -128,7 +185,7 @@ VerifyReport verify_scenario(const Scenario& sc) {
 }
 
 std::vector<ParamSpec> sim_params() {
-  return {
+  std::vector<ParamSpec> p = {
       {"sim.mode", ParamType::Choice, "continuous | sampled (zero-order hold at sim.Ts)",
        {"continuous", "sampled"}, {}},
       {"sim.solver", ParamType::Choice,
@@ -144,6 +201,19 @@ std::vector<ParamSpec> sim_params() {
       {"sim.h", ParamType::Number, "fixed step of rk4; first trial step of dopri5", {},
        positive("a step h > 0")},
   };
+  // Defaults (spec/conventions.md "Simulation": Dormand-Prince at rtol 1e-9 /
+  // atol 1e-12, a 1 ms output grid; the thesis's 100 Hz controller): a
+  // scenario file needs only the sim.* keys it changes.
+  const std::pair<const char*, const char*> defaults[] = {
+      {"sim.mode", "continuous"}, {"sim.solver", "dopri5"}, {"sim.T", "10"},        {"sim.Ts", "0.01"},
+      {"sim.output_dt", "0.001"}, {"sim.rtol", "1e-9"},     {"sim.atol", "1e-12"}, {"sim.h", "1e-4"}};
+  for (auto& spec : p)
+    for (const auto& [key, value] : defaults)
+      if (spec.key == key) {
+        spec.default_value = value;
+        spec.doc += std::string(" (default ") + value + ")";
+      }
+  return p;
 }
 
 sim::SimConfig sim_config(const Scenario& sc) {

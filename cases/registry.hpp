@@ -23,6 +23,20 @@ struct CaseRun {
   nlohmann::json metrics;  // case-specific metrics and parameters (status ok or not)
 };
 
+/// A figure the case declares and the generic plotter (tools/plot_case.py)
+/// draws: stacked panels, each some columns of trajectory.csv against one.
+struct FigurePanel {
+  std::vector<std::string> y;  // columns (legend: the column names)
+  std::string ylabel;          // with units, e.g. "theta (rad)"
+  std::string x = "t";
+  std::string xlabel = "t (s)";
+};
+struct FigureSpec {
+  std::string file;   // e.g. "cart_pole_states.png"
+  std::string title;  // e.g. "states under (5.27)"
+  std::vector<FigurePanel> panels;
+};
+
 struct SystemDef {
   std::string name;
   std::vector<ParamSpec> params;
@@ -34,6 +48,9 @@ struct SystemDef {
   /// state); empty when the case reports final_state_norm itself.
   std::vector<std::string> error_columns;
   std::function<CaseRun(const Scenario&, const Progress&)> run;
+  /// Figures drawn by the generic plotter. Empty: the system has its own
+  /// plot function in tools/plot_case.py (the thesis cases, not yet migrated).
+  std::vector<FigureSpec> figures;
   /// The design checks of `smc verify` (empty: the system has none yet).
   std::function<VerifyReport(const Scenario&)> verify;
 };
@@ -44,8 +61,11 @@ struct CaseInfo {
   std::string yaml;  // the file's text
 };
 
-/// Built-in cases, in the order of the thesis (generated at build time).
+/// Built-in cases, in the order of the thesis: every cases/*.yaml, found by
+/// the build (a glob) and embedded at build time.
 const std::vector<CaseInfo>& builtin_cases();
+/// The same, in the order the build found them (generated, tools/embed.cmake).
+const std::vector<CaseInfo>& builtin_cases_as_found();
 /// The plotting script (tools/plot_case.py, embedded at build time).
 const std::string& plot_script();
 
@@ -87,13 +107,19 @@ void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const s
 /// Largest absolute value over the given columns.
 double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols);
 
-// systems, one per file
-SystemDef double_integrator_system();
-SystemDef wmr_ch4_system();
-SystemDef wmr_ch4_hw_system();
-SystemDef wmr_ch5_system();
-SystemDef dc_motor_system();
-SystemDef platoon_system();
-SystemDef cstr_system();
+/// Self-registration: a system's .cpp file says
+///   SMC_REGISTER_SYSTEM(my_system);   // SystemDef my_system();
+/// at namespace scope and nothing else needs editing (smc_cases is an object
+/// library, so the linker keeps every case file and its registrar).
+struct SystemRegistrar {
+  explicit SystemRegistrar(SystemDef (*make)());
+};
+#define SMC_REGISTER_SYSTEM(make) \
+  static const ::smc::cases::SystemRegistrar smc_system_registrar_##make { &make }
+
+/// The case files in the order of the thesis: by the section number that
+/// starts their `thesis:` value ("5.5.2, (5.59)..."), then by name; files
+/// without one (a user's own system) come last.
+std::vector<CaseInfo> in_thesis_order(std::vector<CaseInfo> cases);
 
 }  // namespace smc::cases

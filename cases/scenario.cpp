@@ -256,8 +256,11 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source,
   }
   for (const auto& p : *schema) {
     auto it = flat.find(p.key);
-    if (it == flat.end())
-      throw InputError(fmt::format("{}: missing key '{}' ({})", source, p.key, p.doc));
+    if (it == flat.end()) {
+      if (p.default_value.empty())
+        throw InputError(fmt::format("{}: missing key '{}' ({})", source, p.key, p.doc));
+      it = flat.emplace(p.key, ScenarioValue{p.default_value, fmt::format("{}: default of {}", source, p.key)}).first;
+    }
     const ScenarioValue& v = it->second;
     if (p.type == ParamType::Choice) {
       bool ok = false;

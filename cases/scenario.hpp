@@ -30,6 +30,8 @@ struct ParamSpec {
   /// Returns "" when v is admissible, else the violated condition, e.g.
   /// "c1 > 0.5 is required by the domain (4.8)".
   std::function<std::string(double)> check;
+  /// The value used when the scenario does not set the key ("" = required).
+  std::string default_value{};
 };
 
 /// Common checks.

@@ -233,4 +233,7 @@ SystemDef wmr_ch4_hw_system() {
   return d;
 }
 
+SMC_REGISTER_SYSTEM(wmr_ch4_system);
+SMC_REGISTER_SYSTEM(wmr_ch4_hw_system);
+
 }  // namespace smc::cases

@@ -303,4 +303,6 @@ SystemDef wmr_ch5_system() {
   return d;
 }
 
+SMC_REGISTER_SYSTEM(wmr_ch5_system);
+
 }  // namespace smc::cases

@@ -1,6 +1,9 @@
 // Scenario files: numbers, locations in error messages, schema validation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+
 #include "registry.hpp"
 
 using namespace smc::cases;
@@ -48,7 +51,12 @@ TEST(ParseNumber, DecimalsAndMultiplesOfPi) {
 }
 
 TEST(Scenario, EveryBuiltinCaseLoadsAndNamesItsSection) {
-  EXPECT_EQ(builtin_cases().size(), 15u);
+  // the build globs cases/*.yaml: as many built-in cases as files, none listed by hand
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(SMC_SOURCE_DIR) / "cases"))
+    files += e.path().extension() == ".yaml";
+  EXPECT_EQ(builtin_cases().size(), files);
+  EXPECT_GE(files, 15u);
   for (const auto& c : builtin_cases()) {
     const Scenario sc = load_case(c.name, {});
     EXPECT_EQ(sc.case_name, c.name);
@@ -109,4 +117,53 @@ TEST(Scenario, InconsistentParametersAreRejectedBeforeRunning) {
   e = error_of([] { run_scenario(load_case("wmr-ch4-circle", {"robot.x0=2.0", "robot.y0=0"})); });
   EXPECT_NE(e.find("outside the domain"), std::string::npos) << e;
   EXPECT_NE(e.find("(4.8)"), std::string::npos) << e;
+}
+
+TEST(Registry, EverySystemRegisteredItselfAndTheCasesAreInThesisOrder) {
+  std::vector<std::string> names;
+  for (const auto& d : systems()) names.push_back(d.name);
+  for (const char* n : {"ahs-platoon", "cstr", "dc-motor-ch5", "double-integrator", "wmr-ch4", "wmr-ch4-hw", "wmr-ch5"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
+  // every built-in case names a registered system
+  for (const auto& c : builtin_cases()) EXPECT_NE(find_system(load_case(c.name, {}).system), nullptr) << c.name;
+  // thesis order: chapter 3 first, the chapter-6 platoons last, sections non-decreasing
+  EXPECT_EQ(builtin_cases().front().name.rfind("double-integrator", 0), 0u);
+  const auto order = in_thesis_order({{"user-case", "u.yaml", "case: u\nsystem: x\n"},
+                                      {"b", "b.yaml", "case: b\nthesis: \"6.5.1, (3.89)\"\n"},
+                                      {"a", "a.yaml", "case: a\nthesis: \"5.5.10, x\"\n"},
+                                      {"c", "c.yaml", "case: c\nthesis: \"5.5.2\"\n"}});
+  ASSERT_EQ(order.size(), 4u);
+  EXPECT_EQ(order[0].name, "c");  // 5.5.2 < 5.5.10 (numbers, not text)
+  EXPECT_EQ(order[1].name, "a");
+  EXPECT_EQ(order[2].name, "b");
+  EXPECT_EQ(order[3].name, "user-case");  // no thesis section: last
+}
+
+TEST(Scenario, SimKeysHaveDefaultsAndAFileSetsOnlyWhatItChanges) {
+  // the double-integrator case without its sim: block, but sampled (the ideal law needs it)
+  std::string y = find_case("double-integrator-ideal")->yaml;
+  const auto a = y.find("sim:"), b = y.find("plant:");
+  ASSERT_NE(a, std::string::npos);
+  ASSERT_NE(b, std::string::npos);
+  y = y.substr(0, a) + "sim:\n  mode: sampled\n  T: 2\n" + y.substr(b);
+  const Scenario sc = load_text(y, "minimal.yaml", {});
+  EXPECT_EQ(sc.text("sim.solver"), "dopri5");
+  EXPECT_DOUBLE_EQ(sc.number("sim.T"), 2.0);  // set by the file
+  EXPECT_DOUBLE_EQ(sc.number("sim.Ts"), 0.01);
+  EXPECT_DOUBLE_EQ(sc.number("sim.output_dt"), 1e-3);
+  EXPECT_DOUBLE_EQ(sc.number("sim.rtol"), 1e-9);
+  EXPECT_DOUBLE_EQ(sc.number("sim.atol"), 1e-12);
+  EXPECT_NE(sc.values.at("sim.rtol").where.find("default of sim.rtol"), std::string::npos);
+  const CaseRun r = run_scenario(sc);
+  EXPECT_TRUE(r.result.ok()) << r.result.message;
+  EXPECT_NEAR(r.result.at(r.result.rows - 1, 0), 2.0, 1e-12);
+  // a non-sim key stays required, and a default is validated like a value
+  const std::string no_c = [&] {
+    std::string t = y;
+    t.erase(t.find("  c: 1.0"), std::string("  c: 1.0\n").size());
+    return t;
+  }();
+  EXPECT_NE(error_of([&] { load_text(no_c, "no_c.yaml", {}); }).find("missing key 'controller.c'"), std::string::npos);
+  EXPECT_NE(error_of([&] { load_text(y, "m.yaml", {"sim.rtol=-1"}); }).find("sim.rtol"), std::string::npos);
 }

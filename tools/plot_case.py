@@ -257,10 +257,34 @@ PLOTS = {
 }
 
 
+def declared(d, meta, run_dir):
+    """The figures a case declares (SystemDef::figures, in metrics.json): no
+    per-case code here. Each figure stacks panels of columns against one."""
+    for fig_spec in meta["figures"]:
+        panels = fig_spec["panels"]
+        fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.4 * len(panels) + 0.8), squeeze=False)
+        for ax, p in zip(axes[:, 0], panels):
+            for col in p["y"]:
+                if col not in d.dtype.names:
+                    print(f"plot_case.py: {fig_spec['file']}: no column {col!r} in trajectory.csv", file=sys.stderr)
+                    return 1
+                ax.plot(d[p["x"]], d[col], label=col)
+            ax.set_xlabel(p["xlabel"])
+            ax.set_ylabel(p["ylabel"])
+            ax.grid(True)
+            if len(p["y"]) > 1:
+                ax.legend(fontsize=8)
+        axes[0, 0].set_title(f"{fig_spec['title']} [{title_of(meta)}]")
+        save(fig, run_dir, fig_spec["file"])
+    return 0
+
+
 def main():
     run_dir = sys.argv[1]
     d, meta = load(run_dir)
     system = meta.get("system")
+    if meta.get("figures"):
+        return declared(d, meta, run_dir)
     if system not in PLOTS:
         print(f"plot_case.py: no figures for system {system!r}", file=sys.stderr)
         return 1
