@@ -178,3 +178,61 @@ TEST(SampledMode, PlatoonHoldsTheEngineInputs) {
   ASSERT_TRUE(run.result.ok()) << run.result.message;
   for (const char* c : {"u1", "u6"}) expect_piecewise_constant(run.result, c, 0.01);
 }
+
+// ---- the example system of docs/adding-a-system.md (not in the thesis) ----
+
+TEST(CartPole, IdealLawReachesWithinSigma0OverEtaUnderTheBoundedUncertainty) {
+  // the ideal law chatters: sampled at 1 kHz (a continuous Dopri5 run would crawl through the chattering)
+  const CaseRun run =
+      run_case("cart-pole", {"controller.switching=unit-vector", "sim.mode=sampled", "sim.Ts=1e-3", "sim.T=1"});
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  ASSERT_TRUE(run.result.reaching_time.has_value());
+  const double bound = run.metrics["reaching_bound"].get<double>();
+  EXPECT_GT(bound, 0.0);
+  EXPECT_LE(*run.result.reaching_time, bound + 1e-3);  // (5.32): ||sigma(0)||/eta, one sample of slack
+  // the realisations stay inside their bounds
+  const auto& r = run.result;
+  for (std::size_t i = 0; i < r.rows; ++i) EXPECT_LE(std::abs(r.at(i, r.column("Phi"))), r.at(i, r.column("mu")));
+}
+
+TEST(CartPole, BoundaryLayerRunBalancesThePendulumAndReturnsTheCart) {
+  const CaseRun run = run_case("cart-pole");
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  EXPECT_TRUE(run.metrics["in_domain"].get<bool>());
+  const auto& r = run.result;
+  const std::size_t last = r.rows - 1;
+  EXPECT_LT(std::abs(r.at(last, r.column("theta"))), 0.01);
+  EXPECT_LT(std::abs(r.at(last, r.column("p"))), 0.1);
+  EXPECT_LT(run.metrics["max_abs_theta"].get<double>(), 0.6);
+  // the figures are declared by the case, for the generic plotter
+  ASSERT_TRUE(run.metrics.contains("figures"));
+  EXPECT_EQ(run.metrics["figures"].size(), 2u);
+  // leaving the domain is a named event
+  const CaseRun out = run_case("cart-pole", {"initial.theta=0.4", "initial.theta_dot=3"});  // falling too fast
+  EXPECT_EQ(out.result.reason, sim::StopReason::LeftDomain) << out.result.message;
+  EXPECT_NE(out.result.message.find("domain.theta_max"), std::string::npos) << out.result.message;
+}
+
+TEST(CartPole, VerifyHoldsOnItsDomainAndFindsWhereTheLinearDesignStops) {
+  const VerifyReport rep = verify_scenario(load_case("cart-pole", {}));
+  for (const char* id : {"Definition 5.1", "Assumption 5.2", "Reaching (5.32)", "Sliding motion"}) {
+    const ConditionReport* c = rep.find(id);
+    ASSERT_NE(c, nullptr) << id;
+    EXPECT_EQ(c->verdict, design::Verdict::Holds) << id << " margin " << c->margin;
+  }
+  // the quadratic V of the linear design certifies only a small region: |theta| < 0.1 already fails
+  const VerifyReport big = verify_scenario(load_case("cart-pole", {"verify.theta_max=0.1", "verify.p_max=0.5", "verify.w_max=0.2"}));
+  ASSERT_NE(big.find("Sliding motion"), nullptr);
+  EXPECT_EQ(big.find("Sliding motion")->verdict, design::Verdict::Fails) << big.find("Sliding motion")->margin;
+  EXPECT_EQ(big.find("Definition 5.1")->verdict, design::Verdict::Holds);
+}
+
+TEST(CartPole, BadParametersNameTheKeyAndTheCondition) {
+  try {
+    load_case("cart-pole", {"design.pole2=1"});
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("design.pole2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("stable sliding motion"), std::string::npos) << e.what();
+  }
+}

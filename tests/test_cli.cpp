@@ -121,3 +121,16 @@ TEST(Cli, VerifyPrintsEachConditionAndWritesJson) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("(5.45)"), std::string::npos) << r.out;
 }
+
+TEST(Cli, TheExampleSystemRunsWithDeclaredFiguresAndVerifies) {
+  const fs::path out = tmpdir("cartpole");
+  auto r = smc("run cart-pole --set sim.T=3 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"cart_pole_states.png", "cart_pole_sliding.png"})
+    EXPECT_GT(fs::file_size(out / "figures" / f), 10000u) << f;  // drawn by the generic plotter
+  r = smc("verify cart-pole --json " + (out / "verify.json").string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("Sliding motion"), std::string::npos) << r.out;
+  r = smc("list");
+  EXPECT_NE(r.out.find("cart-pole"), std::string::npos) << r.out;
+}

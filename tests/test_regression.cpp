@@ -1,7 +1,8 @@
 // Every built-in case gives the trajectory, metrics and verify verdicts it
 // gave before the toolkit refactor: tests/regression/CASE.json holds 25
 // sampled rows (all columns), the metrics and the verdicts, written by
-// tools/regression_baseline.py from the build before it (commit 69c6378).
+// tools/regression_baseline.py from the build before it (commit 69c6378);
+// cart-pole.json (a case added after it) from the build that added it.
 // Values agree to 1e-12 relative to the column's scale.
 #include <gtest/gtest.h>
 

@@ -1,0 +1,312 @@
+// A system that is not in the thesis, added as one file plus one scenario
+// (docs/adding-a-system.md walks through it): an inverted pendulum on a cart
+// whose drive takes an acceleration command, under the GRF SMC (5.27).
+//
+// Plant (point mass at the end of a massless rod of length l, theta = 0 up):
+//   p'' = u + Phi,   l theta'' = g sin(theta) - cos(theta) p'' + l Psi_w,
+// Phi the drive's acceleration error (matched), Psi_w a disturbance torque
+// per unit inertia (mismatched). In x = (p, theta, w, v) with v = p' and
+// w = l theta' + cos(theta) v, the input enters v' only:
+//   p' = v,  theta' = (w - cos(theta) v)/l,  w' = g sin(theta) - sin(theta) theta' v (+ l Psi_w),  v' = u + Phi
+// which is (5.1) with G = (0, 0, 0, 1): G1 = 0 everywhere (Definition 5.1).
+// Sliding function sigma = v + K (p, theta, w), K placing the poles of the
+// linearised reduced system x1' = A11 x1 + A12 v (as chapter 6 designs it).
+#include <cmath>
+#include <complex>
+
+#include <fmt/format.h>
+
+#include "registry.hpp"
+#include "switching_from.hpp"
+#include "smc/control/grf_smc.hpp"
+#include "smc/design/grf_checks.hpp"
+#include "smc/design/linear.hpp"
+
+namespace smc::cases {
+namespace {
+
+struct CartPole {
+  static constexpr int nx = 4, nu = 1;
+  double l = 0.5, g = 9.81;
+  template <class T>
+  Vec<T, 4> F(double, const Vec<T, 4>& x) const {
+    using std::cos;
+    using std::sin;
+    const T th_dot = (x(2) - cos(x(1)) * x(3)) / l;
+    return Vec<T, 4>(x(3), th_dot, g * sin(x(1)) - sin(x(1)) * th_dot * x(3), T(0.0));
+  }
+  template <class T>
+  Mat<T, 4, 1> G(double, const Vec<T, 4>&) const {
+    Mat<T, 4, 1> G;
+    G << T(0.0), T(0.0), T(0.0), T(1.0);
+    return G;
+  }
+};
+
+struct CartPoleSigma {  // sigma = v + K x1 (5.9)
+  Vecd<3> K = Vecd<3>::Zero();
+  template <class T>
+  Vec<T, 1> operator()(const Vec<T, 4>& x) const {
+    return Vec<T, 1>(x(3) + K(0) * x(0) + K(1) * x(1) + K(2) * x(2));
+  }
+};
+struct CartPoleDelta {  // ||Psi|| <= delta (5.2): Psi = (0, 0, l Psi_w, 0)
+  double d1 = 0.0;
+  double operator()(const CartPole&, double, const Vecd<4>& x) const { return d1 * std::abs(std::sin(x(1))); }
+};
+struct CartPoleMu {  // ||Phi|| <= mu (5.3)
+  double m0 = 0.0, m1 = 0.0;
+  double operator()(const CartPole&, double, const Vecd<4>& x) const { return m0 + m1 * std::abs(x(3)); }
+};
+using CartPoleSmc = GrfSmc<CartPole, CartPoleSigma, CartPoleDelta, CartPoleMu>;
+
+/// The design of one scenario, callable without running anything.
+struct Design {
+  CartPole plant;
+  CartPoleSmc ctl;
+  Matd<3, 3> A11 = Matd<3, 3>::Zero();  // linearised x1' = A11 x1 + A12 v at 0
+  Vecd<3> A12 = Vecd<3>::Zero();
+  bool uncertain = false;
+  double theta_max = 1.0, p_max = 5.0;  // the domain of the run
+};
+
+Design design_of(const Scenario& sc) {
+  Design d;
+  d.plant.l = sc.number("plant.l");
+  d.plant.g = sc.number("plant.g");
+  const double l = d.plant.l, g = d.plant.g;
+  d.A11 << 0, 0, 0, 0, 0, 1 / l, 0, g, 0;
+  d.A12 << 1, -1 / l, 0;
+  const auto K = design::place(d.A11, d.A12, {{sc.number("design.pole1"), 0.0}, {sc.number("design.pole2"), 0.0},
+                                              {sc.number("design.pole3"), 0.0}});
+  d.ctl.sigma.K = K.row(0).transpose();
+  d.ctl.eta = Vecd<1>(sc.number("controller.eta"));
+  d.ctl.law.kind = switching_kind(sc.text("controller.switching"));
+  d.ctl.law.eps = Vecd<1>(sc.number("controller.eps"));
+  d.uncertain = sc.text("uncertainty.enabled") == "on";
+  d.ctl.delta = CartPoleDelta{sc.number("uncertainty.delta1")};
+  d.ctl.mu = CartPoleMu{sc.number("uncertainty.mu0"), sc.number("uncertainty.mu1")};
+  d.theta_max = sc.number("domain.theta_max");
+  d.p_max = sc.number("domain.p_max");
+  return d;
+}
+
+struct CartPoleLoop {
+  using State = std::array<double, 4>;
+  Design d;
+  double reach_eps = 0.01;
+  bool sampled = false;
+  Vecd<1> u_held = Vecd<1>::Zero();
+
+  static Vecd<4> vec(const State& s) { return Vecd<4>(s[0], s[1], s[2], s[3]); }
+  struct Eval {
+    CartPoleSmc::Result r;
+    double u = 0.0, Phi = 0.0, Psi_w = 0.0, delta = 0.0, mu = 0.0;
+  };
+  Eval evaluate(double t, const Vecd<4>& x) const {
+    Eval e;
+    e.r = d.ctl.compute(d.plant, t, x);  // (5.27)
+    e.u = sampled ? u_held(0) : (e.r.status == ControlStatus::Ok ? e.r.u(0) : 0.0);
+    e.delta = d.ctl.delta(d.plant, t, x);
+    e.mu = d.ctl.mu(d.plant, t, x);
+    if (d.uncertain) {  // realisations strictly inside the bounds
+      e.Phi = 0.9 * e.mu * std::sin(3.0 * t);
+      e.Psi_w = 0.9 * e.delta * std::cos(2.0 * t) / d.plant.l;
+    }
+    return e;
+  }
+  std::vector<std::string> columns() const {
+    return {"t", "p", "theta", "w", "v", "theta_dot", "u", "sigma", "Phi", "Psi_w", "mu", "delta"};
+  }
+  void derivative(double t, const State& s, State& ds) const {
+    const Vecd<4> x = vec(s);
+    const Eval e = evaluate(t, x);
+    Vecd<4> dx = d.plant.F(t, x) + d.plant.G(t, x) * (e.u + e.Phi);  // (5.1)
+    dx(2) += d.plant.l * e.Psi_w;                                     // Psi = (0, 0, l Psi_w, 0)
+    ds = {dx(0), dx(1), dx(2), dx(3)};
+  }
+  sim::LoopStatus status_of(const CartPoleSmc::Result& r) const {
+    if (r.status == ControlStatus::SingularLambda)
+      return {sim::StopReason::SingularControl, "Gamma_G of (5.12) is singular (Assumption 5.2)", r.lambda_rcond};
+    if (r.status == ControlStatus::NonFinite) return {sim::StopReason::NonFinite, "control (5.27) is not finite", 0.0};
+    return {};
+  }
+  sim::LoopStatus sample(double t, const State& s) {
+    const auto r = d.ctl.compute(d.plant, t, vec(s));
+    u_held = r.u;
+    return status_of(r);
+  }
+  sim::LoopStatus check(double t, const State& s) const {
+    if (!(std::abs(s[1]) < d.theta_max))
+      return {sim::StopReason::LeftDomain, "(cart-pole domain) |theta| < domain.theta_max", d.theta_max - std::abs(s[1])};
+    if (!(std::abs(s[0]) < d.p_max))
+      return {sim::StopReason::LeftDomain, "(cart-pole domain) |p| < domain.p_max", d.p_max - std::abs(s[0])};
+    return sampled ? sim::LoopStatus{} : status_of(d.ctl.compute(d.plant, t, vec(s)));
+  }
+  bool reached(double, const State& s) const { return std::abs(d.ctl.sigma(vec(s))(0)) <= reach_eps; }
+  void record(double t, const State& s, double* row) const {
+    const Vecd<4> x = vec(s);
+    const Eval e = evaluate(t, x);
+    const double vals[] = {t,   s[0], s[1], s[2],    s[3],    (s[2] - std::cos(s[1]) * s[3]) / d.plant.l,
+                           e.u, d.ctl.sigma(x)(0), e.Phi, e.Psi_w, e.mu, e.delta};
+    for (int i = 0; i < 12; ++i) row[i] = vals[i];
+  }
+};
+
+std::vector<ParamSpec> params() {
+  auto p = sim_params();
+  const auto neg = [](const char* why) { return [why](double v) { return v < 0 ? std::string() : std::string(why); }; };
+  const std::vector<ParamSpec> own = {
+      {"plant.l", ParamType::Number, "rod length (m)", {}, positive("the pendulum needs l > 0")},
+      {"plant.g", ParamType::Number, "gravity (m/s^2)", {}, positive("g > 0")},
+      {"initial.p", ParamType::Number, "cart position p(0) (m)", {}, {}},
+      {"initial.theta", ParamType::Number, "angle theta(0) from upright (rad)", {}, {}},
+      {"initial.theta_dot", ParamType::Number, "theta'(0) (rad/s)", {}, {}},
+      {"initial.v", ParamType::Number, "cart speed v(0) (m/s)", {}, {}},
+      {"design.pole1", ParamType::Number, "pole of the sliding motion (1/s)", {}, neg("must be < 0 (a stable sliding motion)")},
+      {"design.pole2", ParamType::Number, "pole of the sliding motion (1/s)", {}, neg("must be < 0 (a stable sliding motion)")},
+      {"design.pole3", ParamType::Number, "pole of the sliding motion (1/s)", {}, neg("must be < 0 (a stable sliding motion)")},
+      {"controller.eta", ParamType::Number, "reaching gain eta of (5.27) (m/s^2)", {}, positive("(5.32) needs eta > 0")},
+      {"controller.switching", ParamType::Choice, "switching law", switching_choices(), {}},
+      {"controller.eps", ParamType::Number, "boundary-layer width; the reaching test |sigma| <= eps", {},
+       positive("eps > 0")},
+      {"uncertainty.enabled", ParamType::Choice, "realise Phi, Psi inside their bounds", {"on", "off"}, {}},
+      {"uncertainty.mu0", ParamType::Number, "mu = mu0 + mu1 |v| bounds the drive error |Phi| (m/s^2)", {},
+       nonnegative("a bound is >= 0")},
+      {"uncertainty.mu1", ParamType::Number, "see uncertainty.mu0 (1/s)", {}, nonnegative("a bound is >= 0")},
+      {"uncertainty.delta1", ParamType::Number, "delta = delta1 |sin theta| bounds ||Psi|| (m/s^2)", {},
+       nonnegative("a bound is >= 0")},
+      {"domain.theta_max", ParamType::Number, "the run stops when |theta| reaches it (rad)", {},
+       positive("theta_max > 0")},
+      {"domain.p_max", ParamType::Number, "the run stops when |p| reaches it (m)", {}, positive("p_max > 0")},
+      {"verify.p_max", ParamType::Number, "|p| range searched by smc verify (m)", {}, positive("p_max > 0")},
+      {"verify.theta_max", ParamType::Number, "|theta| range searched by smc verify (rad)", {},
+       positive("theta_max > 0")},
+      {"verify.w_max", ParamType::Number, "|w| and |v| range searched by smc verify (m/s)", {}, positive("w_max > 0")},
+      {"verify.r_min", ParamType::Number, "ball around 0 left out of the Lyapunov check", {}, positive("r_min > 0")},
+  };
+  p.insert(p.end(), own.begin(), own.end());
+  return p;
+}
+
+CaseRun run(const Scenario& sc, const Progress& progress) {
+  sim::SimConfig cfg = sim_config(sc);
+  cfg.progress = progress;
+  CartPoleLoop loop;
+  loop.d = design_of(sc);
+  loop.sampled = cfg.mode == sim::Mode::Sampled;
+  loop.reach_eps = sc.number("controller.eps");
+  const double th0 = sc.number("initial.theta"), v0 = sc.number("initial.v");
+  const CartPoleLoop::State x0 = {sc.number("initial.p"), th0,
+                                  loop.d.plant.l * sc.number("initial.theta_dot") + std::cos(th0) * v0, v0};
+  CaseRun r;
+  r.result = sim::simulate(loop, x0, cfg);
+  const double sigma0 = std::abs(loop.d.ctl.sigma(CartPoleLoop::vec(x0))(0));
+  auto& m = r.metrics;
+  m["K"] = {loop.d.ctl.sigma.K(0), loop.d.ctl.sigma.K(1), loop.d.ctl.sigma.K(2)};
+  m["sigma0_norm"] = sigma0;
+  m["reaching_bound"] = sigma0 / loop.d.ctl.eta(0);  // ||sigma(0)||/eta (5.32)
+  m["in_domain"] = r.result.reason != sim::StopReason::LeftDomain;
+  if (r.result.rows) {
+    m["max_abs_u"] = max_abs(r.result, {"u"});
+    m["max_abs_theta"] = max_abs(r.result, {"theta"});
+  }
+  return r;
+}
+
+VerifyReport verify(const Scenario& sc) {
+  const Design d = design_of(sc);
+  const double th = sc.number("verify.theta_max"), pm = sc.number("verify.p_max"), wm = sc.number("verify.w_max");
+  const double rmin = sc.number("verify.r_min");
+  const design::SamplingOptions opt = sampling_options(sc);
+  auto model_at = [&](double) { return d.plant; };
+  VerifyReport rep;
+  rep.domain = fmt::format("|p| < {}, |theta| < {}, |w| < {} (and |v| < {} off the surface)", pm, th, wm, wm);
+  const Vecd<3> x1lo(-pm, -th, -wm), x1hi(pm, th, wm);
+  {
+    const auto res = design::check_definition_5_1<4, 1>(
+        model_at, d.ctl.sigma, design::Box<4>{Vecd<4>(0, x1lo(0), x1lo(1), x1lo(2)), Vecd<4>(1, x1hi(0), x1hi(1), x1hi(2))}, opt);
+    rep.conditions.push_back(make_report("Definition 5.1", "(5.11)", "G1(t, x) = 0 on S: the generalised regular form",
+                                         res, {"t", "p", "theta", "w"}, "-||G1|| on S (holds at 0)",
+                                         "(not in the thesis: G1 = 0 by the choice of w)", true));
+  }
+  {
+    const auto res = design::check_assumption_5_2<4, 1>(
+        model_at, d.ctl.sigma, design::Box<5>{Vecd<5>(0, -pm, -th, -wm, -wm), Vecd<5>(1, pm, th, wm, wm)}, opt);
+    rep.conditions.push_back(make_report("Assumption 5.2", "(5.12)", "Gamma_G = (d sigma/dx) G nonsingular", res,
+                                         {"t", "p", "theta", "w", "v"}, "smallest singular value of Gamma_G",
+                                         "(not in the thesis)", true));
+  }
+  {
+    // (5.28)-(5.32): with the worst Phi, Psi inside the bounds, sigma sigma' <= -eta |sigma|
+    // for the ideal law (a boundary layer keeps it only outside |sigma| <= eps)
+    CartPoleSmc ideal = d.ctl;
+    ideal.law.kind = SwitchingKind::UnitVector;
+    design::SamplingOptions o = opt;
+    o.accept = -1e-9;
+    o.reject = -1e-9;
+    const auto res = design::check_over_box<5>(
+        [&](const Vecd<5>& z) {
+          const Vecd<4> x = z.tail<4>();
+          const auto r = ideal.compute(d.plant, z(0), x);
+          if (r.status != ControlStatus::Ok) return std::nan("");
+          if (r.sigma.norm() == 0.0) return 1.0;  // on S the condition says nothing
+          const double worst = spectral_norm(r.Gamma_G) * d.ctl.mu(d.plant, z(0), x) +
+                               spectral_norm(r.J) * d.ctl.delta(d.plant, z(0), x);
+          const double sdot = (r.Gamma_F + r.Gamma_G * r.u)(0);
+          const double s = r.sigma(0);
+          return -(s * sdot + worst * std::abs(s)) / std::abs(s) - ideal.eta(0) * (1.0 - 1e-12);
+        },
+        design::Box<5>{Vecd<5>(0, -pm, -th, -wm, -wm), Vecd<5>(1, pm, th, wm, wm)}, o);
+    rep.conditions.push_back(make_report(
+        "Reaching (5.32)", "(5.28)-(5.32)", "sigma^T sigma' <= -eta ||sigma|| for every Phi, Psi inside the bounds", res,
+        {"t", "p", "theta", "w", "v"}, "-(sigma sigma' + worst)/|sigma| - eta (ideal law)", "(not in the thesis)", true,
+        "checked for the ideal (unit-vector) law; a boundary layer keeps it outside |sigma| <= eps"));
+  }
+  {
+    // the sliding motion on S: x1' = f1(x1, v = -K x1); V = x1^T P x1 with
+    // A_cl^T P + P A_cl = -I must decrease on the domain (outside a small ball)
+    const Matd<3, 3> Acl = d.A11 - d.A12 * d.ctl.sigma.K.transpose();
+    const Matd<3, 3> P = design::lyap(Acl, Matd<3, 3>::Identity());
+    design::SamplingOptions o = opt;
+    o.accept = 1e-12;
+    o.reject = 0.0;
+    const auto res = design::check_over_box<3>(
+        [&](const Vecd<3>& x1) {
+          if (x1.norm() < rmin) return 1.0;  // the ball is left out
+          const double v = -d.ctl.sigma.K.dot(x1);
+          const Vecd<4> x(x1(0), x1(1), x1(2), v);
+          const Vecd<4> f = d.plant.F(0.0, x);
+          const Vecd<3> dx1 = f.head<3>();
+          return -2.0 * x1.dot(P * dx1) / x1.squaredNorm();  // -V'/|x1|^2 > 0
+        },
+        design::Box<3>{x1lo, x1hi}, o);
+    rep.conditions.push_back(make_report(
+        "Sliding motion", "(5.25)-style", "V = x1^T P x1 decreases on S (A_cl^T P + P A_cl = -I, A_cl = A11 - A12 K)",
+        res, {"p", "theta", "w"}, "-V'/||x1||^2", "(not in the thesis)", true,
+        fmt::format("outside ||x1|| < {}; the linear design does not promise the whole domain", rmin)));
+  }
+  return rep;
+}
+
+}  // namespace
+
+SystemDef cart_pole_system() {
+  SystemDef d;
+  d.name = "cart-pole";
+  d.params = params();
+  d.error_columns = {"p", "theta", "w", "v"};  // final_state_norm
+  d.run = run;
+  d.verify = verify;
+  d.figures = {
+      {"cart_pole_states.png", "pendulum on a cart under the GRF SMC (5.27)",
+       {{{"p"}, "cart position p (m)"}, {{"theta"}, "angle theta (rad)"}, {{"u"}, "acceleration command u (m/s^2)"}}},
+      {"cart_pole_sliding.png", "sliding variable and uncertainties",
+       {{{"sigma"}, "sigma (m/s)"}, {{"Phi", "mu"}, "Phi and its bound mu (m/s^2)"}}},
+  };
+  return d;
+}
+
+SMC_REGISTER_SYSTEM(cart_pole_system);
+
+}  // namespace smc::cases
