@@ -8,7 +8,10 @@ libFuzzer prints one line per instrumented function when the run ends:
   UNCOVERED_FUNC: hits: 0 edges: 0/N NAME FILE:LINE
 This sums C and N over the functions of each source file and prints the
 files whose path contains one of PREFIX (default: the scenario-building
-and simulation code: cases/, include/smc/sim/, src/sim/), with totals.
+and simulation code: cases/, smc/sim/ headers, src/sim/), with totals.
+Note: code that runs once before libFuzzer observes coverage (static
+initialisation, the registry built on the first, empty input) shows as
+uncovered.
 """
 import re
 import sys
@@ -21,7 +24,7 @@ def main(argv):
     if len(argv) < 2:
         print(__doc__, file=sys.stderr)
         return 2
-    prefixes = argv[2:] or ["/cases/", "/include/smc/sim/", "/src/sim/"]
+    prefixes = argv[2:] or ["/cases/", "/smc/sim/", "/src/sim/"]  # headers: include/smc/sim or build/*/layers/sim/smc/sim
     files = defaultdict(lambda: [0, 0, 0, 0])  # covered edges, edges, covered funcs, funcs
     with open(argv[1], errors="replace") as f:
         for line in f:
