@@ -50,7 +50,7 @@ endfunction()
 smc_header_layer(core Eigen3::Eigen)   # core/, model/, control/ build for bare metal:
 smc_header_layer(model smc_core)       # no heap, no exceptions, no I/O
 smc_header_layer(control smc_model)
-smc_header_layer(design smc_control)   # host-only (dynamic sizes, DesignError)
+smc_header_layer(design smc_control fmt::fmt)  # host-only (dynamic sizes, DesignError, messages)
 
 # ---- smc::sim: simulation engine and output files ----
 add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp)

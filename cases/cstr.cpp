@@ -7,6 +7,7 @@
 #include "registry.hpp"
 #include "smc/design/decentralised_checks.hpp"
 #include "smc/design/domain_check.hpp"
+#include "smc/design/search_box.hpp"
 #include "smc/design/linear.hpp"
 
 namespace smc::cases {
@@ -59,117 +60,82 @@ void build(const Scenario& sc, CstrLoop& L) {
   }
 }
 
+/// The known interconnections of tank i in z^a on the sliding surface (z^b = 0):
+/// its own Gamma^s_ii(z) = [T Xi_ii(T^{-1}(z, 0))]^a, and the upstream tank's
+/// inflow, linear: Gamma~ = F_up / V_i.
+Matd<1, 1> gamma_tilde(const CstrCascade& p, double K, int i, int j, const Vecd<3>& za) {
+  if (j == i) {
+    auto own = [&p, i, K](const auto& zv) {
+      using S = typename std::remove_cvref_t<decltype(zv)>::Scalar;
+      return Vec<S, 1>(p.Xi_ii<S>(i, Vec<S, 2>(zv(0), -K * zv(0)))(0));
+    };
+    return design::mean_value_jacobian<1>(own, Vecd<1>(za(i)));  // (6.19)
+  }
+  return Matd<1, 1>::Constant(j == p.up[i] ? p.Fup(i) / p.V[i] : 0.0);
+}
+
 VerifyReport verify_cstr(const Scenario& sc) {
   CstrLoop L;
   build(sc, L);
-  const CstrParams& p = L.p;
+  const CstrCascade& p = L.p;
   const double K = sc.number("design.K");
   VerifyReport rep;
-  rep.domain = "D of 6.5.1: C_Ai in [0, 4] kmol/m^3 (0 to the largest feed), |T_i - T_i^s| <= 100 K";
-  design::SamplingOptions opt = sampling_options(sc);
-  // Assumption 6.1
+  rep.domain = "D of 6.5.1 (model/cstr.hpp): C_Ai in [0, 4] kmol/m^3 (0 to the largest feed), |T_i - T_i^s| <= 100 K";
+  const design::SamplingOptions opt = sampling_options(sc);
+  std::vector<design::Lyapunov615> lyap;
+  const double printed[3] = {-0.005, -0.0115, -0.0237};
   for (int i = 0; i < 3; ++i) {
     const design::MatrixXd A = p.a(i) * design::MatrixXd::Identity(2, 2);
     const design::MatrixXd B = (design::MatrixXd(2, 1) << 0.0, p.b(i)).finished();
-    Eigen::JacobiSVD<design::MatrixXd> svd(design::ctrb(A, B));
-    ConditionReport c;
-    c.id = fmt::format("Assumption 6.1, tank {}", i + 1);
-    c.equation = "(6.37)-(6.39)";
-    c.statement = "(A_i, B_i) controllable and rank B_i = m_i";
-    c.verdict = design::is_controllable(A, B) ? design::Verdict::Holds : design::Verdict::Fails;
-    c.margin = svd.singularValues()(1) / svd.singularValues()(0);
-    c.margin_meaning = "sigma_min / sigma_max of ctrb(A_i, B_i)";
-    c.thesis_claim = "assumed for the design (Assumption 6.1)";
-    c.agrees = c.verdict == design::Verdict::Holds;
-    c.note = "A_i = a_i I: the concentration is not controllable from Q_i; the design survives because "
-             "A_i1 = a_i < 0 is stable for any K (the sliding mode needs no placement)";
-    rep.conditions.push_back(c);
+    design::Condition c = design::assumption61(fmt::format("Assumption 6.1, tank {}", i + 1), "(6.37)-(6.39)", A, B);
+    rep.conditions.push_back(design::claim(c, "assumed for the design (Assumption 6.1)", true,
+                                           "A_i = a_i I: the concentration is not controllable from Q_i; the design survives "
+                                           "because A_i1 = a_i < 0 is stable for any K (the sliding mode needs no placement)"));
   }
-  // Lyapunov (6.15), Q_i = I
-  double P[3];
-  const double printed[3] = {-0.005, -0.0115, -0.0237};
   for (int i = 0; i < 3; ++i) {
-    const design::MatrixXd A1 = (design::MatrixXd(1, 1) << p.a(i)).finished();
-    const design::MatrixXd Pm = design::lyap(A1, design::MatrixXd::Identity(1, 1));
-    P[i] = Pm(0, 0);
-    ConditionReport c;
-    c.id = fmt::format("Lyapunov (6.15), tank {}", i + 1);
-    c.equation = "(6.15)";
-    c.statement = "A_i1^T P_i + P_i A_i1 = -Q_i, Q_i = I, with P_i > 0";
-    c.verdict = P[i] > 0 ? design::Verdict::Holds : design::Verdict::Fails;
-    c.margin = P[i];
-    c.margin_meaning = fmt::format("P_i = {:.6g} (residual {:.2g})", P[i], std::abs(2 * p.a(i) * P[i] + 1.0));
+    const design::MatrixXd A1 = (design::MatrixXd(1, 1) << p.a(i)).finished();  // A_i1 of (6.7): A_i = a_i I
+    lyap.push_back(design::lyapunov615(A1, design::MatrixXd::Identity(1, 1)));
+    design::Condition c = design::lyapunov615_condition(fmt::format("Lyapunov (6.15), tank {}", i + 1), lyap.back());
     c.thesis_claim = fmt::format("P_{} = {} (printed)", i + 1, printed[i]);
     c.agrees = false;
     c.note = "the printed P_i are negative, which (6.15) with Q_i > 0 and a stable A_i1 excludes: a sign typo; magnitudes agree";
     rep.conditions.push_back(c);
   }
-  // Theorem 6.1 over z^a = (z_11, z_21, z_31)
-  {
-    auto gamma_s = [&](int i) {  // Gamma^s_ii(z) = [T Xi_ii(T^{-1}(z, 0))]^a
-      return [&p, i, K](const auto& zv) {
-        using S = typename std::remove_cvref_t<decltype(zv)>::Scalar;
-        const Vec<S, 2> x(zv(0), -K * zv(0));
-        return Vec<S, 1>(p.Xi_ii<S>(i, x)(0));
-      };
-    };
-    design::Box<3> box{Vecd<3>(-p.Cs[0], -p.Cs[1], -p.Cs[2]), Vecd<3>(4.0 - p.Cs[0], 4.0 - p.Cs[1], 4.0 - p.Cs[2])};
-    design::SamplingOptions o = opt;
-    o.accept = 1e-9;
-    o.reject = 0.0;
-    double offset = 0.0;
-    for (int i = 0; i < 3; ++i) offset = std::max(offset, std::abs(gamma_s(i)(Vecd<1>(0.0))(0)));
-    const auto res = design::check_over_box<3>(
-        [&](const Vecd<3>& za) {
-          Eigen::MatrixXd M = Eigen::MatrixXd::Zero(3, 3);
-          const double s11 = std::sin(za(0)), c31 = std::cos(za(2));
-          const double gam[3] = {5.0 * s11 * s11, 0.0, 2.0 * c31 * c31};  // delta^a bounds on S (Lemma 6.1)
-          for (int i = 0; i < 3; ++i) {
-            const double Gt = design::mean_value_jacobian<1>(gamma_s(i), Vecd<1>(za(i)))(0, 0);  // (6.19)
-            for (int j = 0; j < 3; ++j) {
-              const bool own_row_gamma = (i == 0) || (i == 2 && j == 2);
-              const double g = own_row_gamma ? gam[i] : 0.0;
-              M(i, j) = -2.0 * P[i] * g;
-            }
-            M(i, i) += 1.0 - std::abs(2.0 * P[i] * Gt);                 // lambda_min(Q_i) - varsigma_ii
-            const int u = p.up[i];
-            M(i, u) -= std::abs(2.0 * P[i] * p.Fup(i) / p.V[i]);        // varsigma_i,up
-          }
-          return design::theorem61_margin(M);
-        },
-        box, o);
-    rep.conditions.push_back(make_report(
-        "Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain (z^a = (z_11, z_21, z_31))", res,
-        {"z11", "z21", "z31"}, "lambda_min((M + M^T)/2)", "holds in D (verified with an LMI toolbox)", true,
-        fmt::format("Gamma~_ii by the mean-value form of the model's Xi_ii; |Gamma^s_ii(0)| = {:.3g} (Table 6.2 is rounded); "
-                    "gamma_1j = 5 sin^2(z11), gamma_33 = 2 cos^2(z31) from the delta^a bounds",
-                    offset)));
-  }
-  // Theorem 6.2 (6.29): sum zeta_i > sum nu_i, nu_1 = 0.5 sin^2(z11)(||z2|| + ||z3||)
-  {
-    Vecd<6> lo, hi;
-    for (int i = 0; i < 3; ++i) {
-      lo(2 * i) = -p.Cs[i];
-      hi(2 * i) = 4.0 - p.Cs[i];
-      lo(2 * i + 1) = -100.0 - 0.4;
-      hi(2 * i + 1) = 100.0 + 0.4;
-    }
-    design::SamplingOptions o = opt;
-    o.accept = 1e-9;
-    o.reject = 0.0;
-    const auto res = design::check_over_box<6>(
-        [&](const Vecd<6>& z) {
-          double zeta = 0.0;
-          for (int i = 0; i < 3; ++i) zeta += L.laws[static_cast<std::size_t>(i)].zeta(0.0, Vecd<2>(z.segment<2>(2 * i)));
-          const double s11 = std::sin(z(0));
-          const double nu = 0.5 * s11 * s11 * (z.segment<2>(2).norm() + z.segment<2>(4).norm());
-          return zeta - nu;
-        },
-        design::Box<6>{lo, hi}, o);
-    rep.conditions.push_back(make_report("Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) over D", res,
-                                         {"z11", "z12", "z21", "z22", "z31", "z32"}, "sum zeta - sum nu",
-                                         "holds in D (direct computation)", true));
-  }
+  // Theorem 6.1 over z^a = (z_11, z_21, z_31) = (x_11, x_21, x_31), from D
+  const design::Box<3> za_box = design::stacked<1, 3>([&](int i) {
+    const design::Box<2> x = design::box_of(p.domain(i));
+    return design::Box<1>{x.lo.head<1>(), x.hi.head<1>()};
+  });
+  const auto gamma = [](const Vecd<3>& za) {  // delta^a bounds on S (Lemma 6.1): gamma_1j = 5 sin^2(z11), gamma_33 = 2 cos^2(z31)
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(3, 3);
+    const double s11 = std::sin(za(0)), c31 = std::cos(za(2));
+    g.row(0).setConstant(5.0 * s11 * s11);
+    g(2, 2) = 2.0 * c31 * c31;
+    return g;
+  };
+  double offset = 0.0;  // |Gamma^s_ii(0)|: Table 6.2 is rounded
+  for (int i = 0; i < 3; ++i) offset = std::max(offset, std::abs(p.Xi_ii<double>(i, Vecd<2>::Zero())(0)));
+  const auto t61 = design::theorem61_check<1, 3>(
+      lyap, za_box, [&](int i, int j, const Vecd<3>& za) { return gamma_tilde(p, K, i, j, za); }, gamma, opt);
+  rep.conditions.push_back(make_report(
+      "Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain (z^a = (z_11, z_21, z_31))", t61,
+      {"z11", "z21", "z31"}, "lambda_min((M + M^T)/2)", "holds in D (verified with an LMI toolbox)", true,
+      fmt::format("Gamma~_ii by the mean-value form of the model's Xi_ii; |Gamma^s_ii(0)| = {:.3g} (Table 6.2 is rounded); "
+                  "gamma_1j = 5 sin^2(z11), gamma_33 = 2 cos^2(z31) from the delta^a bounds",
+                  offset)));
+  // Theorem 6.2 (6.29) over z = T x, x in D: nu_1 = 0.5 sin^2(z11)(||z2|| + ||z3||)
+  const design::Box<6> z_box = design::require_bounded(
+      design::stacked<2, 3>([&](int i) { return design::image(L.T, design::box_of(p.domain(i))); }), "Theorem 6.2");
+  const auto t62 = design::theorem62_check<2, 6>(
+      L.laws,
+      [](const Vecd<6>& z) {
+        const double s11 = std::sin(z(0));
+        return 0.5 * s11 * s11 * (z.segment<2>(2).norm() + z.segment<2>(4).norm());
+      },
+      z_box, opt);
+  rep.conditions.push_back(make_report("Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) over D", t62,
+                                       {"z11", "z12", "z21", "z22", "z31", "z32"}, "sum zeta - sum nu",
+                                       "holds in D (direct computation)", true));
   return rep;
 }
 

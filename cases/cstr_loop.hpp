@@ -1,5 +1,5 @@
-// Three-tank CSTR cascade with recycle, (3.89)-(3.94), Table 6.1, under the
-// decentralised SMC (6.28): spec/cases.md section 4, thesis 6.5.1.
+// The three-tank CSTR cascade (model/cstr.hpp: (3.89)-(3.94), Table 6.1) under
+// the decentralised SMC (6.28): spec/cases.md section 4, thesis 6.5.1.
 // Time in hours; Q_i in kJ/h. The closed loop is written once, templated on
 // the scalar, so that the stiff solver gets its Jacobian by autodiff.
 #pragma once
@@ -11,56 +11,15 @@
 
 #include "smc/control/decentralised_smc.hpp"
 #include "smc/core/autodiff.hpp"
+#include "smc/model/cstr.hpp"
+#include "smc/sim/domain_exit.hpp"
 #include "smc/sim/simulate.hpp"
 
 namespace smc::cases {
 
-/// sqrt(a^2 + b^2 + ...) with a finite derivative at 0 (for the autodiff Jacobian).
-template <class S>
-S safe_sqrt(const S& v) {
-  using std::sqrt;
-  return sqrt(v + 1e-300);
-}
-
-struct CstrParams {  // Table 6.1
-  double F0[3] = {4.998, 30.0, 60.0}, V[3] = {1.0, 3.0, 9.0};
-  double T0[3] = {300.0, 300.0, 300.0}, CA0[3] = {4.0, 3.0, 2.0};
-  double dH[3] = {-5.0e4, -5.2e4, -5.4e4}, k0[3] = {3.0e6, 3.0e5, 3.0e5}, E[3] = {5.0e4, 7.53e4, 7.53e4};
-  double rho = 1000.0, cp = 0.231, R = 8.314;
-  double Fr = 94.998;  // = 0.5 F3
-  double Cs[3] = {1.8864, 2.0510, 1.8302}, Ts[3] = {432.8113, 422.1458, 427.8888};  // Table 6.2
-  int up[3] = {2, 0, 1};  // tank 1 is fed by the recycle from tank 3
-  double Fup(int i) const {
-    const double F1 = F0[0] + Fr, F2 = F1 + F0[1];
-    return i == 0 ? Fr : (i == 1 ? F1 : F2);
-  }
-  double a(int i) const { return -(F0[i] + Fup(i)) / V[i]; }  // A_i = a I, (6.37)-(6.39)
-  double b(int i) const { return 1.0 / (rho * cp * V[i]); }   // B_i = (0, b)
-  /// (3.89)-(3.94) for tank i: (C, T) own, (Cu, Tu) upstream, Q heat rate.
-  template <class S>
-  Vec<S, 2> tank(int i, const S& C, const S& T, const S& Cu, const S& Tu, const S& Q) const {
-    using std::exp;
-    S rate = S(0.0), heat = S(0.0);
-    for (int j = 0; j < 3; ++j) {
-      const S Rj = k0[j] * exp(-E[j] / (R * T)) * C;
-      rate += Rj;
-      heat += (-dH[j] / (rho * cp)) * Rj;
-    }
-    const double f0 = F0[i] / V[i], fu = Fup(i) / V[i];
-    return Vec<S, 2>(f0 * (CA0[i] - C) + fu * (Cu - C) - rate, f0 * (T0[i] - T) + fu * (Tu - T) + heat + Q / (rho * cp * V[i]));
-  }
-  /// Xi_ii(x_i) of (6.37)-(6.39), computed from the model (not the printed (6.40)-(6.45)).
-  template <class S>
-  Vec<S, 2> Xi_ii(int i, const Vec<S, 2>& x) const {
-    const int u = up[i];
-    const Vec<S, 2> f = tank<S>(i, S(Cs[i]) + x(0), S(Ts[i]) + x(1), S(Cs[u]), S(Ts[u]), S(0.0));
-    return f - a(i) * x;
-  }
-};
-
 /// sum_j Gamma^b_ji(t, z_i): [T Xi_ii(T^{-1} z)]^b plus the effect c z_i2 on the downstream tank.
 struct CstrKnown {
-  const CstrParams* p = nullptr;
+  const CstrCascade* p = nullptr;
   int i = 0;
   Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();
   double c_down = 0.0;  // F/V of the downstream tank's inflow from this one
@@ -110,7 +69,7 @@ using CstrLaw = DecentralisedSmc<2, 1, CstrKnown, CstrRho, CstrMu, CstrZeta>;
 
 struct CstrLoop {
   using State = std::array<double, 6>;  // (C_A1, T_1, C_A2, T_2, C_A3, T_3)
-  CstrParams p{};
+  CstrCascade p{};
   std::array<CstrLaw, 3> laws{};
   Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();
   bool uncertain = true;
@@ -178,11 +137,11 @@ struct CstrLoop {
     decentralised_control<2, 1>(laws.data(), GlobalStateView<2>(xs, 3), t, Q_held.data());
     return {};
   }
+  /// D of 6.5.1 per tank (model/cstr.hpp), in deviation coordinates.
   sim::LoopStatus check(double, const State& s) const {
     for (int i = 0; i < 3; ++i) {
-      if (!(s[2 * i] >= 0.0)) return {sim::StopReason::LeftDomain, "D of 6.5.1: x_i1 >= -C_Ai^s (C_Ai >= 0)", s[2 * i]};
-      if (!(std::abs(s[2 * i + 1] - p.Ts[i]) <= 100.0))
-        return {sim::StopReason::LeftDomain, "D of 6.5.1: |x_i2| <= 100 K", 100.0 - std::abs(s[2 * i + 1] - p.Ts[i])};
+      const sim::LoopStatus st = sim::domain_status(p.domain(i), Vecd<2>(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]));
+      if (!st.ok()) return st;
     }
     return {};
   }

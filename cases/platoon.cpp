@@ -8,6 +8,7 @@
 #include "registry.hpp"
 #include "smc/design/decentralised_checks.hpp"
 #include "smc/design/domain_check.hpp"
+#include "smc/design/search_box.hpp"
 #include "smc/design/linear.hpp"
 
 namespace smc::cases {
@@ -99,15 +100,12 @@ struct Design {
   double q1 = 0, q2 = 0;
 };
 
-Design design_of(const PlatoonParams& pp, double p1, double p2) {
+Design design_of(const Vehicle& pp, double p1, double p2) {
   Design d;
-  d.A = design::MatrixXd(3, 3);
-  const double a12 = 2.0 * pp.Ap * pp.v0 / pp.m, a13 = 1000.0 / pp.m;
-  d.A << 0, 1 + pp.beta * a12, -pp.beta * a13, 0, -a12, a13, 0, 0, -1.0 / pp.kappa;  // (6.65)
-  d.B = design::MatrixXd(3, 1);
-  d.B << 0, 0, 1.0 / (1000.0 * pp.kappa);
-  d.q1 = pp.beta * pp.Ap / pp.m;  // errata: 0.15/1300
-  d.q2 = -pp.Ap / pp.m;
+  d.A = pp.A();  // (6.65)
+  d.B = pp.B();
+  d.q1 = pp.q1();  // errata: 0.15/1300
+  d.q2 = pp.q2();
   d.Tt = design::regular_form(d.B);
   const design::MatrixXd At = d.Tt * d.A * d.Tt.inverse();
   d.K = design::place(At.topLeftCorner(2, 2), At.topRightCorner(2, 1), {{p1, 0.0}, {p2, 0.0}});
@@ -117,8 +115,8 @@ Design design_of(const PlatoonParams& pp, double p1, double p2) {
 }
 
 void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
-  PlatoonParams& pp = L.p;
-  pp = PlatoonParams{sc.number("vehicle.m"), sc.number("vehicle.A_p"), sc.number("vehicle.d"), sc.number("vehicle.kappa"),
+  Vehicle& pp = L.p;
+  pp = Vehicle{sc.number("vehicle.m"), sc.number("vehicle.A_p"), sc.number("vehicle.d"), sc.number("vehicle.kappa"),
                      sc.number("vehicle.v0"), sc.number("spacing.xi_d0"), sc.number("spacing.beta")};
   L.N = static_cast<std::size_t>(sc.number("platoon.vehicles"));
   // The state and the per-vehicle laws, bounds and solver copies, measured at
@@ -190,40 +188,17 @@ VerifyReport verify_platoon(const Scenario& sc) {
                                  sc.source, L.N));
   VerifyReport rep;
   rep.domain = "(6.72) on the sliding surface: |z_i2| = |x_i2| < 20, z_i1 over one period [-pi, pi] (the bounds are periodic in it)";
-  design::SamplingOptions opt = sampling_options(sc);
-  {
-    Eigen::JacobiSVD<design::MatrixXd> svd(design::ctrb(D.A, D.B));
-    ConditionReport c;
-    c.id = "Assumption 6.1";
-    c.equation = "(6.65)";
-    c.statement = "(A_i, B_i) controllable and rank B_i = 1 (the same for every car)";
-    c.verdict = design::is_controllable(D.A, D.B) ? design::Verdict::Holds : design::Verdict::Fails;
-    c.margin = svd.singularValues()(2) / svd.singularValues()(0);
-    c.margin_meaning = "sigma_min / sigma_max of ctrb(A_i, B_i)";
-    c.thesis_claim = "holds (Assumption 6.1)";
-    c.agrees = c.verdict == design::Verdict::Holds;
-    rep.conditions.push_back(c);
-  }
+  const design::SamplingOptions opt = sampling_options(sc);
+  rep.conditions.push_back(design::assumption61("Assumption 6.1", "(6.65)", D.A, D.B));
+  design::claim(rep.conditions.back(), "holds (Assumption 6.1)", true);
   const design::MatrixXd A1 = D.Az.topLeftCorner(2, 2);
-  std::vector<Matd<2, 2>> P(6);
-  std::vector<double> q(6), normP(6);
+  std::vector<design::Lyapunov615> lyap;
   const double printedP11[6] = {1577.27, 369.08, 36.28, 2.05, 0.079, 0.016};
   for (int i = 0; i < 6; ++i) {
-    q[static_cast<std::size_t>(i)] = sc.number(fmt::format("design.Q{}", i + 1));
-    const design::MatrixXd Q = q[static_cast<std::size_t>(i)] * design::MatrixXd::Identity(2, 2);
-    const design::MatrixXd Pm = design::lyap(A1, Q);
-    P[static_cast<std::size_t>(i)] = Pm;
-    normP[static_cast<std::size_t>(i)] = spectral_norm<2, 2>(Pm);
-    const double res = (A1.transpose() * Pm + Pm * A1 + Q).norm() / Q.norm();
-    const double lmin = Eigen::SelfAdjointEigenSolver<design::MatrixXd>(Pm).eigenvalues().minCoeff();
-    ConditionReport c;
-    c.id = fmt::format("Lyapunov (6.15), car {}", i + 1);
-    c.equation = "(6.15)";
-    c.statement = fmt::format("A_i1^T P_i + P_i A_i1 = -Q_i, Q_i = {} I, P_i > 0", q[static_cast<std::size_t>(i)]);
-    c.verdict = lmin > 0 && res < 1e-10 ? design::Verdict::Holds : design::Verdict::Fails;
-    c.margin = lmin;
-    c.margin_meaning = fmt::format("lambda_min(P_i); P_i = [[{:.5g}, {:.5g}], [{:.5g}, {:.5g}]], relative residual {:.2g}",
-                                   Pm(0, 0), Pm(0, 1), Pm(1, 0), Pm(1, 1), res);
+    const design::MatrixXd Q = sc.number(fmt::format("design.Q{}", i + 1)) * design::MatrixXd::Identity(2, 2);
+    lyap.push_back(design::lyapunov615(A1, Q));
+    const design::MatrixXd& Pm = lyap.back().P;
+    design::Condition c = design::lyapunov615_condition(fmt::format("Lyapunov (6.15), car {}", i + 1), lyap.back());
     c.thesis_claim = fmt::format("printed P_{}(1,1) = {}", i + 1, printedP11[i]);
     c.agrees = std::abs(Pm(0, 0) - printedP11[i]) <= 0.01 * printedP11[i] + 0.001;
     if (!c.agrees) {
@@ -234,99 +209,69 @@ VerifyReport verify_platoon(const Scenario& sc) {
     }
     rep.conditions.push_back(c);
   }
+  // The region: z = T x for x in D_i of (6.72); z_i1 and z_i3 are unbounded
+  // there, and every bound is periodic in them (sin^2, cos^2 of z_i1, z_i3,
+  // linear in norms the Lyapunov terms outgrow): one period [-pi, pi] each.
+  const design::Box<3> z_i = design::fill_unbounded(design::image(L.T, design::box_of(L.p.domain())),
+                                                    Vecd<3>(Vecd<3>::Constant(-kPi)), Vecd<3>(Vecd<3>::Constant(kPi)));
   // Theorem 6.1 over z^a = (z_i1, z_i2), i = 1..6 (z_i3 = 0 on S)
-  {
-    const Matd<3, 3> Tinv = L.Tinv, T = L.T;
-    auto gamma_ii = [&](const auto& za) {  // [T Xi_ii(T^{-1}(z_a, 0))]^a
+  const Matd<3, 3> Tinv = L.Tinv, T = L.T;
+  const Vehicle& veh = L.p;
+  auto on_surface = [&](auto&& xi_of) {  // z^a -> [T Xi(T^{-1}(z^a, 0))]^a
+    return [&, xi_of](const auto& za) {
       using Sc = typename std::remove_cvref_t<decltype(za)>::Scalar;
       const Vec<Sc, 3> x = Tinv.template cast<Sc>() * Vec<Sc, 3>(za(0), za(1), Sc(0.0));
-      const Vec<Sc, 3> xi(D.q1 * x(1) * x(1), D.q2 * x(1) * x(1), Sc(0.0));
-      const Vec<Sc, 3> z = T.template cast<Sc>() * xi;
+      const Vec<Sc, 3> z = T.template cast<Sc>() * xi_of(x);
       return Vec<Sc, 2>(z(0), z(1));
     };
-    auto gamma_prev = [&](const auto& za) {  // [T Xi_i(i-1)(T^{-1}(z_(i-1)^a, 0))]^a, Xi = (-x_(i-1)2, 0, 0)
-      using Sc = typename std::remove_cvref_t<decltype(za)>::Scalar;
-      const Vec<Sc, 3> x = Tinv.template cast<Sc>() * Vec<Sc, 3>(za(0), za(1), Sc(0.0));
-      const Vec<Sc, 3> z = T.template cast<Sc>() * Vec<Sc, 3>(-x(1), Sc(0.0), Sc(0.0));
-      return Vec<Sc, 2>(z(0), z(1));
-    };
-    Vecd<12> lo, hi;
-    for (int i = 0; i < 6; ++i) {
-      lo(2 * i) = -kPi;
-      hi(2 * i) = kPi;
-      lo(2 * i + 1) = -20.0;
-      hi(2 * i + 1) = 20.0;
-    }
-    design::SamplingOptions o = opt;
-    o.accept = 1e-9;
-    o.reject = 0.0;
-    auto sym_norm = [](const Matd<2, 2>& Pi, const Matd<2, 2>& G) {
-      return spectral_norm<2, 2>(Matd<2, 2>(Pi * G + G.transpose() * Pi));
-    };
-    const auto res = design::check_over_box<12>(
-        [&](const Vecd<12>& za) {
-          std::vector<Vecd<3>> z(6);
-          for (int i = 0; i < 6; ++i) z[static_cast<std::size_t>(i)] = Vecd<3>(za(2 * i), za(2 * i + 1), 0.0);
-          Eigen::MatrixXd M = Eigen::MatrixXd::Zero(6, 6);
-          for (int i = 0; i < 6; ++i) {
-            const std::size_t ui = static_cast<std::size_t>(i);
-            // gamma_ij: the coefficient of ||z_j|| in the terms (target i, source j)
-            for (const auto& t : L.terms) {
-              if (t.b_part || t.target != i) continue;
-              const Vecd<3>& zj = z[static_cast<std::size_t>(t.source)];
-              const double n = zj.norm();
-              const double coef = n > 0 ? t.eval(zj) / n : t.c;  // c f(z_j) for the ||z_j||-proportional shapes
-              M(i, t.source) -= 2.0 * normP[ui] * coef;
-            }
-            const Matd<2, 2> Gii = design::mean_value_jacobian<2>(gamma_ii, Vecd<2>(za(2 * i), za(2 * i + 1)));
-            M(i, i) += q[ui] - sym_norm(P[ui], Gii);  // lambda_min(Q_i) - varsigma_ii
-            if (i > 0) {
-              const Matd<2, 2> G = design::mean_value_jacobian<2>(gamma_prev, Vecd<2>(za(2 * i - 2), za(2 * i - 1)));
-              M(i, i - 1) -= sym_norm(P[ui], G);  // varsigma_i(i-1)
-            }
-          }
-          return design::theorem61_margin(M);
-        },
-        design::Box<12>{lo, hi}, o);
-    std::vector<std::string> names;
-    for (int i = 1; i <= 6; ++i) {
-      names.push_back(fmt::format("z{}1", i));
-      names.push_back(fmt::format("z{}2", i));
-    }
-    rep.conditions.push_back(make_report("Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain", res,
-                                         names, "lambda_min((M + M^T)/2)",
-                                         "holds in T(D_1 x ... x D_6) (section 6.5.2)", true,
-                                         "Gamma~ by the mean-value form (6.19); gamma_ij from the printed delta^a bounds (Lemma 6.1)"));
+  };
+  const auto gamma_ii = on_surface([&](const auto& x) { return veh.Xi_ii(x); });
+  const auto gamma_prev = on_surface([&](const auto& x) { return veh.Xi_prev(x); });
+  const auto t61 = design::theorem61_check<2, 12>(
+      lyap, design::stacked<2, 6>([&](int) { return design::Box<2>{z_i.lo.head<2>(), z_i.hi.head<2>()}; }),
+      [&](int i, int j, const Vecd<12>& za) -> Matd<2, 2> {  // Gamma~_ij (6.19): own Xi_ii, and the car ahead's Xi_i(i-1)
+        if (j == i) return design::mean_value_jacobian<2>(gamma_ii, Vecd<2>(za.segment<2>(2 * i)));
+        if (j == i - 1) return design::mean_value_jacobian<2>(gamma_prev, Vecd<2>(za.segment<2>(2 * j)));
+        return Matd<2, 2>::Zero();
+      },
+      [&](const Vecd<12>& za) {  // gamma_ij: the coefficient of ||z_j|| in the printed delta^a terms (target i, source j)
+        Eigen::MatrixXd g = Eigen::MatrixXd::Zero(6, 6);
+        for (const auto& t : L.terms) {
+          if (t.b_part) continue;
+          const Vecd<3> zj(za(2 * t.source), za(2 * t.source + 1), 0.0);
+          const double n = zj.norm();
+          g(t.target, t.source) += n > 0 ? t.eval(zj) / n : t.c;  // c f(z_j) for the ||z_j||-proportional shapes
+        }
+        return g;
+      },
+      opt);
+  std::vector<std::string> names;
+  for (int i = 1; i <= 6; ++i) {
+    names.push_back(fmt::format("z{}1", i));
+    names.push_back(fmt::format("z{}2", i));
   }
-  // Theorem 6.2 (6.29)
-  {
-    Vecd<18> lo, hi;
-    for (int i = 0; i < 6; ++i) {
-      lo.segment<3>(3 * i) = Vecd<3>(-kPi, -20.0, -kPi);
-      hi.segment<3>(3 * i) = Vecd<3>(kPi, 20.0, kPi);
-    }
-    design::SamplingOptions o = opt;
-    o.accept = 1e-9;
-    o.reject = 0.0;
-    const auto res = design::check_over_box<18>(
-        [&](const Vecd<18>& zz) {
-          std::vector<Vecd<3>> z(6);
-          double zeta = 0.0, nu = 0.0;
-          for (std::size_t i = 0; i < 6; ++i) z[i] = zz.segment<3>(3 * static_cast<Eigen::Index>(i));
-          for (std::size_t i = 0; i < 6; ++i) {
-            zeta += L.laws[i].zeta(0.0, z[i]);
-            if (L.printed_nu) nu += printed6_nu(i, z.data());
-          }
-          return zeta - nu;
-        },
-        design::Box<18>{lo, hi}, o);
-    std::vector<std::string> names;
-    for (int i = 1; i <= 6; ++i)
-      for (int k = 1; k <= 3; ++k) names.push_back(fmt::format("z{}{}", i, k));
-    rep.conditions.push_back(make_report("Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) (nu_2 of the printed delta_2^b)",
-                                         res, names, "sum zeta - sum nu", "satisfied (\"(8.35)\" in the text means (6.29))",
-                                         true, "z_i1, z_i3 over one period: nu_2 depends on them through sin^2 only; it is linear in ||z_1||, ||z_3||, which the zeta_i outgrow"));
-  }
+  rep.conditions.push_back(make_report("Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain", t61,
+                                       names, "lambda_min((M + M^T)/2)", "holds in T(D_1 x ... x D_6) (section 6.5.2)", true,
+                                       "Gamma~ by the mean-value form (6.19); gamma_ij from the printed delta^a bounds (Lemma 6.1)"));
+  // Theorem 6.2 (6.29) over z = T x, x in D
+  const auto t62 = design::theorem62_check<3, 18>(
+      L.laws,
+      [&](const Vecd<18>& zz) {
+        Vecd<3> z[6];
+        for (int i = 0; i < 6; ++i) z[i] = zz.segment<3>(3 * i);
+        double nu = 0.0;
+        for (std::size_t i = 0; i < 6; ++i)
+          if (L.printed_nu) nu += printed6_nu(i, z);
+        return nu;
+      },
+      design::stacked<3, 6>([&](int) { return z_i; }), opt);
+  names.clear();
+  for (int i = 1; i <= 6; ++i)
+    for (int k = 1; k <= 3; ++k) names.push_back(fmt::format("z{}{}", i, k));
+  rep.conditions.push_back(make_report("Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) (nu_2 of the printed delta_2^b)",
+                                       t62, names, "sum zeta - sum nu", "satisfied (\"(8.35)\" in the text means (6.29))", true,
+                                       "z_i1, z_i3 over one period: nu_2 depends on them through sin^2 only; it is linear in "
+                                       "||z_1||, ||z_3||, which the zeta_i outgrow"));
   return rep;
 }
 

@@ -1,5 +1,6 @@
-// The highway platoon of section 6.5.2: plant (3.95)-(3.97), design form
-// (6.65) (errata-corrected), decentralised SMC (6.28) per vehicle.
+// The highway platoon of section 6.5.2: N vehicles (model/vehicle.hpp: plant
+// (3.95)-(3.97), design form (6.65) errata-corrected, domain (6.72)) under
+// the decentralised SMC (6.28) per vehicle.
 #pragma once
 
 #include <array>
@@ -9,6 +10,8 @@
 
 #include "smc/control/decentralised_smc.hpp"
 #include "smc/model/interconnected.hpp"
+#include "smc/model/vehicle.hpp"
+#include "smc/sim/domain_exit.hpp"
 #include "smc/sim/simulate.hpp"
 
 namespace smc::cases {
@@ -39,11 +42,6 @@ struct BoundTerm {
     }
     return T(0.0);
   }
-};
-
-struct PlatoonParams {
-  double m = 1300.0, Ap = 0.3, d = 100.0, kappa = 0.2, v0 = 20.0;
-  double xi_d0 = 1.0, beta = 0.5;  // (6.61)
 };
 
 /// Known effects of x_i, b-rows in z: Gamma^b_ii(z_i) + Gamma^b_(i+1)i(z_i).
@@ -108,7 +106,7 @@ S printed6_nu(std::size_t i, const Vec<S, 3>* z) {
 struct PlatoonLoop {
   using State = std::vector<double>;
   std::size_t N = 6;
-  PlatoonParams p{};
+  Vehicle p{};  // every vehicle alike
   Matd<3, 3> T = Matd<3, 3>::Identity(), Tinv = Matd<3, 3>::Identity();
   std::vector<PlatoonLaw> laws;
   std::vector<BoundTerm> terms;                    // all bound terms (a and b)
@@ -143,8 +141,7 @@ struct PlatoonLoop {
   /// x of (6.62)-(6.64) from the physical state.
   template <class S>
   Vec<S, 3> x_of(const S* s, std::size_t i) const {
-    const S xi = s[3 * i], v = s[3 * i + 1], f = s[3 * i + 2];
-    return Vec<S, 3>(xi - (p.xi_d0 + p.beta * v), v - p.v0, (f - p.Ap * p.v0 * p.v0 - p.d) / 1000.0);
+    return p.error(s[3 * i], s[3 * i + 1], s[3 * i + 2]);
   }
   template <class S>
   void fill_x(const S* s, Work<S>& w) const {
@@ -205,10 +202,10 @@ struct PlatoonLoop {
         const Vec<S, 3> delta(0.9 * ba * std::cos(wi * t), 0.9 * ba * std::sin(wi * t), 0.9 * bb * std::sin(1.5 * wi * t + 0.5));
         psi = Ti * delta;  // mismatched, x-coordinates
       }
-      const S vdot = (-p.Ap * v * v - p.d + f) / p.m + psi(1);          // (3.96)
-      ds[3 * i] = v - v_prev + psi(0) + p.beta * psi(1);                // (3.95) as printed
-      ds[3 * i + 1] = vdot;
-      ds[3 * i + 2] = (-f + w.u[i] + phi) / p.kappa + 1000.0 * psi(2);  // (3.97)
+      const Vec<S, 3> d = p.dynamics(v, v_prev, f, w.u[i], phi);  // (3.95)-(3.97), matched phi_i at the input
+      ds[3 * i] = d(0) + psi(0) + p.beta * psi(1);
+      ds[3 * i + 1] = d(1) + psi(1);
+      ds[3 * i + 2] = d(2) + 1000.0 * psi(2);
     }
   }
   /// The scalar-generic right-hand side the engine differentiates (allocates
@@ -229,10 +226,12 @@ struct PlatoonLoop {
     decentralised_control<3, 1>(laws.data(), GlobalStateView<3>(w_.x.data(), N), t, u_held.data());
     return {};
   }
+  /// D = D_1 x ... x D_N of (6.72) (model/vehicle.hpp).
   sim::LoopStatus check(double, const State& s) const {
+    const BoxDomain<3, 1> D = p.domain();
     for (std::size_t i = 0; i < N; ++i) {
-      const double x2 = s[3 * i + 1] - p.v0;
-      if (!(std::abs(x2) < 20.0)) return {sim::StopReason::LeftDomain, "(6.72) |x_i2| < 20", 20.0 - std::abs(x2)};
+      const sim::LoopStatus st = sim::domain_status(D, x_of(s.data(), i));
+      if (!st.ok()) return st;
     }
     return {};
   }

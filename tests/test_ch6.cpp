@@ -13,7 +13,7 @@ using namespace smc::cases;
 
 TEST(Cstr, PlantWithoutHeatHasTheTable62Equilibrium) {
   // Newton's method on (3.89)-(3.94) with Q_i = 0, started at Table 6.2
-  const CstrParams p{};
+  const CstrCascade p{};
   Vecd<6> s;
   for (int i = 0; i < 3; ++i) s.segment<2>(2 * i) = Vecd<2>(p.Cs[i], p.Ts[i]);
   const Vecd<6> table = s;
@@ -93,6 +93,16 @@ TEST(Cstr, ClosedLoopReachesAndConvergesWithTheStiffSolver) {
   }
   EXPECT_LT(worst, 1e-3);
   EXPECT_LT(run.result.steps * 10, ex.result.steps);  // and needs far fewer steps
+}
+
+TEST(Cstr, LeavingTheDomainStopsTheRunNamingTheBound) {
+  // D of 6.5.1 (model/cstr.hpp) is the simulation's exit event too
+  const auto hot = run_scenario(load_case("cstr", {"initial.dT2=101"}));
+  EXPECT_EQ(hot.result.reason, sim::StopReason::LeftDomain);
+  EXPECT_NE(hot.result.message.find("|T_i - T_i^s| <= 100 K"), std::string::npos) << hot.result.message;
+  const auto rich = run_scenario(load_case("cstr", {"initial.dCA1=2.2"}));  // C_A1 = 4.09 > 4
+  EXPECT_EQ(rich.result.reason, sim::StopReason::LeftDomain);
+  EXPECT_NE(rich.result.message.find("0 <= C_Ai <= 4"), std::string::npos) << rich.result.message;
 }
 
 TEST(Rosenbrock4, SolvesAStiffEquationToItsTolerance) {

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <random>
 
+#include "smc/design/decentralised_checks.hpp"
 #include "smc/design/linear.hpp"
+#include "smc/design/search_box.hpp"
 
 using namespace smc::design;
 
@@ -206,4 +208,94 @@ TEST(DesignInput, UncontrollablePairsAreNamed) {
   EXPECT_NE(design_error_of([&] { place(MatrixXd::Identity(2, 2), (MatrixXd(2, 1) << 1, 0).finished(), reals({-1, -2})); })
                 .find("not controllable"),
             std::string::npos);
+}
+
+TEST(SearchBox, ImageOfTheDomainUnderTAndUnboundedCoordinates) {
+  smc::BoxDomain<2, 2> D;
+  D.bounds = {smc::Bound{0, 0.0, 4.0, false, "C", ""}, smc::Bound{1, -100.0, 100.0, false, "T", ""}};
+  const smc::Matd<2, 2> T = (smc::Matd<2, 2>() << 1.0, 0.0, -0.1, 1.0).finished();
+  const Box<2> z = image(T, box_of(D));
+  EXPECT_DOUBLE_EQ(z.lo(0), 0.0);
+  EXPECT_DOUBLE_EQ(z.hi(0), 4.0);
+  EXPECT_DOUBLE_EQ(z.lo(1), -100.4);  // -0.1 * 4 - 100
+  EXPECT_DOUBLE_EQ(z.hi(1), 100.0);
+  // x1 unbounded: z1 = x1 and z3 = 13 x1 + x2 unbounded, z2 = x2 bounded (a zero T_21 does not spread it)
+  smc::BoxDomain<2, 1> D2;
+  D2.bounds = {smc::Bound{1, -20.0, 20.0, true, "(6.72)", ""}};
+  const smc::Matd<3, 2> T3 = (smc::Matd<3, 2>() << 1.0, 0.0, 0.0, 1.0, 13.0, 1.0).finished();
+  const Box<3> z3 = image(T3, box_of(D2));
+  EXPECT_TRUE(std::isinf(z3.lo(0)) && std::isinf(z3.hi(2)));
+  EXPECT_DOUBLE_EQ(z3.lo(1), -20.0);
+  EXPECT_THROW(require_bounded(z3, "test"), DesignError);
+  const Box<3> f = fill_unbounded(z3, smc::Vecd<3>::Constant(-1.0), smc::Vecd<3>::Constant(1.0));
+  EXPECT_DOUBLE_EQ(f.lo(0), -1.0);
+  EXPECT_DOUBLE_EQ(f.hi(2), 1.0);
+  EXPECT_DOUBLE_EQ(f.hi(1), 20.0);  // bounded coordinates are kept
+  EXPECT_NO_THROW(require_bounded(f, "test"));
+  const Box<6> s = stacked<2, 3>([&](int i) { return Box<2>{smc::Vecd<2>::Constant(i), smc::Vecd<2>::Constant(i + 1.0)}; });
+  EXPECT_DOUBLE_EQ(s.lo(4), 2.0);
+  EXPECT_DOUBLE_EQ(s.hi(1), 1.0);
+}
+
+TEST(DecentralisedChecks, Assumption61AndTheLyapunovEquation615) {
+  const MatrixXd A = (MatrixXd(2, 2) << 0, 1, -2, -3).finished(), B = (MatrixXd(2, 1) << 0, 1).finished();
+  const Condition ok = assumption61("A", "(t)", A, B);
+  EXPECT_EQ(ok.verdict, Verdict::Holds);
+  EXPECT_GT(ok.margin, 0.0);
+  const Condition bad = assumption61("A", "(t)", -2.0 * MatrixXd::Identity(2, 2), B);  // A = a I, one input
+  EXPECT_EQ(bad.verdict, Verdict::Fails);
+  EXPECT_LT(bad.margin, 1e-12);
+  const Lyapunov615 l = lyapunov615(A, 3.0 * MatrixXd::Identity(2, 2));
+  EXPECT_TRUE(l.holds());
+  EXPECT_LT((A.transpose() * l.P + l.P * A + 3.0 * MatrixXd::Identity(2, 2)).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(l.lambda_min_Q, 3.0);
+  EXPECT_NEAR(l.norm_P, Eigen::SelfAdjointEigenSolver<MatrixXd>(l.P).eigenvalues().maxCoeff(), 1e-12);
+  EXPECT_EQ(lyapunov615_condition("L", l).verdict, Verdict::Holds);
+  // an unstable A_i1: the solution of (6.15) is not positive definite
+  EXPECT_FALSE(lyapunov615(-A, MatrixXd::Identity(2, 2)).holds());
+}
+
+TEST(DecentralisedChecks, Theorem61MatrixIsThePrintedM) {
+  // two scalar subsystems: P_i = 1/(2 a_i) for A_i1 = -a_i, Q_i = 1
+  std::vector<Lyapunov615> ls = {lyapunov615(MatrixXd::Constant(1, 1, -1.0), MatrixXd::Identity(1, 1)),
+                                 lyapunov615(MatrixXd::Constant(1, 1, -2.0), MatrixXd::Identity(1, 1))};
+  const double p1 = 0.5, p2 = 0.25, g = 0.8, c = 0.3;
+  EXPECT_NEAR(ls[0].P(0, 0), p1, 1e-14);
+  const auto gt = [&](int i, int j, const auto&) {  // Gamma~_12 = g, Gamma~_22 = -c
+    return smc::Matd<1, 1>::Constant(i == 0 && j == 1 ? g : (i == 1 && j == 1 ? -c : 0.0));
+  };
+  const auto gam = [](const auto& za) {  // gamma_21 = |z_1| (a bound growing with the state)
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(2, 2);
+    G(1, 0) = std::abs(za(0));
+    return G;
+  };
+  const smc::Vecd<2> za(0.5, 0.0);
+  const Eigen::MatrixXd M = theorem61_matrix<1, 2>(ls, za, gt, gam);
+  EXPECT_NEAR(M(0, 0), 1.0, 1e-14);                       // lambda_min(Q_1)
+  EXPECT_NEAR(M(0, 1), -2.0 * p1 * g, 1e-14);             // -varsigma_12
+  EXPECT_NEAR(M(1, 0), -2.0 * p2 * 0.5, 1e-14);           // -2 ||P_2|| gamma_21
+  EXPECT_NEAR(M(1, 1), 1.0 - 2.0 * p2 * c, 1e-14);        // lambda_min(Q_2) - varsigma_22
+  // over a box the margin shrinks where gamma_21 grows: |z_1| = 3 gives M^T + M indefinite
+  const Box<2> small{smc::Vecd<2>(-0.5, -1.0), smc::Vecd<2>(0.5, 1.0)}, big{smc::Vecd<2>(-3.0, -1.0), smc::Vecd<2>(3.0, 1.0)};
+  EXPECT_EQ((theorem61_check<1, 2>(ls, small, gt, gam, SamplingOptions{}).verdict), Verdict::Holds);
+  const auto r = theorem61_check<1, 2>(ls, big, gt, gam, SamplingOptions{});
+  EXPECT_EQ(r.verdict, Verdict::Fails);
+  EXPECT_NEAR(std::abs(r.worst_point(0)), 3.0, 1e-9);  // the witness is where the bound is largest
+  const Box<3> b3{smc::Vecd<3>::Zero(), smc::Vecd<3>::Ones()};
+  EXPECT_THROW((theorem61_check<1, 3>(ls, b3, gt, gam, SamplingOptions{})), DesignError);  // 2 subsystems, 3 coordinates
+}
+
+TEST(DecentralisedChecks, Theorem62ComparesTheReachabilityFunctionsWithTheCoupling) {
+  struct Law {
+    double base;
+    double zeta(double, const smc::Vecd<1>& z) const { return base + std::abs(z(0)); }
+  };
+  const std::vector<Law> laws = {{1.0}, {1.0}};
+  const auto nu = [](const smc::Vecd<2>& z) { return 1.5 * (std::abs(z(0)) + std::abs(z(1))); };  // outgrows zeta
+  const Box<2> near{smc::Vecd<2>::Constant(-1.0), smc::Vecd<2>::Constant(1.0)};
+  const Box<2> far{smc::Vecd<2>::Constant(-10.0), smc::Vecd<2>::Constant(10.0)};
+  EXPECT_EQ((theorem62_check<1, 2>(laws, nu, near, SamplingOptions{}).verdict), Verdict::Holds);  // 2 + |z| - 1.5 |z| >= 1
+  const auto r = theorem62_check<1, 2>(laws, nu, far, SamplingOptions{});
+  EXPECT_EQ(r.verdict, Verdict::Fails);
+  EXPECT_NEAR(r.worst_margin, 2.0 - 0.5 * 20.0, 1e-9);  // at a corner
 }

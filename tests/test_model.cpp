@@ -6,6 +6,9 @@
 
 #include "smc/core/autodiff.hpp"
 #include "smc/model/control_affine.hpp"
+#include "smc/model/cstr.hpp"
+#include "smc/model/domain.hpp"
+#include "smc/model/vehicle.hpp"
 #include "smc/model/dc_motor.hpp"
 #include "smc/model/differential_drive.hpp"
 #include "smc/model/double_integrator.hpp"
@@ -115,4 +118,65 @@ TEST(ControlAffinePlant, AddsMatchedAndMismatchedRealisations) {
   const Vecd<2> dx = plant(2.0, Vecd<2>(1.0, 3.0), Vecd<1>(-1.0));  // (5.1)
   EXPECT_DOUBLE_EQ(dx(0), 3.0 + 0.3);
   EXPECT_DOUBLE_EQ(dx(1), -1.0 + 1.0);
+}
+
+TEST(Domain, NamesTheFirstBoundCrossedWithItsSignedMargin) {
+  BoxDomain<3, 2> D;
+  D.name = "test";
+  D.bounds = {Bound{1, -20.0, 20.0, true, "|x2| < 20", "(6.72)"}, Bound{0, 0.0, kUnbounded, false, "x1 >= 0", "(t)"}};
+  double m = 0.0;
+  EXPECT_EQ(D.violated(Vecd<3>(1.0, 19.0, 1e9), &m), nullptr);
+  EXPECT_DOUBLE_EQ(m, 1.0);  // the closest bound: 20 - 19
+  const Bound* b = D.violated(Vecd<3>(1.0, -20.5, 0.0), &m);
+  ASSERT_NE(b, nullptr);
+  EXPECT_STREQ(b->what, "|x2| < 20");
+  EXPECT_STREQ(b->equation, "(6.72)");
+  EXPECT_DOUBLE_EQ(m, -0.5);
+  EXPECT_FALSE(D.contains(Vecd<3>(1.0, 20.0, 0.0)));  // strict: the boundary is outside
+  EXPECT_TRUE(D.contains(Vecd<3>(0.0, 0.0, 0.0)));    // closed: the boundary is inside
+  b = D.violated(Vecd<3>(-1e-9, 0.0, 0.0));
+  ASSERT_NE(b, nullptr);
+  EXPECT_STREQ(b->what, "x1 >= 0");
+  EXPECT_FALSE(D.contains(Vecd<3>(NAN, 0.0, 0.0)));  // NaN is never inside
+  double lo, hi;
+  D.interval(2, lo, hi);
+  EXPECT_TRUE(std::isinf(lo) && std::isinf(hi));
+  D.interval(0, lo, hi);
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_TRUE(std::isinf(hi));
+}
+
+TEST(Cstr, DomainIsTheConcentrationsAndTemperatureBandOfSection651) {
+  const CstrCascade p{};
+  for (int i = 0; i < 3; ++i) {
+    const auto D = p.domain(i);
+    EXPECT_TRUE(D.contains(Vecd<2>::Zero()));                        // the steady state of Table 6.2
+    EXPECT_TRUE(D.contains(Vecd<2>(-p.Cs[i], 100.0)));               // C_Ai = 0 at the band's edge
+    EXPECT_FALSE(D.contains(Vecd<2>(-p.Cs[i] - 1e-9, 0.0)));         // C_Ai < 0
+    EXPECT_FALSE(D.contains(Vecd<2>(4.0 - p.Cs[i] + 1e-9, 0.0)));    // beyond the largest feed
+    EXPECT_STREQ(D.violated(Vecd<2>(0.0, -100.5))->what, "|T_i - T_i^s| <= 100 K");
+  }
+}
+
+TEST(Vehicle, DesignForm665IsThePlantInErrorCoordinatesExactly) {
+  // x_i' = A x_i + B (u_i - 220) + Xi_ii(x_i) + Xi_i(i-1)(x_(i-1)) of (6.65)
+  // (errata: quadratic coefficient beta A_p / m) is (3.95)-(3.97) through
+  // (6.62)-(6.64), with no linearisation error: checked at random states.
+  const Vehicle veh{};
+  EXPECT_NEAR(veh.cruise_force(), 220.0, 1e-12);
+  EXPECT_NEAR(veh.q1(), 0.15 / 1300.0, 1e-18);
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> U(-5.0, 5.0);
+  for (int k = 0; k < 50; ++k) {
+    const Vecd<3> x(U(gen), U(gen), U(gen) / 10.0), xp(U(gen), U(gen), U(gen) / 10.0);
+    const double u = 220.0 + 100.0 * U(gen);
+    const Vecd<3> s = veh.physical(x), sp = veh.physical(xp);
+    EXPECT_LT((veh.error(s(0), s(1), s(2)) - x).norm(), 1e-12);  // physical() inverts error()
+    const Vecd<3> ds = veh.dynamics(s(1), sp(1), s(2), u);
+    // d/dt of (6.62)-(6.64): x1' = xi' - beta v', x2' = v', x3' = f' / 1000
+    const Vecd<3> dx(ds(0) - veh.beta * ds(1), ds(1), ds(2) / 1000.0);
+    const Vecd<3> form = veh.A() * x + veh.B() * (u - veh.cruise_force()) + veh.Xi_ii(x) + veh.Xi_prev(xp);
+    EXPECT_LT((dx - form).norm(), 1e-10 * (1.0 + dx.norm())) << k;
+  }
+  EXPECT_STREQ(veh.domain().violated(Vecd<3>(0.0, 20.0, 0.0))->what, "(6.72) |x_i2| < 20");
 }

@@ -3,7 +3,11 @@
 // sampled rows (all columns), the metrics and the verdicts, written by
 // tools/regression_baseline.py from the build before it (commit 69c6378);
 // cart-pole.json (a case added after it) from the build that added it.
-// Values agree to 1e-12 relative to the column's scale.
+// Values agree to 1e-12 relative to the column's scale. One stored value was
+// changed since, with its reason: the cstr Theorem 6.2 margin (350.3626 ->
+// 350.5515) when the search region became the exact image T(D) of the
+// domain (model/cstr.hpp, design::image) instead of a hand-widened box
+// (|z_i2| <= 100.4); the verdict is the same.
 #include <gtest/gtest.h>
 
 #include <cmath>

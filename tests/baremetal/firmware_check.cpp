@@ -7,7 +7,10 @@
 #include "smc/control/wmr_ch4_drive.hpp"
 #include "smc/core/autodiff.hpp"
 #include "smc/core/switching.hpp"
+#include "smc/model/cstr.hpp"
 #include "smc/model/dc_motor.hpp"
+#include "smc/model/domain.hpp"
+#include "smc/model/vehicle.hpp"
 #include "smc/model/unicycle.hpp"
 
 namespace {
@@ -31,4 +34,20 @@ extern "C" void smc_jacobian(const double* x, double* J) {
   const smc::WmrCh4Sigma s{0.6, 1.0};
   const auto Jm = smc::jacobian<3>([&](const auto& xa) { return s(xa); }, smc::Vecd<3>(x[0], x[1], x[2]));
   for (int i = 0; i < 6; ++i) J[i] = Jm.data()[i];
+}
+
+// The chapter-6 plants and their domains (model/cstr.hpp, model/vehicle.hpp):
+// one vehicle's (3.95)-(3.97) and its (6.72) check, one tank's (3.89)-(3.94).
+extern "C" int smc_plant_step(const double* s, double u, double* ds) {
+  static const smc::Vehicle veh{};
+  static const smc::CstrCascade cstr{};
+  const smc::Vecd<3> d = veh.dynamics(s[1], 20.0, s[2], u);
+  const smc::Vecd<2> t = cstr.tank(0, s[3], s[4], s[5], s[6], u);
+  ds[0] = d(0);
+  ds[1] = d(1);
+  ds[2] = d(2);
+  ds[3] = t(0);
+  ds[4] = t(1);
+  const smc::Vecd<3> x = veh.error(s[0], s[1], s[2]);
+  return veh.domain().contains(x) && cstr.domain(0).contains(smc::Vecd<2>(s[3] - cstr.Cs[0], s[4] - cstr.Ts[0]));
 }

@@ -1,16 +1,31 @@
-// Conditions of chapter 6 for decentralised SMC.
-//   mean_value_jacobian: the decomposition (6.19) Gamma^s(z) = Gamma~^s(z) z of a
-//     known interconnection with Gamma^s(0) = 0, as Gamma~^s(z) = int_0^1 dGamma^s/dz(s z) ds
-//     (exact; 5-point Gauss-Legendre on the autodiff Jacobian; cf. Remark 6.2);
-//   theorem61_margin: lambda_min((M + M^T)/2) of Theorem 6.1's matrix M.
+// Conditions of chapter 6 for decentralised SMC, as functions of the model
+// (A_i, B_i, the known interconnections Gamma^s_ij, the bounds) and of the
+// region searched (design/search_box.hpp). A case's `smc verify` declares
+// which apply; the arithmetic is here, once.
+//   assumption61:        (A_i, B_i) controllable and rank B_i = m_i (Assumption 6.1)
+//   lyapunov615:         A_i1^T P_i + P_i A_i1 = -Q_i, P_i > 0 (6.15)
+//   mean_value_jacobian: the decomposition (6.19) Gamma^s(z) - Gamma^s(0) = Gamma~^s(z) z,
+//                        Gamma~^s(z) = int_0^1 dGamma^s/dz(s z) ds (exact; 5-point
+//                        Gauss-Legendre on the autodiff Jacobian; cf. Remark 6.2)
+//   theorem61_matrix:    M of Theorem 6.1 (6.25) at one point z^a
+//   theorem61_margin:    lambda_min((M + M^T)/2): M^T + M > 0 where it is > 0
+//   theorem61_check:     the margin over a box of z^a = (z_1^a, ..., z_N^a)
+//   theorem62_check:     (6.29) sum_i zeta_i(z_i) - sum_i nu_i(z) over a box of z
 #pragma once
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <Eigen/Dense>
+#include <fmt/format.h>
 
 #include "smc/core/autodiff.hpp"
+#include "smc/core/norms.hpp"
 #include "smc/core/types.hpp"
+#include "smc/design/condition.hpp"
+#include "smc/design/domain_check.hpp"
+#include "smc/design/linear.hpp"
 
 namespace smc::design {
 
@@ -33,6 +48,125 @@ auto mean_value_jacobian(F&& f, const Vecd<N>& z) {
 inline double theorem61_margin(const Eigen::MatrixXd& M) {
   const Eigen::MatrixXd S = 0.5 * (M + M.transpose());
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+}
+
+/// Assumption 6.1 for one subsystem: the verdict, with the margin
+/// sigma_min / sigma_max of ctrb(A_i, B_i) (0 when not controllable).
+inline Condition assumption61(std::string id, std::string equation, const MatrixXd& A, const MatrixXd& B) {
+  Condition c;
+  c.id = std::move(id);
+  c.equation = std::move(equation);
+  c.statement = fmt::format("(A_i, B_i) controllable and rank B_i = m_i = {}", B.cols());
+  const bool full_rank = rank(B) == B.cols();
+  c.verdict = is_controllable(A, B) && full_rank ? Verdict::Holds : Verdict::Fails;
+  Eigen::JacobiSVD<MatrixXd> svd(ctrb(A, B));
+  const auto& sv = svd.singularValues();
+  c.margin = sv(sv.size() - 1) / sv(0);
+  c.margin_meaning = "sigma_min / sigma_max of ctrb(A_i, B_i)";
+  return c;
+}
+
+/// The solution of (6.15) for one subsystem, with what Theorem 6.1 needs of it.
+struct Lyapunov615 {
+  MatrixXd P, Q;
+  double residual = 0.0;      // ||A^T P + P A + Q|| / ||Q||
+  double lambda_min_P = 0.0;  // P > 0 iff > 0
+  double lambda_min_Q = 0.0;  // enters M of (6.25)
+  double norm_P = 0.0;        // ||P_i||, enters M of (6.25)
+  bool holds() const { return lambda_min_P > 0.0 && residual < 1e-10; }
+};
+
+inline Lyapunov615 lyapunov615(const MatrixXd& A1, const MatrixXd& Q) {
+  Lyapunov615 r;
+  r.Q = Q;
+  r.P = lyap(A1, Q);
+  r.residual = (A1.transpose() * r.P + r.P * A1 + Q).norm() / Q.norm();
+  r.lambda_min_P = Eigen::SelfAdjointEigenSolver<MatrixXd>(r.P, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+  r.lambda_min_Q = Eigen::SelfAdjointEigenSolver<MatrixXd>(Q, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+  r.norm_P = Eigen::JacobiSVD<MatrixXd>(r.P).singularValues()(0);
+  return r;
+}
+
+/// The condition record of (6.15) for one subsystem.
+inline Condition lyapunov615_condition(std::string id, const Lyapunov615& l) {
+  Condition c;
+  c.id = std::move(id);
+  c.equation = "(6.15)";
+  c.statement = l.Q.isApprox(l.Q(0, 0) * MatrixXd::Identity(l.Q.rows(), l.Q.cols()))
+                    ? fmt::format("A_i1^T P_i + P_i A_i1 = -Q_i, Q_i = {} I, P_i > 0", l.Q(0, 0))
+                    : std::string("A_i1^T P_i + P_i A_i1 = -Q_i, P_i > 0");
+  c.verdict = l.holds() ? Verdict::Holds : Verdict::Fails;
+  c.margin = l.lambda_min_P;
+  std::string p = "[";
+  for (Eigen::Index r = 0; r < l.P.rows(); ++r) {
+    p += r ? ", [" : "[";
+    for (Eigen::Index k = 0; k < l.P.cols(); ++k) p += fmt::format("{}{:.6g}", k ? ", " : "", l.P(r, k));
+    p += "]";
+  }
+  p += "]";
+  c.margin_meaning = fmt::format("lambda_min(P_i); P_i = {}, relative residual {:.2g}", p, l.residual);
+  return c;
+}
+
+/// M of Theorem 6.1 (6.25) at z^a = (z_1^a, ..., z_N^a), z_i^a in R^NA:
+///   m_ii = lambda_min(Q_i) - varsigma_ii - 2 ||P_i|| gamma_ii,
+///   m_ij = -varsigma_ij - 2 ||P_i|| gamma_ij,
+///   varsigma_ij = ||P_i Gamma~_ij + Gamma~_ij^T P_i|| (the known interconnections, (6.19)),
+/// with gamma_ij the coefficient of ||z_j^a|| in the bound of the mismatched
+/// uncertainty delta_i^a (Lemma 6.1). The thesis prints one gamma_i(t, z^a)
+/// for every j; a j-dependent gamma_ij is the same proof with a finer bound.
+/// `gamma_tilde(i, j, za)` -> Matd<NA, NA> (zero where x_j does not enter
+/// subsystem i); `gamma(za)` -> the N x N matrix of the gamma_ij.
+template <int NA, int NZ, class GammaTilde, class Gamma>
+Eigen::MatrixXd theorem61_matrix(const std::vector<Lyapunov615>& lyap, const Vecd<NZ>& za, GammaTilde&& gamma_tilde,
+                                 Gamma&& gamma) {
+  static_assert(NZ % NA == 0, "z^a stacks N subsystems of NA coordinates");
+  constexpr int N = NZ / NA;
+  const Eigen::MatrixXd g = gamma(za);
+  Eigen::MatrixXd M(N, N);
+  for (int i = 0; i < N; ++i) {
+    const Lyapunov615& l = lyap[static_cast<std::size_t>(i)];
+    const Matd<NA, NA> P = l.P;
+    for (int j = 0; j < N; ++j) {
+      const Matd<NA, NA> G = gamma_tilde(i, j, za);
+      const double varsigma = G.isZero(0.0) ? 0.0 : spectral_norm<NA, NA>(Matd<NA, NA>(P * G + G.transpose() * P));
+      M(i, j) = -varsigma - 2.0 * l.norm_P * g(i, j);
+    }
+    M(i, i) += l.lambda_min_Q;
+  }
+  return M;
+}
+
+/// Theorem 6.1's margin over a box of z^a (on the sliding surface z^b = 0).
+template <int NA, int NZ, class GammaTilde, class Gamma>
+CheckResult<NZ> theorem61_check(const std::vector<Lyapunov615>& lyap, const Box<NZ>& box, GammaTilde&& gamma_tilde,
+                                Gamma&& gamma, SamplingOptions opt) {
+  if (static_cast<int>(lyap.size()) * NA != NZ)
+    throw DesignError(fmt::format("theorem61_check: {} Lyapunov solutions for a z^a of {} coordinates in blocks of {}",
+                                  lyap.size(), NZ, NA));
+  opt.accept = 1e-9;  // M^T + M > 0 strictly (with a tolerance of rounding)
+  opt.reject = 0.0;
+  return check_over_box<NZ>(
+      [&](const Vecd<NZ>& za) { return theorem61_margin(theorem61_matrix<NA, NZ>(lyap, za, gamma_tilde, gamma)); }, box,
+      opt);
+}
+
+/// Theorem 6.2's (6.29) over a box of z = (z_1, ..., z_N), z_i in R^NX:
+/// sum_i zeta_i(z_i) - sum_i nu_i(z) > 0, with `laws[i].zeta(t, z_i)` the
+/// reachability functions of (6.28) and `nu(z)` the sum of the coupling parts.
+template <int NX, int NZ, class Laws, class Nu>
+CheckResult<NZ> theorem62_check(const Laws& laws, Nu&& nu, const Box<NZ>& box, SamplingOptions opt) {
+  static_assert(NZ % NX == 0, "z stacks N subsystems of NX coordinates");
+  opt.accept = 1e-9;
+  opt.reject = 0.0;
+  return check_over_box<NZ>(
+      [&](const Vecd<NZ>& z) {
+        double zeta = 0.0;
+        for (int i = 0; i < NZ / NX; ++i)
+          zeta += laws[static_cast<std::size_t>(i)].zeta(0.0, Vecd<NX>(z.template segment<NX>(NX * i)));
+        return zeta - nu(z);
+      },
+      box, opt);
 }
 
 }  // namespace smc::design

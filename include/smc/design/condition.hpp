@@ -1,0 +1,57 @@
+// One checked condition of a theorem, as `smc verify` reports it: the
+// equation number, the verdict, the worst margin found and where, and
+// whether it agrees with what the thesis claims. design/ makes these (it
+// owns the theorem conditions); cases add the thesis's claim and notes.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "smc/design/domain_check.hpp"
+
+namespace smc::design {
+
+struct Condition {
+  std::string id;         // e.g. "Assumption 5.2"
+  std::string equation;   // e.g. "(5.12)"
+  std::string statement;  // what is checked
+  Verdict verdict = Verdict::Unknown;
+  double margin = 0.0;    // worst margin found (its meaning in `margin_meaning`)
+  std::string margin_meaning;
+  std::vector<std::pair<std::string, double>> worst_point;
+  long evaluations = 0;
+  std::string thesis_claim;  // what the thesis states
+  bool agrees = true;        // our verdict agrees with the thesis's claim
+  std::string note;
+};
+
+/// A condition from a check over a box with named coordinates.
+template <int N>
+Condition make_report(std::string id, std::string eq, std::string statement, const CheckResult<N>& res,
+                      const std::vector<std::string>& names, std::string meaning, std::string claim, bool claim_holds,
+                      std::string note = {}) {
+  Condition c;
+  c.id = std::move(id);
+  c.equation = std::move(eq);
+  c.statement = std::move(statement);
+  c.verdict = res.verdict;
+  c.margin = res.worst_margin;
+  c.margin_meaning = std::move(meaning);
+  for (int i = 0; i < N; ++i) c.worst_point.emplace_back(names[static_cast<std::size_t>(i)], res.worst_point(i));
+  c.evaluations = res.evaluations;
+  c.thesis_claim = std::move(claim);
+  c.agrees = (res.verdict == Verdict::Holds) == claim_holds;
+  c.note = std::move(note);
+  return c;
+}
+
+/// The claim of the thesis for a condition and whether our verdict agrees with it.
+inline Condition& claim(Condition& c, std::string thesis_claim, bool claim_holds, std::string note = {}) {
+  c.thesis_claim = std::move(thesis_claim);
+  c.agrees = (c.verdict == Verdict::Holds) == claim_holds;
+  if (!note.empty()) c.note = std::move(note);
+  return c;
+}
+
+}  // namespace smc::design

@@ -1,0 +1,75 @@
+// The three-tank CSTR cascade with recycle (3.89)-(3.94), parameters of
+// Table 6.1 and the steady state of Table 6.2 (thesis 6.5.1). Tank i is fed
+// fresh reactant (F0_i, C_A0i, T0_i) and the outflow of its upstream tank
+// (tank 1: the recycle 0.5 F3 from tank 3); three parallel reactions
+// A -> B, A -> C, A -> D heat it; the input is the heat rate Q_i (kJ/h).
+// Time in hours. Templated on the scalar (double, autodiff, intervals).
+#pragma once
+
+#include <cmath>
+
+#include "smc/core/types.hpp"
+#include "smc/model/domain.hpp"
+
+namespace smc {
+
+/// sqrt(v) with a finite derivative at v = 0 (for autodiff Jacobians of norms).
+template <class S>
+S safe_sqrt(const S& v) {
+  using std::sqrt;
+  return sqrt(v + 1e-300);
+}
+
+struct CstrCascade {  // Table 6.1
+  double F0[3] = {4.998, 30.0, 60.0}, V[3] = {1.0, 3.0, 9.0};
+  double T0[3] = {300.0, 300.0, 300.0}, CA0[3] = {4.0, 3.0, 2.0};
+  double dH[3] = {-5.0e4, -5.2e4, -5.4e4}, k0[3] = {3.0e6, 3.0e5, 3.0e5}, E[3] = {5.0e4, 7.53e4, 7.53e4};
+  double rho = 1000.0, cp = 0.231, R = 8.314;
+  double Fr = 94.998;  // = 0.5 F3
+  double Cs[3] = {1.8864, 2.0510, 1.8302}, Ts[3] = {432.8113, 422.1458, 427.8888};  // Table 6.2
+  int up[3] = {2, 0, 1};    // tank 1 is fed by the recycle from tank 3
+  int down[3] = {1, 2, 0};  // the tank each one feeds
+  double C_max = 4.0;       // the largest feed concentration: C_Ai <= C_max in D
+  double dT_max = 100.0;    // |T_i - T_i^s| <= dT_max in D
+
+  /// The flow from the upstream tank into tank i, m^3/h.
+  double Fup(int i) const {
+    const double F1 = F0[0] + Fr, F2 = F1 + F0[1];
+    return i == 0 ? Fr : (i == 1 ? F1 : F2);
+  }
+  double a(int i) const { return -(F0[i] + Fup(i)) / V[i]; }  // A_i = a_i I, (6.37)-(6.39)
+  double b(int i) const { return 1.0 / (rho * cp * V[i]); }   // B_i = (0, b_i)
+
+  /// (3.89)-(3.94) for tank i: (C, T) own, (Cu, Tu) upstream, Q heat rate.
+  template <class S>
+  Vec<S, 2> tank(int i, const S& C, const S& T, const S& Cu, const S& Tu, const S& Q) const {
+    using std::exp;
+    S rate = S(0.0), heat = S(0.0);
+    for (int j = 0; j < 3; ++j) {
+      const S Rj = k0[j] * exp(-E[j] / (R * T)) * C;
+      rate += Rj;
+      heat += (-dH[j] / (rho * cp)) * Rj;
+    }
+    const double f0 = F0[i] / V[i], fu = Fup(i) / V[i];
+    return Vec<S, 2>(f0 * (CA0[i] - C) + fu * (Cu - C) - rate, f0 * (T0[i] - T) + fu * (Tu - T) + heat + Q / (rho * cp * V[i]));
+  }
+  /// Xi_ii(x_i) of (6.37)-(6.39) in deviation coordinates x_i = (C_Ai - C_Ai^s,
+  /// T_i - T_i^s): the tank's own nonlinearity beyond A_i x_i, computed from
+  /// the model (not the printed (6.40)-(6.45)).
+  template <class S>
+  Vec<S, 2> Xi_ii(int i, const Vec<S, 2>& x) const {
+    const int u = up[i];
+    const Vec<S, 2> f = tank<S>(i, S(Cs[i]) + x(0), S(Ts[i]) + x(1), S(Cs[u]), S(Ts[u]), S(0.0));
+    return f - a(i) * x;
+  }
+  /// D_i of 6.5.1 in deviation coordinates: 0 <= C_Ai <= C_max, |T_i - T_i^s| <= dT_max.
+  BoxDomain<2, 2> domain(int i) const {
+    BoxDomain<2, 2> d;
+    d.name = "D of 6.5.1";
+    d.bounds = {Bound{0, -Cs[i], C_max - Cs[i], false, "0 <= C_Ai <= 4 kmol/m^3 (0 to the largest feed)", "D of 6.5.1"},
+                Bound{1, -dT_max, dT_max, false, "|T_i - T_i^s| <= 100 K", "D of 6.5.1"}};
+    return d;
+  }
+};
+
+}  // namespace smc
