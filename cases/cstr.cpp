@@ -60,25 +60,10 @@ void build(const Scenario& sc, CstrLoop& L) {
   }
 }
 
-/// The known interconnections of tank i in z^a on the sliding surface (z^b = 0):
-/// its own Gamma^s_ii(z) = [T Xi_ii(T^{-1}(z, 0))]^a, and the upstream tank's
-/// inflow, linear: Gamma~ = F_up / V_i.
-Matd<1, 1> gamma_tilde(const CstrCascade& p, double K, int i, int j, const Vecd<3>& za) {
-  if (j == i) {
-    auto own = [&p, i, K](const auto& zv) {
-      using S = typename std::remove_cvref_t<decltype(zv)>::Scalar;
-      return Vec<S, 1>(p.Xi_ii<S>(i, Vec<S, 2>(zv(0), -K * zv(0)))(0));
-    };
-    return design::mean_value_jacobian<1>(own, Vecd<1>(za(i)));  // (6.19)
-  }
-  return Matd<1, 1>::Constant(j == p.up[i] ? p.Fup(i) / p.V[i] : 0.0);
-}
-
 VerifyReport verify_cstr(const Scenario& sc) {
   CstrLoop L;
   build(sc, L);
   const CstrCascade& p = L.p;
-  const double K = sc.number("design.K");
   VerifyReport rep;
   rep.domain = "D of 6.5.1 (model/cstr.hpp): C_Ai in [0, 4] kmol/m^3 (0 to the largest feed), |T_i - T_i^s| <= 100 K";
   const design::SamplingOptions opt = sampling_options(sc);
@@ -115,8 +100,8 @@ VerifyReport verify_cstr(const Scenario& sc) {
   };
   double offset = 0.0;  // |Gamma^s_ii(0)|: Table 6.2 is rounded
   for (int i = 0; i < 3; ++i) offset = std::max(offset, std::abs(p.Xi_ii<double>(i, Vecd<2>::Zero())(0)));
-  const auto t61 = design::theorem61_check<1, 3>(
-      lyap, za_box, [&](int i, int j, const Vecd<3>& za) { return gamma_tilde(p, K, i, j, za); }, gamma, opt);
+  // the known Xi_ii and upstream inflows of the model (6.37)-(6.39), decomposed by (6.19)
+  const auto t61 = design::theorem61_check(p, std::vector<Matd<2, 2>>(3, L.T), lyap, za_box, gamma, opt);
   rep.conditions.push_back(make_report(
       "Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain (z^a = (z_11, z_21, z_31))", t61,
       {"z11", "z21", "z31"}, "lambda_min((M + M^T)/2)", "holds in D (verified with an LMI toolbox)", true,

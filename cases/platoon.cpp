@@ -214,26 +214,11 @@ VerifyReport verify_platoon(const Scenario& sc) {
   // linear in norms the Lyapunov terms outgrow): one period [-pi, pi] each.
   const design::Box<3> z_i = design::fill_unbounded(design::image(L.T, design::box_of(L.p.domain())),
                                                     Vecd<3>(Vecd<3>::Constant(-kPi)), Vecd<3>(Vecd<3>::Constant(kPi)));
-  // Theorem 6.1 over z^a = (z_i1, z_i2), i = 1..6 (z_i3 = 0 on S)
-  const Matd<3, 3> Tinv = L.Tinv, T = L.T;
-  const Vehicle& veh = L.p;
-  auto on_surface = [&](auto&& xi_of) {  // z^a -> [T Xi(T^{-1}(z^a, 0))]^a
-    return [&, xi_of](const auto& za) {
-      using Sc = typename std::remove_cvref_t<decltype(za)>::Scalar;
-      const Vec<Sc, 3> x = Tinv.template cast<Sc>() * Vec<Sc, 3>(za(0), za(1), Sc(0.0));
-      const Vec<Sc, 3> z = T.template cast<Sc>() * xi_of(x);
-      return Vec<Sc, 2>(z(0), z(1));
-    };
-  };
-  const auto gamma_ii = on_surface([&](const auto& x) { return veh.Xi_ii(x); });
-  const auto gamma_prev = on_surface([&](const auto& x) { return veh.Xi_prev(x); });
-  const auto t61 = design::theorem61_check<2, 12>(
-      lyap, design::stacked<2, 6>([&](int) { return design::Box<2>{z_i.lo.head<2>(), z_i.hi.head<2>()}; }),
-      [&](int i, int j, const Vecd<12>& za) -> Matd<2, 2> {  // Gamma~_ij (6.19): own Xi_ii, and the car ahead's Xi_i(i-1)
-        if (j == i) return design::mean_value_jacobian<2>(gamma_ii, Vecd<2>(za.segment<2>(2 * i)));
-        if (j == i - 1) return design::mean_value_jacobian<2>(gamma_prev, Vecd<2>(za.segment<2>(2 * j)));
-        return Matd<2, 2>::Zero();
-      },
+  // Theorem 6.1 over z^a = (z_i1, z_i2), i = 1..6 (z_i3 = 0 on S); Gamma~_ij by (6.19)
+  // from the model's own Xi_ii and the car ahead's Xi_i(i-1) (model/vehicle.hpp)
+  const auto t61 = design::theorem61_check(
+      Platoon{L.p, 6}, std::vector<Matd<3, 3>>(6, L.T), lyap,
+      design::stacked<2, 6>([&](int) { return design::Box<2>{z_i.lo.head<2>(), z_i.hi.head<2>()}; }),
       [&](const Vecd<12>& za) {  // gamma_ij: the coefficient of ||z_j|| in the printed delta^a terms (target i, source j)
         Eigen::MatrixXd g = Eigen::MatrixXd::Zero(6, 6);
         for (const auto& t : L.terms) {

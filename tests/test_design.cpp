@@ -8,6 +8,8 @@
 #include "smc/design/decentralised_checks.hpp"
 #include "smc/design/linear.hpp"
 #include "smc/design/search_box.hpp"
+#include "smc/model/cstr.hpp"
+#include "smc/model/vehicle.hpp"
 
 using namespace smc::design;
 
@@ -298,4 +300,50 @@ TEST(DecentralisedChecks, Theorem62ComparesTheReachabilityFunctionsWithTheCoupli
   const auto r = theorem62_check<1, 2>(laws, nu, far, SamplingOptions{});
   EXPECT_EQ(r.verdict, Verdict::Fails);
   EXPECT_NEAR(r.worst_margin, 2.0 - 0.5 * 20.0, 1e-9);  // at a corner
+}
+
+namespace {
+/// Two scalar-input subsystems x_i in R^2 (6.1): A_i = [[-1, 0], [0, 0]], B_i = (0, 1),
+/// Xi_00(x) = (x_1^2, 0), Xi_01(x_1) = (c x_11, 0): Gamma~_00(z) = z_01, Gamma~_01 = c.
+struct ToyInterconnected {
+  static constexpr int nx = 2, nu = 1;
+  double c = 0.3;
+  int subsystems() const { return 2; }
+  smc::Matd<2, 2> A(int) const { return (smc::Matd<2, 2>() << -1, 0, 0, 0).finished(); }
+  smc::Matd<2, 1> B(int) const { return smc::Matd<2, 1>(0, 1); }
+  bool coupled(int i, int) const { return i == 0; }
+  template <class S>
+  smc::Vec<S, 2> Xi(int, int j, const smc::Vec<S, 2>& x) const {
+    return j == 0 ? smc::Vec<S, 2>(x(0) * x(0), S(0.0)) : smc::Vec<S, 2>(c * x(0), S(0.0));
+  }
+  smc::BoxDomain<2, 1> domain(int) const { return {}; }
+};
+static_assert(smc::InterconnectedSystem<ToyInterconnected>);
+}  // namespace
+
+TEST(DecentralisedChecks, Theorem61OfAnInterconnectedSystemDecomposesItsKnownTerms) {
+  static_assert(smc::InterconnectedSystem<smc::CstrCascade>);
+  static_assert(smc::InterconnectedSystem<smc::Platoon>);
+  const ToyInterconnected sys{};
+  const std::vector<Lyapunov615> ls(2, lyapunov615(MatrixXd::Constant(1, 1, -1.0), MatrixXd::Identity(1, 1)));  // P = 1/2
+  const auto no_bound = [](const smc::Vecd<2>&) { return Eigen::MatrixXd::Zero(2, 2).eval(); };
+  const std::vector<smc::Matd<2, 2>> T(2, smc::Matd<2, 2>::Identity());
+  for (double z0 : {0.2, 0.7, -0.4}) {
+    const Box<2> point{smc::Vecd<2>(z0, 0.1), smc::Vecd<2>(z0, 0.1)};
+    const auto r = theorem61_check(sys, T, ls, point, no_bound, SamplingOptions{});
+    // M = [[1 - |2 P z0|, -|2 P c|], [0, 1]]: Gamma~_00 = z0 by (6.19), Gamma~_01 = c
+    Eigen::MatrixXd M(2, 2);
+    M << 1.0 - std::abs(z0), -sys.c, 0.0, 1.0;
+    EXPECT_NEAR(r.worst_margin, theorem61_margin(M), 1e-12) << z0;
+  }
+  // a sliding transform mixes the coordinates: with T = [[1, 0], [k, 1]], x = T^{-1}(z^a, 0) = (z, -k z)
+  // and [T Xi]^a = Xi^(1): the a-parts are unchanged for this Xi, so the margin is too
+  const std::vector<smc::Matd<2, 2>> Tk(2, (smc::Matd<2, 2>() << 1, 0, 0.5, 1).finished());
+  const Box<2> point{smc::Vecd<2>(0.7, 0.1), smc::Vecd<2>(0.7, 0.1)};
+  Eigen::MatrixXd M(2, 2);
+  M << 1.0 - 0.7, -sys.c, 0.0, 1.0;
+  EXPECT_NEAR(theorem61_check(sys, Tk, ls, point, no_bound, SamplingOptions{}).worst_margin, theorem61_margin(M), 1e-12);
+  EXPECT_THROW(theorem61_check(sys, std::vector<smc::Matd<2, 2>>(3, smc::Matd<2, 2>::Identity()), ls, point, no_bound,
+                               SamplingOptions{}),
+               DesignError);
 }

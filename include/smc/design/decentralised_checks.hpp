@@ -10,6 +10,8 @@
 //   theorem61_matrix:    M of Theorem 6.1 (6.25) at one point z^a
 //   theorem61_margin:    lambda_min((M + M^T)/2): M^T + M > 0 where it is > 0
 //   theorem61_check:     the margin over a box of z^a = (z_1^a, ..., z_N^a)
+//   theorem61_check(sys, T, ...): the same for an InterconnectedSystem (6.1), with
+//                        every Gamma~_ij computed from the model's known Xi_ij on the surface
 //   theorem62_check:     (6.29) sum_i zeta_i(z_i) - sum_i nu_i(z) over a box of z
 #pragma once
 
@@ -26,6 +28,7 @@
 #include "smc/design/condition.hpp"
 #include "smc/design/domain_check.hpp"
 #include "smc/design/linear.hpp"
+#include "smc/model/interconnected.hpp"
 
 namespace smc::design {
 
@@ -149,6 +152,35 @@ CheckResult<NZ> theorem61_check(const std::vector<Lyapunov615>& lyap, const Box<
   return check_over_box<NZ>(
       [&](const Vecd<NZ>& za) { return theorem61_margin(theorem61_matrix<NA, NZ>(lyap, za, gamma_tilde, gamma)); }, box,
       opt);
+}
+
+/// Theorem 6.1 for an interconnected system (6.1) (model/interconnected.hpp)
+/// with sliding coordinates z_i = T_i x_i (6.6): the known interconnections on
+/// the surface, Gamma^s_ij(z_j^a) = [T_i Xi_ij(T_j^{-1} (z_j^a, 0))]^a, are
+/// taken from the model and decomposed by (6.19) (mean_value_jacobian) for
+/// every coupled pair; `gamma(za)` gives the gamma_ij of the mismatched bounds.
+template <InterconnectedSystem Sys, int NZ, class Gamma>
+CheckResult<NZ> theorem61_check(const Sys& sys, const std::vector<Matd<Sys::nx, Sys::nx>>& T,
+                                const std::vector<Lyapunov615>& lyap, const Box<NZ>& box, Gamma&& gamma,
+                                SamplingOptions opt) {
+  constexpr int NX = Sys::nx, NA = Sys::nx - Sys::nu;
+  if (static_cast<int>(T.size()) != sys.subsystems() || NZ != NA * sys.subsystems())
+    throw DesignError(fmt::format("theorem61_check: {} subsystems, {} transformations T_i, z^a of {} coordinates",
+                                  sys.subsystems(), T.size(), NZ));
+  std::vector<Matd<NX, NX>> Tinv;
+  for (const auto& Ti : T) Tinv.push_back(Ti.inverse());
+  const auto gamma_tilde = [&](int i, int j, const Vecd<NZ>& za) -> Matd<NA, NA> {
+    if (!sys.coupled(i, j)) return Matd<NA, NA>::Zero();
+    const auto on_surface = [&, i, j](const auto& zja) {
+      using S = typename std::remove_cvref_t<decltype(zja)>::Scalar;
+      Vec<S, NX> z = Vec<S, NX>::Zero();
+      z.template head<NA>() = zja;
+      const Vec<S, NX> x = Tinv[static_cast<std::size_t>(j)].template cast<S>() * z;
+      return Vec<S, NA>((T[static_cast<std::size_t>(i)].template cast<S>() * sys.Xi(i, j, x)).template head<NA>());
+    };
+    return mean_value_jacobian<NA>(on_surface, Vecd<NA>(za.template segment<NA>(NA * j)));  // (6.19)
+  };
+  return theorem61_check<NA, NZ>(lyap, box, gamma_tilde, gamma, opt);
 }
 
 /// Theorem 6.2's (6.29) over a box of z = (z_1, ..., z_N), z_i in R^NX:

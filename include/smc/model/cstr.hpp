@@ -10,6 +10,7 @@
 
 #include "smc/core/types.hpp"
 #include "smc/model/domain.hpp"
+#include "smc/model/interconnected.hpp"
 
 namespace smc {
 
@@ -61,6 +62,20 @@ struct CstrCascade {  // Table 6.1
     const int u = up[i];
     const Vec<S, 2> f = tank<S>(i, S(Cs[i]) + x(0), S(Ts[i]) + x(1), S(Cs[u]), S(Ts[u]), S(0.0));
     return f - a(i) * x;
+  }
+  // ---- the cascade as an interconnected system (6.1), (6.37)-(6.39) ----
+  static constexpr int nx = 2, nu = 1;
+  int subsystems() const { return 3; }
+  Matd<2, 2> A(int i) const { return a(i) * Matd<2, 2>::Identity(); }
+  Matd<2, 1> B(int i) const { return Matd<2, 1>(0.0, b(i)); }
+  /// Tank i is coupled to itself and to the tank that feeds it.
+  bool coupled(int i, int j) const { return j == i || j == up[i]; }
+  /// Xi_ii of (6.37)-(6.39); Xi_i,up(x_up) = (F_up / V_i) x_up, the inflow (linear).
+  template <class S>
+  Vec<S, 2> Xi(int i, int j, const Vec<S, 2>& xj) const {
+    if (j == i) return Xi_ii<S>(i, xj);
+    if (j == up[i]) return (Fup(i) / V[i]) * xj;
+    return Vec<S, 2>::Zero();
   }
   /// D_i of 6.5.1 in deviation coordinates: 0 <= C_Ai <= C_max, |T_i - T_i^s| <= dT_max.
   BoxDomain<2, 2> domain(int i) const {

@@ -1,5 +1,6 @@
 // Interconnected systems (6.1): N subsystems with local states x_i in R^NX,
-//   x_i' = A_i x_i + B_i (u_i + phi_i) + sum_j Xi_ij(t, x_j) + psi_i(t, x).
+//   x_i' = A_i x_i + B_i (u_i + phi_i) + sum_j Xi_ij(t, x_j) + psi_i(t, x)
+// (the concept InterconnectedSystem below says what a model of one provides).
 // The stacked state lives in one contiguous buffer; a decentralised
 // controller is handed a LocalState — x_i and nothing else. LocalState can
 // only be made by GlobalStateView::local(i), and it has no way to reach
@@ -9,6 +10,7 @@
 // solver's Jacobian goes through the same "sees only x_i" path.
 #pragma once
 
+#include <concepts>
 #include <cstddef>
 
 #include "smc/core/types.hpp"
@@ -47,6 +49,27 @@ class GlobalStateView {
  private:
   const S* p_;
   std::size_t n_;
+};
+
+/// An interconnected system (6.1) in design form: N subsystems, each
+///   x_i' = A_i x_i + B_i (u_i + phi_i) + sum_j Xi_ij(x_j) + psi_i(t, x),
+/// with x_i in R^nx, u_i in R^nu. The model says which subsystems are
+/// coupled through known terms Xi_ij (Xi_ii: the subsystem's own
+/// nonlinearity beyond A_i x_i), gives them templated on the scalar (for the
+/// mean-value decomposition (6.19) by autodiff, and intervals later), and
+/// the domain D_i of each subsystem. The uncertainties phi_i, psi_i and their
+/// bounds (rho_i, mu_ij, nu_i of (6.27)) belong to the case's realisation.
+/// Implemented by CstrCascade (model/cstr.hpp) and Platoon (model/vehicle.hpp).
+template <class Sys>
+concept InterconnectedSystem = requires(const Sys& s, int i, int j, const Vecd<Sys::nx>& x) {
+  { Sys::nx } -> std::convertible_to<int>;
+  { Sys::nu } -> std::convertible_to<int>;
+  { s.subsystems() } -> std::convertible_to<int>;
+  { s.A(i) } -> std::convertible_to<Matd<Sys::nx, Sys::nx>>;
+  { s.B(i) } -> std::convertible_to<Matd<Sys::nx, Sys::nu>>;
+  { s.coupled(i, j) } -> std::convertible_to<bool>;
+  { s.Xi(i, j, x) } -> std::convertible_to<Vecd<Sys::nx>>;
+  s.domain(i);
 };
 
 }  // namespace smc

@@ -10,6 +10,7 @@
 
 #include "smc/core/types.hpp"
 #include "smc/model/domain.hpp"
+#include "smc/model/interconnected.hpp"
 
 namespace smc {
 
@@ -64,6 +65,26 @@ struct Vehicle {
     dm.bounds = {Bound{1, -20.0, 20.0, true, "(6.72) |x_i2| < 20", "(6.72)"}};
     return dm;
   }
+};
+
+/// N vehicles behind a leader at v0 as an interconnected system (6.1) in the
+/// error coordinates (6.62)-(6.64): each coupled to itself (Xi_ii) and to the
+/// vehicle ahead (Xi_i(i-1)); the first follows the leader, whose error is 0.
+struct Platoon {
+  static constexpr int nx = 3, nu = 1;
+  Vehicle vehicle{};
+  int n = 6;
+  int subsystems() const { return n; }
+  Matd<3, 3> A(int) const { return vehicle.A(); }
+  Matd<3, 1> B(int) const { return vehicle.B(); }
+  bool coupled(int i, int j) const { return j == i || (j == i - 1 && i > 0); }
+  template <class S>
+  Vec<S, 3> Xi(int i, int j, const Vec<S, 3>& xj) const {
+    if (j == i) return vehicle.Xi_ii(xj);
+    if (j == i - 1 && i > 0) return vehicle.Xi_prev(xj);
+    return Vec<S, 3>::Zero();
+  }
+  BoxDomain<3, 1> domain(int) const { return vehicle.domain(); }
 };
 
 }  // namespace smc
