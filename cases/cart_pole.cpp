@@ -17,6 +17,8 @@
 #include <fmt/format.h>
 
 #include "registry.hpp"
+#include "smc/model/domain.hpp"
+#include "smc/sim/domain_exit.hpp"
 #include "switching_from.hpp"
 #include "smc/control/grf_smc.hpp"
 #include "smc/design/grf_checks.hpp"
@@ -67,7 +69,7 @@ struct Design {
   Matd<3, 3> A11 = Matd<3, 3>::Zero();  // linearised x1' = A11 x1 + A12 v at 0
   Vecd<3> A12 = Vecd<3>::Zero();
   bool uncertain = false;
-  double theta_max = 1.0, p_max = 5.0;  // the domain of the run
+  BoxDomain<4, 2> domain;  // the domain of the run (model/domain.hpp): the exit event
 };
 
 Design design_of(const Scenario& sc) {
@@ -86,8 +88,10 @@ Design design_of(const Scenario& sc) {
   d.uncertain = sc.text("uncertainty.enabled") == "on";
   d.ctl.delta = CartPoleDelta{sc.number("uncertainty.delta1")};
   d.ctl.mu = CartPoleMu{sc.number("uncertainty.mu0"), sc.number("uncertainty.mu1")};
-  d.theta_max = sc.number("domain.theta_max");
-  d.p_max = sc.number("domain.p_max");
+  const double theta_max = sc.number("domain.theta_max"), p_max = sc.number("domain.p_max");
+  d.domain.name = "cart-pole domain";
+  d.domain.bounds = {Bound{1, -theta_max, theta_max, true, "(cart-pole domain) |theta| < domain.theta_max", "domain.theta_max"},
+                     Bound{0, -p_max, p_max, true, "(cart-pole domain) |p| < domain.p_max", "domain.p_max"}};
   return d;
 }
 
@@ -137,10 +141,7 @@ struct CartPoleLoop {
     return status_of(r);
   }
   sim::LoopStatus check(double t, const State& s) const {
-    if (!(std::abs(s[1]) < d.theta_max))
-      return {sim::StopReason::LeftDomain, "(cart-pole domain) |theta| < domain.theta_max", d.theta_max - std::abs(s[1])};
-    if (!(std::abs(s[0]) < d.p_max))
-      return {sim::StopReason::LeftDomain, "(cart-pole domain) |p| < domain.p_max", d.p_max - std::abs(s[0])};
+    if (const sim::LoopStatus st = sim::domain_status(d.domain, vec(s)); !st.ok()) return st;
     return sampled ? sim::LoopStatus{} : status_of(d.ctl.compute(d.plant, t, vec(s)));
   }
   bool reached(double, const State& s) const { return std::abs(d.ctl.sigma(vec(s))(0)) <= reach_eps; }
