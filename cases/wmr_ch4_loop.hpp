@@ -40,9 +40,7 @@ struct WmrCh4Common {
     return error_coordinates(q_of(x), qr_of(x));  // (4.5)
   }
   Vecd<2> sigma(double t, const Vecd<3>& qe) const {
-    WmrCh4Sigma s = ctl.inner.sigma;
-    s.s = ref.v(t) >= 0.0 ? 1.0 : -1.0;
-    return s(qe);
+    return ctl.for_direction(ref.v(t)).sigma(qe);
   }
   /// Domain (4.8) and a regular Lambda.
   sim::LoopStatus validity(double t, const Vecd<3>& qe) const {

@@ -41,6 +41,21 @@ TEST(WmrCh4Controller, ClosedLoopSlidingDynamicsAreTheReachingLaw) {
   }
 }
 
+TEST(WmrCh4Controller, AStepChangesNothingAndTheSurfaceFollowsTheSignOfVr) {
+  // sigma (4.9) for v_r >= 0 and (4.18) for v_r < 0: sigma_1 = c1 theta_e +- atan(y_e)
+  const WmrCh4Controller ctl(0.6, 1.2, 0.1, {});
+  const Vecd<3> qe(0.1, 0.4, -0.3);
+  const auto fwd = ctl.compute(0.0, qe, 0.25, 0.1);
+  const auto rev = ctl.compute(0.0, qe, -0.25, 0.1);
+  EXPECT_NEAR(fwd.sigma(0), 0.6 * qe(2) + std::atan(qe(1)), 1e-15);
+  EXPECT_NEAR(rev.sigma(0), 0.6 * qe(2) - std::atan(qe(1)), 1e-15);
+  EXPECT_DOUBLE_EQ(fwd.sigma(1), qe(0));
+  // the reverse step left the forward law as it was: the same input gives the same output
+  const auto again = ctl.compute(0.0, qe, 0.25, 0.1);
+  EXPECT_EQ(again.u, fwd.u);
+  EXPECT_EQ(again.sigma, fwd.sigma);
+}
+
 TEST(WmrCh4Controller, LambdaIsSingularExactlyOnTheBoundaryOfOmega) {
   WmrCh4Controller ctl(0.6, 1.2, 0.1, {});
   const double ye = 0.7;

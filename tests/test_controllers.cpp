@@ -59,7 +59,7 @@ struct DoubleIntegratorCase {
 /// (4.14) on the error system (4.7): sigma' = -eta sw(sigma) (4.16), inside Omega (4.8).
 struct WmrCh4Case {
   static constexpr const char* name = "WmrCh4Controller (4.14)";
-  mutable WmrCh4Controller law{0.6, 1.2, 0.1, SwitchingLaw<2>{SwitchingKind::Sign, Vecd<2>::Zero()}};
+  WmrCh4Controller law{0.6, 1.2, 0.1, SwitchingLaw<2>{SwitchingKind::Sign, Vecd<2>::Zero()}};
   Sample sample() const {
     const double vr = rng() % 2 ? 0.25 : -0.25, wr = uni(-1, 1);
     const Vecd<3> qe(uni(-1, 1), uni(-1, 1), uni(-3, 3));

@@ -53,25 +53,34 @@ inline DomainCheck wmr_ch4_domain(const Vecd<3>& qe, double c1, double vr_sign) 
   return d;
 }
 
-/// The controller (4.14): a SlidingSurfaceController on (4.7) with sigma (4.9)/(4.18).
+/// The controller (4.14): a SlidingSurfaceController on (4.7) with sigma (4.9)
+/// for v_r >= 0 and (4.18) for v_r < 0. Both are configured at construction;
+/// a step only chooses between them (it changes nothing: compute is const).
 struct WmrCh4Controller {
   using Inner = SlidingSurfaceController<WmrErrorSystem, WmrCh4Sigma>;
   using Result = Inner::Result;
-  Inner inner{};
 
-  WmrCh4Controller() = default;
+  WmrCh4Controller() { reverse_.sigma.s = -1.0; }
   WmrCh4Controller(double c1, double eta1, double eta2, const SwitchingLaw<2>& law) {
-    inner.sigma.c1 = c1;
-    inner.eta = Vecd<2>(eta1, eta2);
-    inner.law = law;
+    for (Inner* c : {&forward_, &reverse_}) {
+      c->sigma.c1 = c1;
+      c->eta = Vecd<2>(eta1, eta2);
+      c->law = law;
+    }
+    forward_.sigma.s = 1.0;
+    reverse_.sigma.s = -1.0;
   }
 
+  /// The law for the direction of v_r: sigma (4.9) forward, (4.18) in reverse.
+  const Inner& for_direction(double v_r) const { return v_r >= 0.0 ? forward_ : reverse_; }
   /// u = (v, omega) for the error q_e and reference velocities (v_r, omega_r).
-  Result compute(double t, const Vecd<3>& qe, double v_r, double omega_r) {
-    inner.sigma.s = v_r >= 0.0 ? 1.0 : -1.0;
+  Result compute(double t, const Vecd<3>& qe, double v_r, double omega_r) const {
     const WmrErrorSystem sys{v_r, omega_r};
-    return inner.compute(sys, t, qe);
+    return for_direction(v_r).compute(sys, t, qe);
   }
+
+ private:
+  Inner forward_{}, reverse_{};
 };
 
 }  // namespace smc
