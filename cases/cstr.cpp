@@ -154,6 +154,12 @@ SystemDef cstr_system() {
     m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.eps);
     return run;
   };
+  d.figures = {
+      {"fig6_1_states.png", "Fig. 6.1: CSTR states (3.89)-(3.94)",
+       {{{"CA{i}"}, "concentration (kmol/m$^3$)", "t", "t (h)", {"$C_{A{i}}$"}},
+        {{"T{i}"}, "temperature (K)", "t", "t (h)", {"$T_{i}$"}}}},
+      {"fig6_2_inputs.png", "Fig. 6.2: control inputs (6.28)", {{{"Q{i}"}, "heat rate Q_i (kJ/h)", "t", "t (h)", {"$Q_{i}$"}}}},
+  };
   d.verify = verify_cstr;
   return d;
 }

@@ -293,6 +293,20 @@ SystemDef platoon_system() {
     m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.eps);
     return run;
   };
+  auto per_car = [](const char* file, const char* title, const char* col, const char* ylabel) {
+    return FigureSpec{file, title, {{{col}, ylabel, "t", "t (s)", {"car {i}"}}}};
+  };
+  d.figures = {
+      {"fig6_3_states.png", "Fig. 6.3: states (6.62)-(6.64)",
+       {{{"x{i}1"}, "$x_{i1}$ spacing error (m)", "t", "t (s)", {"car {i}"}},
+        {{"x{i}2"}, "$x_{i2}$ speed error (m/s)", "t", "t (s)", {"car {i}"}},
+        {{"x{i}3"}, "$x_{i3}$ (kN)", "t", "t (s)", {"car {i}"}}}},
+      per_car("fig6_4_velocities.png", "Fig. 6.4: speeds", "v{i}", "speed (m/s)"),
+      per_car("fig6_5_forces.png", "Fig. 6.5: engine forces", "f{i}", "force f_i (N)"),
+      {"fig6_6_gaps.png", "Fig. 6.6: gaps and safe distances",
+       {{{"gap{i}", "safe{i}"}, "distance (m); dashed: safe distance (6.61)", "t", "t (s)", {"gap {i}", "_safe {i}"}, {"-", "--"}}}},
+      per_car("fig6_7_inputs.png", "Fig. 6.7: control inputs u_i = 220 + (6.28)", "u{i}", "input u_i (N)"),
+  };
   d.verify = verify_platoon;
   return d;
 }

@@ -160,7 +160,8 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
     for (const auto& f : d->figures) {
       nlohmann::json panels = nlohmann::json::array();
       for (const auto& p : f.panels)
-        panels.push_back({{"x", p.x}, {"y", p.y}, {"xlabel", p.xlabel}, {"ylabel", p.ylabel}});
+        panels.push_back({{"x", p.x}, {"y", p.y}, {"xlabel", p.xlabel}, {"ylabel", p.ylabel}, {"labels", p.labels},
+                          {"styles", p.styles}});
       figs.push_back({{"file", f.file}, {"title", f.title}, {"panels", panels}});
     }
     m["figures"] = figs;

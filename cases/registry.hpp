@@ -25,11 +25,17 @@ struct CaseRun {
 
 /// A figure the case declares and the generic plotter (tools/plot_case.py)
 /// draws: stacked panels, each some columns of trajectory.csv against one.
+/// A column or label holding "{i}" is a family over subsystems: it is drawn
+/// for i = 1, 2, ... while the column exists (so a platoon with any number of
+/// recorded vehicles needs one declaration), and all series of one i share
+/// a colour (a gap and its safe distance, say).
 struct FigurePanel {
-  std::vector<std::string> y;  // columns (legend: the column names)
+  std::vector<std::string> y;  // columns, e.g. "CA{i}"
   std::string ylabel;          // with units, e.g. "theta (rad)"
   std::string x = "t";
   std::string xlabel = "t (s)";
+  std::vector<std::string> labels = {};  // legend per column, TeX allowed (default: the column names)
+  std::vector<std::string> styles = {};  // matplotlib line style per column, e.g. "--" (default: solid)
 };
 struct FigureSpec {
   std::string file;   // e.g. "cart_pole_states.png"

@@ -122,6 +122,27 @@ TEST(Cli, VerifyPrintsEachConditionAndWritesJson) {
   EXPECT_NE(r.out.find("(5.45)"), std::string::npos) << r.out;
 }
 
+TEST(Cli, Chapter6FiguresAreDeclaredAndDrawnPerRecordedVehicle) {
+  // the platoon declares its figures once with "{i}" families; the plotter
+  // draws one line a recorded vehicle (two here) and no per-case code
+  const fs::path out = tmpdir("platoonfigs");
+  auto r = smc("run ahs-platoon --set platoon.vehicles=3 --set platoon.record_vehicles=2 --set sim.T=2 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"fig6_3_states.png", "fig6_4_velocities.png", "fig6_5_forces.png", "fig6_6_gaps.png", "fig6_7_inputs.png"})
+    EXPECT_GT(fs::file_size(out / "figures" / f), 10000u) << f;
+  std::ifstream in(out / "metrics.json");
+  const std::string m((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(m.find("\"gap{i}\""), std::string::npos);
+  std::ifstream py(std::string(SMC_SOURCE_DIR) + "/tools/plot_case.py");
+  const std::string script((std::istreambuf_iterator<char>(py)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(script.find("def platoon"), std::string::npos);  // the generic path draws it
+  EXPECT_EQ(script.find("def cstr"), std::string::npos);
+  const fs::path c = tmpdir("cstrfigs");
+  r = smc("run cstr --set sim.T=0.05 --out " + c.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"fig6_1_states.png", "fig6_2_inputs.png"}) EXPECT_GT(fs::file_size(c / "figures" / f), 10000u) << f;
+}
+
 TEST(Cli, TheExampleSystemRunsWithDeclaredFiguresAndVerifies) {
   const fs::path out = tmpdir("cartpole");
   auto r = smc("run cart-pole --set sim.T=3 --out " + out.string());

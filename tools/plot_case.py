@@ -177,78 +177,7 @@ def dc_motor(d, meta, run_dir):
     save(fig, run_dir, f"fig5_8_motor_{kind}.png")
 
 
-def vehicles_in(d):
-    n = 0
-    while f"x{n + 1}1" in d.dtype.names:
-        n += 1
-    return n
-
-
-def platoon(d, meta, run_dir):
-    n = vehicles_in(d)
-    t = d["t"]
-    fig, ax = plt.subplots(3, 1, figsize=(7.5, 7.5), sharex=True)
-    for k, lab in enumerate(("$x_{i1}$ spacing error (m)", "$x_{i2}$ speed error (m/s)", "$x_{i3}$ (kN)")):
-        for i in range(1, n + 1):
-            ax[k].plot(t, d[f"x{i}{k + 1}"], lw=0.9, label=f"car {i}")
-        ax[k].set_ylabel(lab)
-        ax[k].grid(True)
-    ax[0].legend(fontsize=7, ncol=3)
-    ax[0].set_title(f"Fig. 6.3: states (6.62)-(6.64) [{title_of(meta)}]")
-    ax[-1].set_xlabel("t (s)")
-    save(fig, run_dir, "fig6_3_states.png")
-    for fig_no, col, ylab, name in (("6.4", "v", "speed (m/s)", "fig6_4_velocities.png"),
-                                    ("6.5", "f", "force f_i (N)", "fig6_5_forces.png"),
-                                    ("6.7", "u", "input u_i (N)", "fig6_7_inputs.png")):
-        fig, ax = plt.subplots(figsize=(7.5, 4.5))
-        for i in range(1, n + 1):
-            ax.plot(t, d[f"{col}{i}"], lw=0.9, label=f"car {i}")
-        ax.set_ylabel(ylab)
-        ax.set_xlabel("t (s)")
-        ax.grid(True)
-        ax.legend(fontsize=7, ncol=3)
-        ax.set_title(f"Fig. {fig_no} [{title_of(meta)}]")
-        save(fig, run_dir, name)
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    for i in range(1, n + 1):
-        line, = ax.plot(t, d[f"gap{i}"], lw=0.9, label=f"gap {i}")
-        ax.plot(t, d[f"safe{i}"], "--", lw=0.8, color=line.get_color())
-    ax.set_ylabel("distance (m); dashed: safe distance (6.61)")
-    ax.set_xlabel("t (s)")
-    ax.grid(True)
-    ax.legend(fontsize=7, ncol=3)
-    ax.set_title(f"Fig. 6.6: gaps and safe distances [{title_of(meta)}]")
-    save(fig, run_dir, "fig6_6_gaps.png")
-
-
-def cstr(d, meta, run_dir):
-    t = d["t"]
-    fig, ax = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
-    for i in (1, 2, 3):
-        ax[0].plot(t, d[f"CA{i}"], label=f"$C_{{A{i}}}$")
-        ax[1].plot(t, d[f"T{i}"], label=f"$T_{i}$")
-    ax[0].set_ylabel("concentration (kmol/m$^3$)")
-    ax[1].set_ylabel("temperature (K)")
-    for a in ax:
-        a.grid(True)
-        a.legend(fontsize=8)
-    ax[0].set_title(f"Fig. 6.1: CSTR states (3.89)-(3.94) [{title_of(meta)}]")
-    ax[-1].set_xlabel("t (h)")
-    save(fig, run_dir, "fig6_1_states.png")
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    for i in (1, 2, 3):
-        ax.plot(t, d[f"Q{i}"], label=f"$Q_{i}$")
-    ax.set_ylabel("heat rate Q_i (kJ/h)")
-    ax.set_xlabel("t (h)")
-    ax.grid(True)
-    ax.legend(fontsize=8)
-    ax.set_title(f"Fig. 6.2: control inputs (6.28) [{title_of(meta)}]")
-    save(fig, run_dir, "fig6_2_inputs.png")
-
-
 PLOTS = {
-    "cstr": cstr,
-    "ahs-platoon": platoon,
     "wmr-ch5": wmr_ch5,
     "dc-motor-ch5": dc_motor,
     "double-integrator": double_integrator,
@@ -257,23 +186,50 @@ PLOTS = {
 }
 
 
+def expand(panel, names):
+    """The series of a declared panel: (column, label, style, colour) with
+    every "{i}" family drawn for i = 1, 2, ... while its column exists; the
+    series of one i share the colour C(i-1)."""
+    ys = panel["y"]
+    labels = panel.get("labels") or ys
+    styles = panel.get("styles") or ["-"] * len(ys)
+    if len(labels) != len(ys) or len(styles) != len(ys):
+        raise ValueError("labels and styles must be as many as the columns")
+    out = []
+    if not any("{i}" in y for y in ys):
+        return [(y, lab, sty, None) for y, lab, sty in zip(ys, labels, styles)]
+    i = 1
+    while ys[0].replace("{i}", str(i)) in names:
+        for y, lab, sty in zip(ys, labels, styles):
+            col = y.replace("{i}", str(i))
+            if col in names:
+                out.append((col, lab.replace("{i}", str(i)), sty, f"C{(i - 1) % 10}"))
+        i += 1
+    return out
+
+
 def declared(d, meta, run_dir):
     """The figures a case declares (SystemDef::figures, in metrics.json): no
     per-case code here. Each figure stacks panels of columns against one."""
     for fig_spec in meta["figures"]:
         panels = fig_spec["panels"]
-        fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.4 * len(panels) + 0.8), squeeze=False)
+        share = len({p["x"] for p in panels}) == 1
+        fig, axes = plt.subplots(len(panels), 1, figsize=(7.5, 2.4 * len(panels) + 1.2), squeeze=False, sharex=share)
         for ax, p in zip(axes[:, 0], panels):
-            for col in p["y"]:
-                if col not in d.dtype.names:
-                    print(f"plot_case.py: {fig_spec['file']}: no column {col!r} in trajectory.csv", file=sys.stderr)
-                    return 1
-                ax.plot(d[p["x"]], d[col], label=col)
-            ax.set_xlabel(p["xlabel"])
+            series = expand(p, d.dtype.names)
+            if not series or any(col not in d.dtype.names for col, _, _, _ in series):
+                missing = [c for c in p["y"] if c not in d.dtype.names] or p["y"]
+                print(f"plot_case.py: {fig_spec['file']}: no column {missing[0]!r} in trajectory.csv", file=sys.stderr)
+                return 1
+            for col, label, style, colour in series:
+                ax.plot(d[p["x"]], d[col], style, color=colour, lw=0.9, label=label)
             ax.set_ylabel(p["ylabel"])
+            if not share:
+                ax.set_xlabel(p["xlabel"])
             ax.grid(True)
-            if len(p["y"]) > 1:
-                ax.legend(fontsize=8)
+            if len(series) > 1:
+                ax.legend(fontsize=7, ncol=3 if len(series) > 4 else 1)
+        axes[-1, 0].set_xlabel(panels[-1]["xlabel"])
         axes[0, 0].set_title(f"{fig_spec['title']} [{title_of(meta)}]")
         save(fig, run_dir, fig_spec["file"])
     return 0
