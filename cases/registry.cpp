@@ -159,9 +159,12 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
     nlohmann::json figs = nlohmann::json::array();
     for (const auto& f : d->figures) {
       nlohmann::json panels = nlohmann::json::array();
-      for (const auto& p : f.panels)
-        panels.push_back({{"x", p.x}, {"y", p.y}, {"xlabel", p.xlabel}, {"ylabel", p.ylabel}, {"labels", p.labels},
-                          {"styles", p.styles}});
+      for (const auto& p : f.panels) {
+        nlohmann::json panel = {{"x", p.x}, {"y", p.y}, {"xlabel", p.xlabel}, {"ylabel", p.ylabel}};
+        if (!p.labels.empty()) panel["labels"] = p.labels;  // optional: the plotter defaults to the column names
+        if (!p.styles.empty()) panel["styles"] = p.styles;  // and to solid lines
+        panels.push_back(panel);
+      }
       figs.push_back({{"file", f.file}, {"title", f.title}, {"panels", panels}});
     }
     m["figures"] = figs;
