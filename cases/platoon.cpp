@@ -137,7 +137,7 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   if (printed && L.N != 6)
     throw InputError(fmt::format("{}: platoon.bounds = printed6 are the bounds of six vehicles; use platoon.bounds = pattern for N = {}",
                                  sc.values.at("platoon.bounds").where, L.N));
-  if (!design::is_controllable(design_of(pp, -1, -2).A, design_of(pp, -1, -2).B))
+  if (!design::is_controllable(pp.A(), pp.B()))
     throw InputError(fmt::format("{}: (A_i, B_i) of (6.65) is not controllable (Assumption 6.1)", sc.source));
   D = design_of(pp, sc.number("design.pole1"), sc.number("design.pole2"));
   L.T = D.T;
@@ -157,7 +157,7 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
     w.A3 = D.Az.block(2, 0, 1, 2);
     w.A4 = D.Az.block(2, 2, 1, 1);
     w.B2 = (D.T * D.B).block(2, 0, 1, 1);
-    w.offset = Vecd<1>(pp.Ap * pp.v0 * pp.v0 + pp.d);  // u_i = 220 + (6.28)
+    w.offset = Vecd<1>(pp.cruise_force());  // u_i = 220 + (6.28)
     w.known = PlatoonKnown{L.T, L.Tinv, D.q1, D.q2, i + 1 < L.N};
     w.rho = PlatoonRho{L.Tinv, kRhoA[i % 6], kRhoB[i % 6]};
     w.mu = PlatoonMu{L.mu_out[i].data(), static_cast<int>(L.mu_out[i].size())};
@@ -170,11 +170,8 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
 PlatoonLoop::State initial_state(const PlatoonLoop& L) {
   PlatoonLoop::State s(3 * L.N);
   for (std::size_t i = 0; i < L.N; ++i) {
-    const double x1 = kX1[i % 6], x2 = kX2[i % 6], x3 = 0.0;
-    const double v = x2 + L.p.v0;
-    s[3 * i] = x1 + L.p.xi_d0 + L.p.beta * v;
-    s[3 * i + 1] = v;
-    s[3 * i + 2] = 1000.0 * x3 + L.p.Ap * L.p.v0 * L.p.v0 + L.p.d;
+    const Vecd<3> q = L.p.physical(Vecd<3>(kX1[i % 6], kX2[i % 6], 0.0));  // (6.62)-(6.64) inverted
+    for (int k = 0; k < 3; ++k) s[3 * i + static_cast<std::size_t>(k)] = q(k);
   }
   return s;
 }
