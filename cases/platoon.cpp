@@ -138,7 +138,7 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
     throw InputError(fmt::format("{}: platoon.bounds = printed6 are the bounds of six vehicles; use platoon.bounds = pattern for N = {}",
                                  sc.values.at("platoon.bounds").where, L.N));
   if (!design::is_controllable(pp.A(), pp.B()))
-    throw InputError(fmt::format("{}: (A_i, B_i) of (6.65) is not controllable (Assumption 6.1)", sc.source));
+    throw InputError(fmt::format("{}: (A_i, B_i) of (6.65) is not controllable, numerically at the data's scale (Assumption 6.1)", sc.source));
   D = design_of(pp, sc.number("design.pole1"), sc.number("design.pole2"));
   L.T = D.T;
   L.Tinv = D.T.inverse();

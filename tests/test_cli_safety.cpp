@@ -249,7 +249,7 @@ TEST(Numbers, AbsurdValuesAreBadInputNotCrashesOrSilentResults) {
       {"run ahs-platoon --set platoon.vehicles=2.5", "integer"},
       {"verify wmr-ch5-corner-uncertain --set verify.samples=1e300", "verify.samples"},
       {"verify wmr-ch5-corner-uncertain --set verify.samples=4294967296", "verify.samples"},
-      {"run ahs-platoon6 --set vehicle.v0=1e18", "design"},
+      {"run ahs-platoon6 --set vehicle.v0=1e18", "not controllable, numerically at the data's scale (Assumption 6.1)"},
   };
   for (const auto& c : cases) {
     const auto r = smc(c.args + (c.args.rfind("run", 0) == 0 ? o : " --json " + (d.string() + ".json")));
