@@ -120,6 +120,31 @@ TEST(Switching, BoundaryLayersApproachSignOutsideTheLayer) {
   }
 }
 
+TEST(Switching, SmoothLawsHaveFiniteAutodiffJacobiansOnTheSurfaceItself) {
+  // d/ds [s/(||s|| + eps)] = I/eps at s = 0 (the stiff solver needs it there:
+  // a boundary-layer SMC keeps sigma at exactly 0 once it is reached).
+  using A = AD<2>;
+  for (const SwitchingKind k : {SwitchingKind::UnitVectorBoundaryLayer, SwitchingKind::ElementwiseBoundaryLayer}) {
+    SwitchingLaw<2> law{k, Vecd<2>(0.01, 0.01)};
+    Vec<A, 2> s(A(0.0, Vecd<2>(1, 0)), A(0.0, Vecd<2>(0, 1)));
+    const Vec<A, 2> w = law.apply(s);
+    for (int r = 0; r < 2; ++r) {
+      EXPECT_EQ(w(r).value(), 0.0);
+      for (int c = 0; c < 2; ++c) EXPECT_DOUBLE_EQ(w(r).derivatives()(c), r == c ? 100.0 : 0.0) << r << c;
+    }
+    // and just off the surface, the derivative is continuous (central differences of the double law)
+    const Vecd<2> x(1e-9, -2e-9);
+    Vec<A, 2> sx(A(x(0), Vecd<2>(1, 0)), A(x(1), Vecd<2>(0, 1)));
+    const Vec<A, 2> wx = law.apply(sx);
+    for (int c = 0; c < 2; ++c) {
+      Vecd<2> h = Vecd<2>::Zero();
+      h(c) = 1e-12;
+      const Vecd<2> fd = (law(x + h) - law(x - h)) / 2e-12;
+      for (int r = 0; r < 2; ++r) EXPECT_NEAR(wx(r).derivatives()(c), fd(r), 1e-3 * 100.0) << r << c;
+    }
+  }
+}
+
 TEST(Angle, WrapToMinusPiPi) {
   EXPECT_DOUBLE_EQ(wrap_angle(kPi), kPi);
   EXPECT_DOUBLE_EQ(wrap_angle(-kPi), kPi);

@@ -51,7 +51,11 @@ struct SwitchingLaw {
       case SwitchingKind::UnitVectorBoundaryLayer: {
         T n2 = T(0.0);
         for (int k = 0; k < M; ++k) n2 += s(k) * s(k);
-        const T den = sqrt(n2) + eps(0);
+        // At s = 0 the norm has no derivative (sqrt'(0) = inf times ds = 0 is
+        // NaN in autodiff), but s/(||s|| + eps) has: I/eps, because s d||s||
+        // vanishes there. So the norm is left out of the denominator at 0
+        // (its value is 0 anyway): the stiff solver's Jacobian on the surface.
+        const T den = value_of_scalar(n2) > 0.0 ? T(sqrt(n2) + eps(0)) : T(eps(0));
         for (int k = 0; k < M; ++k) out(k) = s(k) / den;
         return out;
       }
