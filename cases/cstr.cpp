@@ -31,39 +31,42 @@ std::vector<ParamSpec> params() {
 }
 
 void build(const Scenario& sc, CstrLoop& L) {
+  const CstrCascade& p = L.controller.model;
   const double K = sc.number("design.K");
-  const design::MatrixXd B = (design::MatrixXd(2, 1) << 0.0, L.p.b(0)).finished();
+  const design::MatrixXd B = (design::MatrixXd(2, 1) << 0.0, p.b(0)).finished();
   const design::MatrixXd Tt = design::regular_form(B);  // = I: B is already (0, b)
   const design::MatrixXd T = design::sliding_transform(Tt, (design::MatrixXd(1, 1) << K).finished());
-  L.T = T;
-  L.Tinv = T.inverse();
-  L.eps = sc.number("controller.eps");
-  L.uncertain = sc.text("uncertainty.enabled") == "on";
+  L.controller.T = L.plant.T = T;
+  L.plant.Tinv = T.inverse();
+  L.controller.eps = sc.number("controller.eps");
+  L.plant.uncertain = sc.text("uncertainty.enabled") == "on";
+  const Matd<2, 2> Tf = T, Tinv = T.inverse();
   const double rho_a[3] = {1000, 2000, 0}, rho_b[3] = {800, 600, 0};  // (6.46)-(6.47), rho_3 = 0
   const double zeta_base[3] = {250, 100, 100}, zeta_c[3] = {0.5, 0, 0};
   for (int i = 0; i < 3; ++i) {
-    CstrLaw& w = L.laws[static_cast<std::size_t>(i)];
-    const double a = L.p.a(i);
+    CstrLaw& w = L.controller.laws[static_cast<std::size_t>(i)];
+    const double a = p.a(i);
     const design::MatrixXd A = a * design::MatrixXd::Identity(2, 2);
-    const design::MatrixXd Bi = (design::MatrixXd(2, 1) << 0.0, L.p.b(i)).finished();
+    const design::MatrixXd Bi = (design::MatrixXd(2, 1) << 0.0, p.b(i)).finished();
     const design::MatrixXd Az = T * A * T.inverse();
-    w.T = L.T;
+    w.T = Tf;
     w.A3 = Az.block(1, 0, 1, 1);
     w.A4 = Az.block(1, 1, 1, 1);
     w.B2 = (T * Bi).block(1, 0, 1, 1);
     const int down = (i + 1) % 3;  // the tank fed by tank i
-    w.known = CstrKnown{&L.p, i, L.T, L.Tinv, L.p.Fup(down) / L.p.V[down]};
-    w.rho = CstrRho{L.Tinv, rho_a[i], rho_b[i]};
+    w.known = CstrKnown{&p, i, Tf, Tinv, p.Fup(down) / p.V[down]};
+    w.rho = CstrRho{Tinv, rho_a[i], rho_b[i]};
     w.mu = CstrMu{i};
     w.zeta = CstrZeta{zeta_base[i], zeta_c[i]};
-    w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(L.eps)};
+    w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(L.controller.eps)};
   }
 }
 
 VerifyReport verify_cstr(const Scenario& sc) {
   CstrLoop L;
   build(sc, L);
-  const CstrCascade& p = L.p;
+  const CstrCascade& p = L.plant.p;
+  const Matd<2, 2>& T = L.controller.T;
   VerifyReport rep;
   rep.domain = "D of 6.5.1 (model/cstr.hpp): C_Ai in [0, 4] kmol/m^3 (0 to the largest feed), |T_i - T_i^s| <= 100 K";
   const design::SamplingOptions opt = sampling_options(sc);
@@ -101,7 +104,7 @@ VerifyReport verify_cstr(const Scenario& sc) {
   double offset = 0.0;  // |Gamma^s_ii(0)|: Table 6.2 is rounded
   for (int i = 0; i < 3; ++i) offset = std::max(offset, std::abs(p.Xi_ii<double>(i, Vecd<2>::Zero())(0)));
   // the known Xi_ii and upstream inflows of the model (6.37)-(6.39), decomposed by (6.19)
-  const auto t61 = design::theorem61_check(p, std::vector<Matd<2, 2>>(3, L.T), lyap, za_box, gamma, opt);
+  const auto t61 = design::theorem61_check(p, std::vector<Matd<2, 2>>(3, T), lyap, za_box, gamma, opt);
   rep.conditions.push_back(make_report(
       "Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain (z^a = (z_11, z_21, z_31))", t61,
       {"z11", "z21", "z31"}, "lambda_min((M + M^T)/2)", "holds in D (verified with an LMI toolbox)", true,
@@ -110,9 +113,9 @@ VerifyReport verify_cstr(const Scenario& sc) {
                   offset)));
   // Theorem 6.2 (6.29) over z = T x, x in D: nu_1 = 0.5 sin^2(z11)(||z2|| + ||z3||)
   const design::Box<6> z_box = design::require_bounded(
-      design::stacked<2, 3>([&](int i) { return design::image(L.T, design::box_of(p.domain(i))); }), "Theorem 6.2");
+      design::stacked<2, 3>([&](int i) { return design::image(T, design::box_of(p.domain(i))); }), "Theorem 6.2");
   const auto t62 = design::theorem62_check<2, 6>(
-      L.laws,
+      L.controller.laws,
       [](const Vecd<6>& z) {
         const double s11 = std::sin(z(0));
         return 0.5 * s11 * s11 * (z.segment<2>(2).norm() + z.segment<2>(4).norm());
@@ -137,21 +140,23 @@ SystemDef cstr_system() {
     CstrLoop L;
     build(sc, L);
     L.sampled = cfg.mode == sim::Mode::Sampled;
+    const CstrCascade& p = L.plant.p;
+    const CstrControl& c = L.controller;
     CstrLoop::State x0;
     for (int i = 0; i < 3; ++i) {
-      x0[static_cast<std::size_t>(2 * i)] = L.p.Cs[i] + sc.number(fmt::format("initial.dCA{}", i + 1));
-      x0[static_cast<std::size_t>(2 * i + 1)] = L.p.Ts[i] + sc.number(fmt::format("initial.dT{}", i + 1));
+      x0[static_cast<std::size_t>(2 * i)] = p.Cs[i] + sc.number(fmt::format("initial.dCA{}", i + 1));
+      x0[static_cast<std::size_t>(2 * i + 1)] = p.Ts[i] + sc.number(fmt::format("initial.dT{}", i + 1));
     }
     CaseRun run;
     run.result = sim::simulate(L, x0, cfg);
     const auto& r = run.result;
     auto& m = run.metrics;
-    m["T_i"] = {{L.T(0, 0), L.T(0, 1)}, {L.T(1, 0), L.T(1, 1)}};
-    m["B2_inverse"] = {1.0 / L.laws[0].B2(0, 0), 1.0 / L.laws[1].B2(0, 0), 1.0 / L.laws[2].B2(0, 0)};
+    m["T_i"] = {{c.T(0, 0), c.T(0, 1)}, {c.T(1, 0), c.T(1, 1)}};
+    m["B2_inverse"] = {1.0 / c.laws[0].B2(0, 0), 1.0 / c.laws[1].B2(0, 0), 1.0 / c.laws[2].B2(0, 0)};
     m["jacobian_evaluations"] = r.jacobian_evaluations;
     add_large_scale_metrics(m, r, {"Q1", "Q2", "Q3"});
     m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
-    m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.eps);
+    m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", c.eps);
     return run;
   };
   d.figures = {

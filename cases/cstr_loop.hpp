@@ -13,7 +13,7 @@
 #include "smc/core/autodiff.hpp"
 #include "smc/model/cstr.hpp"
 #include "smc/sim/domain_exit.hpp"
-#include "smc/sim/simulate.hpp"
+#include "smc/sim/feedback_loop.hpp"
 
 namespace smc::cases {
 
@@ -67,37 +67,27 @@ struct CstrZeta {
 };
 using CstrLaw = DecentralisedSmc<2, 1, CstrKnown, CstrRho, CstrMu, CstrZeta>;
 
-struct CstrLoop {
-  using State = std::array<double, 6>;  // (C_A1, T_1, C_A2, T_2, C_A3, T_3)
+/// The plant part: the cascade (3.89)-(3.94) with the uncertainty realisation
+/// of spec/cases.md section 4 (matched phi_i in the heat input, mismatched
+/// psi_i = T_i^{-1} delta_i), and its domain D of 6.5.1.
+struct CstrPlant {
+  static constexpr int nx = 6;  // (C_A1, T_1, C_A2, T_2, C_A3, T_3)
+  static constexpr int nu = 3;  // (Q_1, Q_2, Q_3), kJ/h
   CstrCascade p{};
-  std::array<CstrLaw, 3> laws{};
-  Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();
+  Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();  // the realisation is written in z = T x
   bool uncertain = true;
-  double eps = 0.01;
-  bool sampled = false;            // sim.mode = sampled: Q_held between samples (zero-order hold)
-  std::array<double, 3> Q_held{};
 
   template <class S>
-  void closed_loop(double t, const S* s, S* ds, S* Q_out = nullptr) const {
+  void derivative(double t, const S* s, const S* Q, S* ds) const {
     using std::abs;
     using std::cos;
     using std::sin;
     using std::sqrt;
     Vec<S, 2> x[3], z[3];
-    S xs[6];  // stacked deviation state (x_1, x_2, x_3)
     for (int i = 0; i < 3; ++i) {
       x[i] = Vec<S, 2>(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]);
       z[i] = T.template cast<S>() * x[i];
-      xs[2 * i] = x[i](0);
-      xs[2 * i + 1] = x[i](1);
     }
-    S Q[3];
-    if (sampled)
-      for (int i = 0; i < 3; ++i) Q[i] = S(Q_held[static_cast<std::size_t>(i)]);
-    else  // (6.28): each law gets x_i only, through LocalState
-      decentralised_control<2, 1>(laws.data(), GlobalStateView<2, S>(xs, 3), t, Q);
-    if (Q_out)
-      for (int i = 0; i < 3; ++i) Q_out[i] = Q[i];
     S phi[3] = {S(0.0), S(0.0), S(0.0)};
     Vec<S, 2> psi[3] = {Vec<S, 2>::Zero(), Vec<S, 2>::Zero(), Vec<S, 2>::Zero()};
     if (uncertain) {
@@ -122,51 +112,62 @@ struct CstrLoop {
       ds[2 * i + 1] = f(1) + psi[i](1);
     }
   }
-
-  std::vector<std::string> columns() const {
-    return {"t", "CA1", "T1", "CA2", "T2", "CA3", "T3", "Q1", "Q2", "Q3", "sigma1", "sigma2", "sigma3", "x_norm"};
-  }
-  void derivative(double t, const State& s, State& ds) const { closed_loop<double>(t, s.data(), ds.data()); }
-  /// Sampled mode: (6.28) at t_k from x_i(t_k), held until t_{k+1}.
-  sim::LoopStatus sample(double t, const State& s) {
-    double xs[6];
-    for (int i = 0; i < 3; ++i) {
-      xs[2 * i] = s[2 * i] - p.Cs[i];
-      xs[2 * i + 1] = s[2 * i + 1] - p.Ts[i];
-    }
-    decentralised_control<2, 1>(laws.data(), GlobalStateView<2>(xs, 3), t, Q_held.data());
-    return {};
-  }
   /// D of 6.5.1 per tank (model/cstr.hpp), in deviation coordinates.
-  sim::LoopStatus check(double, const State& s) const {
+  sim::LoopStatus check(double, const double* s) const {
     for (int i = 0; i < 3; ++i) {
       const sim::LoopStatus st = sim::domain_status(p.domain(i), Vecd<2>(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]));
       if (!st.ok()) return st;
     }
     return {};
   }
-  double sigma(const State& s, int i) const {
-    return (T * Vecd<2>(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]))(1);  // sigma_i = z_i2 (6.13)
+};
+
+/// The controller part: the three laws (6.28), each reading its own x_i
+/// through LocalState, around the operating point of `model`.
+struct CstrControl {
+  CstrCascade model{};  // what the controller knows: the setpoints, and Xi_ii in CstrKnown
+  std::array<CstrLaw, 3> laws{};
+  Matd<2, 2> T = Matd<2, 2>::Identity();
+  double eps = 0.01;  // reaching test max_i |sigma_i| <= eps
+
+  template <class S>
+  sim::LoopStatus control(double t, const S* s, S* Q) const {
+    S xs[6];  // stacked deviation state (x_1, x_2, x_3)
+    for (int i = 0; i < 3; ++i) {
+      xs[2 * i] = s[2 * i] - model.Cs[i];
+      xs[2 * i + 1] = s[2 * i + 1] - model.Ts[i];
+    }
+    decentralised_control<2, 1>(laws.data(), GlobalStateView<2, S>(xs, 3), t, Q);
+    return {};
   }
-  bool reached(double, const State& s) const {
+  double sigma(const double* s, int i) const {
+    return (T * Vecd<2>(s[2 * i] - model.Cs[i], s[2 * i + 1] - model.Ts[i]))(1);  // sigma_i = z_i2 (6.13)
+  }
+  bool reached(double, const double* s) const {
     for (int i = 0; i < 3; ++i)
       if (std::abs(sigma(s, i)) > eps) return false;
     return true;
   }
-  void record(double t, const State& s, double* row) const {
-    State ds;
-    double Q[3];
-    closed_loop<double>(t, s.data(), ds.data(), Q);
+};
+
+struct CstrSignals {
+  std::vector<std::string> columns() const {
+    return {"t", "CA1", "T1", "CA2", "T2", "CA3", "T3", "Q1", "Q2", "Q3", "sigma1", "sigma2", "sigma3", "x_norm"};
+  }
+  void record(const CstrPlant& pl, const CstrControl& c, double t, const double* s, const double* Q,
+              double* row) const {
     row[0] = t;
     for (int k = 0; k < 6; ++k) row[1 + k] = s[k];
     for (int i = 0; i < 3; ++i) row[7 + i] = Q[i];
     double n2 = 0.0;
     for (int i = 0; i < 3; ++i) {
-      row[10 + i] = sigma(s, i);
-      n2 += std::pow(s[2 * i] - p.Cs[i], 2) + std::pow(s[2 * i + 1] - p.Ts[i], 2);
+      row[10 + i] = c.sigma(s, i);
+      n2 += std::pow(s[2 * i] - pl.p.Cs[i], 2) + std::pow(s[2 * i + 1] - pl.p.Ts[i], 2);
     }
     row[13] = std::sqrt(n2);
   }
 };
+
+using CstrLoop = sim::FeedbackLoop<CstrPlant, CstrControl, CstrSignals>;
 
 }  // namespace smc::cases

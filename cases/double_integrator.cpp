@@ -11,6 +11,7 @@ SystemDef double_integrator_system() {
   SystemDef d;
   d.name = "double-integrator";
   d.error_columns = {"x1", "x2"};  // final_state_norm
+  d.solvers = {"dopri5", "rk4", "rosenbrock4"};  // rosenbrock4: Jacobian by autodiff of the loop (sim/feedback_loop.hpp)
   d.params = sim_params();
   const std::vector<ParamSpec> own = {
       {"plant.x1_0", ParamType::Number, "x1(0)", {}, {}},
@@ -28,29 +29,30 @@ SystemDef double_integrator_system() {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;
     DoubleIntegratorLoop loop;
-    loop.ctl.c = sc.number("controller.c");
-    loop.ctl.rho = sc.number("controller.rho");
-    loop.ctl.law.kind = switching_kind(sc.text("controller.switching"));
-    loop.ctl.law.eps(0) = sc.number("controller.eps");
+    DoubleIntegratorControl& c = loop.controller;
+    c.ctl.c = sc.number("controller.c");
+    c.ctl.rho = sc.number("controller.rho");
+    c.ctl.law.kind = switching_kind(sc.text("controller.switching"));
+    c.ctl.law.eps(0) = sc.number("controller.eps");
     loop.sampled = cfg.mode == sim::Mode::Sampled;
-    const bool smooth = loop.ctl.law.kind != SwitchingKind::Sign &&
-                        loop.ctl.law.kind != SwitchingKind::UnitVector;
+    const bool smooth = c.ctl.law.kind != SwitchingKind::Sign &&
+                        c.ctl.law.kind != SwitchingKind::UnitVector;
     // reaching test (spec/cases.md section 1): |sigma| <= eps, eps = rho Ts for the ideal law
-    loop.reach_eps = smooth ? loop.ctl.law.eps(0) : loop.ctl.rho * (loop.sampled ? cfg.Ts : cfg.h);
+    c.reach_eps = smooth ? c.ctl.law.eps(0) : c.ctl.rho * (loop.sampled ? cfg.Ts : cfg.h);
     const DoubleIntegratorLoop::State x0 = {sc.number("plant.x1_0"), sc.number("plant.x2_0")};
     CaseRun run;
     run.result = sim::simulate(loop, x0, cfg);
-    const double sigma0 = std::abs(loop.ctl.sigma(DoubleIntegratorLoop::vec(x0)));
+    const double sigma0 = std::abs(c.ctl.sigma(Vecd<2>(x0[0], x0[1])));
     auto& m = run.metrics;
-    m["reaching_eps"] = loop.reach_eps;
+    m["reaching_eps"] = c.reach_eps;
     if (!smooth) {
-      m["reaching_bound"] = sigma0 / loop.ctl.rho;  // sigma' = -rho sign(sigma)
-    } else if (loop.ctl.law.kind == SwitchingKind::UnitVectorBoundaryLayer ||
-               loop.ctl.law.kind == SwitchingKind::ElementwiseBoundaryLayer) {
-      const double e = loop.ctl.law.eps(0);
+      m["reaching_bound"] = sigma0 / c.ctl.rho;  // sigma' = -rho sign(sigma)
+    } else if (c.ctl.law.kind == SwitchingKind::UnitVectorBoundaryLayer ||
+               c.ctl.law.kind == SwitchingKind::ElementwiseBoundaryLayer) {
+      const double e = c.ctl.law.eps(0);
       // sigma' = -rho sigma/(|sigma|+eps)  =>  time from sigma0 to eps
       if (sigma0 > e)
-        m["reaching_time_theory"] = (sigma0 - e + e * std::log(sigma0 / e)) / loop.ctl.rho;
+        m["reaching_time_theory"] = (sigma0 - e + e * std::log(sigma0 / e)) / c.ctl.rho;
     }
     const auto& r = run.result;
     if (r.rows) {

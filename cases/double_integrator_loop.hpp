@@ -1,7 +1,8 @@
-// Closed loop of the double integrator (3.13) with the SMC (3.14).
+// Closed loop of the double integrator (3.13) with the SMC (3.14), put
+// together by sim::FeedbackLoop from the plant (model/), the law (control/)
+// and the recorded signals.
 #pragma once
 
-#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -9,39 +10,37 @@
 #include "smc/control/double_integrator_smc.hpp"
 #include "smc/model/control_affine.hpp"
 #include "smc/model/double_integrator.hpp"
-#include "smc/sim/simulate.hpp"
+#include "smc/sim/feedback_loop.hpp"
 
 namespace smc::cases {
 
-struct DoubleIntegratorLoop {
-  using State = std::array<double, 2>;
-  ControlAffinePlant<DoubleIntegrator> plant{};
+/// The law (3.14) as the loop's controller part; the domain is all of R^2.
+struct DoubleIntegratorControl {
   DoubleIntegratorSmc ctl{};
-  bool sampled = false;
-  double u_held = 0.0;
   double reach_eps = 0.0;  // reaching test |sigma| <= reach_eps
 
-  static Vecd<2> vec(const State& x) { return Vecd<2>(x[0], x[1]); }
-  double u_at(const State& x) const { return sampled ? u_held : ctl.control(vec(x)); }
-
-  std::vector<std::string> columns() const { return {"t", "x1", "x2", "u", "sigma"}; }
-  void derivative(double t, const State& x, State& dx) const {
-    const Vecd<2> d = plant(t, vec(x), Vecd<1>(u_at(x)));
-    dx = {d(0), d(1)};
-  }
-  sim::LoopStatus sample(double, const State& x) {
-    u_held = ctl.control(vec(x));
+  template <class S>
+  sim::LoopStatus control(double, const S* x, S* u) const {
+    u[0] = ctl.control(Vec<S, 2>(x[0], x[1]));
     return {};
   }
-  sim::LoopStatus check(double, const State&) const { return {}; }  // domain: all of R^2
-  bool reached(double, const State& x) const { return std::abs(ctl.sigma(vec(x))) <= reach_eps; }
-  void record(double t, const State& x, double* row) const {
+  bool reached(double, const double* x) const { return std::abs(ctl.sigma(Vecd<2>(x[0], x[1]))) <= reach_eps; }
+};
+
+struct DoubleIntegratorSignals {
+  std::vector<std::string> columns() const { return {"t", "x1", "x2", "u", "sigma"}; }
+  template <class Plant>
+  void record(const Plant&, const DoubleIntegratorControl& c, double t, const double* x, const double* u,
+              double* row) const {
     row[0] = t;
     row[1] = x[0];
     row[2] = x[1];
-    row[3] = u_at(x);
-    row[4] = ctl.sigma(vec(x));
+    row[3] = u[0];
+    row[4] = c.ctl.sigma(Vecd<2>(x[0], x[1]));
   }
 };
+
+using DoubleIntegratorLoop =
+    sim::FeedbackLoop<ControlAffinePlant<DoubleIntegrator>, DoubleIntegratorControl, DoubleIntegratorSignals>;
 
 }  // namespace smc::cases

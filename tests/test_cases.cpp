@@ -70,6 +70,22 @@ TEST(DoubleIntegratorBoundaryLayer, SlidesOnTheLineAfterReaching) {
   EXPECT_EQ(r.rows, 10001u);
 }
 
+TEST(DoubleIntegratorBoundaryLayer, TheStiffSolverGivesTheSameRunWithinTheTolerances) {
+  // rosenbrock4 through sim::FeedbackLoop's autodiff Jacobian; after reaching,
+  // sigma sits at exactly 0, where the unit-vector layer's Jacobian is I/eps
+  const auto a = run_case("double-integrator-bl");
+  const auto b = run_case("double-integrator-bl", {"sim.solver=rosenbrock4"});
+  ASSERT_TRUE(a.result.ok() && b.result.ok()) << b.result.message;
+  ASSERT_EQ(a.result.rows, b.result.rows);
+  EXPECT_GT(b.result.jacobian_evaluations, 0);
+  double e = 0.0;
+  for (std::size_t i = 0; i < a.result.rows; ++i)
+    for (const char* c : {"x1", "x2", "sigma"})
+      e = std::max(e, std::abs(a.result.at(i, a.result.column(c)) - b.result.at(i, b.result.column(c))));
+  EXPECT_LT(e, 1e-6);  // both at rtol 1e-9 on |x| <= 1
+  EXPECT_EQ(*a.result.reaching_time, *b.result.reaching_time);
+}
+
 TEST(WmrCh4Circle, SlidingVariablesFollowTheDecoupledReachingLaw) {
   // (4.16) with the element-wise boundary layer: sigma_i' = -eta_i sigma_i/(|sigma_i|+delta_i),
   // whose implicit solution is |sigma_i| + delta_i ln|sigma_i| + eta_i t = const.

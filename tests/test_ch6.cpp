@@ -45,15 +45,17 @@ TEST(Cstr, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
   CstrLoop L;
   (void)sc;
   const double Tm[4] = {1, 0, -0.1, 1};
-  L.T << Tm[0], Tm[1], Tm[2], Tm[3];
-  L.Tinv = L.T.inverse();
+  L.plant.T << Tm[0], Tm[1], Tm[2], Tm[3];
+  L.plant.Tinv = L.plant.T.inverse();
+  L.controller.T = L.plant.T;
+  const CstrCascade& p = L.controller.model;
   for (int i = 0; i < 3; ++i) {
-    auto& w = L.laws[static_cast<std::size_t>(i)];
-    w.T = L.T;
-    w.A4 = Matd<1, 1>(L.p.a(i));
-    w.B2 = Matd<1, 1>(L.p.b(i));
-    w.known = CstrKnown{&L.p, i, L.T, L.Tinv, L.p.Fup((i + 1) % 3) / L.p.V[(i + 1) % 3]};
-    w.rho = CstrRho{L.Tinv, 1000, 800};
+    auto& w = L.controller.laws[static_cast<std::size_t>(i)];
+    w.T = L.plant.T;
+    w.A4 = Matd<1, 1>(p.a(i));
+    w.B2 = Matd<1, 1>(p.b(i));
+    w.known = CstrKnown{&p, i, L.plant.T, L.plant.Tinv, p.Fup((i + 1) % 3) / p.V[(i + 1) % 3]};
+    w.rho = CstrRho{L.plant.Tinv, 1000, 800};
     w.mu = CstrMu{i};
     w.zeta = CstrZeta{250, 0.5};
     w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(0.01)};

@@ -189,7 +189,7 @@ TEST(Limits, HugeOutputsAreRefusedWithTheEstimateAndTheKeys) {
 // ---- 4. every mode a case accepts is real (the hold itself: test_cases) ----
 
 TEST(Modes, AnUnsupportedSolverIsRefusedAtLoadTime) {
-  const auto r = smc("run double-integrator-ideal --no-figures --set sim.solver=rosenbrock4 --out " + tmpdir("rb").string());
+  const auto r = smc("run wmr-ch5-corner-nominal --no-figures --set sim.solver=rosenbrock4 --out " + tmpdir("rb").string());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("sim.solver = rosenbrock4 is not supported"), std::string::npos) << r.out;
 }

@@ -1,9 +1,11 @@
 // sim: convergence order, tolerance-proportional accuracy, the output grid,
-// exact zero-order hold, domain-exit location, failure diagnostics.
+// exact zero-order hold, domain-exit location, failure diagnostics; the
+// generic FeedbackLoop (hold, recording, autodiff Jacobian, domain).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/simulate.hpp"
 
 using namespace smc;
@@ -279,4 +281,147 @@ TEST(Guards, AnOutputAboveTheLimitIsRefusedBeforeAnyWork) {
   c.T = 1e300;  // not representable as a count
   c.max_output_bytes = 0.0;
   EXPECT_EQ(sim::simulate(osc, {1.0, 0.0}, c).reason, sim::StopReason::TooLarge);
+}
+
+// ---- sim::FeedbackLoop: the generic loop from a plant, a controller and signals
+
+namespace {
+
+/// x1' = x2, x2' = u + d (d a constant input disturbance as the realisation).
+struct DiPlant {
+  static constexpr int nx = 2, nu = 1;
+  double d = 0.0;
+  double bound = 1e9;  // the domain |x1| < bound
+  template <class S>
+  void derivative(double, const S* x, const S* u, S* dx) const {
+    dx[0] = x[1];
+    dx[1] = u[0] + d;
+  }
+  LoopStatus check(double, const double* x) const {
+    if (std::abs(x[0]) < bound) return {};
+    return {sim::StopReason::LeftDomain, "|x1| < bound", bound - std::abs(x[0])};
+  }
+};
+/// u = -k1 x1 - k2 x2 - c x2^2 (the square term makes the Jacobian state-dependent).
+struct DiLaw {
+  double k1 = 2.0, k2 = 1.5, c = 0.0;
+  template <class S>
+  LoopStatus control(double, const S* x, S* u) const {
+    u[0] = -k1 * x[0] - k2 * x[1] - c * x[1] * x[1];
+    return {};
+  }
+  bool reached(double, const double* x) const { return std::abs(x[0]) < 1e-3; }
+};
+/// A law written for double only: the loop must not offer autodiff.
+struct DoubleOnlyLaw {
+  LoopStatus control(double, const double* x, double* u) const {
+    u[0] = -x[0];
+    return {};
+  }
+  bool reached(double, const double*) const { return false; }
+};
+struct DiSignals {
+  std::vector<std::string> columns() const { return {"t", "x1", "x2", "u"}; }
+  template <class P, class C>
+  void record(const P&, const C&, double t, const double* x, const double* u, double* row) const {
+    row[0] = t;
+    row[1] = x[0];
+    row[2] = x[1];
+    row[3] = u[0];
+  }
+};
+using DiLoop = sim::FeedbackLoop<DiPlant, DiLaw, DiSignals>;
+
+}  // namespace
+
+static_assert(sim::ClosedLoop<DiLoop>);
+static_assert(sim::ScalarGenericLoop<DiLoop>, "generic parts give the stiff solver its autodiff Jacobian");
+static_assert(sim::StiffLoop<DiLoop>);
+static_assert(!sim::ScalarGenericLoop<sim::FeedbackLoop<DiPlant, DoubleOnlyLaw, DiSignals>>,
+              "a double-only law: no autodiff Jacobian, and no hard error either");
+
+TEST(FeedbackLoop, SampledModeIsTheExactZeroOrderHoldAndRecordsTheHeldInput) {
+  DiLoop loop;
+  loop.sampled = true;
+  sim::SimConfig c;
+  c.mode = sim::Mode::Sampled;
+  c.Ts = 0.1;
+  c.T = 3.0;
+  c.output_dt = 0.05;  // two grid points per sample: the second must show the held u, not the law's
+  const auto r = sim::simulate(loop, {1.0, 0.0}, c);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.samples, 30);
+  double x1 = 1.0, x2 = 0.0;
+  const double Ts = 0.1;
+  for (std::size_t k = 0; 2 * k + 1 < r.rows; ++k) {
+    const double u = -2.0 * x1 - 1.5 * x2;  // u_k from x(t_k)
+    EXPECT_NEAR(r.at(2 * k, 1), x1, 1e-10) << "k = " << k;
+    EXPECT_NEAR(r.at(2 * k, 2), x2, 1e-10);
+    EXPECT_NEAR(r.at(2 * k, 3), u, 1e-10);
+    EXPECT_NEAR(r.at(2 * k + 1, 3), u, 1e-10) << "held at t_k + Ts/2";
+    EXPECT_GT(std::abs(r.at(2 * k + 1, 3) - (-2.0 * r.at(2 * k + 1, 1) - 1.5 * r.at(2 * k + 1, 2))), 1e-6)
+        << "the law at t_k + Ts/2 differs from the held value";
+    x1 += Ts * x2 + 0.5 * Ts * Ts * u;
+    x2 += Ts * u;
+  }
+}
+
+TEST(FeedbackLoop, ContinuousModeAppliesTheLawAtEveryInstant) {
+  DiLoop loop;
+  sim::SimConfig c;
+  c.T = 2.0;
+  c.output_dt = 0.01;
+  const auto r = sim::simulate(loop, {1.0, 0.0}, c);
+  ASSERT_TRUE(r.ok()) << r.message;
+  for (std::size_t k = 0; k < r.rows; ++k)
+    EXPECT_DOUBLE_EQ(r.at(k, 3), -2.0 * r.at(k, 1) - 1.5 * r.at(k, 2));
+  // x'' + 1.5 x' + 2 x = 0, x(0) = 1, x'(0) = 0: the exact solution
+  const double a = 0.75, w = std::sqrt(2.0 - a * a), t = r.at(r.rows - 1, 0);
+  EXPECT_NEAR(r.at(r.rows - 1, 1), std::exp(-a * t) * (std::cos(w * t) + a / w * std::sin(w * t)), 1e-8);
+}
+
+TEST(FeedbackLoop, AutodiffJacobianOfTheClosedLoopIsTheAnalyticOne) {
+  DiLoop loop;
+  loop.controller.c = 0.7;
+  const DiLoop::State x = {0.3, -1.2};
+  double J[4], dfdt[2];
+  sim::loop_jacobian(loop, 0.0, x, J, dfdt);
+  // f = (x2, -k1 x1 - k2 x2 - c x2^2): J = [[0, 1], [-k1, -k2 - 2 c x2]]
+  EXPECT_DOUBLE_EQ(J[0], 0.0);
+  EXPECT_DOUBLE_EQ(J[1], 1.0);
+  EXPECT_DOUBLE_EQ(J[2], -2.0);
+  EXPECT_DOUBLE_EQ(J[3], -1.5 - 2.0 * 0.7 * -1.2);
+  EXPECT_NEAR(dfdt[0], 0.0, 1e-12);
+  EXPECT_NEAR(dfdt[1], 0.0, 1e-6);
+}
+
+TEST(FeedbackLoop, TheStiffSolverRunsTheSameLoopToTheTolerance) {
+  DiLoop loop;
+  loop.controller.c = 0.7;
+  sim::SimConfig c;
+  c.T = 3.0;
+  c.output_dt = 0.01;
+  c.rtol = 1e-10;
+  c.atol = 1e-12;
+  const auto a = sim::simulate(loop, {1.0, 0.0}, c);
+  c.solver = sim::Solver::Rosenbrock4;
+  const auto b = sim::simulate(loop, {1.0, 0.0}, c);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+  ASSERT_EQ(a.rows, b.rows);
+  EXPECT_GT(b.jacobian_evaluations, 0);
+  double e = 0.0;
+  for (std::size_t k = 0; k < a.rows; ++k) e = std::max(e, std::abs(a.at(k, 1) - b.at(k, 1)));
+  EXPECT_LT(e, 1e-7);
+}
+
+TEST(FeedbackLoop, ThePlantsDomainEndsTheRunWithItsName) {
+  DiLoop loop;
+  loop.plant.d = 5.0;  // pushes x1 beyond the bound
+  loop.plant.bound = 2.0;
+  sim::SimConfig c;
+  c.T = 5.0;
+  const auto r = sim::simulate(loop, {1.0, 0.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::LeftDomain);
+  EXPECT_NE(r.message.find("|x1| < bound"), std::string::npos) << r.message;
+  EXPECT_NEAR(std::abs(r.at(r.rows - 1, 1)), 2.0, 0.05);
 }

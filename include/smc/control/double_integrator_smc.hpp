@@ -22,6 +22,11 @@ struct DoubleIntegratorSmc {
   double control(const Vecd<2>& x) const {
     return -c * x(1) - rho * law(Vecd<1>(sigma(x)))(0);
   }
+  /// (3.14) on any scalar (autodiff for the stiff solver's Jacobian).
+  template <class T>
+  T control(const Vec<T, 2>& x) const {
+    return -c * x(1) - rho * law.apply(Vec<T, 1>(sigma(x)))(0);
+  }
 };
 
 }  // namespace smc

@@ -58,6 +58,18 @@ struct ControlAffinePlant {
     if constexpr (!std::is_same_v<PsiReal, NoUncertainty>) dx += psi(t, x);
     return dx;
   }
+  /// (5.1) on raw arrays and any scalar the model and realisations accept:
+  /// the plant part of sim::FeedbackLoop (the double path computes exactly
+  /// what operator() computes).
+  template <class S>
+  void derivative(double t, const S* x, const S* u, S* dx) const {
+    const Vec<S, nx> xv = Eigen::Map<const Vec<S, nx>>(x);
+    Vec<S, nu> um = Eigen::Map<const Vec<S, nu>>(u);
+    if constexpr (!std::is_same_v<PhiReal, NoUncertainty>) um += phi(t, xv);
+    Vec<S, nx> d = model.F(t, xv) + model.G(t, xv) * um;  // (5.1)
+    if constexpr (!std::is_same_v<PsiReal, NoUncertainty>) d += psi(t, xv);
+    for (int k = 0; k < nx; ++k) dx[k] = d(k);
+  }
 };
 
 }  // namespace smc
