@@ -19,6 +19,8 @@
 #include "registry.hpp"
 #include "smc/model/domain.hpp"
 #include "smc/sim/domain_exit.hpp"
+#include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/grf_law.hpp"
 #include "switching_from.hpp"
 #include "smc/control/grf_smc.hpp"
 #include "smc/design/grf_checks.hpp"
@@ -95,64 +97,56 @@ Design design_of(const Scenario& sc) {
   return d;
 }
 
-struct CartPoleLoop {
-  using State = std::array<double, 4>;
-  Design d;
-  double reach_eps = 0.01;
-  bool sampled = false;
-  Vecd<1> u_held = Vecd<1>::Zero();
-
-  static Vecd<4> vec(const State& s) { return Vecd<4>(s[0], s[1], s[2], s[3]); }
-  struct Eval {
-    CartPoleSmc::Result r;
-    double u = 0.0, Phi = 0.0, Psi_w = 0.0, delta = 0.0, mu = 0.0;
+/// The plant part of the loop: the cart-pole (5.1) with the realisations
+/// Phi = 0.9 mu sin 3t, Psi_w = 0.9 delta cos 2t / l (strictly inside the
+/// bounds), and the domain of the run.
+struct CartPolePlant {
+  static constexpr int nx = 4, nu = 1;
+  CartPole model;
+  CartPoleDelta delta;
+  CartPoleMu mu;
+  bool uncertain = false;
+  BoxDomain<4, 2> domain;
+  struct Realisation {
+    double Phi = 0.0, Psi_w = 0.0, delta = 0.0, mu = 0.0;
   };
-  Eval evaluate(double t, const Vecd<4>& x) const {
-    Eval e;
-    e.r = d.ctl.compute(d.plant, t, x);  // (5.27)
-    e.u = sampled ? u_held(0) : (e.r.status == ControlStatus::Ok ? e.r.u(0) : 0.0);
-    e.delta = d.ctl.delta(d.plant, t, x);
-    e.mu = d.ctl.mu(d.plant, t, x);
-    if (d.uncertain) {  // realisations strictly inside the bounds
+  Realisation realise(double t, const Vecd<4>& x) const {
+    Realisation e;
+    e.delta = delta(model, t, x);
+    e.mu = mu(model, t, x);
+    if (uncertain) {
       e.Phi = 0.9 * e.mu * std::sin(3.0 * t);
-      e.Psi_w = 0.9 * e.delta * std::cos(2.0 * t) / d.plant.l;
+      e.Psi_w = 0.9 * e.delta * std::cos(2.0 * t) / model.l;
     }
     return e;
   }
+  void derivative(double t, const double* s, const double* u, double* ds) const {
+    const Vecd<4> x(s[0], s[1], s[2], s[3]);
+    const Realisation e = realise(t, x);
+    Vecd<4> dx = model.F(t, x) + model.G(t, x) * (u[0] + e.Phi);  // (5.1)
+    dx(2) += model.l * e.Psi_w;                                     // Psi = (0, 0, l Psi_w, 0)
+    for (int k = 0; k < 4; ++k) ds[k] = dx(k);
+  }
+  sim::LoopStatus check(double, const double* s) const {
+    return sim::domain_status(domain, Vecd<4>(s[0], s[1], s[2], s[3]));
+  }
+};
+using CartPoleLaw = sim::GrfLaw<CartPoleSmc, CartPole>;  // (5.27), reaching test |sigma| <= eps
+
+struct CartPoleSignals {
   std::vector<std::string> columns() const {
     return {"t", "p", "theta", "w", "v", "theta_dot", "u", "sigma", "Phi", "Psi_w", "mu", "delta"};
   }
-  void derivative(double t, const State& s, State& ds) const {
-    const Vecd<4> x = vec(s);
-    const Eval e = evaluate(t, x);
-    Vecd<4> dx = d.plant.F(t, x) + d.plant.G(t, x) * (e.u + e.Phi);  // (5.1)
-    dx(2) += d.plant.l * e.Psi_w;                                     // Psi = (0, 0, l Psi_w, 0)
-    ds = {dx(0), dx(1), dx(2), dx(3)};
-  }
-  sim::LoopStatus status_of(const CartPoleSmc::Result& r) const {
-    if (r.status == ControlStatus::SingularLambda)
-      return {sim::StopReason::SingularControl, "Gamma_G of (5.12) is singular (Assumption 5.2)", r.lambda_rcond};
-    if (r.status == ControlStatus::NonFinite) return {sim::StopReason::NonFinite, "control (5.27) is not finite", 0.0};
-    return {};
-  }
-  sim::LoopStatus sample(double t, const State& s) {
-    const auto r = d.ctl.compute(d.plant, t, vec(s));
-    u_held = r.u;
-    return status_of(r);
-  }
-  sim::LoopStatus check(double t, const State& s) const {
-    if (const sim::LoopStatus st = sim::domain_status(d.domain, vec(s)); !st.ok()) return st;
-    return sampled ? sim::LoopStatus{} : status_of(d.ctl.compute(d.plant, t, vec(s)));
-  }
-  bool reached(double, const State& s) const { return std::abs(d.ctl.sigma(vec(s))(0)) <= reach_eps; }
-  void record(double t, const State& s, double* row) const {
-    const Vecd<4> x = vec(s);
-    const Eval e = evaluate(t, x);
-    const double vals[] = {t,   s[0], s[1], s[2],    s[3],    (s[2] - std::cos(s[1]) * s[3]) / d.plant.l,
-                           e.u, d.ctl.sigma(x)(0), e.Phi, e.Psi_w, e.mu, e.delta};
+  void record(const CartPolePlant& pl, const CartPoleLaw& c, double t, const double* s, const double* u,
+              double* row) const {
+    const Vecd<4> x(s[0], s[1], s[2], s[3]);
+    const CartPolePlant::Realisation e = pl.realise(t, x);
+    const double vals[] = {t,    s[0], s[1], s[2],    s[3],    (s[2] - std::cos(s[1]) * s[3]) / pl.model.l,
+                           u[0], c.ctl.sigma(x)(0), e.Phi, e.Psi_w, e.mu, e.delta};
     for (int i = 0; i < 12; ++i) row[i] = vals[i];
   }
 };
+using CartPoleLoop = sim::FeedbackLoop<CartPolePlant, CartPoleLaw, CartPoleSignals>;
 
 std::vector<ParamSpec> params() {
   auto p = sim_params();
@@ -194,19 +188,20 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   sim::SimConfig cfg = sim_config(sc);
   cfg.progress = progress;
   CartPoleLoop loop;
-  loop.d = design_of(sc);
+  const Design d = design_of(sc);
+  loop.plant = CartPolePlant{d.plant, d.ctl.delta, d.ctl.mu, d.uncertain, d.domain};
+  loop.controller = CartPoleLaw{d.ctl, d.plant, sc.number("controller.eps")};
   loop.sampled = cfg.mode == sim::Mode::Sampled;
-  loop.reach_eps = sc.number("controller.eps");
   const double th0 = sc.number("initial.theta"), v0 = sc.number("initial.v");
   const CartPoleLoop::State x0 = {sc.number("initial.p"), th0,
-                                  loop.d.plant.l * sc.number("initial.theta_dot") + std::cos(th0) * v0, v0};
+                                  d.plant.l * sc.number("initial.theta_dot") + std::cos(th0) * v0, v0};
   CaseRun r;
   r.result = sim::simulate(loop, x0, cfg);
-  const double sigma0 = std::abs(loop.d.ctl.sigma(CartPoleLoop::vec(x0))(0));
+  const double sigma0 = std::abs(d.ctl.sigma(Vecd<4>(x0[0], x0[1], x0[2], x0[3]))(0));
   auto& m = r.metrics;
-  m["K"] = {loop.d.ctl.sigma.K(0), loop.d.ctl.sigma.K(1), loop.d.ctl.sigma.K(2)};
+  m["K"] = {d.ctl.sigma.K(0), d.ctl.sigma.K(1), d.ctl.sigma.K(2)};
   m["sigma0_norm"] = sigma0;
-  m["reaching_bound"] = sigma0 / loop.d.ctl.eta(0);  // ||sigma(0)||/eta (5.32)
+  m["reaching_bound"] = sigma0 / d.ctl.eta(0);  // ||sigma(0)||/eta (5.32)
   m["in_domain"] = r.result.reason != sim::StopReason::LeftDomain;
   if (r.result.rows) {
     m["max_abs_u"] = max_abs(r.result, {"u"});
