@@ -166,6 +166,15 @@ SystemDef dc_motor_system() {
     rep.conditions.push_back(c2);
     return rep;
   };
+  d.figures_for = [](const Scenario& sc) {
+    const std::string kind = sc.text("setpoint.kind");
+    return std::vector<FigureSpec>{
+        {fmt::format("fig5_8_motor_{}.png", kind), fmt::format("Fig. 5.8: motor speed loop, {} set-point", kind),
+         {{{"w_set", "w_m"}, "speed (rad/s)", "t", "t (s)", {"set-point", "$\\omega_m$ (5.62)"}, {"k--", "-"}},
+          {{"u_v"}, "voltage (V)", "t", "t (s)", {"$u_v$"}},
+          {{"i_m"}, "current (A)", "t", "t (s)", {"$i_m$"}}}},
+    };
+  };
   return d;
 }
 

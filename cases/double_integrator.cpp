@@ -1,6 +1,8 @@
 // Double integrator, (3.12)-(3.14), (3.44)-(3.45): spec/cases.md section 1.
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "double_integrator_loop.hpp"
 #include "registry.hpp"
 #include "switching_from.hpp"
@@ -62,6 +64,17 @@ SystemDef double_integrator_system() {
     m["max_abs_u"] = r.rows ? max_abs(r, {"u"}) : 0.0;
     m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
     return run;
+  };
+  d.figures_for = [](const Scenario& sc) {
+    const double c = sc.number("controller.c");
+    FigurePanel phase{{"x2"}, "$x_2$", "x1", "$x_1$", {"trajectory"}};
+    phase.start_markers = true;
+    phase.lines = {FigureLine{-c, 0.0, fmt::format("sliding line $x_2 = -{:g} x_1$", c), "k--"}};  // sigma = 0 (3.14)
+    return std::vector<FigureSpec>{
+        {"fig3_5_time.png", "Fig. 3.5: time response, (3.13) with (3.14)",
+         {{{"x1", "x2"}, "state", "t", "t (s)", {"$x_1$", "$x_2$"}}, {{"u"}, "u"}}},
+        {"fig3_6_phase.png", "Fig. 3.6: phase portrait", {phase}},
+    };
   };
   return d;
 }

@@ -155,14 +155,21 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
   }
   m["system"] = sc.system;
   m["parameters"] = sc.parameters_json();
-  if (!d->figures.empty()) {  // for the generic plotter
+  const std::vector<FigureSpec> declared = d->figures_for ? d->figures_for(sc) : d->figures;
+  if (!declared.empty()) {  // for the generic plotter
     nlohmann::json figs = nlohmann::json::array();
-    for (const auto& f : d->figures) {
+    for (const auto& f : declared) {
       nlohmann::json panels = nlohmann::json::array();
       for (const auto& p : f.panels) {
         nlohmann::json panel = {{"x", p.x}, {"y", p.y}, {"xlabel", p.xlabel}, {"ylabel", p.ylabel}};
-        if (!p.labels.empty()) panel["labels"] = p.labels;  // optional: the plotter defaults to the column names
-        if (!p.styles.empty()) panel["styles"] = p.styles;  // and to solid lines
+        // the optional fields only when set: the plotter has defaults for them
+        if (!p.labels.empty()) panel["labels"] = p.labels;
+        if (!p.styles.empty()) panel["styles"] = p.styles;
+        if (!p.xs.empty()) panel["xs"] = p.xs;
+        if (p.equal_aspect) panel["equal_aspect"] = true;
+        if (p.start_markers) panel["start_markers"] = true;
+        for (const auto& l : p.lines)
+          panel["lines"].push_back({{"slope", l.slope}, {"intercept", l.intercept}, {"label", l.label}, {"style", l.style}});
         panels.push_back(panel);
       }
       figs.push_back({{"file", f.file}, {"title", f.title}, {"panels", panels}});
@@ -288,6 +295,14 @@ void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const s
                             : settle ? nlohmann::json(*settle) : nlohmann::json(0.0);
   m["final_state_norm"] = xn.back();
   m["max_abs_u"] = max_abs(r, u_cols);
+}
+
+FigurePanel robot_xy_panel(const std::string& reference_label, const std::string& robot_label) {
+  FigurePanel p{{"qry", "qy"}, "y (m)", "qrx", "x (m)", {reference_label, robot_label}, {"k--", "-"}};
+  p.xs = {"qrx", "qx"};
+  p.equal_aspect = true;
+  p.start_markers = true;
+  return p;
 }
 
 void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r) {

@@ -29,6 +29,13 @@ struct CaseRun {
 /// for i = 1, 2, ... while the column exists (so a platoon with any number of
 /// recorded vehicles needs one declaration), and all series of one i share
 /// a colour (a gap and its safe distance, say).
+/// A straight line y = slope x + intercept drawn across a panel (a sliding
+/// line in a phase plane, say).
+struct FigureLine {
+  double slope = 0.0, intercept = 0.0;
+  std::string label;
+  std::string style = "k--";
+};
 struct FigurePanel {
   std::vector<std::string> y;  // columns, e.g. "CA{i}"
   std::string ylabel;          // with units, e.g. "theta (rad)"
@@ -36,6 +43,12 @@ struct FigurePanel {
   std::string xlabel = "t (s)";
   std::vector<std::string> labels = {};  // legend per column, TeX allowed (default: the column names)
   std::vector<std::string> styles = {};  // matplotlib line style per column, e.g. "--" (default: solid)
+  /// The x column per y column (default: all against `x`): an x-y plane with
+  /// a path and its reference, qy against qx and qry against qrx.
+  std::vector<std::string> xs = {};
+  bool equal_aspect = false;           // the same scale on both axes (x-y planes)
+  bool start_markers = false;          // mark each path's first point
+  std::vector<FigureLine> lines = {};  // straight lines across the panel
 };
 struct FigureSpec {
   std::string file;   // e.g. "cart_pole_states.png"
@@ -54,9 +67,12 @@ struct SystemDef {
   /// state); empty when the case reports final_state_norm itself.
   std::vector<std::string> error_columns;
   std::function<CaseRun(const Scenario&, const Progress&)> run;
-  /// Figures drawn by the generic plotter. Empty: the system has its own
-  /// plot function in tools/plot_case.py (the thesis cases, not yet migrated).
+  /// Figures drawn by the generic plotter (tools/plot_case.py, which has no
+  /// per-case code): fixed, or, when `figures_for` is set, chosen by the
+  /// scenario (the thesis numbers the chapter-5 figures by the reference
+  /// curve; a sliding line's slope is a parameter).
   std::vector<FigureSpec> figures;
+  std::function<std::vector<FigureSpec>(const Scenario&)> figures_for;
   /// The design checks of `smc verify` (empty: the system has none yet).
   std::function<VerifyReport(const Scenario&)> verify;
 };
@@ -104,6 +120,9 @@ sim::SimConfig sim_config(const Scenario& sc);
 design::SamplingOptions sampling_options(const Scenario& sc);
 /// Switching-law choice names.
 std::vector<std::string> switching_choices();
+/// The robot cases' x-y plane: the path q and the reference q_r (dashed),
+/// each against its own x, equal axes, both starts marked.
+FigurePanel robot_xy_panel(const std::string& reference_label, const std::string& robot_label);
 /// Position-error metrics of the robot cases (spec/conventions.md).
 void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r);
 /// settling_time_2pct (last grid time with ||x|| > 0.02 ||x(0)||, from the

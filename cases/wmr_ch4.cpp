@@ -148,6 +148,28 @@ VerifyReport verify_ch4(const Scenario& sc) {
   return rep;
 }
 
+/// Figures 4.11-4.13 (the hardware loop adds the wheel speeds and voltages to 4.13).
+std::vector<FigureSpec> ch4_figures(bool hardware) {
+  std::vector<FigurePanel> vel = {
+      {{"v"}, "v (m/s)", "t", "t (s)", {"v commanded (4.14)"}},
+      {{"omega"}, "$\\omega$ (rad/s)", "t", "t (s)", {"$\\omega$ commanded (4.14)"}},
+  };
+  if (hardware) {
+    vel[0] = {{"v", "v_actual"}, "v (m/s)", "t", "t (s)", {"v commanded (4.14)", "v of the wheels (4.3)"}};
+    vel[1] = {{"omega", "omega_actual"}, "$\\omega$ (rad/s)", "t", "t (s)",
+              {"$\\omega$ commanded (4.14)", "$\\omega$ of the wheels (4.3)"}};
+    vel.push_back({{"wR", "wL", "wR_set", "wL_set"}, "motor (rev/s)", "t", "t (s)",
+                   {"$w_R$", "$w_L$", "$w_R^*$", "$w_L^*$"}, {"-", "-", "--", "--"}});
+    vel.push_back({{"uR", "uL"}, "voltage (V)", "t", "t (s)", {"$u_R$", "$u_L$"}});
+  }
+  return {
+      {"fig4_11_errors.png", "Fig. 4.11: tracking errors (4.5)",
+       {{{"xe"}, "$x_e$ (m)"}, {{"ye"}, "$y_e$ (m)"}, {{"thetae"}, "$\\theta_e$ (rad)"}}},
+      {"fig4_12_xy.png", "Fig. 4.12: x-y plane", {robot_xy_panel("reference $q_r$", "robot $q$")}},
+      {"fig4_13_velocities.png", "Fig. 4.13: velocities", vel},
+  };
+}
+
 }  // namespace
 
 SystemDef wmr_ch4_system() {
@@ -170,6 +192,7 @@ SystemDef wmr_ch4_system() {
     return run;
   };
   d.verify = verify_ch4;
+  d.figures = ch4_figures(false);
   return d;
 }
 
@@ -230,6 +253,7 @@ SystemDef wmr_ch4_hw_system() {
     return run;
   };
   d.verify = verify_ch4;
+  d.figures = ch4_figures(true);
   return d;
 }
 

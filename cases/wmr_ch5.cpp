@@ -1,6 +1,7 @@
 // Chapter 5 robot tracking in the generalised regular form, (5.33)-(5.56):
 // spec/cases.md section 3.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -287,6 +288,32 @@ auto with_curve(const Scenario& sc, F&& f) {
   return f(ExperimentCurve{});
 }
 
+/// The thesis numbers the chapter-5 figures by the reference curve: an x-y
+/// plane, the errors (5.35) and the controls, per figure set of the curve.
+std::vector<FigureSpec> ch5_figures(const Scenario& sc) {
+  const std::string c = sc.text("reference.curve");
+  std::vector<std::array<const char*, 3>> sets;  // (x-y, errors, controls) figure numbers
+  if (c == "lemniscate") sets = {{"5.1", "5.2", "5.3"}};
+  else if (c == "corner") sets = {{"5.4", "5.5", "5.6"}, {"5.12", "5.13", "5.14"}};
+  else sets = {{"5.9", "5.10", "5.11"}};
+  const auto file = [](const char* no, const char* what) {
+    std::string n = no;
+    std::replace(n.begin(), n.end(), '.', '_');
+    return fmt::format("fig{}_{}.png", n, what);
+  };
+  std::vector<FigureSpec> f;
+  for (const auto& [xy, err, u] : sets) {
+    f.push_back({file(xy, "xy"), fmt::format("Fig. {}: x-y plane", xy),
+                 {robot_xy_panel("reference $q_r$ (5.34)", "robot $q$ (5.33)")}});
+    f.push_back({file(err, "errors"), fmt::format("Fig. {}: tracking errors (5.35)", err),
+                 {{{"x1"}, "$x_1$ (m)"}, {{"x21"}, "$x_{21}$ (m)"}, {{"x22"}, "$x_{22}$ (rad)"}}});
+    f.push_back({file(u, "controls"), fmt::format("Fig. {}: control (v, omega)", u),
+                 {{{"v", "vr"}, "v (m/s)", "t", "t (s)", {"v (5.56)", "$v_r$"}, {"-", "k--"}},
+                  {{"omega", "omegar"}, "$\\omega$ (rad/s)", "t", "t (s)", {"$\\omega$ (5.56)", "$\\omega_r$"}, {"-", "k--"}}}});
+  }
+  return f;
+}
+
 }  // namespace
 
 SystemDef wmr_ch5_system() {
@@ -300,6 +327,7 @@ SystemDef wmr_ch5_system() {
   d.verify = [](const Scenario& sc) {
     return with_curve(sc, [&](const auto& curve) { return verify_curve(sc, curve); });
   };
+  d.figures_for = ch5_figures;
   return d;
 }
 

@@ -143,6 +143,37 @@ TEST(Cli, Chapter6FiguresAreDeclaredAndDrawnPerRecordedVehicle) {
   for (const char* f : {"fig6_1_states.png", "fig6_2_inputs.png"}) EXPECT_GT(fs::file_size(c / "figures" / f), 10000u) << f;
 }
 
+TEST(Cli, EveryCaseDeclaresItsThesisFiguresAndTheGenericPlotterDrawsThem) {
+  // chapters 3-5 too: the figure numbers follow the scenario (the reference
+  // curve, the set-point kind); the plotter has no per-case function left
+  const std::vector<std::pair<std::string, std::vector<std::string>>> want = {
+      {"double-integrator-bl", {"fig3_5_time.png", "fig3_6_phase.png"}},
+      {"wmr-ch4-circle-hw", {"fig4_11_errors.png", "fig4_12_xy.png", "fig4_13_velocities.png"}},
+      {"wmr-ch5-lemniscate-nominal", {"fig5_1_xy.png", "fig5_2_errors.png", "fig5_3_controls.png"}},
+      {"wmr-ch5-corner-uncertain",
+       {"fig5_4_xy.png", "fig5_5_errors.png", "fig5_6_controls.png", "fig5_12_xy.png", "fig5_13_errors.png",
+        "fig5_14_controls.png"}},
+      {"wmr-ch5-experiment-nominal", {"fig5_9_xy.png", "fig5_10_errors.png", "fig5_11_controls.png"}},
+      {"dc-motor-ch5-sine", {"fig5_8_motor_sine.png"}},
+  };
+  for (const auto& [name, files] : want) {
+    const fs::path out = tmpdir("figs-" + name);
+    const auto r = smc("run " + name + " --set sim.T=2 --out " + out.string());
+    ASSERT_EQ(r.code, 0) << name << ": " << r.out;
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(out / "figures")) n += e.path().extension() == ".png";
+    EXPECT_EQ(n, files.size()) << name;
+    for (const auto& f : files) {
+      ASSERT_TRUE(fs::exists(out / "figures" / f)) << name << ": " << f;
+      EXPECT_GT(fs::file_size(out / "figures" / f), 10000u) << name << ": " << f;
+    }
+  }
+  std::ifstream py(std::string(SMC_SOURCE_DIR) + "/tools/plot_case.py");
+  const std::string script((std::istreambuf_iterator<char>(py)), std::istreambuf_iterator<char>());
+  for (const char* f : {"def wmr", "def dc_motor", "def double_integrator", "PLOTS", "def xy_figure"})
+    EXPECT_EQ(script.find(f), std::string::npos) << f;
+}
+
 TEST(Cli, TheExampleSystemRunsWithDeclaredFiguresAndVerifies) {
   const fs::path out = tmpdir("cartpole");
   auto r = smc("run cart-pole --set sim.T=3 --out " + out.string());
