@@ -8,6 +8,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "registry.hpp"
+#include "smc/sim/feedback_loop.hpp"
 #include "smc/control/pi_speed.hpp"
 #include "smc/model/dc_motor_ch5.hpp"
 
@@ -23,35 +24,35 @@ struct Setpoint {
   }
 };
 
-struct MotorLoop {
-  using State = std::array<double, 2>;  // (w_m rad/s, i_m A)
+/// The plant part: the motor (5.62) with its current.
+struct MotorPlant {
+  static constexpr int nx = 2, nu = 1;  // (w_m rad/s, i_m A); u_v V
   DcMotorWithCurrent motor{};
+  void derivative(double, const double* s, const double* u, double* ds) const {
+    const Vecd<2> d = motor.derivative(Vecd<2>(s[0], s[1]), u[0]);  // (5.62)
+    ds[0] = d(0);
+    ds[1] = d(1);
+  }
+};
+/// The controller part: the discrete PI on the measured speed y = w_m (5.63).
+struct MotorPI {
   DiscretePI pi{};
   Setpoint w_set{};
   double tol = 0.1;  // reaching test |e| <= tol
-  double u = 0.0, held_set = 0.0;
-
-  std::vector<std::string> columns() const { return {"t", "w_m", "i_m", "u_v", "w_set", "error"}; }
-  void derivative(double, const State& s, State& ds) const {
-    const Vecd<2> d = motor.derivative(Vecd<2>(s[0], s[1]), u);  // (5.62)
-    ds = {d(0), d(1)};
-  }
-  sim::LoopStatus sample(double t, const State& s) {
-    held_set = w_set(t);
-    u = pi.step(held_set, s[0]);  // discrete PI on the measured speed y = w_m (5.63)
+  sim::LoopStatus step(double t, const double* s, double* u) {
+    u[0] = pi.step(w_set(t), s[0]);
     return {};
   }
-  sim::LoopStatus check(double, const State&) const { return {}; }
-  bool reached(double t, const State& s) const { return std::abs(w_set(t) - s[0]) <= tol; }
-  void record(double t, const State& s, double* row) const {
-    row[0] = t;
-    row[1] = s[0];
-    row[2] = s[1];
-    row[3] = u;
-    row[4] = w_set(t);
-    row[5] = w_set(t) - s[0];
+  bool reached(double t, const double* s) const { return std::abs(w_set(t) - s[0]) <= tol; }
+};
+struct MotorSignals {
+  std::vector<std::string> columns() const { return {"t", "w_m", "i_m", "u_v", "w_set", "error"}; }
+  void record(const MotorPlant&, const MotorPI& c, double t, const double* s, const double* u, double* row) const {
+    const double vals[] = {t, s[0], s[1], u[0], c.w_set(t), c.w_set(t) - s[0]};
+    for (int k = 0; k < 6; ++k) row[k] = vals[k];
   }
 };
+using MotorLoop = sim::FeedbackLoop<MotorPlant, MotorPI, MotorSignals>;
 
 DcMotorWithCurrent motor_of(const Scenario& sc) {
   return DcMotorWithCurrent{sc.number("motor.J"), sc.number("motor.L"), sc.number("motor.Kt"),
@@ -91,11 +92,12 @@ SystemDef dc_motor_system() {
       throw InputError(fmt::format("{}: sim.mode = {}: the PI speed loop is discrete, use sim.mode = sampled",
                                    sc.values.at("sim.mode").where, sc.text("sim.mode")));
     MotorLoop loop;
-    loop.motor = motor_of(sc);
-    loop.pi = DiscretePI{sc.number("pi.Kp"), sc.number("pi.Ki"), cfg.Ts, sc.number("pi.u_max"), 0.0};
-    loop.w_set = Setpoint{sc.text("setpoint.kind") == "sine", sc.number("setpoint.value"),
+    loop.plant.motor = motor_of(sc);
+    MotorPI& c = loop.controller;
+    c.pi = DiscretePI{sc.number("pi.Kp"), sc.number("pi.Ki"), cfg.Ts, sc.number("pi.u_max"), 0.0};
+    c.w_set = Setpoint{sc.text("setpoint.kind") == "sine", sc.number("setpoint.value"),
                           sc.number("setpoint.amplitude"), sc.number("setpoint.frequency")};
-    loop.tol = sc.number("setpoint.tolerance");
+    c.tol = sc.number("setpoint.tolerance");
     CaseRun run;
     run.result = sim::simulate(loop, {0.0, 0.0}, cfg);
     const auto& r = run.result;

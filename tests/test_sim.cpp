@@ -425,3 +425,37 @@ TEST(FeedbackLoop, ThePlantsDomainEndsTheRunWithItsName) {
   EXPECT_NE(r.message.find("|x1| < bound"), std::string::npos) << r.message;
   EXPECT_NEAR(std::abs(r.at(r.rows - 1, 1)), 2.0, 0.05);
 }
+
+namespace {
+/// A discrete law with memory: u_k = -x1(t_k) - 0.1 k (k counts the samples).
+struct CountingLaw {
+  int calls = 0;
+  LoopStatus step(double, const double* x, double* u) {
+    u[0] = -x[0] - 0.1 * calls++;
+    return {};
+  }
+  bool reached(double, const double*) const { return false; }
+};
+using DiscreteLoop = sim::FeedbackLoop<DiPlant, CountingLaw, DiSignals>;
+}  // namespace
+
+static_assert(DiscreteLoop::discrete);
+static_assert(sim::ScalarGenericLoop<DiscreteLoop>, "between samples only the plant is differentiated");
+
+TEST(FeedbackLoop, ADiscreteLawWithMemoryStepsOncePerSampleAndIsHeld) {
+  DiscreteLoop loop;
+  EXPECT_TRUE(loop.sampled);  // a discrete law is sampled by construction
+  sim::SimConfig c;
+  c.mode = sim::Mode::Sampled;
+  c.Ts = 0.1;
+  c.T = 1.0;
+  c.output_dt = 0.05;
+  const auto r = sim::simulate(loop, {1.0, 0.0}, c);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(loop.controller.calls, r.samples);
+  for (std::size_t k = 0; 2 * k + 1 < r.rows; ++k) {
+    const double u = -r.at(2 * k, 1) - 0.1 * static_cast<double>(k);
+    EXPECT_NEAR(r.at(2 * k, 3), u, 1e-12) << k;
+    EXPECT_NEAR(r.at(2 * k + 1, 3), u, 1e-12) << k;
+  }
+}

@@ -14,6 +14,8 @@
 //   Controller  template <class S> LoopStatus control(double t, const S* x, S* u) const;
 //               (Completed = valid; otherwise it also writes the u to apply)
 //               bool reached(double t, const double* x) const             (the case's reaching test)
+//               or, for a discrete law with memory (a PI's integrator), instead of control:
+//               LoopStatus step(double t, const double* x, double* u)     (one sample; sampled mode only)
 //   Signals     std::vector<std::string> columns() const;
 //               void record(const Plant&, const Controller&, double t, const double* x,
 //                           const double* u, double* row) const;
@@ -46,6 +48,12 @@ concept LoopControllerFor = requires(const C& c, double t, const S* x, S* u, con
   { c.control(t, x, u) } -> std::same_as<LoopStatus>;
   { c.reached(t, xd) } -> std::convertible_to<bool>;
 };
+/// A discrete controller: one sample at a time, with its own memory.
+template <class C>
+concept DiscreteLoopController = requires(C& c, const C& cc, double t, const double* x, double* u) {
+  { c.step(t, x, u) } -> std::same_as<LoopStatus>;
+  { cc.reached(t, x) } -> std::convertible_to<bool>;
+};
 template <class P>
 concept PlantWithDomain = requires(const P& p, double t, const double* x) {
   { p.check(t, x) } -> std::same_as<LoopStatus>;
@@ -58,10 +66,12 @@ concept LoopSignals = requires(const O& o, const P& p, const C& c, double t, con
 };
 
 template <class Plant, class Controller, class Signals>
-  requires LoopPlantFor<Plant, double> && LoopControllerFor<Controller, double> &&
+  requires LoopPlantFor<Plant, double> &&
+           (LoopControllerFor<Controller, double> || DiscreteLoopController<Controller>) &&
            LoopSignals<Signals, Plant, Controller>
 class FeedbackLoop {
  public:
+  static constexpr bool discrete = DiscreteLoopController<Controller>;
   static constexpr int nx = Plant::nx;
   static constexpr int nu = Plant::nu;
   using State = std::array<double, static_cast<std::size_t>(nx)>;
@@ -69,11 +79,12 @@ class FeedbackLoop {
   Plant plant{};
   Controller controller{};
   Signals signals{};
-  bool sampled = false;  // sim.mode = sampled: u held between samples (zero-order hold)
+  bool sampled = discrete;  // sim.mode = sampled: u held between samples (zero-order hold)
 
-  /// The closed-loop right-hand side on any scalar the parts accept.
+  /// The closed-loop right-hand side on any scalar the parts accept (a
+  /// discrete law only holds: then the plant alone must accept it).
   template <class S>
-    requires LoopPlantFor<Plant, S> && LoopControllerFor<Controller, S>
+    requires LoopPlantFor<Plant, S> && (discrete || LoopControllerFor<Controller, S>)
   void closed_loop(double t, const S* x, S* dx) const {
     rhs<S>(t, x, dx);
   }
@@ -81,16 +92,25 @@ class FeedbackLoop {
   std::vector<std::string> columns() const { return signals.columns(); }
   void derivative(double t, const State& x, State& dx) const { rhs<double>(t, x.data(), dx.data()); }
   /// Sampled mode: the law at t_k from x(t_k), held until t_{k+1}.
-  LoopStatus sample(double t, const State& x) { return controller.control(t, x.data(), u_held_.data()); }
+  LoopStatus sample(double t, const State& x) {
+    if constexpr (discrete)
+      return controller.step(t, x.data(), u_held_.data());
+    else
+      return controller.control(t, x.data(), u_held_.data());
+  }
   /// The plant's domain, then (continuous mode) the law's own validity.
   LoopStatus check(double t, const State& x) const {
     if constexpr (PlantWithDomain<Plant>) {
       const LoopStatus st = plant.check(t, x.data());
       if (!st.ok()) return st;
     }
-    if (sampled) return {};
-    std::array<double, static_cast<std::size_t>(nu)> u{};
-    return controller.control(t, x.data(), u.data());
+    if constexpr (discrete) {
+      return {};
+    } else {
+      if (sampled) return {};
+      std::array<double, static_cast<std::size_t>(nu)> u{};
+      return controller.control(t, x.data(), u.data());
+    }
   }
   bool reached(double t, const State& x) const { return controller.reached(t, x.data()); }
   void record(double t, const State& x, double* row) const {
@@ -101,10 +121,16 @@ class FeedbackLoop {
   /// The control the plant receives at (t, x).
   template <class S>
   void applied(double t, const S* x, S* u) const {
-    if (sampled)
-      for (int k = 0; k < nu; ++k) u[k] = S(u_held_[static_cast<std::size_t>(k)]);
-    else
-      (void)controller.control(t, x, u);
+    if constexpr (!discrete) {
+      if (!sampled) {
+        (void)controller.control(t, x, u);
+        return;
+      }
+    } else {
+      (void)t;  // a discrete law only holds
+      (void)x;
+    }
+    for (int k = 0; k < nu; ++k) u[k] = S(u_held_[static_cast<std::size_t>(k)]);
   }
   const std::array<double, static_cast<std::size_t>(nu)>& held() const { return u_held_; }
 
