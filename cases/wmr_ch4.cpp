@@ -63,10 +63,10 @@ void initial_pose(const Scenario& sc, State& x) {
   x[5] = sc.number("reference.theta0");
 }
 
-template <class Loop>
-void require_start_in_domain(const Scenario& sc, const Loop& loop, const typename Loop::State& x0) {
-  const Vecd<3> qe = Loop::qe_of(x0);
-  const auto s = loop.validity(0.0, qe);
+template <class State>
+void require_start_in_domain(const Scenario& sc, const WmrCh4Common& c, const State& x0) {
+  const Vecd<3> qe = WmrCh4Common::qe_of(x0);
+  const auto s = c.validity(0.0, qe);
   if (!s.ok())
     throw InputError(fmt::format(
         "{}: the initial error q_e(0) = ({:.4g}, {:.4g}, {:.4g}) is outside the domain: {} "
@@ -181,14 +181,15 @@ SystemDef wmr_ch4_system() {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;
     WmrCh4KinematicLoop loop;
-    configure_common(sc, loop);
+    configure_common(sc, loop.controller);
+    loop.plant.ref = loop.controller.ref;
     loop.sampled = cfg.mode == sim::Mode::Sampled;
     WmrCh4KinematicLoop::State x0{};
     initial_pose(sc, x0);
-    require_start_in_domain(sc, loop, x0);
+    require_start_in_domain(sc, loop.controller, x0);
     CaseRun run;
     run.result = sim::simulate(loop, x0, cfg);
-    robot_metrics(run, loop);
+    robot_metrics(run, loop.controller);
     return run;
   };
   d.verify = verify_ch4;
@@ -229,24 +230,27 @@ SystemDef wmr_ch4_hw_system() {
           "{}: sim.mode = {}: the hardware loop needs sim.mode = sampled (the PI (4.20) is discrete)",
           sc.values.at("sim.mode").where, sc.text("sim.mode")));
     WmrCh4HardwareLoop loop;
-    configure_common(sc, loop);
-    loop.fw.smc = loop.ctl;
-    loop.fw.drive = DifferentialDrive{sc.number("hardware.r"), sc.number("hardware.R")};
-    loop.motor = DcMotor{sc.number("hardware.motor_a"), sc.number("hardware.motor_b")};
-    loop.fw.pi_R = DiscretePI{sc.number("hardware.Kp"), sc.number("hardware.Ki"), cfg.Ts,
+    WmrCh4Firmware& c = loop.controller;
+    configure_common(sc, c);
+    c.fw.smc = c.ctl;
+    c.fw.drive = DifferentialDrive{sc.number("hardware.r"), sc.number("hardware.R")};
+    loop.plant.ref = c.ref;
+    loop.plant.drive = c.fw.drive;  // the robot's geometry as the firmware knows it
+    loop.plant.motor = DcMotor{sc.number("hardware.motor_a"), sc.number("hardware.motor_b")};
+    c.fw.pi_R = DiscretePI{sc.number("hardware.Kp"), sc.number("hardware.Ki"), cfg.Ts,
                               sc.number("hardware.u_max"), 0.0};
-    loop.fw.pi_L = loop.fw.pi_R;
+    c.fw.pi_L = c.fw.pi_R;
     const std::string lim = sc.text("hardware.setpoint_limit");
-    loop.fw.limit.kind = lim == "scale"  ? SetpointLimitKind::Scale
+    c.fw.limit.kind = lim == "scale"  ? SetpointLimitKind::Scale
                          : lim == "clip" ? SetpointLimitKind::Clip
                                          : SetpointLimitKind::None;
-    loop.fw.limit.limit = sc.number("hardware.w_max");
+    c.fw.limit.limit = sc.number("hardware.w_max");
     WmrCh4HardwareLoop::State x0{};
     initial_pose(sc, x0);  // motors at rest: x0[6] = x0[7] = 0
-    require_start_in_domain(sc, loop, x0);
+    require_start_in_domain(sc, c, x0);
     CaseRun run;
     run.result = sim::simulate(loop, x0, cfg);
-    robot_metrics(run, loop);
+    robot_metrics(run, c);
     run.metrics["max_abs_voltage"] = run.result.rows ? max_abs(run.result, {"uR", "uL"}) : 0.0;
     run.metrics["max_abs_wheel_speed_revs"] =
         run.result.rows ? max_abs(run.result, {"wR", "wL"}) : 0.0;

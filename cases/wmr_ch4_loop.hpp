@@ -1,6 +1,7 @@
 // Closed loops of the chapter 4 robot: kinematic (4.2) with the SMC (4.14),
 // and the 100 Hz hardware loop of section 4.4.1 (DC motors (4.19), discrete
-// PI (4.20), wheel mapping (4.3), set-point limit).
+// PI (4.20), wheel mapping (4.3), set-point limit), both put together by
+// sim::FeedbackLoop from a plant part, a controller part and the signals.
 #pragma once
 
 #include <array>
@@ -16,7 +17,7 @@
 #include "smc/model/reference.hpp"
 #include "smc/model/unicycle.hpp"
 #include "smc/model/wmr_error.hpp"
-#include "smc/sim/simulate.hpp"
+#include "smc/sim/feedback_loop.hpp"
 
 namespace smc::cases {
 
@@ -72,84 +73,106 @@ struct WmrCh4Common {
   }
 };
 
-/// Pure kinematics, continuous control: state (q, q_r).
-struct WmrCh4KinematicLoop : WmrCh4Common {
-  using State = std::array<double, 6>;
-  bool sampled = false;
-  Vecd<2> u_held = Vecd<2>::Zero();
-
-  Vecd<2> control(double t, const State& x) {
-    const auto r = ctl.compute(t, qe_of(x), ref.v(t), ref.omega(t));
-    return r.status == ControlStatus::Ok ? r.u : Vecd<2>::Zero();
-  }
-  std::vector<std::string> columns() const { return common_columns(); }
-  void derivative(double t, const State& x, State& dx) {
-    const Vecd<2> u = sampled ? u_held : control(t, x);
-    const Vecd<3> dq = Unicycle{}.G(t, q_of(x)) * u;  // (4.2)
-    const Vecd<3> dqr = ref.derivative(t, qr_of(x));  // (4.4)
-    dx = {dq(0), dq(1), dq(2), dqr(0), dqr(1), dqr(2)};
-  }
-  sim::LoopStatus sample(double t, const State& x) {
-    const auto r = ctl.compute(t, qe_of(x), ref.v(t), ref.omega(t));
-    u_held = r.u;
-    return control_status(r);
-  }
-  sim::LoopStatus check(double t, const State& x) {
-    const Vecd<3> qe = qe_of(x);
-    if (auto s = validity(t, qe); !s.ok()) return s;
-    if (sampled) return {};
-    return control_status(ctl.compute(t, qe, ref.v(t), ref.omega(t)));
-  }
-  bool reached(double t, const State& x) const { return reached_at(t, qe_of(x)); }
-  void record(double t, const State& x, double* row) {
-    fill_common(t, q_of(x), qr_of(x), qe_of(x), sampled ? u_held : control(t, x), row);
+/// The plant of the kinematic loop: the robot (4.2) driven by (v, omega) and
+/// its reference (4.4); state (q, q_r).
+struct WmrCh4Kinematics {
+  static constexpr int nx = 6, nu = 2;
+  ConstantTwistReference ref{};
+  void derivative(double t, const double* x, const double* u, double* dx) const {
+    const Vecd<3> dq = Unicycle{}.G(t, WmrCh4Common::q_of(x)) * Vecd<2>(u[0], u[1]);  // (4.2)
+    const Vecd<3> dqr = ref.derivative(t, WmrCh4Common::qr_of(x));                    // (4.4)
+    for (int k = 0; k < 3; ++k) {
+      dx[k] = dq(k);
+      dx[3 + k] = dqr(k);
+    }
   }
 };
 
-/// The hardware loop of section 4.4.1 at Ts: state (q, q_r, w_mR, w_mL),
-/// motor speeds in rev/s (errata). At each sample the firmware step
-/// WmrCh4Drive runs ((4.14) -> inverse (4.3) -> limit -> PI (4.20)); its
-/// voltages are held until the next sample and drive the motors (4.19).
-struct WmrCh4HardwareLoop : WmrCh4Common {
-  using State = std::array<double, 8>;
-  WmrCh4Drive fw{};  // the code that runs on the robot
-  DcMotor motor{};
-  WmrCh4Drive::Output held{};
+/// The SMC (4.14) as the loop's controller part: its domain (4.8) is checked
+/// in every mode, its status (a singular Lambda) in continuous mode.
+struct WmrCh4Law : WmrCh4Common {
+  sim::LoopStatus control(double t, const double* x, double* u) const {
+    const auto r = ctl.compute(t, qe_of(x), ref.v(t), ref.omega(t));
+    const bool ok = r.status == ControlStatus::Ok;
+    u[0] = ok ? r.u(0) : 0.0;
+    u[1] = ok ? r.u(1) : 0.0;
+    return control_status(r);
+  }
+  sim::LoopStatus check(double t, const double* x) const { return validity(t, qe_of(x)); }
+  bool reached(double t, const double* x) const { return reached_at(t, qe_of(x)); }
+};
 
-  Vecd<2> body_velocity(const State& x) const {
-    return fw.drive.body_velocity(2.0 * kPi * x[6], 2.0 * kPi * x[7]);  // (4.3), wheel rad/s
+struct WmrCh4Signals {
+  std::vector<std::string> columns() const { return WmrCh4Common::common_columns(); }
+  template <class Plant>
+  void record(const Plant&, const WmrCh4Law& c, double t, const double* x, const double* u, double* row) const {
+    c.fill_common(t, c.q_of(x), c.qr_of(x), c.qe_of(x), Vecd<2>(u[0], u[1]), row);
   }
-  std::vector<std::string> columns() const {
-    auto c = common_columns();
-    for (const char* n : {"wR", "wL", "uR", "uL", "v_actual", "omega_actual", "wR_set", "wL_set"})
-      c.emplace_back(n);
-    return c;
+};
+
+/// Pure kinematics, continuous or sampled control.
+using WmrCh4KinematicLoop = sim::FeedbackLoop<WmrCh4Kinematics, WmrCh4Law, WmrCh4Signals>;
+
+/// The plant of the hardware loop of section 4.4.1: the robot driven by its
+/// wheels (4.3), the reference (4.4) and the two DC motors (4.19) driven by
+/// the voltages; state (q, q_r, w_mR, w_mL), motor speeds in rev/s (errata).
+struct WmrCh4Robot {
+  static constexpr int nx = 8, nu = 2;
+  ConstantTwistReference ref{};
+  DifferentialDrive drive{};
+  DcMotor motor{};
+  Vecd<2> body_velocity(const double* x) const {
+    return drive.body_velocity(2.0 * kPi * x[6], 2.0 * kPi * x[7]);  // (4.3), wheel rad/s
   }
-  void derivative(double t, const State& x, State& dx) const {
+  void derivative(double t, const double* x, const double* volts, double* dx) const {
     const Vecd<2> vw = body_velocity(x);
-    const Vecd<3> dq = Unicycle{}.G(t, q_of(x)) * vw;  // (4.2) driven by the wheels
-    const Vecd<3> dqr = ref.derivative(t, qr_of(x));  // (4.4)
-    dx = {dq(0), dq(1), dq(2), dqr(0), dqr(1), dqr(2),
-          motor.derivative(x[6], held.volts(0)),       // (4.19)
-          motor.derivative(x[7], held.volts(1))};
+    const Vecd<3> dq = Unicycle{}.G(t, WmrCh4Common::q_of(x)) * vw;  // (4.2) driven by the wheels
+    const Vecd<3> dqr = ref.derivative(t, WmrCh4Common::qr_of(x));  // (4.4)
+    for (int k = 0; k < 3; ++k) {
+      dx[k] = dq(k);
+      dx[3 + k] = dqr(k);
+    }
+    dx[6] = motor.derivative(x[6], volts[0]);  // (4.19)
+    dx[7] = motor.derivative(x[7], volts[1]);
   }
-  sim::LoopStatus sample(double t, const State& x) {
+};
+
+/// The controller part of the hardware loop: the firmware step WmrCh4Drive
+/// ((4.14) -> inverse (4.3) -> limit -> PI (4.20)), the code that runs on
+/// the robot, once per sample; its voltages are held until the next.
+struct WmrCh4Firmware : WmrCh4Common {
+  WmrCh4Drive fw{};
+  WmrCh4Drive::Output held{};
+  sim::LoopStatus step(double t, const double* x, double* volts) {
     held = fw.step(t, q_of(x), qr_of(x), ref.v(t), ref.omega(t), x[6], x[7]);
+    volts[0] = held.volts(0);
+    volts[1] = held.volts(1);
     if (held.status == ControlStatus::SingularLambda)
       return {sim::StopReason::SingularControl, "Lambda of (4.14) is singular", held.lambda_rcond};
     if (held.status == ControlStatus::NonFinite)
       return {sim::StopReason::NonFinite, "control (4.14) is not finite", 0.0};
     return {};
   }
-  sim::LoopStatus check(double t, const State& x) const { return validity(t, qe_of(x)); }
-  bool reached(double t, const State& x) const { return reached_at(t, qe_of(x)); }
-  void record(double t, const State& x, double* row) const {
-    fill_common(t, q_of(x), qr_of(x), qe_of(x), held.u_cmd, row);
-    const Vecd<2> vw = body_velocity(x);
-    const double extra[] = {x[6], x[7], held.volts(0), held.volts(1), vw(0), vw(1),
-                            held.w_set(0), held.w_set(1)};
+  sim::LoopStatus check(double t, const double* x) const { return validity(t, qe_of(x)); }
+  bool reached(double t, const double* x) const { return reached_at(t, qe_of(x)); }
+};
+
+struct WmrCh4HardwareSignals {
+  std::vector<std::string> columns() const {
+    auto c = WmrCh4Common::common_columns();
+    for (const char* n : {"wR", "wL", "uR", "uL", "v_actual", "omega_actual", "wR_set", "wL_set"}) c.emplace_back(n);
+    return c;
+  }
+  void record(const WmrCh4Robot& p, const WmrCh4Firmware& c, double t, const double* x, const double* volts,
+              double* row) const {
+    const WmrCh4Drive::Output& h = c.held;
+    c.fill_common(t, c.q_of(x), c.qr_of(x), c.qe_of(x), h.u_cmd, row);
+    const Vecd<2> vw = p.body_velocity(x);
+    const double extra[] = {x[6], x[7], volts[0], volts[1], vw(0), vw(1), h.w_set(0), h.w_set(1)};
     for (int i = 0; i < 8; ++i) row[14 + i] = extra[i];
   }
 };
+
+using WmrCh4HardwareLoop = sim::FeedbackLoop<WmrCh4Robot, WmrCh4Firmware, WmrCh4HardwareSignals>;
 
 }  // namespace smc::cases

@@ -16,6 +16,8 @@
 //               bool reached(double t, const double* x) const             (the case's reaching test)
 //               or, for a discrete law with memory (a PI's integrator), instead of control:
 //               LoopStatus step(double t, const double* x, double* u)     (one sample; sampled mode only)
+//               optional: LoopStatus check(double t, const double* x) const   (the region where the
+//               design is valid, e.g. (4.8); checked in every mode, after the plant's domain)
 //   Signals     std::vector<std::string> columns() const;
 //               void record(const Plant&, const Controller&, double t, const double* x,
 //                           const double* u, double* row) const;
@@ -58,6 +60,10 @@ template <class P>
 concept PlantWithDomain = requires(const P& p, double t, const double* x) {
   { p.check(t, x) } -> std::same_as<LoopStatus>;
 };
+template <class C>
+concept ControllerWithDomain = requires(const C& c, double t, const double* x) {
+  { c.check(t, x) } -> std::same_as<LoopStatus>;
+};
 template <class O, class P, class C>
 concept LoopSignals = requires(const O& o, const P& p, const C& c, double t, const double* x, const double* u,
                                double* row) {
@@ -98,10 +104,15 @@ class FeedbackLoop {
     else
       return controller.control(t, x.data(), u_held_.data());
   }
-  /// The plant's domain, then (continuous mode) the law's own validity.
+  /// The plant's domain, the design's region, then (continuous mode) the
+  /// law's own validity.
   LoopStatus check(double t, const State& x) const {
     if constexpr (PlantWithDomain<Plant>) {
       const LoopStatus st = plant.check(t, x.data());
+      if (!st.ok()) return st;
+    }
+    if constexpr (ControllerWithDomain<Controller>) {
+      const LoopStatus st = controller.check(t, x.data());
       if (!st.ok()) return st;
     }
     if constexpr (discrete) {
