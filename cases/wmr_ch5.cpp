@@ -92,21 +92,27 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
   cfg.progress = progress;
   check_alpha(sc);
   WmrCh5Loop<Curve> loop;
-  loop.ref.curve = curve;
-  check_reference_speed(sc, loop.ref, cfg.T, 1e-3);
+  WmrCh5Plant<Curve>& plant = loop.plant;
+  WmrCh5Law<Curve>& law = loop.controller;
+  plant.model.ref.curve = curve;
+  const CurveReference<Curve>& ref = plant.model.ref;
+  check_reference_speed(sc, ref, cfg.T, 1e-3);
   for (double b : curve.breakpoints()) cfg.breakpoints.push_back(b);  // restart at kinks
-  loop.ctl = make_controller(sc);
-  loop.reach_eps = sc.number("controller.eps");
+  law.ctl = make_controller(sc);
+  law.model = plant.model;
+  law.reach_eps = sc.number("controller.eps");
+  plant.delta = law.ctl.delta;  // the realisation is sized by the design model's bounds
+  plant.mu = law.ctl.mu;
   loop.sampled = cfg.mode == sim::Mode::Sampled;
-  loop.unc.enabled = sc.text("uncertainty.enabled") == "on";
-  loop.unc.a1 = sc.number("uncertainty.psi1_gain");
-  loop.unc.a2 = sc.number("uncertainty.psi21_gain");
-  loop.unc.a3 = sc.number("uncertainty.phi_gain");
-  const Vecd<3> qr0 = loop.ref.start_pose(0.0);
+  plant.unc.enabled = sc.text("uncertainty.enabled") == "on";
+  plant.unc.a1 = sc.number("uncertainty.psi1_gain");
+  plant.unc.a2 = sc.number("uncertainty.psi21_gain");
+  plant.unc.a3 = sc.number("uncertainty.phi_gain");
+  const Vecd<3> qr0 = ref.start_pose(0.0);
   typename WmrCh5Loop<Curve>::State x0 = {sc.number("robot.x0"), sc.number("robot.y0"),
                                           sc.number("robot.theta0"), qr0(0), qr0(1), qr0(2)};
   CaseRun run;
-  const Vecd<2> sigma0 = loop.ctl.sigma(WmrCh5Loop<Curve>::x_of(x0));
+  const Vecd<2> sigma0 = law.ctl.sigma(law.x_of(x0.data()));
   run.result = sim::simulate(loop, x0, cfg);
   auto& m = run.metrics;
   const auto& r = run.result;
@@ -131,7 +137,7 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
     m["max_Phi_norm_minus_mu"] = worst_phi;
   }
   m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
-  m["reaching_test"] = fmt::format("||sigma|| <= {}", loop.reach_eps);
+  m["reaching_test"] = fmt::format("||sigma|| <= {}", law.reach_eps);
   return run;
 }
 

@@ -12,7 +12,8 @@
 #include "smc/model/curve_reference.hpp"
 #include "smc/model/unicycle.hpp"
 #include "smc/model/wmr_grf.hpp"
-#include "smc/sim/simulate.hpp"
+#include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/grf_law.hpp"
 
 namespace smc::cases {
 
@@ -40,87 +41,85 @@ struct WmrCh5Uncertainty {
   }
 };
 
+/// The error system (5.36) at t: the reference's v_r(t), omega_r(t).
 template <class Curve>
-struct WmrCh5Loop {
-  using State = std::array<double, 6>;  // (q, q_r)
+struct WmrCh5ModelAt {
   CurveReference<Curve> ref{};
-  WmrGrfController ctl{};
-  WmrCh5Uncertainty unc{};
-  bool sampled = false;
-  Vecd<2> u_held = Vecd<2>::Zero();
-  double reach_eps = 0.01;  // reaching test ||sigma|| <= eps
-
-  static Vecd<3> q_of(const State& s) { return Vecd<3>(s[0], s[1], s[2]); }
-  static Vecd<3> qr_of(const State& s) { return Vecd<3>(s[3], s[4], s[5]); }
-  static Vecd<3> x_of(const State& s) { return grf_coordinates(q_of(s), qr_of(s)); }  // (5.35)
-  WmrGrfErrorSystem model_at(double t) const {
+  WmrGrfErrorSystem operator()(double t) const {
     const CurvePoint cp = ref.at(t);
     return WmrGrfErrorSystem{cp.v, cp.omega};
   }
+};
+/// x = T(q, q_r) of (5.35) from the loop's state (q, q_r).
+struct WmrCh5Coordinates {
+  Vecd<3> operator()(const double* s) const {
+    return grf_coordinates(Vecd<3>(s[0], s[1], s[2]), Vecd<3>(s[3], s[4], s[5]));
+  }
+};
+
+/// The plant part: the robot (5.33) with the matched phi and mismatched psi
+/// of WmrCh5Uncertainty (sized by the bounds delta, mu of the design model),
+/// and its reference (5.34); state (q, q_r).
+template <class Curve>
+struct WmrCh5Plant {
+  static constexpr int nx = 6, nu = 2;
+  WmrCh5ModelAt<Curve> model{};
+  WmrGrfDelta delta{};
+  WmrGrfMu mu{};
+  WmrCh5Uncertainty unc{};
 
   struct Eval {
     WmrGrfErrorSystem model;
     Vecd<3> x;
-    WmrGrfController::Result r;
-    Vecd<2> u;
     double delta, mu;
     WmrCh5Uncertainty::Value w;
   };
-  Eval evaluate(double t, const State& s) const {
+  Eval realise(double t, const double* s) const {
     Eval e;
-    e.model = model_at(t);
-    e.x = x_of(s);
-    e.r = ctl.compute(e.model, t, e.x);  // (5.27)
-    e.u = sampled ? u_held : (e.r.status == ControlStatus::Ok ? e.r.u : Vecd<2>::Zero());
-    e.delta = ctl.delta(e.model, t, e.x);
-    e.mu = ctl.mu(e.model, t, e.x);
+    e.model = model(t);
+    e.x = WmrCh5Coordinates{}(s);
+    e.delta = delta(e.model, t, e.x);
+    e.mu = mu(e.model, t, e.x);
     e.w = unc(t, e.x, e.delta, e.mu);
     return e;
   }
+  void derivative(double t, const double* s, const double* u, double* ds) const {
+    const Eval e = realise(t, s);
+    const Vecd<3> q(s[0], s[1], s[2]);
+    const Vecd<3> psi_q = -grf_rotation(q(2)) * e.w.Psi;                           // (5.39) inverted, T~^{-1} = T~
+    const Vecd<3> dq = Unicycle{}.G(t, q) * (Vecd<2>(u[0], u[1]) + e.w.phi) + psi_q;  // (5.33)
+    const Vecd<3> dqr = Unicycle{}.G(t, Vecd<3>(s[3], s[4], s[5])) * Vecd<2>(e.model.v_r, e.model.omega_r);  // (5.34)
+    for (int k = 0; k < 3; ++k) {
+      ds[k] = dq(k);
+      ds[3 + k] = dqr(k);
+    }
+  }
+};
 
+template <class Curve>
+using WmrCh5Law = sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coordinates>;  // (5.27)
+
+struct WmrCh5Signals {
   std::vector<std::string> columns() const {
     return {"t",      "qx",     "qy",   "theta", "qrx",  "qry",   "thetar", "x1",
             "x21",    "x22",    "v",    "omega", "sigma1", "sigma2", "vr",   "omegar",
             "Psi1",   "Psi21",  "Phi1", "Phi2",  "delta", "mu"};
   }
-  void derivative(double t, const State& s, State& ds) const {
-    const Eval e = evaluate(t, s);
-    const Vecd<3> q = q_of(s);
-    const Vecd<3> psi_q = -grf_rotation(q(2)) * e.w.Psi;             // (5.39) inverted, T~^{-1} = T~
-    const Vecd<3> dq = Unicycle{}.G(t, q) * (e.u + e.w.phi) + psi_q;  // (5.33)
-    const Vecd<3> dqr = Unicycle{}.G(t, qr_of(s)) * Vecd<2>(e.model.v_r, e.model.omega_r);  // (5.34)
-    ds = {dq(0), dq(1), dq(2), dqr(0), dqr(1), dqr(2)};
-  }
-  sim::LoopStatus status_of(const WmrGrfController::Result& r) const {
-    if (r.status == ControlStatus::SingularLambda)
-      return {sim::StopReason::SingularControl, "Gamma_G of (5.12) is singular (Assumption 5.2)",
-              r.lambda_rcond};
-    if (r.status == ControlStatus::NonFinite)
-      return {sim::StopReason::NonFinite, "control (5.27) is not finite", 0.0};
-    return {};
-  }
-  sim::LoopStatus sample(double t, const State& s) {
-    const WmrGrfErrorSystem m = model_at(t);
-    const auto r = ctl.compute(m, t, x_of(s));
-    u_held = r.u;
-    return status_of(r);
-  }
-  sim::LoopStatus check(double t, const State& s) const {
-    if (sampled) return {};
-    return status_of(ctl.compute(model_at(t), t, x_of(s)));
-  }
-  bool reached(double, const State& s) const {
-    return Vecd<2>(ctl.sigma(x_of(s))).norm() <= reach_eps;
-  }
-  void record(double t, const State& s, double* row) const {
-    const Eval e = evaluate(t, s);
-    const Vecd<2> sg = ctl.sigma(e.x);
+  template <class Curve>
+  void record(const WmrCh5Plant<Curve>& p, const WmrCh5Law<Curve>& c, double t, const double* s, const double* u,
+              double* row) const {
+    const auto e = p.realise(t, s);
+    const Vecd<2> sg = c.ctl.sigma(e.x);
     const double vals[] = {t,        s[0],     s[1],     s[2],     s[3],     s[4],
-                           s[5],     e.x(0),   e.x(1),   e.x(2),   e.u(0),   e.u(1),
+                           s[5],     e.x(0),   e.x(1),   e.x(2),   u[0],     u[1],
                            sg(0),    sg(1),    e.model.v_r, e.model.omega_r, e.w.Psi(0), e.w.Psi(1),
                            e.w.Phi(0), e.w.Phi(1), e.delta, e.mu};
     for (int i = 0; i < 22; ++i) row[i] = vals[i];
   }
 };
+
+/// The chapter-5 closed loop, continuous or sampled.
+template <class Curve>
+using WmrCh5Loop = sim::FeedbackLoop<WmrCh5Plant<Curve>, WmrCh5Law<Curve>, WmrCh5Signals>;
 
 }  // namespace smc::cases

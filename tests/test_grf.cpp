@@ -14,6 +14,8 @@
 #include "smc/model/curves.hpp"
 #include "smc/model/wmr_error.hpp"
 #include "smc/model/wmr_grf.hpp"
+#include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/grf_law.hpp"
 #include "smc/sim/simulate.hpp"
 
 using namespace smc;
@@ -287,35 +289,39 @@ struct UserMu {  // |Phi| <= 0.5 + |x2|
 };
 using UserSmc = GrfSmc<UserSystem, UserSigma, UserDelta, UserMu>;
 
-struct UserLoop {
-  using State = std::array<double, 2>;
-  UserSmc ctl;
-  std::vector<std::string> columns() const { return {"t", "x1", "x2", "sigma"}; }
-  void derivative(double t, const State& s, State& ds) const {
+/// The plant part: the model with realisations strictly inside the bounds.
+struct UserPlant {
+  static constexpr int nx = 2, nu = 1;
+  void derivative(double t, const double* s, const double* u, double* ds) const {
     const Vecd<2> x(s[0], s[1]);
-    const auto r = ctl.compute(UserSystem{}, t, x);
     const double Phi = 0.9 * (0.5 + std::abs(x(1))) * std::sin(7 * t);  // within mu
     const double Psi = 0.9 * 0.2 * std::abs(x(0)) * std::cos(3 * t);    // within delta
-    const Vecd<2> d = UserSystem{}.F(t, x) + UserSystem{}.G(t, x) * (r.u(0) + Phi) + Vecd<2>(Psi, 0.0);
-    ds = {d(0), d(1)};
+    const Vecd<2> d = UserSystem{}.F(t, x) + UserSystem{}.G(t, x) * (u[0] + Phi) + Vecd<2>(Psi, 0.0);
+    ds[0] = d(0);
+    ds[1] = d(1);
   }
-  sim::LoopStatus sample(double, const State&) { return {}; }
-  sim::LoopStatus check(double, const State&) const { return {}; }
-  bool reached(double, const State& s) const { return std::abs(s[0] + s[1]) <= 0.011; }
-  void record(double t, const State& s, double* row) const {
+};
+struct UserSignals {
+  std::vector<std::string> columns() const { return {"t", "x1", "x2", "sigma"}; }
+  template <class P, class C>
+  void record(const P&, const C&, double t, const double* s, const double*, double* row) const {
     row[0] = t;
     row[1] = s[0];
     row[2] = s[1];
     row[3] = s[0] + s[1];
   }
 };
+/// The library's parts only: the law (5.27) as sim::GrfLaw, the loop as sim::FeedbackLoop.
+using UserLaw = sim::GrfLaw<UserSmc, UserSystem>;
+using UserLoop = sim::FeedbackLoop<UserPlant, UserLaw, UserSignals>;
 }  // namespace
 
 TEST(UserSystem, GeneralisedRegularFormOutsideTheThesis) {
   static_assert(ControlAffineModel<UserSystem>);
   UserLoop loop;
-  loop.ctl.eta = Vecd<1>(2.0);
-  loop.ctl.law = {SwitchingKind::UnitVectorBoundaryLayer, Vecd<1>(0.001)};
+  loop.controller.ctl.eta = Vecd<1>(2.0);
+  loop.controller.ctl.law = {SwitchingKind::UnitVectorBoundaryLayer, Vecd<1>(0.001)};
+  loop.controller.reach_eps = 0.011;
   sim::SimConfig cfg;
   cfg.T = 10.0;
   cfg.output_dt = 0.01;

@@ -3,6 +3,8 @@
 // GrfSmc on its state directly.
 #pragma once
 
+#include <type_traits>
+
 #include <Eigen/Core>
 
 #include "smc/control/grf_smc.hpp"
@@ -20,24 +22,39 @@ LoopStatus grf_status(const GrfControlResult<NX, NU>& r) {
   return {};
 }
 
-/// `Smc` a GrfSmc<Model, ...>; the model is time-invariant (the law is
-/// evaluated on `model` at every t). Where the law fails, the plant receives
+/// The loop's state is the law's x (the default coordinates).
+template <int NX>
+struct StateIsX {
+  Vecd<NX> operator()(const double* s) const { return Eigen::Map<const Vecd<NX>>(s); }
+};
+
+/// `Smc` a GrfSmc<Model, ...>. `ModelAt` is the model, or a callable t ->
+/// model for a time-varying one (a reference's v_r(t), omega_r(t));
+/// `Coordinates` maps the loop's state to the law's x (the tracking error of
+/// a robot and its reference, say). Where the law fails, the plant receives
 /// u = 0 and the loop stops with the status.
-template <class Smc, class Model>
+template <class Smc, class ModelAt, class Coordinates = StateIsX<Smc::nx>>
 struct GrfLaw {
   static constexpr int nx = Smc::nx, nu = Smc::nu;
   Smc ctl{};
-  Model model{};
+  ModelAt model{};
   double reach_eps = 0.01;  // the reaching test ||sigma|| <= reach_eps
+  Coordinates coordinates{};
 
-  static Vecd<nx> vec(const double* x) { return Eigen::Map<const Vecd<nx>>(x); }
-  LoopStatus control(double t, const double* x, double* u) const {
-    const auto r = ctl.compute(model, t, vec(x));  // (5.27)
+  decltype(auto) model_at(double t) const {
+    if constexpr (std::is_invocable_v<const ModelAt&, double>)
+      return model(t);
+    else
+      return (model);
+  }
+  Vecd<nx> x_of(const double* s) const { return coordinates(s); }
+  LoopStatus control(double t, const double* s, double* u) const {
+    const auto r = ctl.compute(model_at(t), t, x_of(s));  // (5.27)
     const bool ok = r.status == ControlStatus::Ok;
     for (int k = 0; k < nu; ++k) u[k] = ok ? r.u(k) : 0.0;
     return grf_status(r);
   }
-  bool reached(double, const double* x) const { return Vecd<nu>(ctl.sigma(vec(x))).norm() <= reach_eps; }
+  bool reached(double, const double* s) const { return Vecd<nu>(ctl.sigma(x_of(s))).norm() <= reach_eps; }
 };
 
 }  // namespace smc::sim
