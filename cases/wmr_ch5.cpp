@@ -175,25 +175,13 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
   }
   // Lemma 5.1 (5.18)
   {
-    design::Box<3> box{Vecd<3>(-X1, -X21, -X22), Vecd<3>(X1, X21, X22)};
-    Vecd<3> wp = Vecd<3>::Zero();
-    const auto lr = design::check_lemma_5_1<3, 2>(sg.K(), [&](const auto& x) { return sg.phi(x); }, box, 0.0,
-                                                  opt, &wp);
-    ConditionReport c;
-    c.id = "Lemma 5.1";
-    c.equation = "(5.18)";
-    c.statement = "k_i >= eps + sum_j sup |d phi_i/d x2_j| (the Jacobian in x2 the proof (5.19)-(5.20) uses), eps -> 0+";
-    c.verdict = lr.margin > 0.0 ? design::Verdict::Holds : design::Verdict::Fails;
-    c.margin = lr.margin;
-    c.margin_meaning = fmt::format("min_i (k_i - sum_j sup|d phi_i/d x2_j|); worst row i = {}; sup = [[{:.4g}, {:.4g}], [{:.4g}, {:.4g}]]",
-                                   lr.worst_row + 1, lr.sup[0][0], lr.sup[0][1], lr.sup[1][0], lr.sup[1][1]);
-    for (int i = 0; i < 3; ++i) c.worst_point.emplace_back(xx[static_cast<std::size_t>(i)], wp(i));
-    c.evaluations = lr.evaluations;
-    c.thesis_claim = "the design k1 = k2 = 1 is used with Lemma 5.1 (section 5.5.2; (5.45) itself asks k2 > 1)";
-    c.agrees = c.verdict == design::Verdict::Holds;
-    c.note = "sufficient condition only: sigma = 0 gives x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2)) explicitly, so g exists "
-             "(see Definition 5.1's Newton solves) even where (5.18) fails";
-    rep.conditions.push_back(c);
+    design::Condition c = design::lemma51_condition<3, 2>(
+        sg.K(), [&](const auto& x) { return sg.phi(x); },
+        design::Box<3>{Vecd<3>(-X1, -X21, -X22), Vecd<3>(X1, X21, X22)}, opt, xx);
+    rep.conditions.push_back(design::claim(
+        c, "the design k1 = k2 = 1 is used with Lemma 5.1 (section 5.5.2; (5.45) itself asks k2 > 1)", true,
+        "sufficient condition only: sigma = 0 gives x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2)) explicitly, so g exists "
+        "(see Definition 5.1's Newton solves) even where (5.18) fails"));
   }
   // Assumption 5.2
   {
@@ -203,7 +191,7 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
         "Assumption 5.2", "(5.12)", "Gamma_G(t, x) = (d sigma/dx) G(t, x) nonsingular", res, txx,
         "smallest singular value of Gamma_G", "holds: (5.48) is nonsingular when k2 >= 1", true));
   }
-  // Theorem 5.1 (5.25) with w of (5.55)
+  // Theorem 5.1 (5.25) with w of (5.55), positive and nondecreasing
   {
     const double k2 = sg.k2, c = sg.c;
     auto arg = [&](double r) { return r / (k2 * std::sqrt(c + r * r)); };
@@ -211,23 +199,9 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
       const double s = std::sin(arg(r));
       return (Vm * s - std::sqrt(alpha) * s * s) * r;  // (5.55)
     };
-    const auto res = design::check_theorem_5_1(w, 1e-3, sc.number("verify.r_max"), opt);
-    // w must also be nondecreasing
-    double worst_inc = INFINITY;
-    for (int i = 0; i < 2000; ++i) {
-      const double r0 = 1e-3 + (sc.number("verify.r_max") - 1e-3) * i / 2000.0;
-      const double r1 = 1e-3 + (sc.number("verify.r_max") - 1e-3) * (i + 1) / 2000.0;
-      worst_inc = std::min(worst_inc, w(r1) - w(r0));
-    }
-    auto rr = make_report("Theorem 5.1", "(5.25)", "w(r) > 0 on [1e-3, r_max], w of (5.55)", res, {"r"},
-                          "min w(r)", "holds: w of (5.55) is positive definite", true,
-                          fmt::format("w nondecreasing on the range: {} (min increment {:.3g})",
-                                      worst_inc >= 0.0 ? "yes" : "no", worst_inc));
-    if (worst_inc < 0.0) {
-      rr.verdict = design::Verdict::Fails;
-      rr.agrees = false;
-    }
-    rep.conditions.push_back(rr);
+    design::Condition t51 = design::theorem51_condition(w, 1e-3, sc.number("verify.r_max"), opt);
+    t51.statement = "w(r) > 0 on [1e-3, r_max], w of (5.55)";
+    rep.conditions.push_back(design::claim(t51, "holds: w of (5.55) is positive definite", true));
   }
   // The two non-strict inequalities on S share their domain (t, x1) and tolerance;
   // on S, x22 = -a(x1) with a(x1) = x1/(k2 sqrt(c + x1^2)).
@@ -266,21 +240,11 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
   }
   // Classical regular form, section 3.2.4
   {
-    design::Box<4> box{Vecd<4>(0.0, -X1, -X21, -X22), Vecd<4>(T, X1, X21, X22)};
-    design::SamplingOptions o = opt;
-    o.accept = -1e-10;
-    o.reject = -1e-8;
-    const auto res = design::check_over_box<4>(
-        [&](const Vecd<4>& z) {
-          const Vecd<3> x = z.tail<3>();
-          return -design::involutivity(model_at(z(0)), z(0), x).rank_gap;
-        },
-        box, o);
-    rep.conditions.push_back(make_report(
-        "Classical regular form (5.36)", "(3.48)-(3.52)",
-        "span{g1, g2} of G in (5.36) involutive ([g1, g2] in span{g1, g2}), needed for the classical regular form",
-        res, txx, "-sigma_3/sigma_1 of [g1 g2 [g1,g2]] (0 = involutive)",
-        "not involutive: the classical regular form does not exist (chapter 5 introduction)", false,
+    design::Condition c = design::involutivity_condition<3>(
+        model_at, design::Box<4>{Vecd<4>(0.0, -X1, -X21, -X22), Vecd<4>(T, X1, X21, X22)}, opt, txx);
+    c.id = "Classical regular form (5.36)";
+    rep.conditions.push_back(design::claim(
+        c, "not involutive: the classical regular form does not exist (chapter 5 introduction)", false,
         "[g1, g2] = (1, 0, 0) is never in span{g1, g2}: no classical regular form, hence the generalised one"));
   }
   return rep;

@@ -360,3 +360,27 @@ TEST(DcMotorCh5, SpeedLoopTracksAndItsDesignChecksHold) {
   // a PI far too aggressive for 100 Hz is flagged unstable
   EXPECT_FALSE(verify_scenario(load_case("dc-motor-ch5-sine", {"pi.Kp=200"})).all_hold());
 }
+
+TEST(GrfConditions, Theorem51NeedsWPositiveAndNondecreasing) {
+  design::SamplingOptions opt;
+  const auto up = design::theorem51_condition([](double r) { return r; }, 1e-3, 2.0, opt);
+  EXPECT_EQ(up.verdict, design::Verdict::Holds);
+  EXPECT_NE(up.note.find("nondecreasing on the range: yes"), std::string::npos) << up.note;
+  // sin r > 0 on [1e-3, 3] but decreases after pi/2: (5.25) asks a class-K-like w
+  const auto hump = design::theorem51_condition([](double r) { return std::sin(r); }, 1e-3, 3.0, opt);
+  EXPECT_EQ(hump.verdict, design::Verdict::Fails);
+  EXPECT_NE(hump.note.find("nondecreasing on the range: no"), std::string::npos) << hump.note;
+  const auto neg = design::theorem51_condition([](double r) { return r - 1.0; }, 1e-3, 2.0, opt);
+  EXPECT_EQ(neg.verdict, design::Verdict::Fails);
+  EXPECT_NEAR(neg.margin, 1e-3 - 1.0, 1e-9);
+}
+
+TEST(GrfConditions, InvolutivityConditionSeparatesLinearFromUnicycleInputs) {
+  design::SamplingOptions opt;
+  const design::Box<4> box{Vecd<4>(0, -1, -1, -3), Vecd<4>(1, 1, 1, 3)};
+  const auto uni = design::involutivity_condition<3>([](double) { return WmrGrfErrorSystem{0.25, 0.5}; }, box, opt,
+                                                     {"t", "x1", "x21", "x22"});
+  EXPECT_EQ(uni.verdict, design::Verdict::Fails);  // (5.36): [g1, g2] not in span{g1, g2}
+  EXPECT_LT(uni.margin, -0.1);
+  EXPECT_EQ(uni.worst_point.size(), 4u);
+}

@@ -2,14 +2,23 @@
 //   Definition 5.1 (5.11): G1(t, x) = 0 on S, at points x = (x1, g(x1)) found by Newton;
 //   Lemma 5.1 (5.18): k_i >= eps + sum_j sup |d phi_i / d x2_j|;
 //   Assumption 5.2: Gamma_G(t, x) = (d sigma/dx) G nonsingular (smallest singular value);
-//   Theorem 5.1 (5.25): w(r) > 0 on a range of r.
+//   Theorem 5.1 (5.25): w(r) > 0 on a range of r;
+// and, as condition records for `smc verify` (a case adds the thesis's claim):
+//   lemma51_condition, theorem51_condition (w positive and nondecreasing),
+//   involutivity_condition (the classical regular form, (3.48)-(3.52)).
 #pragma once
 
 #include <cmath>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include "smc/core/autodiff.hpp"
 #include "smc/core/norms.hpp"
+#include "smc/design/condition.hpp"
 #include "smc/design/domain_check.hpp"
+#include "smc/design/involutivity.hpp"
 #include "smc/design/surface.hpp"
 
 namespace smc::design {
@@ -121,6 +130,69 @@ CheckResult<1> check_theorem_5_1(const W& w, double r_lo, double r_hi, SamplingO
   opt.reject = 0.0;
   Box<1> box{Vecd<1>(r_lo), Vecd<1>(r_hi)};
   return check_over_box<1>([&](const Vecd<1>& r) { return w(r(0)); }, box, opt);
+}
+
+/// Lemma 5.1 (5.18) over a box in x (coordinates named by `names`), eps -> 0+.
+template <int NX, int NU, class Phi>
+Condition lemma51_condition(const Vecd<NU>& K, const Phi& phi, const Box<NX>& box, const SamplingOptions& opt,
+                            const std::vector<std::string>& names) {
+  Vecd<NX> wp = Vecd<NX>::Zero();
+  const Lemma51Result lr = check_lemma_5_1<NX, NU>(K, phi, box, 0.0, opt, &wp);
+  Condition c;
+  c.id = "Lemma 5.1";
+  c.equation = "(5.18)";
+  c.statement = "k_i >= eps + sum_j sup |d phi_i/d x2_j| (the Jacobian in x2 the proof (5.19)-(5.20) uses), eps -> 0+";
+  c.verdict = lr.margin > 0.0 ? Verdict::Holds : Verdict::Fails;
+  c.margin = lr.margin;
+  std::string sup = "[";
+  for (int i = 0; i < NU; ++i) {
+    sup += i ? ", [" : "[";
+    for (int j = 0; j < NU; ++j) sup += fmt::format("{}{:.4g}", j ? ", " : "", lr.sup[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]);
+    sup += "]";
+  }
+  sup += "]";
+  c.margin_meaning = fmt::format("min_i (k_i - sum_j sup|d phi_i/d x2_j|); worst row i = {}; sup = {}", lr.worst_row + 1, sup);
+  for (int i = 0; i < NX; ++i) c.worst_point.emplace_back(names[static_cast<std::size_t>(i)], wp(i));
+  c.evaluations = lr.evaluations;
+  return c;
+}
+
+/// Theorem 5.1 (5.25): w(r) > 0 on [r_lo, r_hi], and w nondecreasing there
+/// (checked on `steps` increments; a decrease makes the condition fail).
+template <class W>
+Condition theorem51_condition(const W& w, double r_lo, double r_hi, const SamplingOptions& opt, int steps = 2000) {
+  const auto res = check_theorem_5_1(w, r_lo, r_hi, opt);
+  double worst_inc = INFINITY;
+  for (int i = 0; i < steps; ++i) {
+    const double r0 = r_lo + (r_hi - r_lo) * i / static_cast<double>(steps);
+    const double r1 = r_lo + (r_hi - r_lo) * (i + 1) / static_cast<double>(steps);
+    worst_inc = std::min(worst_inc, w(r1) - w(r0));
+  }
+  Condition c = make_report("Theorem 5.1", "(5.25)", fmt::format("w(r) > 0 on [{:g}, r_max]", r_lo), res, {"r"},
+                            "min w(r)", "", true,
+                            fmt::format("w nondecreasing on the range: {} (min increment {:.3g})",
+                                        worst_inc >= 0.0 ? "yes" : "no", worst_inc));
+  if (worst_inc < 0.0) c.verdict = Verdict::Fails;
+  return c;
+}
+
+/// The classical regular form's condition (3.48)-(3.52): span{g_1, ..., g_m}
+/// of G involutive over a box in (t, x); margin -sigma_min/sigma_max of
+/// [G, brackets] (0 = involutive).
+template <int NX, class ModelAt>
+Condition involutivity_condition(const ModelAt& model_at, const Box<1 + NX>& box, SamplingOptions opt,
+                                 const std::vector<std::string>& names) {
+  opt.accept = -1e-10;
+  opt.reject = -1e-8;
+  const auto res = check_over_box<1 + NX>(
+      [&](const Vecd<1 + NX>& z) {
+        const Vecd<NX> x = z.template tail<NX>();
+        return -involutivity(model_at(z(0)), z(0), x).rank_gap;
+      },
+      box, opt);
+  return make_report("Classical regular form", "(3.48)-(3.52)",
+                     "span{g1, g2} of G involutive ([g1, g2] in span{g1, g2}), needed for the classical regular form",
+                     res, names, "-sigma_3/sigma_1 of [g1 g2 [g1,g2]] (0 = involutive)", "", true);
 }
 
 }  // namespace smc::design
