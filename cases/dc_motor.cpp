@@ -59,6 +59,93 @@ DcMotorWithCurrent motor_of(const Scenario& sc) {
                             sc.number("motor.Ke"), sc.number("motor.R"), sc.number("motor.TL")};
 }
 
+/// One run: the PI (5.63) on the motor (5.62), sampled at sim.Ts.
+CaseRun run_motor(const Scenario& sc, const Progress& progress) {
+  sim::SimConfig cfg = sim_config(sc);
+  cfg.progress = progress;
+  if (cfg.mode != sim::Mode::Sampled)
+    throw InputError(fmt::format("{}: sim.mode = {}: the PI speed loop is discrete, use sim.mode = sampled",
+                                 sc.values.at("sim.mode").where, sc.text("sim.mode")));
+  MotorLoop loop;
+  loop.plant.motor = motor_of(sc);
+  MotorPI& c = loop.controller;
+  c.pi = DiscretePI{sc.number("pi.Kp"), sc.number("pi.Ki"), cfg.Ts, sc.number("pi.u_max"), 0.0};
+  c.w_set = Setpoint{sc.text("setpoint.kind") == "sine", sc.number("setpoint.value"),
+                        sc.number("setpoint.amplitude"), sc.number("setpoint.frequency")};
+  c.tol = sc.number("setpoint.tolerance");
+  CaseRun run;
+  run.result = sim::simulate(loop, {0.0, 0.0}, cfg);
+  const auto& r = run.result;
+  auto& m = run.metrics;
+  double s2 = 0.0, mx = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < r.rows; ++i) {
+    if (r.at(i, 0) < 1.0) continue;
+    const double e = r.at(i, 5);
+    s2 += e * e;
+    mx = std::max(mx, std::abs(e));
+    ++n;
+  }
+  m["error_rms_after_1s"] = n ? std::sqrt(s2 / static_cast<double>(n)) : 0.0;
+  m["error_max_after_1s"] = mx;
+  m["max_abs_u"] = r.rows ? max_abs(r, {"u_v"}) : 0.0;
+  m["final_state_norm"] = r.rows ? std::hypot(r.at(r.rows - 1, 1), r.at(r.rows - 1, 2)) : 0.0;
+  m["motor_dc_gain_rad_per_s_per_V"] = 1.0 / sc.number("motor.Ke");
+  m["in_domain"] = true;
+  return run;
+}
+
+/// The checks: the motor's open-loop poles and the sampled loop's spectral radius.
+VerifyReport verify_motor(const Scenario& sc) {
+  const DcMotorWithCurrent mo = motor_of(sc);
+  const double Ts = sc.number("sim.Ts"), Kp = sc.number("pi.Kp"), Ki = sc.number("pi.Ki");
+  VerifyReport rep;
+  rep.domain = "linear loop (PI unsaturated)";
+  // open-loop poles of (5.62)
+  Eigen::EigenSolver<Matd<2, 2>> es(mo.A());
+  const double re_max = es.eigenvalues().real().maxCoeff();
+  ConditionReport c1;
+  c1.id = "Motor model (5.62)";
+  c1.equation = "(5.62)";
+  c1.statement = "the motor is open-loop stable: Re(lambda(A)) < 0";
+  c1.verdict = re_max < 0 ? design::Verdict::Holds : design::Verdict::Fails;
+  c1.margin = -re_max;
+  c1.margin_meaning = fmt::format("-max Re(lambda); poles {:.4g}, {:.4g} 1/s", es.eigenvalues()(0).real(),
+                                  es.eigenvalues()(1).real());
+  c1.thesis_claim = "model matches the measured motor (Fig. 5.7)";
+  c1.agrees = c1.verdict == design::Verdict::Holds;
+  c1.note = fmt::format("printed K_t = {} N m/A and K_e = {} V s/rad differ; in SI they are equal (errata)",
+                        mo.Kt, mo.Ke);
+  rep.conditions.push_back(c1);
+  // sampled closed loop: ZOH-discretised motor + the PI of control/pi_speed.hpp
+  Matd<3, 3> M = Matd<3, 3>::Zero();
+  M.topLeftCorner<2, 2>() = mo.A() * Ts;
+  M.topRightCorner<2, 1>() = mo.B() * Ts;
+  const Matd<3, 3> E = M.exp();
+  const Matd<2, 2> Ad = E.topLeftCorner<2, 2>();
+  const Vecd<2> Bd = E.topRightCorner<2, 1>();
+  // z_k = (w_k, i_k, I_{k-1}); I_k = I_{k-1} + Ts e_k; u_k = Kp e_k + Ki I_k; e_k = -w_k (r = 0)
+  Matd<3, 3> C = Matd<3, 3>::Zero();
+  const Vecd<3> K(-(Kp + Ki * Ts), 0.0, Ki);  // u_k = K z_k
+  C.topLeftCorner<2, 2>() = Ad;
+  C.topRows<2>() += Bd * K.transpose();
+  C(2, 0) = -Ts;
+  C(2, 2) = 1.0;
+  Eigen::EigenSolver<Matd<3, 3>> cs(C);
+  const double rho = cs.eigenvalues().cwiseAbs().maxCoeff();
+  ConditionReport c2;
+  c2.id = "Sampled PI speed loop";
+  c2.equation = "(5.62) + PI at Ts";
+  c2.statement = fmt::format("the ZOH loop at Ts = {} s is Schur stable: max |lambda| < 1", Ts);
+  c2.verdict = rho < 1.0 ? design::Verdict::Holds : design::Verdict::Fails;
+  c2.margin = 1.0 - rho;
+  c2.margin_meaning = "1 - spectral radius of the closed-loop map";
+  c2.thesis_claim = "tracking performance as expected (Fig. 5.8; gains not printed)";
+  c2.agrees = c2.verdict == design::Verdict::Holds;
+  rep.conditions.push_back(c2);
+  return rep;
+}
+
 }  // namespace
 
 SystemDef dc_motor_system() {
@@ -85,89 +172,8 @@ SystemDef dc_motor_system() {
        positive("a tolerance")},
   };
   d.params.insert(d.params.end(), own.begin(), own.end());
-  d.run = [](const Scenario& sc, const Progress& progress) {
-    sim::SimConfig cfg = sim_config(sc);
-    cfg.progress = progress;
-    if (cfg.mode != sim::Mode::Sampled)
-      throw InputError(fmt::format("{}: sim.mode = {}: the PI speed loop is discrete, use sim.mode = sampled",
-                                   sc.values.at("sim.mode").where, sc.text("sim.mode")));
-    MotorLoop loop;
-    loop.plant.motor = motor_of(sc);
-    MotorPI& c = loop.controller;
-    c.pi = DiscretePI{sc.number("pi.Kp"), sc.number("pi.Ki"), cfg.Ts, sc.number("pi.u_max"), 0.0};
-    c.w_set = Setpoint{sc.text("setpoint.kind") == "sine", sc.number("setpoint.value"),
-                          sc.number("setpoint.amplitude"), sc.number("setpoint.frequency")};
-    c.tol = sc.number("setpoint.tolerance");
-    CaseRun run;
-    run.result = sim::simulate(loop, {0.0, 0.0}, cfg);
-    const auto& r = run.result;
-    auto& m = run.metrics;
-    double s2 = 0.0, mx = 0.0;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < r.rows; ++i) {
-      if (r.at(i, 0) < 1.0) continue;
-      const double e = r.at(i, 5);
-      s2 += e * e;
-      mx = std::max(mx, std::abs(e));
-      ++n;
-    }
-    m["error_rms_after_1s"] = n ? std::sqrt(s2 / static_cast<double>(n)) : 0.0;
-    m["error_max_after_1s"] = mx;
-    m["max_abs_u"] = r.rows ? max_abs(r, {"u_v"}) : 0.0;
-    m["final_state_norm"] = r.rows ? std::hypot(r.at(r.rows - 1, 1), r.at(r.rows - 1, 2)) : 0.0;
-    m["motor_dc_gain_rad_per_s_per_V"] = 1.0 / sc.number("motor.Ke");
-    m["in_domain"] = true;
-    return run;
-  };
-  d.verify = [](const Scenario& sc) {
-    const DcMotorWithCurrent mo = motor_of(sc);
-    const double Ts = sc.number("sim.Ts"), Kp = sc.number("pi.Kp"), Ki = sc.number("pi.Ki");
-    VerifyReport rep;
-    rep.domain = "linear loop (PI unsaturated)";
-    // open-loop poles of (5.62)
-    Eigen::EigenSolver<Matd<2, 2>> es(mo.A());
-    const double re_max = es.eigenvalues().real().maxCoeff();
-    ConditionReport c1;
-    c1.id = "Motor model (5.62)";
-    c1.equation = "(5.62)";
-    c1.statement = "the motor is open-loop stable: Re(lambda(A)) < 0";
-    c1.verdict = re_max < 0 ? design::Verdict::Holds : design::Verdict::Fails;
-    c1.margin = -re_max;
-    c1.margin_meaning = fmt::format("-max Re(lambda); poles {:.4g}, {:.4g} 1/s", es.eigenvalues()(0).real(),
-                                    es.eigenvalues()(1).real());
-    c1.thesis_claim = "model matches the measured motor (Fig. 5.7)";
-    c1.agrees = c1.verdict == design::Verdict::Holds;
-    c1.note = fmt::format("printed K_t = {} N m/A and K_e = {} V s/rad differ; in SI they are equal (errata)",
-                          mo.Kt, mo.Ke);
-    rep.conditions.push_back(c1);
-    // sampled closed loop: ZOH-discretised motor + the PI of control/pi_speed.hpp
-    Matd<3, 3> M = Matd<3, 3>::Zero();
-    M.topLeftCorner<2, 2>() = mo.A() * Ts;
-    M.topRightCorner<2, 1>() = mo.B() * Ts;
-    const Matd<3, 3> E = M.exp();
-    const Matd<2, 2> Ad = E.topLeftCorner<2, 2>();
-    const Vecd<2> Bd = E.topRightCorner<2, 1>();
-    // z_k = (w_k, i_k, I_{k-1}); I_k = I_{k-1} + Ts e_k; u_k = Kp e_k + Ki I_k; e_k = -w_k (r = 0)
-    Matd<3, 3> C = Matd<3, 3>::Zero();
-    const Vecd<3> K(-(Kp + Ki * Ts), 0.0, Ki);  // u_k = K z_k
-    C.topLeftCorner<2, 2>() = Ad;
-    C.topRows<2>() += Bd * K.transpose();
-    C(2, 0) = -Ts;
-    C(2, 2) = 1.0;
-    Eigen::EigenSolver<Matd<3, 3>> cs(C);
-    const double rho = cs.eigenvalues().cwiseAbs().maxCoeff();
-    ConditionReport c2;
-    c2.id = "Sampled PI speed loop";
-    c2.equation = "(5.62) + PI at Ts";
-    c2.statement = fmt::format("the ZOH loop at Ts = {} s is Schur stable: max |lambda| < 1", Ts);
-    c2.verdict = rho < 1.0 ? design::Verdict::Holds : design::Verdict::Fails;
-    c2.margin = 1.0 - rho;
-    c2.margin_meaning = "1 - spectral radius of the closed-loop map";
-    c2.thesis_claim = "tracking performance as expected (Fig. 5.8; gains not printed)";
-    c2.agrees = c2.verdict == design::Verdict::Holds;
-    rep.conditions.push_back(c2);
-    return rep;
-  };
+  d.run = run_motor;
+  d.verify = verify_motor;
   d.figures_for = [](const Scenario& sc) {
     const std::string kind = sc.text("setpoint.kind");
     return std::vector<FigureSpec>{
