@@ -167,32 +167,28 @@ nlohmann::json Scenario::parameters_json() const {
   return j;
 }
 
-Scenario load_scenario(const std::string& yaml_text, const std::string& source,
-                       const std::vector<std::string>& overrides,
-                       const std::function<const std::vector<ParamSpec>*(const std::string&)>& schema_of,
-                       const std::vector<std::string>& known_systems) {
-  Scenario sc;
-  sc.source = source;
-  if (yaml_text.size() > kMaxScenarioBytes)
-    throw InputError(fmt::format("{}: the file has {} bytes; a scenario file may have at most {}", source,
-                                 yaml_text.size(), kMaxScenarioBytes));
-  // YAML allows no C0 control characters but tab, LF and CR; yaml-cpp 0.7
-  // can loop forever on some of them (found by the fuzzer), so refuse them here.
-  {
-    int line = 1, col = 1;
-    for (const char ch : yaml_text) {
-      const auto c = static_cast<unsigned char>(ch);
-      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
-        throw InputError(fmt::format("{}:{}:{}: control character 0x{:02x}: a scenario file is text", source, line,
-                                     col, c));
-      if (c == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
+namespace {
+
+/// YAML allows no C0 control characters but tab, LF and CR; yaml-cpp 0.7
+/// can loop forever on some of them (found by the fuzzer), so refuse them here.
+void refuse_control_characters(const std::string& yaml_text, const std::string& source) {
+  int line = 1, col = 1;
+  for (const char ch : yaml_text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
+      throw InputError(fmt::format("{}:{}:{}: control character 0x{:02x}: a scenario file is text", source, line,
+                                   col, c));
+    if (c == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
     }
   }
+}
+
+/// The file's keys flattened to "a.b" with where each was written; aliases refused.
+std::map<std::string, ScenarioValue> parse_flat(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
     {
@@ -208,13 +204,73 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source,
   }
   if (!root.IsMap())
     throw InputError(fmt::format("{}: a scenario file must be a YAML mapping of keys", source));
-
   std::map<std::string, ScenarioValue> flat;
   try {
     flatten(root, "", source, flat);
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}:{}:{}: {}", source, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
+  return flat;
+}
+
+const ParamSpec* spec_in(const std::vector<ParamSpec>& schema, const std::string& key) {
+  for (const auto& p : schema)
+    if (p.key == key) return &p;
+  return nullptr;
+}
+
+/// --set key=value over the file's values; the key must be a parameter of the system.
+void apply_overrides(std::map<std::string, ScenarioValue>& flat, const std::vector<std::string>& overrides,
+                     const std::vector<ParamSpec>& schema, const std::string& system) {
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InputError(fmt::format("--set {}: expected key=value", o));
+    const std::string key = o.substr(0, eq);
+    if (!spec_in(schema, key))
+      throw InputError(fmt::format("--set {}: unknown key '{}' for system '{}'; valid keys:{}", o,
+                                   key, system, join_keys(schema)));
+    flat[key] = ScenarioValue{o.substr(eq + 1), "--set " + o};
+  }
+}
+
+/// One parameter's value against its schema entry (a choice, or a number
+/// passing the entry's check); numbers are stored in sc.numbers.
+void validate(const ParamSpec& p, const ScenarioValue& v, Scenario& sc) {
+  if (p.type == ParamType::Choice) {
+    bool ok = false;
+    for (const auto& c : p.choices) ok = ok || c == v.text;
+    if (!ok) {
+      std::string cs;
+      for (const auto& c : p.choices) cs += (cs.empty() ? "" : ", ") + c;
+      throw InputError(fmt::format("{}: {} = '{}' is not one of: {}", v.where, p.key, v.text, cs));
+    }
+    return;
+  }
+  const auto n = parse_number(v.text);
+  if (!n)
+    throw InputError(fmt::format("{}: {} = '{}' is not a number", v.where, p.key, v.text));
+  if (p.check) {
+    const std::string why = p.check(*n);
+    if (!why.empty())
+      throw InputError(fmt::format("{}: {} = {} {}", v.where, p.key, v.text, why));
+  }
+  sc.numbers[p.key] = *n;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& yaml_text, const std::string& source,
+                       const std::vector<std::string>& overrides,
+                       const std::function<const std::vector<ParamSpec>*(const std::string&)>& schema_of,
+                       const std::vector<std::string>& known_systems) {
+  Scenario sc;
+  sc.source = source;
+  if (yaml_text.size() > kMaxScenarioBytes)
+    throw InputError(fmt::format("{}: the file has {} bytes; a scenario file may have at most {}", source,
+                                 yaml_text.size(), kMaxScenarioBytes));
+  refuse_control_characters(yaml_text, source);
+  std::map<std::string, ScenarioValue> flat = parse_flat(yaml_text, source);
 
   for (const char* k : {"case", "system"}) {
     if (!flat.count(k)) throw InputError(fmt::format("{}: missing key '{}'", source, k));
@@ -230,27 +286,10 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source,
     throw InputError(fmt::format("{}: unknown system '{}'; known systems:{}", flat["system"].where,
                                  sc.system, known));
   }
-  auto spec_of = [&](const std::string& key) -> const ParamSpec* {
-    for (const auto& p : *schema)
-      if (p.key == key) return &p;
-    return nullptr;
-  };
-
-  // Overrides: key=value, key must be a parameter of the system.
-  for (const std::string& o : overrides) {
-    const auto eq = o.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw InputError(fmt::format("--set {}: expected key=value", o));
-    const std::string key = o.substr(0, eq);
-    if (!spec_of(key))
-      throw InputError(fmt::format("--set {}: unknown key '{}' for system '{}'; valid keys:{}", o,
-                                   key, sc.system, join_keys(*schema)));
-    flat[key] = ScenarioValue{o.substr(eq + 1), "--set " + o};
-  }
-
+  apply_overrides(flat, overrides, *schema, sc.system);
   for (const auto& [key, v] : flat) {
     if (kMetaKeys.count(key)) continue;
-    if (!spec_of(key))
+    if (!spec_in(*schema, key))
       throw InputError(fmt::format("{}: unknown key '{}' for system '{}'; valid keys:{}", v.where,
                                    key, sc.system, join_keys(*schema)));
   }
@@ -261,26 +300,7 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source,
         throw InputError(fmt::format("{}: missing key '{}' ({})", source, p.key, p.doc));
       it = flat.emplace(p.key, ScenarioValue{p.default_value, fmt::format("{}: default of {}", source, p.key)}).first;
     }
-    const ScenarioValue& v = it->second;
-    if (p.type == ParamType::Choice) {
-      bool ok = false;
-      for (const auto& c : p.choices) ok = ok || c == v.text;
-      if (!ok) {
-        std::string cs;
-        for (const auto& c : p.choices) cs += (cs.empty() ? "" : ", ") + c;
-        throw InputError(fmt::format("{}: {} = '{}' is not one of: {}", v.where, p.key, v.text, cs));
-      }
-    } else {
-      const auto n = parse_number(v.text);
-      if (!n)
-        throw InputError(fmt::format("{}: {} = '{}' is not a number", v.where, p.key, v.text));
-      if (p.check) {
-        const std::string why = p.check(*n);
-        if (!why.empty())
-          throw InputError(fmt::format("{}: {} = {} {}", v.where, p.key, v.text, why));
-      }
-      sc.numbers[p.key] = *n;
-    }
+    validate(p, it->second, sc);
   }
   for (auto& [k, v] : flat)
     if (!kMetaKeys.count(k)) sc.values[k] = v;
