@@ -64,6 +64,49 @@ struct CartPoleMu {  // ||Phi|| <= mu (5.3)
 };
 using CartPoleSmc = GrfSmc<CartPole, CartPoleSigma, CartPoleDelta, CartPoleMu>;
 
+/// Every key of a cart-pole scenario, with its unit and admissible values
+/// (cases/params.hpp): the schema, the validation and the fields in one place.
+struct CartPoleParams {
+  SimParams sim;
+  double l = 0, g = 0, p0 = 0, theta0 = 0, theta_dot0 = 0, v0 = 0;
+  double pole[3] = {};
+  double eta = 0, eps = 0;
+  std::string switching;
+  bool uncertain = false;
+  double mu0 = 0, mu1 = 0, delta1 = 0, theta_max = 0, p_max = 0;
+  double verify_p_max = 0, verify_theta_max = 0, verify_w_max = 0, verify_r_min = 0;
+  template <class V>
+  void visit(V& v) {
+    const auto neg = [](const char* why) { return [why](double x) { return x < 0 ? std::string() : std::string(why); }; };
+    sim.visit(v);
+    v.number("plant.l", l, "m", "rod length", positive("the pendulum needs l > 0"));
+    v.number("plant.g", g, "m/s^2", "gravity", positive("g > 0"));
+    v.number("initial.p", p0, "m", "cart position p(0)");
+    v.number("initial.theta", theta0, "rad", "angle theta(0) from upright");
+    v.number("initial.theta_dot", theta_dot0, "rad/s", "theta'(0)");
+    v.number("initial.v", v0, "m/s", "cart speed v(0)");
+    for (int i = 0; i < 3; ++i)
+      v.number(fmt::format("design.pole{}", i + 1), pole[i], "1/s", "pole of the sliding motion",
+               neg("must be < 0 (a stable sliding motion)"));
+    v.number("controller.eta", eta, "m/s^2", "reaching gain eta of (5.27)", positive("(5.32) needs eta > 0"));
+    v.choice("controller.switching", switching, switching_choices(), "switching law");
+    v.number("controller.eps", eps, "m/s", "boundary-layer width; the reaching test |sigma| <= eps", positive("eps > 0"));
+    v.flag("uncertainty.enabled", uncertain, "realise Phi, Psi inside their bounds");
+    v.number("uncertainty.mu0", mu0, "m/s^2", "mu = mu0 + mu1 |v| bounds the drive error |Phi|",
+             nonnegative("a bound is >= 0"));
+    v.number("uncertainty.mu1", mu1, "1/s", "see uncertainty.mu0", nonnegative("a bound is >= 0"));
+    v.number("uncertainty.delta1", delta1, "m/s^2", "delta = delta1 |sin theta| bounds ||Psi||",
+             nonnegative("a bound is >= 0"));
+    v.number("domain.theta_max", theta_max, "rad", "the run stops when |theta| reaches it", positive("theta_max > 0"));
+    v.number("domain.p_max", p_max, "m", "the run stops when |p| reaches it", positive("p_max > 0"));
+    v.number("verify.p_max", verify_p_max, "m", "|p| range searched by smc verify", positive("p_max > 0"));
+    v.number("verify.theta_max", verify_theta_max, "rad", "|theta| range searched by smc verify",
+             positive("theta_max > 0"));
+    v.number("verify.w_max", verify_w_max, "m/s", "|w| and |v| range searched by smc verify", positive("w_max > 0"));
+    v.number("verify.r_min", verify_r_min, "1", "ball around 0 left out of the Lyapunov check", positive("r_min > 0"));
+  }
+};
+
 /// The design of one scenario, callable without running anything.
 struct Design {
   CartPole plant;
@@ -74,23 +117,22 @@ struct Design {
   BoxDomain<4, 2> domain;  // the domain of the run (model/domain.hpp): the exit event
 };
 
-Design design_of(const Scenario& sc) {
+Design design_of(const CartPoleParams& P) {
   Design d;
-  d.plant.l = sc.number("plant.l");
-  d.plant.g = sc.number("plant.g");
+  d.plant.l = P.l;
+  d.plant.g = P.g;
   const double l = d.plant.l, g = d.plant.g;
   d.A11 << 0, 0, 0, 0, 0, 1 / l, 0, g, 0;
   d.A12 << 1, -1 / l, 0;
-  const auto K = design::place(d.A11, d.A12, {{sc.number("design.pole1"), 0.0}, {sc.number("design.pole2"), 0.0},
-                                              {sc.number("design.pole3"), 0.0}});
+  const auto K = design::place(d.A11, d.A12, {{P.pole[0], 0.0}, {P.pole[1], 0.0}, {P.pole[2], 0.0}});
   d.ctl.sigma.K = K.row(0).transpose();
-  d.ctl.eta = Vecd<1>(sc.number("controller.eta"));
-  d.ctl.law.kind = switching_kind(sc.text("controller.switching"));
-  d.ctl.law.eps = Vecd<1>(sc.number("controller.eps"));
-  d.uncertain = sc.text("uncertainty.enabled") == "on";
-  d.ctl.delta = CartPoleDelta{sc.number("uncertainty.delta1")};
-  d.ctl.mu = CartPoleMu{sc.number("uncertainty.mu0"), sc.number("uncertainty.mu1")};
-  const double theta_max = sc.number("domain.theta_max"), p_max = sc.number("domain.p_max");
+  d.ctl.eta = Vecd<1>(P.eta);
+  d.ctl.law.kind = switching_kind(P.switching);
+  d.ctl.law.eps = Vecd<1>(P.eps);
+  d.uncertain = P.uncertain;
+  d.ctl.delta = CartPoleDelta{P.delta1};
+  d.ctl.mu = CartPoleMu{P.mu0, P.mu1};
+  const double theta_max = P.theta_max, p_max = P.p_max;
   d.domain.name = "cart-pole domain";
   d.domain.bounds = {Bound{1, -theta_max, theta_max, true, "(cart-pole domain) |theta| < domain.theta_max", "domain.theta_max"},
                      Bound{0, -p_max, p_max, true, "(cart-pole domain) |p| < domain.p_max", "domain.p_max"}};
@@ -148,53 +190,17 @@ struct CartPoleSignals {
 };
 using CartPoleLoop = sim::FeedbackLoop<CartPolePlant, CartPoleLaw, CartPoleSignals>;
 
-std::vector<ParamSpec> params() {
-  auto p = sim_params();
-  const auto neg = [](const char* why) { return [why](double v) { return v < 0 ? std::string() : std::string(why); }; };
-  const std::vector<ParamSpec> own = {
-      {"plant.l", ParamType::Number, "rod length (m)", {}, positive("the pendulum needs l > 0")},
-      {"plant.g", ParamType::Number, "gravity (m/s^2)", {}, positive("g > 0")},
-      {"initial.p", ParamType::Number, "cart position p(0) (m)", {}, {}},
-      {"initial.theta", ParamType::Number, "angle theta(0) from upright (rad)", {}, {}},
-      {"initial.theta_dot", ParamType::Number, "theta'(0) (rad/s)", {}, {}},
-      {"initial.v", ParamType::Number, "cart speed v(0) (m/s)", {}, {}},
-      {"design.pole1", ParamType::Number, "pole of the sliding motion (1/s)", {}, neg("must be < 0 (a stable sliding motion)")},
-      {"design.pole2", ParamType::Number, "pole of the sliding motion (1/s)", {}, neg("must be < 0 (a stable sliding motion)")},
-      {"design.pole3", ParamType::Number, "pole of the sliding motion (1/s)", {}, neg("must be < 0 (a stable sliding motion)")},
-      {"controller.eta", ParamType::Number, "reaching gain eta of (5.27) (m/s^2)", {}, positive("(5.32) needs eta > 0")},
-      {"controller.switching", ParamType::Choice, "switching law", switching_choices(), {}},
-      {"controller.eps", ParamType::Number, "boundary-layer width; the reaching test |sigma| <= eps", {},
-       positive("eps > 0")},
-      {"uncertainty.enabled", ParamType::Choice, "realise Phi, Psi inside their bounds", {"on", "off"}, {}},
-      {"uncertainty.mu0", ParamType::Number, "mu = mu0 + mu1 |v| bounds the drive error |Phi| (m/s^2)", {},
-       nonnegative("a bound is >= 0")},
-      {"uncertainty.mu1", ParamType::Number, "see uncertainty.mu0 (1/s)", {}, nonnegative("a bound is >= 0")},
-      {"uncertainty.delta1", ParamType::Number, "delta = delta1 |sin theta| bounds ||Psi|| (m/s^2)", {},
-       nonnegative("a bound is >= 0")},
-      {"domain.theta_max", ParamType::Number, "the run stops when |theta| reaches it (rad)", {},
-       positive("theta_max > 0")},
-      {"domain.p_max", ParamType::Number, "the run stops when |p| reaches it (m)", {}, positive("p_max > 0")},
-      {"verify.p_max", ParamType::Number, "|p| range searched by smc verify (m)", {}, positive("p_max > 0")},
-      {"verify.theta_max", ParamType::Number, "|theta| range searched by smc verify (rad)", {},
-       positive("theta_max > 0")},
-      {"verify.w_max", ParamType::Number, "|w| and |v| range searched by smc verify (m/s)", {}, positive("w_max > 0")},
-      {"verify.r_min", ParamType::Number, "ball around 0 left out of the Lyapunov check", {}, positive("r_min > 0")},
-  };
-  p.insert(p.end(), own.begin(), own.end());
-  return p;
-}
-
 CaseRun run(const Scenario& sc, const Progress& progress) {
   sim::SimConfig cfg = sim_config(sc);
   cfg.progress = progress;
+  const auto P = read_params<CartPoleParams>(sc);
   CartPoleLoop loop;
-  const Design d = design_of(sc);
+  const Design d = design_of(P);
   loop.plant = CartPolePlant{d.plant, d.ctl.delta, d.ctl.mu, d.uncertain, d.domain};
-  loop.controller = CartPoleLaw{d.ctl, d.plant, sc.number("controller.eps")};
+  loop.controller = CartPoleLaw{d.ctl, d.plant, P.eps};
   loop.sampled = cfg.mode == sim::Mode::Sampled;
-  const double th0 = sc.number("initial.theta"), v0 = sc.number("initial.v");
-  const CartPoleLoop::State x0 = {sc.number("initial.p"), th0,
-                                  d.plant.l * sc.number("initial.theta_dot") + std::cos(th0) * v0, v0};
+  const double th0 = P.theta0, v0 = P.v0;
+  const CartPoleLoop::State x0 = {P.p0, th0, d.plant.l * P.theta_dot0 + std::cos(th0) * v0, v0};
   CaseRun r;
   r.result = sim::simulate(loop, x0, cfg);
   const double sigma0 = std::abs(d.ctl.sigma(Vecd<4>(x0[0], x0[1], x0[2], x0[3]))(0));
@@ -211,9 +217,10 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
 }
 
 VerifyReport verify(const Scenario& sc) {
-  const Design d = design_of(sc);
-  const double th = sc.number("verify.theta_max"), pm = sc.number("verify.p_max"), wm = sc.number("verify.w_max");
-  const double rmin = sc.number("verify.r_min");
+  const auto par = read_params<CartPoleParams>(sc);
+  const Design d = design_of(par);
+  const double th = par.verify_theta_max, pm = par.verify_p_max, wm = par.verify_w_max;
+  const double rmin = par.verify_r_min;
   const design::SamplingOptions opt = sampling_options(sc);
   auto model_at = [&](double) { return d.plant; };
   VerifyReport rep;
@@ -290,7 +297,7 @@ VerifyReport verify(const Scenario& sc) {
 SystemDef cart_pole_system() {
   SystemDef d;
   d.name = "cart-pole";
-  d.params = params();
+  d.params = schema_of<CartPoleParams>();
   d.error_columns = {"p", "theta", "w", "v"};  // final_state_norm
   d.run = run;
   d.verify = verify;

@@ -14,32 +14,36 @@ namespace smc::cases {
 
 namespace {
 
-std::vector<ParamSpec> params() {
-  std::vector<ParamSpec> p = sim_params();
-  const std::vector<ParamSpec> own = {
-      {"design.K", ParamType::Number, "K_i of T_i = [[1, 0], [K, 1]] (6.6) (the thesis: -0.1)", {}, {}},
-      {"controller.eps", ParamType::Number, "boundary layer of sgn(z_i2) in (6.28), K", {},
-       positive("the boundary layer (3.45) needs eps > 0")},
-      {"uncertainty.enabled", ParamType::Choice, "on: the realisation of cases.md; off", {"on", "off"}, {}},
-  };
-  p.insert(p.end(), own.begin(), own.end());
-  for (int i = 1; i <= 3; ++i) {
-    p.push_back({fmt::format("initial.dCA{}", i), ParamType::Number, fmt::format("C_A{}(0) - C_A{}^s, kmol/m^3", i, i), {}, {}});
-    p.push_back({fmt::format("initial.dT{}", i), ParamType::Number, fmt::format("T_{}(0) - T_{}^s, K", i, i), {}, {}});
+struct CstrParams {
+  SimParams sim;
+  double K = 0, eps = 0;
+  bool uncertain = true;
+  double dCA[3] = {}, dT[3] = {};
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);
+    v.number("design.K", K, "K m^3/kmol", "K_i of T_i = [[1, 0], [K, 1]] (6.6) (the thesis: -0.1)");
+    v.number("controller.eps", eps, "K", "boundary layer of sgn(z_i2) in (6.28)",
+             positive("the boundary layer (3.45) needs eps > 0"));
+    v.flag("uncertainty.enabled", uncertain, "on: the realisation of cases.md; off");
+    for (int i = 1; i <= 3; ++i) {
+      v.number(fmt::format("initial.dCA{}", i), dCA[i - 1], "kmol/m^3", fmt::format("C_A{}(0) - C_A{}^s", i, i));
+      v.number(fmt::format("initial.dT{}", i), dT[i - 1], "K", fmt::format("T_{}(0) - T_{}^s", i, i));
+    }
   }
-  return p;
-}
+};
 
 void build(const Scenario& sc, CstrLoop& L) {
+  const CstrParams P = read_params<CstrParams>(sc);
   const CstrCascade& p = L.controller.model;
-  const double K = sc.number("design.K");
+  const double K = P.K;
   const design::MatrixXd B = (design::MatrixXd(2, 1) << 0.0, p.b(0)).finished();
   const design::MatrixXd Tt = design::regular_form(B);  // = I: B is already (0, b)
   const design::MatrixXd T = design::sliding_transform(Tt, (design::MatrixXd(1, 1) << K).finished());
   L.controller.T = L.plant.T = T;
   L.plant.Tinv = T.inverse();
-  L.controller.eps = sc.number("controller.eps");
-  L.plant.uncertain = sc.text("uncertainty.enabled") == "on";
+  L.controller.eps = P.eps;
+  L.plant.uncertain = P.uncertain;
   const Matd<2, 2> Tf = T, Tinv = T.inverse();
   const double rho_a[3] = {1000, 2000, 0}, rho_b[3] = {800, 600, 0};  // (6.46)-(6.47), rho_3 = 0
   const double zeta_base[3] = {250, 100, 100}, zeta_c[3] = {0.5, 0, 0};
@@ -133,10 +137,11 @@ SystemDef cstr_system() {
   SystemDef d;
   d.name = "cstr";
   d.solvers = {"dopri5", "rk4", "rosenbrock4"};
-  d.params = params();
+  d.params = schema_of<CstrParams>();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;
+    const CstrParams P = read_params<CstrParams>(sc);
     CstrLoop L;
     build(sc, L);
     L.sampled = cfg.mode == sim::Mode::Sampled;
@@ -144,8 +149,8 @@ SystemDef cstr_system() {
     const CstrControl& c = L.controller;
     CstrLoop::State x0;
     for (int i = 0; i < 3; ++i) {
-      x0[static_cast<std::size_t>(2 * i)] = p.Cs[i] + sc.number(fmt::format("initial.dCA{}", i + 1));
-      x0[static_cast<std::size_t>(2 * i + 1)] = p.Ts[i] + sc.number(fmt::format("initial.dT{}", i + 1));
+      x0[static_cast<std::size_t>(2 * i)] = p.Cs[i] + P.dCA[i];
+      x0[static_cast<std::size_t>(2 * i + 1)] = p.Ts[i] + P.dT[i];
     }
     CaseRun run;
     run.result = sim::simulate(L, x0, cfg);

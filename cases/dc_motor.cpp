@@ -54,10 +54,34 @@ struct MotorSignals {
 };
 using MotorLoop = sim::FeedbackLoop<MotorPlant, MotorPI, MotorSignals>;
 
-DcMotorWithCurrent motor_of(const Scenario& sc) {
-  return DcMotorWithCurrent{sc.number("motor.J"), sc.number("motor.L"), sc.number("motor.Kt"),
-                            sc.number("motor.Ke"), sc.number("motor.R"), sc.number("motor.TL")};
-}
+struct MotorParams {
+  SimParams sim;
+  DcMotorWithCurrent motor{};
+  double Kp = 0, Ki = 0, u_max = 0;
+  std::string setpoint = "constant";
+  Setpoint w_set{};
+  double tolerance = 0;
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);
+    v.number("motor.J", motor.J, "kg m^2", "inertia J_m of (5.62)", positive("(5.62)"));
+    v.number("motor.L", motor.L, "H", "inductance L_m of (5.62)", positive("(5.62)"));
+    v.number("motor.Kt", motor.Kt, "N m/A", "torque constant K_t", positive("(5.62)"));
+    v.number("motor.Ke", motor.Ke, "V s/rad", "back-emf constant K_e", positive("(5.62)"));
+    v.number("motor.R", motor.R, "ohm", "resistance R_m", positive("(5.62)"));
+    v.number("motor.TL", motor.TL, "N m", "load torque T_L of (5.62)");
+    v.number("pi.Kp", Kp, "V/(rad/s)", "PI proportional gain", nonnegative("PI gains are >= 0"));
+    v.number("pi.Ki", Ki, "V/rad", "PI integral gain", nonnegative("PI gains are >= 0"));
+    v.number("pi.u_max", u_max, "V", "supply voltage (PI output saturation)", positive("a supply voltage"));
+    v.choice("setpoint.kind", setpoint, {"constant", "sine"}, "constant | sine");
+    w_set.sine = setpoint == "sine";  // derived from the choice just read
+    v.number("setpoint.value", w_set.value, "rad/s", "constant part");
+    v.number("setpoint.amplitude", w_set.amplitude, "rad/s", "sine amplitude", nonnegative("an amplitude"));
+    v.number("setpoint.frequency", w_set.frequency, "Hz", "sine frequency", nonnegative("a frequency"));
+    v.number("setpoint.tolerance", tolerance, "rad/s", "reaching test |w* - w_m| <= tolerance",
+             positive("a tolerance"));
+  }
+};
 
 /// One run: the PI (5.63) on the motor (5.62), sampled at sim.Ts.
 CaseRun run_motor(const Scenario& sc, const Progress& progress) {
@@ -66,13 +90,13 @@ CaseRun run_motor(const Scenario& sc, const Progress& progress) {
   if (cfg.mode != sim::Mode::Sampled)
     throw InputError(fmt::format("{}: sim.mode = {}: the PI speed loop is discrete, use sim.mode = sampled",
                                  sc.values.at("sim.mode").where, sc.text("sim.mode")));
+  const auto P = read_params<MotorParams>(sc);
   MotorLoop loop;
-  loop.plant.motor = motor_of(sc);
+  loop.plant.motor = P.motor;
   MotorPI& c = loop.controller;
-  c.pi = DiscretePI{sc.number("pi.Kp"), sc.number("pi.Ki"), cfg.Ts, sc.number("pi.u_max"), 0.0};
-  c.w_set = Setpoint{sc.text("setpoint.kind") == "sine", sc.number("setpoint.value"),
-                        sc.number("setpoint.amplitude"), sc.number("setpoint.frequency")};
-  c.tol = sc.number("setpoint.tolerance");
+  c.pi = DiscretePI{P.Kp, P.Ki, cfg.Ts, P.u_max, 0.0};
+  c.w_set = P.w_set;
+  c.tol = P.tolerance;
   CaseRun run;
   run.result = sim::simulate(loop, {0.0, 0.0}, cfg);
   const auto& r = run.result;
@@ -90,15 +114,16 @@ CaseRun run_motor(const Scenario& sc, const Progress& progress) {
   m["error_max_after_1s"] = mx;
   m["max_abs_u"] = r.rows ? max_abs(r, {"u_v"}) : 0.0;
   m["final_state_norm"] = r.rows ? std::hypot(r.at(r.rows - 1, 1), r.at(r.rows - 1, 2)) : 0.0;
-  m["motor_dc_gain_rad_per_s_per_V"] = 1.0 / sc.number("motor.Ke");
+  m["motor_dc_gain_rad_per_s_per_V"] = 1.0 / P.motor.Ke;
   m["in_domain"] = true;
   return run;
 }
 
 /// The checks: the motor's open-loop poles and the sampled loop's spectral radius.
 VerifyReport verify_motor(const Scenario& sc) {
-  const DcMotorWithCurrent mo = motor_of(sc);
-  const double Ts = sc.number("sim.Ts"), Kp = sc.number("pi.Kp"), Ki = sc.number("pi.Ki");
+  const auto P = read_params<MotorParams>(sc);
+  const DcMotorWithCurrent& mo = P.motor;
+  const double Ts = P.sim.Ts, Kp = P.Kp, Ki = P.Ki;
   VerifyReport rep;
   rep.domain = "linear loop (PI unsaturated)";
   // open-loop poles of (5.62)
@@ -153,29 +178,11 @@ SystemDef dc_motor_system() {
   d.name = "dc-motor-ch5";
   d.modes = {"sampled"};  // the PI speed loop is discrete
   d.error_columns = {"error"};  // final_state_norm
-  d.params = sim_params();
-  const std::vector<ParamSpec> own = {
-      {"motor.J", ParamType::Number, "inertia J_m of (5.62), kg m^2", {}, positive("(5.62)")},
-      {"motor.L", ParamType::Number, "inductance L_m of (5.62), H", {}, positive("(5.62)")},
-      {"motor.Kt", ParamType::Number, "torque constant K_t, N m/A", {}, positive("(5.62)")},
-      {"motor.Ke", ParamType::Number, "back-emf constant K_e, V s/rad", {}, positive("(5.62)")},
-      {"motor.R", ParamType::Number, "resistance R_m, ohm", {}, positive("(5.62)")},
-      {"motor.TL", ParamType::Number, "load torque T_L of (5.62), N m", {}, {}},
-      {"pi.Kp", ParamType::Number, "PI proportional gain, V/(rad/s)", {}, nonnegative("PI gains are >= 0")},
-      {"pi.Ki", ParamType::Number, "PI integral gain, V/rad", {}, nonnegative("PI gains are >= 0")},
-      {"pi.u_max", ParamType::Number, "supply voltage (PI output saturation), V", {}, positive("a supply voltage")},
-      {"setpoint.kind", ParamType::Choice, "constant | sine", {"constant", "sine"}, {}},
-      {"setpoint.value", ParamType::Number, "constant part, rad/s", {}, {}},
-      {"setpoint.amplitude", ParamType::Number, "sine amplitude, rad/s", {}, nonnegative("an amplitude")},
-      {"setpoint.frequency", ParamType::Number, "sine frequency, Hz", {}, nonnegative("a frequency")},
-      {"setpoint.tolerance", ParamType::Number, "reaching test |w* - w_m| <= tolerance, rad/s", {},
-       positive("a tolerance")},
-  };
-  d.params.insert(d.params.end(), own.begin(), own.end());
+  d.params = schema_of<MotorParams>();
   d.run = run_motor;
   d.verify = verify_motor;
   d.figures_for = [](const Scenario& sc) {
-    const std::string kind = sc.text("setpoint.kind");
+    const std::string kind = read_params<MotorParams>(sc).setpoint;
     return std::vector<FigureSpec>{
         {fmt::format("fig5_8_motor_{}.png", kind), fmt::format("Fig. 5.8: motor speed loop, {} set-point", kind),
          {{{"w_set", "w_m"}, "speed (rad/s)", "t", "t (s)", {"set-point", "$\\omega_m$ (5.62)"}, {"k--", "-"}},

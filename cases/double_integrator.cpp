@@ -9,39 +9,50 @@
 
 namespace smc::cases {
 
+namespace {
+
+struct DoubleIntegratorParams {
+  SimParams sim;
+  double x1_0 = 0, x2_0 = 0, c = 0, rho = 0, eps = 0;
+  std::string switching;
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);
+    v.number("plant.x1_0", x1_0, "1", "x1(0)");  // the thesis's double integrator has no units: x1 in 1, t in s
+    v.number("plant.x2_0", x2_0, "1/s", "x2(0)");
+    v.number("controller.c", c, "1/s", "slope of sigma = c x1 + x2",
+             positive("the sliding motion x1' = -c x1 of (3.14) is stable only for c > 0"));
+    v.number("controller.rho", rho, "1/s^2", "switching gain", positive("(3.14) needs rho > 0"));
+    v.choice("controller.switching", switching, switching_choices(), "switching law");
+    v.number("controller.eps", eps, "1/s", "boundary-layer width", positive("the boundary layer (3.45) needs eps > 0"));
+  }
+};
+
+}  // namespace
+
 SystemDef double_integrator_system() {
   SystemDef d;
   d.name = "double-integrator";
   d.error_columns = {"x1", "x2"};  // final_state_norm
   d.solvers = {"dopri5", "rk4", "rosenbrock4"};  // rosenbrock4: Jacobian by autodiff of the loop (sim/feedback_loop.hpp)
-  d.params = sim_params();
-  const std::vector<ParamSpec> own = {
-      {"plant.x1_0", ParamType::Number, "x1(0)", {}, {}},
-      {"plant.x2_0", ParamType::Number, "x2(0)", {}, {}},
-      {"controller.c", ParamType::Number, "slope of sigma = c x1 + x2", {},
-       positive("the sliding motion x1' = -c x1 of (3.14) is stable only for c > 0")},
-      {"controller.rho", ParamType::Number, "switching gain", {}, positive("(3.14) needs rho > 0")},
-      {"controller.switching", ParamType::Choice, "switching law", switching_choices(), {}},
-      {"controller.eps", ParamType::Number, "boundary-layer width", {},
-       positive("the boundary layer (3.45) needs eps > 0")},
-  };
-  d.params.insert(d.params.end(), own.begin(), own.end());
+  d.params = schema_of<DoubleIntegratorParams>();
 
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;
+    const auto P = read_params<DoubleIntegratorParams>(sc);
     DoubleIntegratorLoop loop;
     DoubleIntegratorControl& c = loop.controller;
-    c.ctl.c = sc.number("controller.c");
-    c.ctl.rho = sc.number("controller.rho");
-    c.ctl.law.kind = switching_kind(sc.text("controller.switching"));
-    c.ctl.law.eps(0) = sc.number("controller.eps");
+    c.ctl.c = P.c;
+    c.ctl.rho = P.rho;
+    c.ctl.law.kind = switching_kind(P.switching);
+    c.ctl.law.eps(0) = P.eps;
     loop.sampled = cfg.mode == sim::Mode::Sampled;
     const bool smooth = c.ctl.law.kind != SwitchingKind::Sign &&
                         c.ctl.law.kind != SwitchingKind::UnitVector;
     // reaching test (spec/cases.md section 1): |sigma| <= eps, eps = rho Ts for the ideal law
     c.reach_eps = smooth ? c.ctl.law.eps(0) : c.ctl.rho * (loop.sampled ? cfg.Ts : cfg.h);
-    const DoubleIntegratorLoop::State x0 = {sc.number("plant.x1_0"), sc.number("plant.x2_0")};
+    const DoubleIntegratorLoop::State x0 = {P.x1_0, P.x2_0};
     CaseRun run;
     run.result = sim::simulate(loop, x0, cfg);
     const double sigma0 = std::abs(c.ctl.sigma(Vecd<2>(x0[0], x0[1])));
@@ -66,7 +77,7 @@ SystemDef double_integrator_system() {
     return run;
   };
   d.figures_for = [](const Scenario& sc) {
-    const double c = sc.number("controller.c");
+    const double c = read_params<DoubleIntegratorParams>(sc).c;
     FigurePanel phase{{"x2"}, "$x_2$", "x1", "$x_1$", {"trajectory"}};
     phase.start_markers = true;
     phase.lines = {FigureLine{-c, 0.0, fmt::format("sliding line $x_2 = -{:g} x_1$", c), "k--"}};  // sigma = 0 (3.14)

@@ -63,37 +63,39 @@ constexpr double kBytesPerVehicle = 2048.0;  // estimate with margin, see build(
 const double kRhoA[6] = {20, 25, 30, 35, 40, 45}, kRhoB[6] = {80, 75, 70, 65, 60, 55};  // (6.66)-(6.71)
 const double kX1[6] = {1, 0.5, 1.5, 0.8, 1.2, 0.6}, kX2[6] = {1, -1, 0.5, -0.5, 1.5, -1.5};
 
-std::vector<ParamSpec> params() {
-  std::vector<ParamSpec> p = sim_params();
-  const std::vector<ParamSpec> own = {
-      {"vehicle.m", ParamType::Number, "mass m_i, kg", {}, positive("(3.96)")},
-      {"vehicle.A_p", ParamType::Number, "aerodynamic coefficient A_ip, N s^2/m^2", {}, nonnegative("(3.96)")},
-      {"vehicle.d", ParamType::Number, "constant friction d_i, N", {}, nonnegative("(3.96)")},
-      {"vehicle.kappa", ParamType::Number, "engine time constant kappa_i, s", {}, positive("(3.97)")},
-      {"vehicle.v0", ParamType::Number, "leader speed v_0 = v_d, m/s", {}, positive("(6.63)")},
-      {"spacing.xi_d0", ParamType::Number, "standstill distance of (6.61), m", {}, nonnegative("(6.61)")},
-      {"spacing.beta", ParamType::Number, "headway time of (6.61), s", {}, nonnegative("(6.61)")},
-      {"design.pole1", ParamType::Number, "sliding-mode pole 1 (real)", {}, [](double v) {
-         return v < 0 ? std::string() : std::string("must be < 0 (A_i1 of (6.7) must be Hurwitz)");
-       }},
-      {"design.pole2", ParamType::Number, "sliding-mode pole 2 (real)", {}, [](double v) {
-         return v < 0 ? std::string() : std::string("must be < 0 (A_i1 of (6.7) must be Hurwitz)");
-       }},
-      {"controller.eps", ParamType::Number, "boundary layer of sgn(z_i^b) in (6.28)", {},
-       positive("the boundary layer (3.45) needs eps > 0")},
-      {"platoon.vehicles", ParamType::Number, "number of following vehicles N", {},
-       count_in(1, 1e7, "the number of following vehicles")},
-      {"platoon.bounds", ParamType::Choice, "printed6 (section 6.5.2, N = 6) | pattern (any N)", {"printed6", "pattern"}, {}},
-      {"platoon.record_vehicles", ParamType::Number, "vehicles with their own columns in trajectory.csv", {},
-       count_in(0, 1e7, "a number of vehicles")},
-      {"uncertainty.enabled", ParamType::Choice, "on: the realisation of cases.md; off", {"on", "off"}, {}},
-  };
-  p.insert(p.end(), own.begin(), own.end());
-  for (int i = 1; i <= 6; ++i)
-    p.push_back({fmt::format("design.Q{}", i), ParamType::Number, fmt::format("Q_{} = q I_2 of (6.15) (cycled for N > 6)", i), {},
-                 positive("(6.15) needs Q_i > 0")});
-  return p;
-}
+struct PlatoonParams {
+  SimParams sim;
+  Vehicle vehicle{};
+  double pole1 = 0, pole2 = 0, eps = 0, Q[6] = {};
+  int vehicles = 6, record_vehicles = 6;
+  std::string bounds;
+  bool uncertain = true;
+  template <class V>
+  void visit(V& v) {
+    const auto neg = [](double x) { return x < 0 ? std::string() : std::string("must be < 0 (A_i1 of (6.7) must be Hurwitz)"); };
+    sim.visit(v);
+    v.number("vehicle.m", vehicle.m, "kg", "mass m_i", positive("(3.96)"));
+    v.number("vehicle.A_p", vehicle.Ap, "N s^2/m^2", "aerodynamic coefficient A_ip", nonnegative("(3.96)"));
+    v.number("vehicle.d", vehicle.d, "N", "constant friction d_i", nonnegative("(3.96)"));
+    v.number("vehicle.kappa", vehicle.kappa, "s", "engine time constant kappa_i", positive("(3.97)"));
+    v.number("vehicle.v0", vehicle.v0, "m/s", "leader speed v_0 = v_d", positive("(6.63)"));
+    v.number("spacing.xi_d0", vehicle.xi_d0, "m", "standstill distance of (6.61)", nonnegative("(6.61)"));
+    v.number("spacing.beta", vehicle.beta, "s", "headway time of (6.61)", nonnegative("(6.61)"));
+    v.number("design.pole1", pole1, "1/s", "sliding-mode pole 1 (real)", neg);
+    v.number("design.pole2", pole2, "1/s", "sliding-mode pole 2 (real)", neg);
+    v.number("controller.eps", eps, "1", "boundary layer of sgn(z_i^b) in (6.28)",
+             positive("the boundary layer (3.45) needs eps > 0"));
+    v.count("platoon.vehicles", vehicles, "1", "number of following vehicles N", 1, 1e7,
+            "the number of following vehicles");
+    v.choice("platoon.bounds", bounds, {"printed6", "pattern"}, "printed6 (section 6.5.2, N = 6) | pattern (any N)");
+    v.count("platoon.record_vehicles", record_vehicles, "1", "vehicles with their own columns in trajectory.csv", 0, 1e7,
+            "a number of vehicles");
+    v.flag("uncertainty.enabled", uncertain, "on: the realisation of cases.md; off");
+    for (int i = 0; i < 6; ++i)
+      v.number(fmt::format("design.Q{}", i + 1), Q[i], "1", fmt::format("Q_{} = q I_2 of (6.15) (cycled for N > 6)", i + 1),
+               positive("(6.15) needs Q_i > 0"));
+  }
+};
 
 struct Design {
   design::MatrixXd A, B, Tt, K, T, Az;
@@ -116,15 +118,15 @@ Design design_of(const Vehicle& pp, double p1, double p2) {
 
 void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   Vehicle& pp = L.p;
-  pp = Vehicle{sc.number("vehicle.m"), sc.number("vehicle.A_p"), sc.number("vehicle.d"), sc.number("vehicle.kappa"),
-                     sc.number("vehicle.v0"), sc.number("spacing.xi_d0"), sc.number("spacing.beta")};
-  L.N = static_cast<std::size_t>(sc.number("platoon.vehicles"));
+  const auto P = read_params<PlatoonParams>(sc);
+  pp = P.vehicle;
+  L.N = static_cast<std::size_t>(P.vehicles);
   // The state and the per-vehicle laws, bounds and solver copies, measured at
   // about 1.3 kB a vehicle: refuse before allocating what cannot fit.
   double state_bytes = static_cast<double>(L.N) * kBytesPerVehicle;
   // rosenbrock4 holds four dense (3N+1)^2 matrices: the Jacobian, its copy in
   // the stepper, I/(gamma h) - J and its LU factors
-  const bool stiff = sc.text("sim.solver") == "rosenbrock4";
+  const bool stiff = P.sim.solver == "rosenbrock4";
   const double n1 = 3.0 * static_cast<double>(L.N) + 1.0;
   if (stiff) state_bytes += 4.0 * 8.0 * n1 * n1;
   if (state_bytes > sc.limits.max_state_bytes)
@@ -133,13 +135,13 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
                                  sc.values.at("platoon.vehicles").where, L.N, state_bytes, kBytesPerVehicle,
                                  stiff ? " and four dense Jacobian-sized matrices for sim.solver = rosenbrock4" : "",
                                  sc.limits.max_state_bytes, stiff ? ", use sim.solver = dopri5" : ""));
-  const bool printed = sc.text("platoon.bounds") == "printed6";
+  const bool printed = P.bounds == "printed6";
   if (printed && L.N != 6)
     throw InputError(fmt::format("{}: platoon.bounds = printed6 are the bounds of six vehicles; use platoon.bounds = pattern for N = {}",
                                  sc.values.at("platoon.bounds").where, L.N));
   if (!design::is_controllable(pp.A(), pp.B()))
     throw InputError(fmt::format("{}: (A_i, B_i) of (6.65) is not controllable, numerically at the data's scale (Assumption 6.1)", sc.source));
-  D = design_of(pp, sc.number("design.pole1"), sc.number("design.pole2"));
+  D = design_of(pp, P.pole1, P.pole2);
   L.T = D.T;
   L.Tinv = D.T.inverse();
   L.terms = printed ? printed6_terms() : pattern_terms(L.N);
@@ -147,9 +149,9 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   L.mu_out.assign(L.N, {});
   for (const auto& t : L.terms)
     if (t.b_part) L.mu_out[static_cast<std::size_t>(t.source)].push_back(t);
-  L.eps = sc.number("controller.eps");
-  L.uncertain = sc.text("uncertainty.enabled") == "on";
-  L.record_vehicles = static_cast<std::size_t>(sc.number("platoon.record_vehicles"));
+  L.eps = P.eps;
+  L.uncertain = P.uncertain;
+  L.record_vehicles = static_cast<std::size_t>(P.record_vehicles);
   L.laws.assign(L.N, PlatoonLaw{});
   for (std::size_t i = 0; i < L.N; ++i) {
     PlatoonLaw& w = L.laws[i];
@@ -180,6 +182,7 @@ VerifyReport verify_platoon(const Scenario& sc) {
   PlatoonLoop L;
   Design D;
   build(sc, L, D);
+  const auto P = read_params<PlatoonParams>(sc);
   if (L.N != 6)
     throw InputError(fmt::format("{}: smc verify searches a fixed 12-dimensional domain: it needs platoon.vehicles = 6, not {}",
                                  sc.source, L.N));
@@ -192,7 +195,7 @@ VerifyReport verify_platoon(const Scenario& sc) {
   std::vector<design::Lyapunov615> lyap;
   const double printedP11[6] = {1577.27, 369.08, 36.28, 2.05, 0.079, 0.016};
   for (int i = 0; i < 6; ++i) {
-    const design::MatrixXd Q = sc.number(fmt::format("design.Q{}", i + 1)) * design::MatrixXd::Identity(2, 2);
+    const design::MatrixXd Q = P.Q[i] * design::MatrixXd::Identity(2, 2);
     lyap.push_back(design::lyapunov615(A1, Q));
     const design::MatrixXd& Pm = lyap.back().P;
     design::Condition c = design::lyapunov615_condition(fmt::format("Lyapunov (6.15), car {}", i + 1), lyap.back());
@@ -263,7 +266,7 @@ SystemDef platoon_system() {
   SystemDef d;
   d.name = "ahs-platoon";
   d.solvers = {"dopri5", "rk4", "rosenbrock4"};  // rosenbrock4: Jacobian by autodiff of the loop (sim/ad_jacobian.hpp)
-  d.params = params();
+  d.params = schema_of<PlatoonParams>();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;

@@ -195,50 +195,20 @@ VerifyReport verify_scenario(const Scenario& sc) {
   return r;
 }
 
-std::vector<ParamSpec> sim_params() {
-  std::vector<ParamSpec> p = {
-      {"sim.mode", ParamType::Choice, "continuous | sampled (zero-order hold at sim.Ts)",
-       {"continuous", "sampled"}, {}},
-      {"sim.solver", ParamType::Choice,
-       "dopri5 (adaptive, rtol/atol) | rk4 (fixed step sim.h) | rosenbrock4 (stiff, autodiff Jacobian)",
-       {"dopri5", "rk4", "rosenbrock4"}, {}},
-      {"sim.T", ParamType::Number, "final time", {}, positive("the run needs T > 0")},
-      {"sim.Ts", ParamType::Number, "sampling period of the controller", {},
-       positive("a sampling period Ts > 0")},
-      {"sim.output_dt", ParamType::Number, "output grid spacing", {},
-       positive("the output grid needs a spacing > 0")},
-      {"sim.rtol", ParamType::Number, "relative tolerance of dopri5", {}, positive("tolerance")},
-      {"sim.atol", ParamType::Number, "absolute tolerance of dopri5", {}, positive("tolerance")},
-      {"sim.h", ParamType::Number, "fixed step of rk4; first trial step of dopri5", {},
-       positive("a step h > 0")},
-  };
-  // Defaults (spec/conventions.md "Simulation": Dormand-Prince at rtol 1e-9 /
-  // atol 1e-12, a 1 ms output grid; the thesis's 100 Hz controller): a
-  // scenario file needs only the sim.* keys it changes.
-  const std::pair<const char*, const char*> defaults[] = {
-      {"sim.mode", "continuous"}, {"sim.solver", "dopri5"}, {"sim.T", "10"},        {"sim.Ts", "0.01"},
-      {"sim.output_dt", "0.001"}, {"sim.rtol", "1e-9"},     {"sim.atol", "1e-12"}, {"sim.h", "1e-4"}};
-  for (auto& spec : p)
-    for (const auto& [key, value] : defaults)
-      if (spec.key == key) {
-        spec.default_value = value;
-        spec.doc += std::string(" (default ") + value + ")";
-      }
-  return p;
-}
+std::vector<ParamSpec> sim_params() { return schema_of<SimParams>(); }
 
 sim::SimConfig sim_config(const Scenario& sc) {
+  const SimParams p = read_params<SimParams>(sc);
   sim::SimConfig c;
-  c.mode = sc.text("sim.mode") == "sampled" ? sim::Mode::Sampled : sim::Mode::Continuous;
-  const std::string& solver = sc.text("sim.solver");
-  c.solver = solver == "rk4" ? sim::Solver::Rk4Fixed
-             : solver == "rosenbrock4" ? sim::Solver::Rosenbrock4 : sim::Solver::Dopri5;
-  c.T = sc.number("sim.T");
-  c.Ts = sc.number("sim.Ts");
-  c.output_dt = sc.number("sim.output_dt");
-  c.rtol = sc.number("sim.rtol");
-  c.atol = sc.number("sim.atol");
-  c.h = sc.number("sim.h");
+  c.mode = p.mode == "sampled" ? sim::Mode::Sampled : sim::Mode::Continuous;
+  c.solver = p.solver == "rk4" ? sim::Solver::Rk4Fixed
+             : p.solver == "rosenbrock4" ? sim::Solver::Rosenbrock4 : sim::Solver::Dopri5;
+  c.T = p.T;
+  c.Ts = p.Ts;
+  c.output_dt = p.output_dt;
+  c.rtol = p.rtol;
+  c.atol = p.atol;
+  c.h = p.h;
   if (c.output_dt > c.T)
     throw InputError(fmt::format("{}: sim.output_dt = {} exceeds sim.T = {}",
                                  sc.values.at("sim.output_dt").where, c.output_dt, c.T));

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "params.hpp"
 #include "scenario.hpp"
 #include "verify_report.hpp"
 #include "smc/sim/output.hpp"

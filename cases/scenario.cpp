@@ -74,7 +74,7 @@ class NoAliases : public YAML::EventHandler {
 
 std::string join_keys(const std::vector<ParamSpec>& schema) {
   std::string s;
-  for (const auto& p : schema) s += "\n    " + p.key + "  (" + p.doc + ")";
+  for (const auto& p : schema) s += "\n    " + p.key + (p.unit.empty() ? "" : " [" + p.unit + "]") + "  (" + p.doc + ")";
   return s;
 }
 

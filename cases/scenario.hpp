@@ -32,6 +32,8 @@ struct ParamSpec {
   std::function<std::string(double)> check;
   /// The value used when the scenario does not set the key ("" = required).
   std::string default_value{};
+  /// The unit of a number ("s", "kg", "1" for dimensionless; "" for a choice).
+  std::string unit{};
 };
 
 /// Common checks.

@@ -13,54 +13,79 @@ namespace smc::cases {
 
 namespace {
 
-std::vector<ParamSpec> common_params() {
-  std::vector<ParamSpec> p = sim_params();
-  const std::vector<ParamSpec> own = {
-      {"reference.x0", ParamType::Number, "q_xr(0), m", {}, {}},
-      {"reference.y0", ParamType::Number, "q_yr(0), m", {}, {}},
-      {"reference.theta0", ParamType::Number, "theta_r(0), rad", {}, {}},
-      {"reference.v", ParamType::Number, "v_r, m/s", {},
-       nonzero("(4.4) requires v_r != 0: no rest configuration")},
-      {"reference.omega", ParamType::Number, "omega_r, rad/s", {}, {}},
-      {"robot.x0", ParamType::Number, "q_x(0), m", {}, {}},
-      {"robot.y0", ParamType::Number, "q_y(0), m", {}, {}},
-      {"robot.theta0", ParamType::Number, "theta(0), rad", {}, {}},
-      {"controller.c1", ParamType::Number, "sliding surface parameter of (4.9)", {},
-       greater_than(0.5, "the domain (4.8) requires c1 > 0.5")},
-      {"controller.eta1", ParamType::Number, "reaching gain eta1 of (4.14)", {},
-       positive("(4.14) needs positive reaching gains")},
-      {"controller.eta2", ParamType::Number, "reaching gain eta2 of (4.14)", {},
-       positive("(4.14) needs positive reaching gains")},
-      {"controller.switching", ParamType::Choice, "switching law", switching_choices(), {}},
-      {"controller.delta1", ParamType::Number, "boundary layer of sigma1", {},
-       positive("the boundary layer (3.45) needs delta > 0")},
-      {"controller.delta2", ParamType::Number, "boundary layer of sigma2", {},
-       positive("the boundary layer (3.45) needs delta > 0")},
-  };
-  p.insert(p.end(), own.begin(), own.end());
-  return p;
-}
+/// The keys of both chapter-4 systems: reference (4.4), initial pose, SMC (4.9)-(4.14).
+struct WmrCh4Params {
+  SimParams sim;
+  double ref_x0 = 0, ref_y0 = 0, ref_theta0 = 0, v_r = 0, omega_r = 0;
+  double x0 = 0, y0 = 0, theta0 = 0;
+  double c1 = 0, eta1 = 0, eta2 = 0, delta1 = 0, delta2 = 0;
+  std::string switching;
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);
+    v.number("reference.x0", ref_x0, "m", "q_xr(0)");
+    v.number("reference.y0", ref_y0, "m", "q_yr(0)");
+    v.number("reference.theta0", ref_theta0, "rad", "theta_r(0)");
+    v.number("reference.v", v_r, "m/s", "v_r", nonzero("(4.4) requires v_r != 0: no rest configuration"));
+    v.number("reference.omega", omega_r, "rad/s", "omega_r");
+    v.number("robot.x0", x0, "m", "q_x(0)");
+    v.number("robot.y0", y0, "m", "q_y(0)");
+    v.number("robot.theta0", theta0, "rad", "theta(0)");
+    v.number("controller.c1", c1, "1", "sliding surface parameter of (4.9)",
+             greater_than(0.5, "the domain (4.8) requires c1 > 0.5"));
+    v.number("controller.eta1", eta1, "m/s^2", "reaching gain eta1 of (4.14)",
+             positive("(4.14) needs positive reaching gains"));
+    v.number("controller.eta2", eta2, "rad/s^2", "reaching gain eta2 of (4.14)",
+             positive("(4.14) needs positive reaching gains"));
+    v.choice("controller.switching", switching, switching_choices(), "switching law");
+    v.number("controller.delta1", delta1, "m/s", "boundary layer of sigma1",
+             positive("the boundary layer (3.45) needs delta > 0"));
+    v.number("controller.delta2", delta2, "rad/s", "boundary layer of sigma2",
+             positive("the boundary layer (3.45) needs delta > 0"));
+  }
+};
 
-void configure_common(const Scenario& sc, WmrCh4Common& c) {
-  c.ref.v_r = sc.number("reference.v");
-  c.ref.omega_r = sc.number("reference.omega");
-  c.c1 = sc.number("controller.c1");
-  c.delta = Vecd<2>(sc.number("controller.delta1"), sc.number("controller.delta2"));
+/// The hardware loop adds the wheels (4.3), the motors (4.19) and the PI (4.20).
+struct WmrCh4HwParams : WmrCh4Params {
+  double r = 0, R = 0, motor_a = 0, motor_b = 0, Kp = 0, Ki = 0, u_max = 0, w_max = 0;
+  std::string setpoint_limit;
+  template <class V>
+  void visit(V& v) {
+    WmrCh4Params::visit(v);
+    v.number("hardware.r", r, "m", "wheel radius r of (4.3)", positive("(4.3)"));
+    v.number("hardware.R", R, "m", "wheel separation R of (4.3)", positive("(4.3)"));
+    v.number("hardware.motor_a", motor_a, "1/s", "pole a of (4.19) w' = -a w + b u", positive("a stable motor (4.19)"));
+    v.number("hardware.motor_b", motor_b, "(rev/s)/(V s)", "gain b of (4.19)", positive("(4.19)"));
+    v.number("hardware.Kp", Kp, "V/(rev/s)", "PI proportional gain of (4.20)", nonnegative("PI gains of (4.20) are >= 0"));
+    v.number("hardware.Ki", Ki, "V/rev", "PI integral gain of (4.20)", nonnegative("PI gains of (4.20) are >= 0"));
+    v.number("hardware.u_max", u_max, "V", "supply voltage, saturation of the PI output",
+             positive("a supply voltage > 0"));
+    v.number("hardware.w_max", w_max, "rev/s", "wheel set-point limit (0.25 * 8.7)", positive("a set-point limit > 0"));
+    v.choice("hardware.setpoint_limit", setpoint_limit, {"scale", "clip", "none"},
+             "scale (curvature-preserving) | clip (per wheel) | none");
+  }
+};
+
+void configure_common(const WmrCh4Params& P, WmrCh4Common& c) {
+  c.ref.v_r = P.v_r;
+  c.ref.omega_r = P.omega_r;
+  c.c1 = P.c1;
+  c.delta = Vecd<2>(P.delta1, P.delta2);
   SwitchingLaw<2> law;
-  law.kind = switching_kind(sc.text("controller.switching"));
+  law.kind = switching_kind(P.switching);
   law.eps = c.delta;
   if (law.kind == SwitchingKind::UnitVectorBoundaryLayer) law.eps(0) = c.delta(0);
-  c.ctl = WmrCh4Controller(c.c1, sc.number("controller.eta1"), sc.number("controller.eta2"), law);
+  c.ctl = WmrCh4Controller(c.c1, P.eta1, P.eta2, law);
 }
 
 template <class State>
-void initial_pose(const Scenario& sc, State& x) {
-  x[0] = sc.number("robot.x0");
-  x[1] = sc.number("robot.y0");
-  x[2] = sc.number("robot.theta0");
-  x[3] = sc.number("reference.x0");
-  x[4] = sc.number("reference.y0");
-  x[5] = sc.number("reference.theta0");
+void initial_pose(const WmrCh4Params& P, State& x) {
+  x[0] = P.x0;
+  x[1] = P.y0;
+  x[2] = P.theta0;
+  x[3] = P.ref_x0;
+  x[4] = P.ref_y0;
+  x[5] = P.ref_theta0;
 }
 
 template <class State>
@@ -91,7 +116,8 @@ void robot_metrics(CaseRun& run, const WmrCh4Common& c) {
 
 /// Design checks of chapter 4 over |x_e|, |y_e| <= 1, |theta_e| <= pi within Omega (4.8).
 VerifyReport verify_ch4(const Scenario& sc) {
-  const double c1 = sc.number("controller.c1"), vr = sc.number("reference.v"), wr = sc.number("reference.omega");
+  const auto P = read_params<WmrCh4Params>(sc);
+  const double c1 = P.c1, vr = P.v_r, wr = P.omega_r;
   const double s = vr >= 0 ? 1.0 : -1.0;
   const WmrCh4Sigma sigma{c1, s};
   const WmrErrorSystem sys{vr, wr};
@@ -176,16 +202,17 @@ SystemDef wmr_ch4_system() {
   SystemDef d;
   d.name = "wmr-ch4";
   d.error_columns = {"xe", "ye", "thetae"};  // final_state_norm
-  d.params = common_params();
+  d.params = schema_of<WmrCh4Params>();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;
+    const auto P = read_params<WmrCh4Params>(sc);
     WmrCh4KinematicLoop loop;
-    configure_common(sc, loop.controller);
+    configure_common(P, loop.controller);
     loop.plant.ref = loop.controller.ref;
     loop.sampled = cfg.mode == sim::Mode::Sampled;
     WmrCh4KinematicLoop::State x0{};
-    initial_pose(sc, x0);
+    initial_pose(P, x0);
     require_start_in_domain(sc, loop.controller, x0);
     CaseRun run;
     run.result = sim::simulate(loop, x0, cfg);
@@ -202,26 +229,7 @@ SystemDef wmr_ch4_hw_system() {
   d.name = "wmr-ch4-hw";
   d.modes = {"sampled"};  // the PI (4.20) is discrete
   d.error_columns = {"xe", "ye", "thetae"};  // final_state_norm
-  d.params = common_params();
-  const std::vector<ParamSpec> own = {
-      {"hardware.r", ParamType::Number, "wheel radius r of (4.3), m", {}, positive("(4.3)")},
-      {"hardware.R", ParamType::Number, "wheel separation R of (4.3), m", {}, positive("(4.3)")},
-      {"hardware.motor_a", ParamType::Number, "pole a of (4.19) w' = -a w + b u, 1/s", {},
-       positive("a stable motor (4.19)")},
-      {"hardware.motor_b", ParamType::Number, "gain b of (4.19), (rev/s)/(V s)", {},
-       positive("(4.19)")},
-      {"hardware.Kp", ParamType::Number, "PI proportional gain of (4.20), V/(rev/s)", {},
-       nonnegative("PI gains of (4.20) are >= 0")},
-      {"hardware.Ki", ParamType::Number, "PI integral gain of (4.20), V/rev", {},
-       nonnegative("PI gains of (4.20) are >= 0")},
-      {"hardware.u_max", ParamType::Number, "supply voltage, saturation of the PI output, V", {},
-       positive("a supply voltage > 0")},
-      {"hardware.w_max", ParamType::Number, "wheel set-point limit, rev/s (0.25 * 8.7)", {},
-       positive("a set-point limit > 0")},
-      {"hardware.setpoint_limit", ParamType::Choice,
-       "scale (curvature-preserving) | clip (per wheel) | none", {"scale", "clip", "none"}, {}},
-  };
-  d.params.insert(d.params.end(), own.begin(), own.end());
+  d.params = schema_of<WmrCh4HwParams>();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;
@@ -229,24 +237,24 @@ SystemDef wmr_ch4_hw_system() {
       throw InputError(fmt::format(
           "{}: sim.mode = {}: the hardware loop needs sim.mode = sampled (the PI (4.20) is discrete)",
           sc.values.at("sim.mode").where, sc.text("sim.mode")));
+    const auto P = read_params<WmrCh4HwParams>(sc);
     WmrCh4HardwareLoop loop;
     WmrCh4Firmware& c = loop.controller;
-    configure_common(sc, c);
+    configure_common(P, c);
     c.fw.smc = c.ctl;
-    c.fw.drive = DifferentialDrive{sc.number("hardware.r"), sc.number("hardware.R")};
+    c.fw.drive = DifferentialDrive{P.r, P.R};
     loop.plant.ref = c.ref;
     loop.plant.drive = c.fw.drive;  // the robot's geometry as the firmware knows it
-    loop.plant.motor = DcMotor{sc.number("hardware.motor_a"), sc.number("hardware.motor_b")};
-    c.fw.pi_R = DiscretePI{sc.number("hardware.Kp"), sc.number("hardware.Ki"), cfg.Ts,
-                              sc.number("hardware.u_max"), 0.0};
+    loop.plant.motor = DcMotor{P.motor_a, P.motor_b};
+    c.fw.pi_R = DiscretePI{P.Kp, P.Ki, cfg.Ts, P.u_max, 0.0};
     c.fw.pi_L = c.fw.pi_R;
-    const std::string lim = sc.text("hardware.setpoint_limit");
+    const std::string& lim = P.setpoint_limit;
     c.fw.limit.kind = lim == "scale"  ? SetpointLimitKind::Scale
                          : lim == "clip" ? SetpointLimitKind::Clip
                                          : SetpointLimitKind::None;
-    c.fw.limit.limit = sc.number("hardware.w_max");
+    c.fw.limit.limit = P.w_max;
     WmrCh4HardwareLoop::State x0{};
-    initial_pose(sc, x0);  // motors at rest: x0[6] = x0[7] = 0
+    initial_pose(P, x0);  // motors at rest: x0[6] = x0[7] = 0
     require_start_in_domain(sc, c, x0);
     CaseRun run;
     run.result = sim::simulate(loop, x0, cfg);

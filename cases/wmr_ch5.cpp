@@ -17,57 +17,60 @@ namespace smc::cases {
 
 namespace {
 
-std::vector<ParamSpec> params() {
-  std::vector<ParamSpec> p = sim_params();
-  const std::vector<ParamSpec> own = {
-      {"reference.curve", ParamType::Choice, "lemniscate (5.57)-(5.58) | corner (5.59)-(5.60) | experiment (5.64)-(5.65)",
-       {"lemniscate", "corner", "experiment"}, {}},
-      {"reference.beta", ParamType::Number, "corner smoothing beta of (5.59)-(5.60)", {},
-       positive("(5.59) needs beta > 0")},
-      {"reference.V_m", ParamType::Number, "minimum reference speed V_m of section 5.5.2, m/s", {},
-       positive("section 5.5.2 needs v_r >= V_m > 0")},
-      {"robot.x0", ParamType::Number, "q_x(0), m", {}, {}},
-      {"robot.y0", ParamType::Number, "q_y(0), m", {}, {}},
-      {"robot.theta0", ParamType::Number, "theta(0), rad", {}, {}},
-      {"controller.k1", ParamType::Number, "k1 of (5.45)", {}, positive("(5.9) needs K = diag(k_i), k_i > 0")},
-      {"controller.k2", ParamType::Number, "k2 of (5.45)", {}, positive("(5.9) needs K = diag(k_i), k_i > 0")},
-      {"controller.c", ParamType::Number, "c of (5.45)", {}, positive("(5.45) needs c > 0")},
-      {"controller.eta", ParamType::Number, "reaching gain eta of (5.27)", {}, positive("(5.27) needs eta > 0")},
-      {"controller.alpha", ParamType::Number, "alpha of the bound (5.43)", {},
-       positive("(5.43) needs alpha > 0")},
-      {"controller.switching", ParamType::Choice, "switching law", switching_choices(), {}},
-      {"controller.eps", ParamType::Number, "boundary-layer width", {},
-       positive("the boundary layer (3.45) needs eps > 0")},
-      {"uncertainty.enabled", ParamType::Choice, "on: the realisation of cases.md; off: nominal", {"on", "off"}, {}},
-      {"uncertainty.psi1_gain", ParamType::Number, "Psi1 = gain delta tanh(x1/0.05)", {},
-       nonnegative("a realisation amplitude")},
-      {"uncertainty.psi21_gain", ParamType::Number, "Psi21 = gain mu sin(5t)", {},
-       nonnegative("a realisation amplitude")},
-      {"uncertainty.phi_gain", ParamType::Number, "phi = gain mu (sin 3t, cos 2t)/sqrt 2", {},
-       nonnegative("a realisation amplitude")},
-      {"verify.x1_max", ParamType::Number, "domain of smc verify: |x1| <= x1_max", {}, positive("a domain")},
-      {"verify.x21_max", ParamType::Number, "domain of smc verify: |x21| <= x21_max", {}, positive("a domain")},
-      {"verify.x22_max", ParamType::Number, "domain of smc verify: |x22| <= x22_max (<= pi)", {}, positive("a domain")},
-      {"verify.r_max", ParamType::Number, "Theorem 5.1: w(r) > 0 checked on [1e-3, r_max]", {}, positive("a range")},
-      {"verify.samples", ParamType::Number, "quasi-random samples per condition", {},
-       count_in(1, 1e7, "a sample count; 1e7 samples take about a minute")},
-  };
-  p.insert(p.end(), own.begin(), own.end());
-  return p;
-}
+struct WmrCh5Params {
+  SimParams sim;
+  std::string curve;
+  double beta = 0, V_m = 0, x0 = 0, y0 = 0, theta0 = 0;
+  double k1 = 0, k2 = 0, c = 0, eta = 0, alpha = 0, eps = 0;
+  std::string switching;
+  bool uncertain = true;
+  double psi1_gain = 0, psi21_gain = 0, phi_gain = 0;
+  double x1_max = 0, x21_max = 0, x22_max = 0, r_max = 0, samples = 0;
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);
+    v.choice("reference.curve", curve, {"lemniscate", "corner", "experiment"},
+             "lemniscate (5.57)-(5.58) | corner (5.59)-(5.60) | experiment (5.64)-(5.65)");
+    v.number("reference.beta", beta, "1/m", "corner smoothing beta of (5.59)-(5.60)", positive("(5.59) needs beta > 0"));
+    v.number("reference.V_m", V_m, "m/s", "minimum reference speed V_m of section 5.5.2",
+             positive("section 5.5.2 needs v_r >= V_m > 0"));
+    v.number("robot.x0", x0, "m", "q_x(0)");
+    v.number("robot.y0", y0, "m", "q_y(0)");
+    v.number("robot.theta0", theta0, "rad", "theta(0)");
+    v.number("controller.k1", k1, "1", "k1 of (5.45)", positive("(5.9) needs K = diag(k_i), k_i > 0"));
+    v.number("controller.k2", k2, "1", "k2 of (5.45)", positive("(5.9) needs K = diag(k_i), k_i > 0"));
+    v.number("controller.c", c, "1", "c of (5.45)", positive("(5.45) needs c > 0"));
+    v.number("controller.eta", eta, "1/s", "reaching gain eta of (5.27)", positive("(5.27) needs eta > 0"));
+    v.number("controller.alpha", alpha, "m^2/s^2", "alpha of the bound (5.43)", positive("(5.43) needs alpha > 0"));
+    v.choice("controller.switching", switching, switching_choices(), "switching law");
+    v.number("controller.eps", eps, "1", "boundary-layer width", positive("the boundary layer (3.45) needs eps > 0"));
+    v.flag("uncertainty.enabled", uncertain, "on: the realisation of cases.md; off: nominal");
+    v.number("uncertainty.psi1_gain", psi1_gain, "1", "Psi1 = gain delta tanh(x1/0.05)",
+             nonnegative("a realisation amplitude"));
+    v.number("uncertainty.psi21_gain", psi21_gain, "1", "Psi21 = gain mu sin(5t)", nonnegative("a realisation amplitude"));
+    v.number("uncertainty.phi_gain", phi_gain, "1", "phi = gain mu (sin 3t, cos 2t)/sqrt 2",
+             nonnegative("a realisation amplitude"));
+    v.number("verify.x1_max", x1_max, "m", "domain of smc verify: |x1| <= x1_max", positive("a domain"));
+    v.number("verify.x21_max", x21_max, "m", "domain of smc verify: |x21| <= x21_max", positive("a domain"));
+    v.number("verify.x22_max", x22_max, "rad", "domain of smc verify: |x22| <= x22_max (<= pi)", positive("a domain"));
+    v.number("verify.r_max", r_max, "1", "Theorem 5.1: w(r) > 0 checked on [1e-3, r_max]", positive("a range"));
+    v.number("verify.samples", samples, "1", "quasi-random samples per condition",
+             count_in(1, 1e7, "a sample count; 1e7 samples take about a minute"));
+  }
+};
 
-WmrGrfController make_controller(const Scenario& sc) {
+WmrGrfController make_controller(const WmrCh5Params& P) {
   WmrGrfController c;
-  c.sigma = WmrGrfSigma{sc.number("controller.k1"), sc.number("controller.k2"), sc.number("controller.c")};
-  c.delta = WmrGrfDelta{sc.number("controller.alpha")};
-  c.eta = Vecd<2>::Constant(sc.number("controller.eta"));
-  c.law.kind = switching_kind(sc.text("controller.switching"));
-  c.law.eps = Vecd<2>::Constant(sc.number("controller.eps"));
+  c.sigma = WmrGrfSigma{P.k1, P.k2, P.c};
+  c.delta = WmrGrfDelta{P.alpha};
+  c.eta = Vecd<2>::Constant(P.eta);
+  c.law.kind = switching_kind(P.switching);
+  c.law.eps = Vecd<2>::Constant(P.eps);
   return c;
 }
 
-void check_alpha(const Scenario& sc) {
-  const double a = sc.number("controller.alpha"), vm = sc.number("reference.V_m");
+void check_alpha(const Scenario& sc, const WmrCh5Params& P) {
+  const double a = P.alpha, vm = P.V_m;
   if (!(a < vm * vm))
     throw InputError(fmt::format("{}: controller.alpha = {} must be < V_m^2 = {} (section 5.5.2, below (5.44))",
                                  sc.values.at("controller.alpha").where, a, vm * vm));
@@ -75,48 +78,49 @@ void check_alpha(const Scenario& sc) {
 
 /// The reference must keep v_r >= V_m on [0, T] (section 5.5.2).
 template <class Curve>
-void check_reference_speed(const Scenario& sc, const CurveReference<Curve>& ref, double T, double dt) {
-  const double vm = sc.number("reference.V_m");
+void check_reference_speed(const Scenario& sc, const WmrCh5Params& P, const CurveReference<Curve>& ref, double T,
+                           double dt) {
+  const double vm = P.V_m;
   const auto ms = ref.min_speed(0.0, T, dt);
   const double vmin = ms.v, tmin = ms.t;
   if (!(vmin >= vm))
     throw InputError(fmt::format(
         "{}: the reference curve '{}' has v_r = {:.4g} m/s < V_m = {} at t = {:.4f} s; the design of "
         "section 5.5.2 needs v_r(t) >= V_m > 0 (and (5.34) needs v_r != 0)",
-        sc.source, sc.text("reference.curve"), vmin, vm, tmin));
+        sc.source, P.curve, vmin, vm, tmin));
 }
 
 template <class Curve>
 CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& curve) {
   sim::SimConfig cfg = sim_config(sc);
   cfg.progress = progress;
-  check_alpha(sc);
+  const auto P = read_params<WmrCh5Params>(sc);
+  check_alpha(sc, P);
   WmrCh5Loop<Curve> loop;
   WmrCh5Plant<Curve>& plant = loop.plant;
   WmrCh5Law<Curve>& law = loop.controller;
   plant.model.ref.curve = curve;
   const CurveReference<Curve>& ref = plant.model.ref;
-  check_reference_speed(sc, ref, cfg.T, 1e-3);
+  check_reference_speed(sc, P, ref, cfg.T, 1e-3);
   for (double b : curve.breakpoints()) cfg.breakpoints.push_back(b);  // restart at kinks
-  law.ctl = make_controller(sc);
+  law.ctl = make_controller(P);
   law.model = plant.model;
-  law.reach_eps = sc.number("controller.eps");
+  law.reach_eps = P.eps;
   plant.delta = law.ctl.delta;  // the realisation is sized by the design model's bounds
   plant.mu = law.ctl.mu;
   loop.sampled = cfg.mode == sim::Mode::Sampled;
-  plant.unc.enabled = sc.text("uncertainty.enabled") == "on";
-  plant.unc.a1 = sc.number("uncertainty.psi1_gain");
-  plant.unc.a2 = sc.number("uncertainty.psi21_gain");
-  plant.unc.a3 = sc.number("uncertainty.phi_gain");
+  plant.unc.enabled = P.uncertain;
+  plant.unc.a1 = P.psi1_gain;
+  plant.unc.a2 = P.psi21_gain;
+  plant.unc.a3 = P.phi_gain;
   const Vecd<3> qr0 = ref.start_pose(0.0);
-  typename WmrCh5Loop<Curve>::State x0 = {sc.number("robot.x0"), sc.number("robot.y0"),
-                                          sc.number("robot.theta0"), qr0(0), qr0(1), qr0(2)};
+  typename WmrCh5Loop<Curve>::State x0 = {P.x0, P.y0, P.theta0, qr0(0), qr0(1), qr0(2)};
   CaseRun run;
   const Vecd<2> sigma0 = law.ctl.sigma(law.x_of(x0.data()));
   run.result = sim::simulate(loop, x0, cfg);
   auto& m = run.metrics;
   const auto& r = run.result;
-  m["reaching_bound"] = sigma0.norm() / sc.number("controller.eta");  // ||sigma(0)||/eta
+  m["reaching_bound"] = sigma0.norm() / P.eta;  // ||sigma(0)||/eta
   m["sigma0_norm"] = sigma0.norm();
   m["reference_start"] = {qr0(0), qr0(1), qr0(2)};
   add_position_error_metrics(m, r);
@@ -143,17 +147,17 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
 
 template <class Curve>
 VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
-  check_alpha(sc);
+  const auto P = read_params<WmrCh5Params>(sc);
+  check_alpha(sc, P);
   CurveReference<Curve> ref{curve};
-  const double T = sc.number("sim.T");
-  check_reference_speed(sc, ref, T, 1e-3);
-  const WmrGrfController ctl = make_controller(sc);
+  const double T = P.sim.T;
+  check_reference_speed(sc, P, ref, T, 1e-3);
+  const WmrGrfController ctl = make_controller(P);
   const WmrGrfSigma& sg = ctl.sigma;
-  const double X1 = sc.number("verify.x1_max"), X21 = sc.number("verify.x21_max"),
-               X22 = std::min(sc.number("verify.x22_max"), kPi);
-  const double Vm = sc.number("reference.V_m"), alpha = sc.number("controller.alpha");
+  const double X1 = P.x1_max, X21 = P.x21_max, X22 = std::min(P.x22_max, kPi);
+  const double Vm = P.V_m, alpha = P.alpha;
   design::SamplingOptions opt = sampling_options(sc);
-  opt.quasi_random = std::max(1L, static_cast<long>(std::min(sc.number("verify.samples"),
+  opt.quasi_random = std::max(1L, static_cast<long>(std::min(P.samples,
                                                              static_cast<double>(sc.limits.max_verify_samples)) *
                                                     std::clamp(sc.limits.verify_effort, 1e-4, 1.0)));
   auto model_at = [&](double t) {
@@ -199,7 +203,7 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
       const double s = std::sin(arg(r));
       return (Vm * s - std::sqrt(alpha) * s * s) * r;  // (5.55)
     };
-    design::Condition t51 = design::theorem51_condition(w, 1e-3, sc.number("verify.r_max"), opt);
+    design::Condition t51 = design::theorem51_condition(w, 1e-3, P.r_max, opt);
     t51.statement = "w(r) > 0 on [1e-3, r_max], w of (5.55)";
     rep.conditions.push_back(design::claim(t51, "holds: w of (5.55) is positive definite", true));
   }
@@ -252,16 +256,16 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
 
 template <class F>
 auto with_curve(const Scenario& sc, F&& f) {
-  const std::string c = sc.text("reference.curve");
-  if (c == "lemniscate") return f(LemniscateCurve{});
-  if (c == "corner") return f(CornerCurve{sc.number("reference.beta")});
+  const auto P = read_params<WmrCh5Params>(sc);
+  if (P.curve == "lemniscate") return f(LemniscateCurve{});
+  if (P.curve == "corner") return f(CornerCurve{P.beta});
   return f(ExperimentCurve{});
 }
 
 /// The thesis numbers the chapter-5 figures by the reference curve: an x-y
 /// plane, the errors (5.35) and the controls, per figure set of the curve.
 std::vector<FigureSpec> ch5_figures(const Scenario& sc) {
-  const std::string c = sc.text("reference.curve");
+  const std::string c = read_params<WmrCh5Params>(sc).curve;
   std::vector<std::array<const char*, 3>> sets;  // (x-y, errors, controls) figure numbers
   if (c == "lemniscate") sets = {{"5.1", "5.2", "5.3"}};
   else if (c == "corner") sets = {{"5.4", "5.5", "5.6"}, {"5.12", "5.13", "5.14"}};
@@ -290,7 +294,7 @@ SystemDef wmr_ch5_system() {
   SystemDef d;
   d.name = "wmr-ch5";
   d.error_columns = {"x1", "x21", "x22"};  // final_state_norm
-  d.params = params();
+  d.params = schema_of<WmrCh5Params>();
   d.run = [](const Scenario& sc, const Progress& progress) {
     return with_curve(sc, [&](const auto& curve) { return run_curve(sc, progress, curve); });
   };

@@ -22,6 +22,18 @@ TEST(Cli, ListShowsEveryCaseWithItsSection) {
   EXPECT_NE(r.out.find("thesis 4.4.1"), std::string::npos);
 }
 
+TEST(Cli, ParamsListsEveryKeyWithItsValueAndUnit) {
+  const auto r = smc("params ahs-platoon6 --set vehicle.m=1400");
+  ASSERT_EQ(r.code, 0) << r.out;
+  // a line per key: key, the scenario's value, the unit, the meaning
+  for (const char* line : {"vehicle.m", "1400", "kg", "mass m_i"}) EXPECT_NE(r.out.find(line), std::string::npos) << line;
+  EXPECT_NE(r.out.find("sim.rtol"), std::string::npos);   // a default, shown too
+  EXPECT_NE(r.out.find("one of: on | off"), std::string::npos);  // a choice lists its values
+  const auto bad = smc("params ahs-platoon6 --set vehicle.m=-1");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("(3.96)"), std::string::npos) << bad.out;
+}
+
 TEST(Cli, BadInputExitsWithTwoAndSaysWhatIsWrong) {
   const fs::path out = tmpdir("bad");
   const std::string o = " --no-figures --out " + out.string();

@@ -167,3 +167,81 @@ TEST(Scenario, SimKeysHaveDefaultsAndAFileSetsOnlyWhatItChanges) {
   EXPECT_NE(error_of([&] { load_text(no_c, "no_c.yaml", {}); }).find("missing key 'controller.c'"), std::string::npos);
   EXPECT_NE(error_of([&] { load_text(y, "m.yaml", {"sim.rtol=-1"}); }).find("sim.rtol"), std::string::npos);
 }
+
+// Typed parameters (cases/params.hpp): one visit per struct gives the schema
+// and reads the values; the key list carries units.
+namespace {
+struct ToyParams {
+  SimParams sim;
+  double gain = 0;
+  int count = 3;
+  std::string kind = "a";
+  bool on = false;
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);
+    v.number("toy.gain", gain, "N/m", "a gain", positive("(9.9) needs gain > 0"));
+    v.count("toy.count", count, "1", "a count", 1, 10, "a number of things", Default::FromField);
+    v.choice("toy.kind", kind, {"a", "b"}, "a kind");
+    v.flag("toy.on", on, "a switch");
+  }
+};
+struct DiKeys {
+  SimParams sim;
+  double x1 = 0, x2 = 0, c = 0, rho = 0, eps = 0;
+  std::string sw;
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);
+    v.number("plant.x1_0", x1, "1", "");
+    v.number("plant.x2_0", x2, "1/s", "");
+    v.number("controller.c", c, "1/s", "");
+    v.number("controller.rho", rho, "1/s^2", "");
+    v.choice("controller.switching", sw, {}, "");
+    v.number("controller.eps", eps, "1/s", "");
+  }
+};
+}  // namespace
+
+TEST(TypedParams, OneVisitGivesTheSchemaWithUnitsChecksAndDefaults) {
+  const std::vector<ParamSpec> s = schema_of<ToyParams>();
+  ASSERT_EQ(s.size(), 8u + 4u);  // the eight sim.* keys, then the toy's
+  EXPECT_EQ(s[8].key, "toy.gain");
+  EXPECT_EQ(s[8].unit, "N/m");
+  EXPECT_TRUE(s[8].default_value.empty());  // required
+  ASSERT_TRUE(s[8].check);
+  EXPECT_EQ(s[8].check(-1.0), "must be > 0 ((9.9) needs gain > 0)");
+  EXPECT_EQ(s[8].check(2.0), "");
+  EXPECT_EQ(s[9].default_value, "3");  // the field's initial value
+  EXPECT_NE(s[9].check(2.5), "");      // not an integer
+  EXPECT_NE(s[9].check(11.0), "");     // out of range
+  EXPECT_EQ(s[10].type, ParamType::Choice);
+  EXPECT_EQ(s[11].choices, (std::vector<std::string>{"on", "off"}));
+  // the sim.* defaults are SimParams' initial values
+  const auto T = std::find_if(s.begin(), s.end(), [](const ParamSpec& p) { return p.key == "sim.T"; });
+  ASSERT_NE(T, s.end());
+  EXPECT_EQ(T->default_value, "10");
+  EXPECT_EQ(T->unit, "s");
+}
+
+TEST(TypedParams, EveryNumberKeyOfEverySystemHasAUnit) {
+  std::size_t keys = 0;
+  for (const SystemDef& d : systems())
+    for (const ParamSpec& p : d.params) {
+      if (p.type == ParamType::Choice) continue;
+      ++keys;
+      EXPECT_FALSE(p.unit.empty()) << d.name << ": " << p.key << " has no unit";
+    }
+  EXPECT_GT(keys, 60u);
+}
+
+TEST(TypedParams, TheReadVisitorGivesTheScenariosValuesToTheFields) {
+  // the double integrator's file, read through a struct of the same keys
+  const Scenario sc = load_case("double-integrator-bl", {"controller.rho=2.5", "sim.mode=sampled"});
+  const DiKeys p = read_params<DiKeys>(sc);
+  EXPECT_EQ(p.rho, 2.5);
+  EXPECT_EQ(p.sim.mode, "sampled");
+  EXPECT_EQ(p.x1, sc.number("plant.x1_0"));
+  EXPECT_EQ(p.sw, sc.text("controller.switching"));
+  EXPECT_EQ(p.sim.rtol, 1e-9);  // a default
+}

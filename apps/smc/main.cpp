@@ -1,6 +1,7 @@
 // The `smc` command: list the case studies, run one, verify one.
 //   smc list
 //   smc run [CASE|FILE.yaml] [--set key=value ...] [--out DIR] [--force] [--no-figures] [--max-output BYTES]
+//   smc params [CASE|FILE.yaml] [--set key=value ...]
 //   smc verify [CASE|FILE.yaml] [--set key=value ...] [--json FILE] [--force]
 // Exit codes: see run.hpp and the README. No exception leaves main: every
 // failure becomes a message and an exit code.
@@ -44,6 +45,12 @@ int run_main(int argc, char** argv) {
   run->add_option("--vehicles", vehicles, "platoon length N (same as --set platoon.vehicles=N)")
       ->check(CLI::PositiveNumber);
 
+  std::string ptarget = smc::app::kDefaultCase;
+  std::vector<std::string> psets;
+  auto* params = app.add_subcommand("params", "List a case's keys with their values, units and meanings");
+  params->add_option("case", ptarget, "case name or scenario FILE.yaml")->capture_default_str();
+  params->add_option("--set", psets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
+
   std::string vtarget = smc::app::kDefaultCase;
   std::vector<std::string> vsets;
   smc::app::VerifyOptions vo;
@@ -75,6 +82,7 @@ int run_main(int argc, char** argv) {
     }
     return smc::app::run_command(target, sets, ro);
   }
+  if (*params) return smc::app::params_command(ptarget, psets);
   if (*verify) return smc::app::verify_command(vtarget, vsets, vo);
   return smc::app::kBadInput;
 }

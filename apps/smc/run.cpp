@@ -221,6 +221,37 @@ int list_command() {
   return kOk;
 }
 
+int params_command(const std::string& case_or_file, const std::vector<std::string>& sets) {
+  try {
+    const cases::Scenario sc = cases::load_case(case_or_file, sets);
+    const cases::SystemDef* d = cases::find_system(sc.system);
+    std::size_t wk = 3, wv = 5, wu = 4;
+    for (const auto& p : d->params) {
+      wk = std::max(wk, p.key.size());
+      wv = std::max(wv, sc.text(p.key).size());
+      wu = std::max(wu, p.unit.size());
+    }
+    std::printf("%s (system %s): every key, its value in this scenario, its unit and meaning\n", sc.case_name.c_str(),
+                sc.system.c_str());
+    std::printf("  %-*s  %-*s  %-*s  %s\n", static_cast<int>(wk), "key", static_cast<int>(wv), "value",
+                static_cast<int>(wu), "unit", "meaning");
+    for (const auto& p : d->params) {
+      std::string doc = p.doc;
+      if (p.type == cases::ParamType::Choice && doc.find(" | ") == std::string::npos) {
+        std::string cs;
+        for (const auto& c : p.choices) cs += (cs.empty() ? "" : " | ") + c;
+        doc += "; one of: " + cs;
+      }
+      std::printf("  %-*s  %-*s  %-*s  %s\n", static_cast<int>(wk), p.key.c_str(), static_cast<int>(wv),
+                  sc.text(p.key).c_str(), static_cast<int>(wu), p.unit.c_str(), doc.c_str());
+    }
+  } catch (const cases::InputError& e) {
+    std::fprintf(stderr, "smc: error: %s\n", e.what());
+    return kBadInput;
+  }
+  return kOk;
+}
+
 int verify_command(const std::string& case_or_file, const std::vector<std::string>& sets, const VerifyOptions& opt) {
   cases::VerifyReport rep;
   std::string json_path = opt.json_file;

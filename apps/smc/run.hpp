@@ -28,6 +28,8 @@ struct RunOptions {
 int run_command(const std::string& case_or_file, const std::vector<std::string>& sets, const RunOptions& opt);
 
 int list_command();
+/// `smc params CASE`: every key of the case with its value, unit and meaning (from the case's typed parameters).
+int params_command(const std::string& case_or_file, const std::vector<std::string>& sets);
 
 struct VerifyOptions {
   std::string json_file;      // empty: out/CASE/verify.json
