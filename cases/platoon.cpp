@@ -15,52 +15,7 @@ namespace smc::cases {
 
 namespace {
 
-using S = BoundTerm::Shape;
-
-/// The printed bounds of section 6.5.2 (thesis indices 1..6 -> 0..5).
-std::vector<BoundTerm> printed6_terms() {
-  auto a = [](int tgt, int src, S sh, double c, int k) { return BoundTerm{tgt - 1, src - 1, false, sh, c, k - 1}; };
-  auto b = [](int tgt, int src, S sh, double c, int k) { return BoundTerm{tgt - 1, src - 1, true, sh, c, k - 1}; };
-  auto bs = [](int tgt, int src, double c, int k1, int k2, double c2, int k3) {
-    return BoundTerm{tgt - 1, src - 1, true, S::AbsSumPlusAbs, c, k1 - 1, k2 - 1, c2, k3 - 1};
-  };
-  return {
-      // delta^a (mismatched, a-part)
-      a(1, 1, S::CosSqNorm, 0.01, 2), a(1, 2, S::SinSqNorm, 0.008, 1),
-      a(2, 2, S::CosSqNorm, 0.009, 1), a(2, 1, S::SinSqNorm, 0.016, 3), a(2, 3, S::CosSqNorm, 0.0096, 3),
-      a(3, 3, S::SinSqNorm, 0.008, 2), a(3, 1, S::CosSqNorm, 0.007, 1), a(3, 2, S::CosSqNorm, 0.011, 2),
-      a(3, 4, S::CosSqNorm, 0.0095, 2),
-      a(4, 4, S::CosSqNorm, 0.011, 1), a(4, 2, S::CosSqNorm, 0.012, 2), a(4, 3, S::CosSqNorm, 0.01, 1),
-      a(4, 5, S::CosSqNorm, 0.0078, 1),
-      a(5, 5, S::SinSqNorm, 0.012, 1), a(5, 2, S::CosSqNorm, 0.016, 3), a(5, 4, S::SinSqNorm, 0.009, 2),
-      a(5, 6, S::CosSqNorm, 0.0074, 3),
-      a(6, 6, S::SinSqNorm, 0.02, 3), a(6, 1, S::SinSqNorm, 0.0075, 3), a(6, 5, S::SinSqNorm, 0.012, 1),
-      // delta^b superposition parts mu_ij (6.27)
-      b(1, 1, S::CosSqNorm, 0.24, 2), b(1, 2, S::Abs, 0.192, 2),
-      b(2, 2, S::CosSqNorm, 0.18, 1), b(2, 1, S::SinSqNorm, 0.38, 3),
-      bs(3, 2, 0.2, 1, 2, 0.1, 3),
-      bs(4, 1, 0.3, 1, 3, 0.2, 2), bs(4, 5, 0.6, 1, 2, 0.4, 3),
-      bs(6, 2, 0.6, 1, 2, 0.4, 3),
-  };
-}
-
-/// The N-vehicle generalisation: each vehicle bounded by itself and its predecessor only.
-std::vector<BoundTerm> pattern_terms(std::size_t N) {
-  std::vector<BoundTerm> t;
-  for (std::size_t i = 0; i < N; ++i) {
-    const int v = static_cast<int>(i);
-    t.push_back({v, v, false, S::CosSqNorm, 0.01, 1});
-    t.push_back({v, v, true, S::CosSqNorm, 0.24, 1});
-    if (i > 0) {
-      t.push_back({v, v - 1, false, S::SinSqNorm, 0.008, 0});
-      t.push_back({v, v - 1, true, S::Abs, 0.192, 1});
-    }
-  }
-  return t;
-}
-
 constexpr double kBytesPerVehicle = 2048.0;  // estimate with margin, see build()
-const double kRhoA[6] = {20, 25, 30, 35, 40, 45}, kRhoB[6] = {80, 75, 70, 65, 60, 55};  // (6.66)-(6.71)
 const double kX1[6] = {1, 0.5, 1.5, 0.8, 1.2, 0.6}, kX2[6] = {1, -1, 0.5, -0.5, 1.5, -1.5};
 
 struct PlatoonParams {
@@ -116,63 +71,63 @@ Design design_of(const Vehicle& pp, double p1, double p2) {
   return d;
 }
 
+/// The three parts of the loop from a scenario: the vehicles and the
+/// model's bounds (plant), the laws (6.28) (controller), the columns.
 void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
-  Vehicle& pp = L.p;
   const auto P = read_params<PlatoonParams>(sc);
-  pp = P.vehicle;
-  L.N = static_cast<std::size_t>(P.vehicles);
+  PlatoonPlant& pl = L.plant;
+  PlatoonControl& c = L.controller;
+  const Vehicle& pp = pl.p = c.p = P.vehicle;
+  const std::size_t N = pl.N = c.N = L.signals.N = static_cast<std::size_t>(P.vehicles);
   // The state and the per-vehicle laws, bounds and solver copies, measured at
   // about 1.3 kB a vehicle: refuse before allocating what cannot fit.
-  double state_bytes = static_cast<double>(L.N) * kBytesPerVehicle;
+  double state_bytes = static_cast<double>(N) * kBytesPerVehicle;
   // rosenbrock4 holds four dense (3N+1)^2 matrices: the Jacobian, its copy in
   // the stepper, I/(gamma h) - J and its LU factors
   const bool stiff = P.sim.solver == "rosenbrock4";
-  const double n1 = 3.0 * static_cast<double>(L.N) + 1.0;
+  const double n1 = 3.0 * static_cast<double>(N) + 1.0;
   if (stiff) state_bytes += 4.0 * 8.0 * n1 * n1;
   if (state_bytes > sc.limits.max_state_bytes)
     throw InputError(fmt::format("{}: platoon.vehicles = {} needs about {:.3g} bytes of state and workspace ({} bytes a "
                                  "vehicle{}), more than the limit of {:.3g} bytes: lower --vehicles{} or raise --max-output",
-                                 sc.values.at("platoon.vehicles").where, L.N, state_bytes, kBytesPerVehicle,
+                                 sc.values.at("platoon.vehicles").where, N, state_bytes, kBytesPerVehicle,
                                  stiff ? " and four dense Jacobian-sized matrices for sim.solver = rosenbrock4" : "",
                                  sc.limits.max_state_bytes, stiff ? ", use sim.solver = dopri5" : ""));
   const bool printed = P.bounds == "printed6";
-  if (printed && L.N != 6)
+  if (printed && N != 6)
     throw InputError(fmt::format("{}: platoon.bounds = printed6 are the bounds of six vehicles; use platoon.bounds = pattern for N = {}",
-                                 sc.values.at("platoon.bounds").where, L.N));
+                                 sc.values.at("platoon.bounds").where, N));
   if (!design::is_controllable(pp.A(), pp.B()))
     throw InputError(fmt::format("{}: (A_i, B_i) of (6.65) is not controllable, numerically at the data's scale (Assumption 6.1)", sc.source));
   D = design_of(pp, P.pole1, P.pole2);
-  L.T = D.T;
-  L.Tinv = D.T.inverse();
-  L.terms = printed ? printed6_terms() : pattern_terms(L.N);
-  L.printed_nu = printed;
-  L.mu_out.assign(L.N, {});
-  for (const auto& t : L.terms)
-    if (t.b_part) L.mu_out[static_cast<std::size_t>(t.source)].push_back(t);
-  L.eps = P.eps;
-  L.uncertain = P.uncertain;
-  L.record_vehicles = static_cast<std::size_t>(P.record_vehicles);
-  L.laws.assign(L.N, PlatoonLaw{});
-  for (std::size_t i = 0; i < L.N; ++i) {
-    PlatoonLaw& w = L.laws[i];
-    w.T = L.T;
+  const Matd<3, 3> T = D.T, Tinv = D.T.inverse();
+  pl.T = c.T = T;
+  pl.Tinv = Tinv;
+  pl.bounds = printed ? PlatoonBounds::printed6(Tinv) : PlatoonBounds::pattern(N, Tinv);  // model/vehicle.hpp
+  pl.uncertain = P.uncertain;
+  c.eps = P.eps;
+  L.signals.record_vehicles = static_cast<std::size_t>(P.record_vehicles);
+  c.laws.assign(N, PlatoonLaw{});
+  for (std::size_t i = 0; i < N; ++i) {
+    PlatoonLaw& w = c.laws[i];
+    w.T = T;
     w.A3 = D.Az.block(2, 0, 1, 2);
     w.A4 = D.Az.block(2, 2, 1, 1);
     w.B2 = (D.T * D.B).block(2, 0, 1, 1);
     w.offset = Vecd<1>(pp.cruise_force());  // u_i = 220 + (6.28)
-    w.known = PlatoonKnown{L.T, L.Tinv, D.q1, D.q2, i + 1 < L.N};
-    w.rho = PlatoonRho{L.Tinv, kRhoA[i % 6], kRhoB[i % 6]};
-    w.mu = PlatoonMu{L.mu_out[i].data(), static_cast<int>(L.mu_out[i].size())};
+    w.known = PlatoonKnown{T, Tinv, D.q1, D.q2, i + 1 < N};
+    w.rho = PlatoonRho{pl.bounds, i};
+    w.mu = PlatoonMu{pl.bounds, i};
     w.zeta = PlatoonZeta{200.0, printed ? (i == 0 ? 0.32 : (i == 2 ? 0.192 : 0.0)) : 0.0};
-    w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(L.eps)};
+    w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(c.eps)};
   }
-  L.finish_setup();
 }
 
 PlatoonLoop::State initial_state(const PlatoonLoop& L) {
-  PlatoonLoop::State s(3 * L.N);
-  for (std::size_t i = 0; i < L.N; ++i) {
-    const Vecd<3> q = L.p.physical(Vecd<3>(kX1[i % 6], kX2[i % 6], 0.0));  // (6.62)-(6.64) inverted
+  const std::size_t N = L.plant.N;
+  PlatoonLoop::State s(3 * N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const Vecd<3> q = L.plant.p.physical(Vecd<3>(kX1[i % 6], kX2[i % 6], 0.0));  // (6.62)-(6.64) inverted
     for (int k = 0; k < 3; ++k) s[3 * i + static_cast<std::size_t>(k)] = q(k);
   }
   return s;
@@ -183,9 +138,10 @@ VerifyReport verify_platoon(const Scenario& sc) {
   Design D;
   build(sc, L, D);
   const auto P = read_params<PlatoonParams>(sc);
-  if (L.N != 6)
+  const PlatoonPlant& pl = L.plant;
+  if (pl.N != 6)
     throw InputError(fmt::format("{}: smc verify searches a fixed 12-dimensional domain: it needs platoon.vehicles = 6, not {}",
-                                 sc.source, L.N));
+                                 sc.source, pl.N));
   VerifyReport rep;
   rep.domain = "(6.72) on the sliding surface: |z_i2| = |x_i2| < 20, z_i1 over one period [-pi, pi] (the bounds are periodic in it)";
   const design::SamplingOptions opt = sampling_options(sc);
@@ -212,21 +168,22 @@ VerifyReport verify_platoon(const Scenario& sc) {
   // The region: z = T x for x in D_i of (6.72); z_i1 and z_i3 are unbounded
   // there, and every bound is periodic in them (sin^2, cos^2 of z_i1, z_i3,
   // linear in norms the Lyapunov terms outgrow): one period [-pi, pi] each.
-  const design::Box<3> z_i = design::fill_unbounded(design::image(L.T, design::box_of(L.p.domain())),
+  const design::Box<3> z_i = design::fill_unbounded(design::image(pl.T, design::box_of(pl.p.domain())),
                                                     Vecd<3>(Vecd<3>::Constant(-kPi)), Vecd<3>(Vecd<3>::Constant(kPi)));
   // Theorem 6.1 over z^a = (z_i1, z_i2), i = 1..6 (z_i3 = 0 on S); Gamma~_ij by (6.19)
   // from the model's own Xi_ii and the car ahead's Xi_i(i-1) (model/vehicle.hpp)
   const auto t61 = design::theorem61_check(
-      Platoon{L.p, 6}, std::vector<Matd<3, 3>>(6, L.T), lyap,
+      Platoon{pl.p, 6}, std::vector<Matd<3, 3>>(6, pl.T), lyap,
       design::stacked<2, 6>([&](int) { return design::Box<2>{z_i.lo.head<2>(), z_i.hi.head<2>()}; }),
       [&](const Vecd<12>& za) {  // gamma_ij: the coefficient of ||z_j|| in the printed delta^a terms (target i, source j)
         Eigen::MatrixXd g = Eigen::MatrixXd::Zero(6, 6);
-        for (const auto& t : L.terms) {
-          if (t.b_part) continue;
-          const Vecd<3> zj(za(2 * t.source), za(2 * t.source + 1), 0.0);
-          const double n = zj.norm();
-          g(t.target, t.source) += n > 0 ? t.eval(zj) / n : t.c;  // c f(z_j) for the ||z_j||-proportional shapes
-        }
+        for (std::size_t i = 0; i < 6; ++i)
+          pl.bounds.for_each_term_to(i, [&](const BoundTerm& t) {
+            if (t.b_part) return;
+            const Vecd<3> zj(za(2 * t.source), za(2 * t.source + 1), 0.0);
+            const double n = zj.norm();
+            g(t.target, t.source) += n > 0 ? t.eval(zj) / n : t.c;  // c f(z_j) for the ||z_j||-proportional shapes
+          });
         return g;
       },
       opt);
@@ -240,13 +197,12 @@ VerifyReport verify_platoon(const Scenario& sc) {
                                        "Gamma~ by the mean-value form (6.19); gamma_ij from the printed delta^a bounds (Lemma 6.1)"));
   // Theorem 6.2 (6.29) over z = T x, x in D
   const auto t62 = design::theorem62_check<3, 18>(
-      L.laws,
+      L.controller.laws,
       [&](const Vecd<18>& zz) {
         Vecd<3> z[6];
         for (int i = 0; i < 6; ++i) z[i] = zz.segment<3>(3 * i);
         double nu = 0.0;
-        for (std::size_t i = 0; i < 6; ++i)
-          if (L.printed_nu) nu += printed6_nu(i, z);
+        for (std::size_t i = 0; i < 6; ++i) nu += pl.bounds.nu(i, z);  // model/vehicle.hpp
         return nu;
       },
       design::stacked<3, 6>([&](int) { return z_i; }), opt);
@@ -261,6 +217,12 @@ VerifyReport verify_platoon(const Scenario& sc) {
 }
 
 }  // namespace
+
+void build_platoon(const Scenario& sc, PlatoonLoop& L) {
+  Design D;
+  build(sc, L, D);
+}
+PlatoonLoop::State platoon_initial_state(const PlatoonLoop& L) { return initial_state(L); }
 
 SystemDef platoon_system() {
   SystemDef d;
@@ -282,7 +244,7 @@ SystemDef platoon_system() {
     m["K_i"] = {D.K(0, 0), D.K(0, 1)};
     m["T_i"] = {{D.T(0, 0), D.T(0, 1), D.T(0, 2)}, {D.T(1, 0), D.T(1, 1), D.T(1, 2)}, {D.T(2, 0), D.T(2, 1), D.T(2, 2)}};
     m["A_i1"] = {{D.Az(0, 0), D.Az(0, 1)}, {D.Az(1, 0), D.Az(1, 1)}};
-    m["vehicles"] = L.N;
+    m["vehicles"] = L.plant.N;
     add_large_scale_metrics(m, r, {"max_abs_u"});
     if (r.rows) {
       double mm = INFINITY;  // min over vehicles and time of gap - safe distance (6.61)
@@ -290,7 +252,7 @@ SystemDef platoon_system() {
       m["min_spacing_margin"] = mm;
     }
     m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
-    m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.eps);
+    m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.controller.eps);
     return run;
   };
   auto per_car = [](const char* file, const char* title, const char* col, const char* ylabel) {

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "alloc_counter.hpp"
 #include "cstr_loop.hpp"
 #include "platoon_loop.hpp"
 #include "registry.hpp"
@@ -166,31 +167,34 @@ TEST(Platoon, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
   // 4 cars (12 states: two AD<8> chunks), the pattern bounds and the printed
   // nu_2 term, uncertainty on; design matrices made up but invertible
   PlatoonLoop L;
-  L.N = 4;
-  L.T << 1, 0, 0, 0, 1, 0, 13, 20.8, 1;
-  L.Tinv = L.T.inverse();
-  L.terms = {{0, 0, false, BoundTerm::Shape::CosSqNorm, 0.01, 1}, {0, 0, true, BoundTerm::Shape::CosSqNorm, 0.24, 1},
-             {1, 0, true, BoundTerm::Shape::Abs, 0.192, 1},       {2, 1, false, BoundTerm::Shape::SinSqNorm, 0.008, 0},
-             {3, 2, true, BoundTerm::Shape::AbsSumPlusAbs, 0.2, 1, 2, 0.1, 2}};
-  L.printed_nu = true;
-  L.mu_out.assign(L.N, {});
-  for (const auto& t : L.terms)
-    if (t.b_part) L.mu_out[static_cast<std::size_t>(t.source)].push_back(t);
-  L.laws.assign(L.N, PlatoonLaw{});
-  for (std::size_t i = 0; i < L.N; ++i) {
-    PlatoonLaw& w = L.laws[i];
-    w.T = L.T;
+  PlatoonPlant& pl = L.plant;
+  PlatoonControl& ctl = L.controller;
+  pl.N = ctl.N = L.signals.N = 4;
+  Matd<3, 3> T;
+  T << 1, 0, 0, 0, 1, 0, 13, 20.8, 1;
+  pl.T = ctl.T = T;
+  pl.Tinv = T.inverse();
+  const BoundTerm terms[] = {{0, 0, false, BoundTerm::Shape::CosSqNorm, 0.01, 1},
+                             {0, 0, true, BoundTerm::Shape::CosSqNorm, 0.24, 1},
+                             {1, 0, true, BoundTerm::Shape::Abs, 0.192, 1},
+                             {2, 1, false, BoundTerm::Shape::SinSqNorm, 0.008, 0},
+                             {3, 2, true, BoundTerm::Shape::AbsSumPlusAbs, 0.2, 1, 2, 0.1, 2}};
+  pl.bounds = PlatoonBounds{terms, 5, 4, true, pl.Tinv};  // a table of the caller's, and the printed nu_2
+  ctl.laws.assign(4, PlatoonLaw{});
+  for (std::size_t i = 0; i < 4; ++i) {
+    PlatoonLaw& w = ctl.laws[i];
+    w.T = T;
     w.A3 << -3.0, 1.5;
     w.A4 = Matd<1, 1>(-5.0);
     w.B2 = Matd<1, 1>(5.0);
     w.offset = Vecd<1>(220.0);
-    w.known = PlatoonKnown{L.T, L.Tinv, 0.01, -0.02, i + 1 < L.N};
-    w.rho = PlatoonRho{L.Tinv, 20.0 + 5.0 * static_cast<double>(i), 80.0};
-    w.mu = PlatoonMu{L.mu_out[i].data(), static_cast<int>(L.mu_out[i].size())};
+    w.known = PlatoonKnown{T, pl.Tinv, 0.01, -0.02, i + 1 < 4};
+    w.rho = PlatoonRho{pl.bounds, i};
+    w.mu = PlatoonMu{pl.bounds, i};
     w.zeta = PlatoonZeta{200.0, 0.32};
     w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(0.05)};
   }
-  L.finish_setup();
+  static_assert(sim::ScalarGenericLoop<PlatoonLoop>, "the platoon's parts take the autodiff scalar");
   PlatoonLoop::State s(12);
   for (std::size_t i = 0; i < 4; ++i) {
     const double di = static_cast<double>(i);
@@ -218,6 +222,30 @@ TEST(Platoon, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
   L.derivative(0.7 - 1e-5, s, fm);
   for (std::size_t r = 0; r < 12; ++r)
     EXPECT_NEAR(dfdt[r], (fp[r] - fm[r]) / 2e-5, 1e-4 * std::max(1.0, std::abs(dfdt[r]))) << r;
+}
+
+TEST(Platoon, ALoopStepAllocatesNothingOnceSized) {
+  // the generic loop with a run-time number of vehicles: the plant's and the
+  // laws' double-path workspaces are sized on first use, then reused
+  const Scenario sc = load_case("ahs-platoon", {"platoon.vehicles=200"});
+  PlatoonLoop L;
+  build_platoon(sc, L);
+  const PlatoonLoop::State s = platoon_initial_state(L);
+  PlatoonLoop::State ds(s.size());
+  std::vector<double> row(L.columns().size());
+  L.derivative(0.0, s, ds);  // sizes the workspaces
+  L.record(0.0, s, row.data());
+  (void)L.sample(0.0, s);
+  const std::size_t before = test::allocation_count();
+  for (int k = 0; k < 10; ++k) {
+    L.derivative(0.01 * k, s, ds);
+    (void)L.check(0.01 * k, s);
+    (void)L.reached(0.01 * k, s);
+    (void)L.sample(0.01 * k, s);
+    L.record(0.01 * k, s, row.data());
+  }
+  EXPECT_EQ(test::allocation_count() - before, 0u);
+  for (double v : ds) ASSERT_TRUE(std::isfinite(v));
 }
 
 TEST(Platoon6, TheStiffSolverRunsAndMatchesDopri5) {

@@ -5,8 +5,12 @@
 //   f'  = (-f + u) / kappa                                             (3.97)
 // its error coordinates (6.62)-(6.64) about the safe spacing (6.61) and the
 // leader speed v0, the design form (6.65) (errata-corrected) and the domain
-// (6.72). Templated on the scalar; model/ builds for bare metal.
+// (6.72), and the bounds of the uncertainty of section 6.5.2 (PlatoonBounds).
+// Templated on the scalar; model/ builds for bare metal (no heap).
 #pragma once
+
+#include <cmath>
+#include <cstddef>
 
 #include "smc/core/types.hpp"
 #include "smc/model/domain.hpp"
@@ -85,6 +89,161 @@ struct Platoon {
     return Vec<S, 3>::Zero();
   }
   BoxDomain<3, 1> domain(int) const { return vehicle.domain(); }
+};
+
+/// One term c * shape(z_source) of an interconnection bound of section 6.5.2,
+/// contributing to the a- or b-part bound of vehicle `target` (0-based).
+struct BoundTerm {
+  enum class Shape { CosSqNorm, SinSqNorm, Abs, AbsSumPlusAbs };
+  int target = 0, source = 0;
+  bool b_part = false;
+  Shape shape = Shape::Abs;
+  double c = 0.0;
+  int k1 = 0, k2 = 0;  // components of z_source
+  double c2 = 0.0;
+  int k3 = 0;
+  template <class T>
+  T eval(const Vec<T, 3>& z) const {
+    using std::abs;
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    const T n = sqrt(z(0) * z(0) + z(1) * z(1) + z(2) * z(2));
+    switch (shape) {
+      case Shape::CosSqNorm: { const T cz = cos(z(k1)); return c * cz * cz * n; }
+      case Shape::SinSqNorm: { const T sz = sin(z(k1)); return c * sz * sz * n; }
+      case Shape::Abs: return c * abs(z(k1));
+      case Shape::AbsSumPlusAbs: return c * abs(z(k1) + z(k2)) + c2 * abs(z(k3));
+    }
+    return T(0.0);
+  }
+};
+
+namespace detail {
+using Sh = BoundTerm::Shape;
+// thesis indices (vehicles 1..6, components 1..3) -> 0-based
+constexpr BoundTerm ta(int tgt, int src, Sh sh, double c, int k) { return {tgt - 1, src - 1, false, sh, c, k - 1, 0, 0.0, 0}; }
+constexpr BoundTerm tb(int tgt, int src, Sh sh, double c, int k) { return {tgt - 1, src - 1, true, sh, c, k - 1, 0, 0.0, 0}; }
+constexpr BoundTerm tbs(int tgt, int src, double c, int k1, int k2, double c2, int k3) {
+  return {tgt - 1, src - 1, true, Sh::AbsSumPlusAbs, c, k1 - 1, k2 - 1, c2, k3 - 1};
+}
+}  // namespace detail
+
+/// The printed bounds of section 6.5.2 (six cars): delta_i^a, and the
+/// superposition parts mu_ij (6.27) of delta_i^b.
+inline constexpr BoundTerm kPrinted6Terms[] = {
+    // delta^a (mismatched, a-part)
+    detail::ta(1, 1, detail::Sh::CosSqNorm, 0.01, 2), detail::ta(1, 2, detail::Sh::SinSqNorm, 0.008, 1),
+    detail::ta(2, 2, detail::Sh::CosSqNorm, 0.009, 1), detail::ta(2, 1, detail::Sh::SinSqNorm, 0.016, 3),
+    detail::ta(2, 3, detail::Sh::CosSqNorm, 0.0096, 3),
+    detail::ta(3, 3, detail::Sh::SinSqNorm, 0.008, 2), detail::ta(3, 1, detail::Sh::CosSqNorm, 0.007, 1),
+    detail::ta(3, 2, detail::Sh::CosSqNorm, 0.011, 2), detail::ta(3, 4, detail::Sh::CosSqNorm, 0.0095, 2),
+    detail::ta(4, 4, detail::Sh::CosSqNorm, 0.011, 1), detail::ta(4, 2, detail::Sh::CosSqNorm, 0.012, 2),
+    detail::ta(4, 3, detail::Sh::CosSqNorm, 0.01, 1), detail::ta(4, 5, detail::Sh::CosSqNorm, 0.0078, 1),
+    detail::ta(5, 5, detail::Sh::SinSqNorm, 0.012, 1), detail::ta(5, 2, detail::Sh::CosSqNorm, 0.016, 3),
+    detail::ta(5, 4, detail::Sh::SinSqNorm, 0.009, 2), detail::ta(5, 6, detail::Sh::CosSqNorm, 0.0074, 3),
+    detail::ta(6, 6, detail::Sh::SinSqNorm, 0.02, 3), detail::ta(6, 1, detail::Sh::SinSqNorm, 0.0075, 3),
+    detail::ta(6, 5, detail::Sh::SinSqNorm, 0.012, 1),
+    // delta^b superposition parts mu_ij (6.27)
+    detail::tb(1, 1, detail::Sh::CosSqNorm, 0.24, 2), detail::tb(1, 2, detail::Sh::Abs, 0.192, 2),
+    detail::tb(2, 2, detail::Sh::CosSqNorm, 0.18, 1), detail::tb(2, 1, detail::Sh::SinSqNorm, 0.38, 3),
+    detail::tbs(3, 2, 0.2, 1, 2, 0.1, 3),
+    detail::tbs(4, 1, 0.3, 1, 3, 0.2, 2), detail::tbs(4, 5, 0.6, 1, 2, 0.4, 3),
+    detail::tbs(6, 2, 0.6, 1, 2, 0.4, 3),
+};
+
+/// The bounds of the platoon's uncertainty in z_i = T x_i (section 6.5.2,
+/// spec/cases.md section 5), on any scalar, all of the form (t, z) -> S:
+///   rho_i(t, z_i)     the matched bound of (6.66)-(6.71): a_i |x_i1 + x_i2| + b_i |x_i3|
+///   delta(i, part, z) the mismatched bound of vehicle i, a- or b-part: the
+///                     superposition terms mu_ij(z_j) (6.27) plus, for the
+///                     printed b-part, the coupling nu_i
+///   mu_from(j, z_j)   sum_i mu_ij(z_j): what x_j contributes to the b-parts
+///                     (the term (6.28) can take from z_j alone)
+///   nu(i, z)          the coupling part nu_i of the printed delta_2^b
+/// The terms are a table (the printed six-car set, or a caller's) or the
+/// N-vehicle pattern: each vehicle bounded by itself and the one ahead,
+/// generated per vehicle. No heap.
+struct PlatoonBounds {
+  const BoundTerm* table = nullptr;  // nullptr: the pattern
+  std::size_t table_size = 0;
+  std::size_t n = 6;                 // vehicles
+  bool printed_nu = false;           // the coupling nu_2 of the printed six-car bounds
+  Matd<3, 3> Tinv = Matd<3, 3>::Identity();
+
+  static PlatoonBounds printed6(const Matd<3, 3>& Tinv) {
+    return {kPrinted6Terms, sizeof(kPrinted6Terms) / sizeof(kPrinted6Terms[0]), 6, true, Tinv};
+  }
+  static PlatoonBounds pattern(std::size_t n, const Matd<3, 3>& Tinv) { return {nullptr, 0, n, false, Tinv}; }
+
+  /// (6.66)-(6.71), the coefficients cycled beyond six vehicles.
+  template <class S>
+  S rho(std::size_t i, double, const Vec<S, 3>& z) const {
+    using std::abs;
+    constexpr double a[6] = {20, 25, 30, 35, 40, 45}, b[6] = {80, 75, 70, 65, 60, 55};
+    const Vec<S, 3> x = Tinv.template cast<S>() * z;
+    return a[i % 6] * abs(x(0) + x(1)) + b[i % 6] * abs(x(2));
+  }
+  /// Every term whose target is vehicle i, in a fixed order.
+  template <class F>
+  void for_each_term_to(std::size_t i, F&& f) const {
+    if (table) {
+      for (std::size_t k = 0; k < table_size; ++k)
+        if (static_cast<std::size_t>(table[k].target) == i) f(table[k]);
+      return;
+    }
+    const int v = static_cast<int>(i);
+    f(BoundTerm{v, v, false, BoundTerm::Shape::CosSqNorm, 0.01, 1});
+    f(BoundTerm{v, v, true, BoundTerm::Shape::CosSqNorm, 0.24, 1});
+    if (i > 0) {
+      f(BoundTerm{v, v - 1, false, BoundTerm::Shape::SinSqNorm, 0.008, 0});
+      f(BoundTerm{v, v - 1, true, BoundTerm::Shape::Abs, 0.192, 1});
+    }
+  }
+  /// Every term whose source is vehicle j, in a fixed order.
+  template <class F>
+  void for_each_term_from(std::size_t j, F&& f) const {
+    if (table) {
+      for (std::size_t k = 0; k < table_size; ++k)
+        if (static_cast<std::size_t>(table[k].source) == j) f(table[k]);
+      return;
+    }
+    for_each_term_to(j, [&](const BoundTerm& t) {
+      if (static_cast<std::size_t>(t.source) == j) f(t);
+    });
+    if (j + 1 < n)
+      for_each_term_to(j + 1, [&](const BoundTerm& t) {
+        if (static_cast<std::size_t>(t.source) == j) f(t);
+      });
+  }
+  /// The a- or b-part bound of vehicle i; z holds z_1 .. z_n.
+  template <class S>
+  S delta(std::size_t i, bool b_part, double, const Vec<S, 3>* z) const {
+    S s = S(0.0);
+    for_each_term_to(i, [&](const BoundTerm& t) {
+      if (t.b_part == b_part) s += t.eval(z[static_cast<std::size_t>(t.source)]);
+    });
+    if (b_part && printed_nu) s += nu(i, z);
+    return s;
+  }
+  /// sum_i mu_ij(t, z_j): the b-part superposition terms whose source is j.
+  template <class S>
+  S mu_from(std::size_t j, double, const Vec<S, 3>& zj) const {
+    S s = S(0.0);
+    for_each_term_from(j, [&](const BoundTerm& t) {
+      if (t.b_part) s += t.eval(zj);
+    });
+    return s;
+  }
+  /// nu_2 of the printed delta_2^b: 0.32 sin^2(z22) ||z1|| + 0.192 sin^2(z22 z33) ||z3||,
+  /// the coupling part of the bound that (6.28) cannot take from z_2 alone.
+  template <class S>
+  S nu(std::size_t i, const Vec<S, 3>* z) const {
+    using std::sin;
+    if (!printed_nu || i != 1) return S(0.0);
+    const S s1 = sin(z[1](1)), s2 = sin(z[1](1) * z[2](2));
+    return 0.32 * (s1 * s1) * z[0].norm() + 0.192 * (s2 * s2) * z[2].norm();
+  }
 };
 
 }  // namespace smc

@@ -8,11 +8,16 @@
 //
 // The parts (all on raw arrays of the loop's sizes, so they stay free of the
 // engine's State type):
-//   Plant       static nx, nu;
+//   Plant       static nx, nu; or nx = nu = kRuntimeSize with
+//               std::size_t states() const, inputs() const (a platoon of N vehicles:
+//               the State is then a std::vector sized once, the double path's
+//               input buffer is sized on first use, so a step does not allocate);
 //               template <class S> void derivative(double t, const S* x, const S* u, S* dx) const;
 //               optional: LoopStatus check(double t, const double* x) const   (its domain)
 //   Controller  template <class S> LoopStatus control(double t, const S* x, S* u) const;
 //               (Completed = valid; otherwise it also writes the u to apply)
+//               optional: static constexpr bool infallible = true  (the law has no
+//               status of its own: continuous mode skips re-evaluating it in check)
 //               bool reached(double t, const double* x) const             (the case's reaching test)
 //               or, for a discrete law with memory (a PI's integrator), instead of control:
 //               LoopStatus step(double t, const double* x, double* u)     (one sample; sampled mode only)
@@ -30,7 +35,9 @@
 
 #include <array>
 #include <concepts>
+#include <cstddef>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "smc/core/autodiff.hpp"
@@ -38,6 +45,9 @@
 #include "smc/sim/simulate.hpp"
 
 namespace smc::sim {
+
+/// Plant::nx and Plant::nu of a plant whose size is set at run time.
+inline constexpr int kRuntimeSize = -1;
 
 template <class P, class S>
 concept LoopPlantFor = requires(const P& p, double t, const S* x, const S* u, S* dx) {
@@ -64,6 +74,13 @@ template <class C>
 concept ControllerWithDomain = requires(const C& c, double t, const double* x) {
   { c.check(t, x) } -> std::same_as<LoopStatus>;
 };
+template <class C>
+concept InfallibleController = requires { requires C::infallible; };
+template <class P>
+concept RuntimeSizedPlant = P::nx == kRuntimeSize && requires(const P& p) {
+  { p.states() } -> std::convertible_to<std::size_t>;
+  { p.inputs() } -> std::convertible_to<std::size_t>;
+};
 template <class O, class P, class C>
 concept LoopSignals = requires(const O& o, const P& p, const C& c, double t, const double* x, const double* u,
                                double* row) {
@@ -78,9 +95,13 @@ template <class Plant, class Controller, class Signals>
 class FeedbackLoop {
  public:
   static constexpr bool discrete = DiscreteLoopController<Controller>;
+  static constexpr bool runtime_size = RuntimeSizedPlant<Plant>;
   static constexpr int nx = Plant::nx;
   static constexpr int nu = Plant::nu;
-  using State = std::array<double, static_cast<std::size_t>(nx)>;
+  template <class S>
+  using Buffer = std::conditional_t<runtime_size, std::vector<S>, std::array<S, static_cast<std::size_t>(runtime_size ? 1 : nu)>>;
+  using State = std::conditional_t<runtime_size, std::vector<double>,
+                                   std::array<double, static_cast<std::size_t>(runtime_size ? 1 : nx)>>;
 
   Plant plant{};
   Controller controller{};
@@ -96,9 +117,23 @@ class FeedbackLoop {
   }
 
   std::vector<std::string> columns() const { return signals.columns(); }
-  void derivative(double t, const State& x, State& dx) const { rhs<double>(t, x.data(), dx.data()); }
+  /// The number of states and inputs.
+  std::size_t states() const {
+    if constexpr (runtime_size) return plant.states();
+    else return static_cast<std::size_t>(nx);
+  }
+  std::size_t inputs() const {
+    if constexpr (runtime_size) return plant.inputs();
+    else return static_cast<std::size_t>(nu);
+  }
+  void derivative(double t, const State& x, State& dx) const {
+    if constexpr (runtime_size)
+      if (dx.size() != x.size()) dx.resize(x.size());
+    rhs<double>(t, x.data(), dx.data());
+  }
   /// Sampled mode: the law at t_k from x(t_k), held until t_{k+1}.
   LoopStatus sample(double t, const State& x) {
+    sized(u_held_);
     if constexpr (discrete)
       return controller.step(t, x.data(), u_held_.data());
     else
@@ -115,19 +150,18 @@ class FeedbackLoop {
       const LoopStatus st = controller.check(t, x.data());
       if (!st.ok()) return st;
     }
-    if constexpr (discrete) {
+    if constexpr (discrete || InfallibleController<Controller>) {
       return {};
     } else {
       if (sampled) return {};
-      std::array<double, static_cast<std::size_t>(nu)> u{};
-      return controller.control(t, x.data(), u.data());
+      return controller.control(t, x.data(), sized(u_work_).data());
     }
   }
   bool reached(double t, const State& x) const { return controller.reached(t, x.data()); }
   void record(double t, const State& x, double* row) const {
-    std::array<double, static_cast<std::size_t>(nu)> u{};
-    applied(t, x.data(), u.data());
-    signals.record(plant, controller, t, x.data(), u.data(), row);
+    double* u = sized(u_work_).data();
+    applied(t, x.data(), u);
+    signals.record(plant, controller, t, x.data(), u, row);
   }
   /// The control the plant receives at (t, x).
   template <class S>
@@ -141,18 +175,33 @@ class FeedbackLoop {
       (void)t;  // a discrete law only holds
       (void)x;
     }
-    for (int k = 0; k < nu; ++k) u[k] = S(u_held_[static_cast<std::size_t>(k)]);
+    const std::size_t m = inputs();
+    for (std::size_t k = 0; k < m; ++k) u[k] = k < u_held_.size() ? S(u_held_[k]) : S(0.0);
   }
-  const std::array<double, static_cast<std::size_t>(nu)>& held() const { return u_held_; }
 
  private:
   template <class S>
   void rhs(double t, const S* x, S* dx) const {
-    S u[nu];
-    applied(t, x, u);
-    plant.derivative(t, x, u, dx);
+    if constexpr (std::is_same_v<S, double>) {
+      double* u = sized(u_work_).data();  // no allocation once sized
+      applied(t, x, u);
+      plant.derivative(t, x, u, dx);
+    } else {
+      Buffer<S> u{};  // the Jacobian's path (once per Rosenbrock step)
+      if constexpr (runtime_size) u.assign(inputs(), S(0.0));
+      applied(t, x, u.data());
+      plant.derivative(t, x, u.data(), dx);
+    }
   }
-  std::array<double, static_cast<std::size_t>(nu)> u_held_{};
+  /// A buffer of inputs() values: a runtime-sized one is sized on first use.
+  template <class B>
+  B& sized(B& b) const {
+    if constexpr (runtime_size)
+      if (b.size() != inputs()) b.assign(inputs(), 0.0);
+    return b;
+  }
+  Buffer<double> u_held_{};
+  mutable Buffer<double> u_work_{};  // the double path's input (rhs, record, check)
 };
 
 }  // namespace smc::sim
