@@ -45,7 +45,8 @@ void build(const Scenario& sc, CstrLoop& L) {
   L.controller.eps = P.eps;
   L.plant.uncertain = P.uncertain;
   const Matd<2, 2> Tf = T, Tinv = T.inverse();
-  const double rho_a[3] = {1000, 2000, 0}, rho_b[3] = {800, 600, 0};  // (6.46)-(6.47), rho_3 = 0
+  const CstrBounds bounds{Tinv};  // model/cstr.hpp, (6.46)-(6.47) and spec/cases.md section 4
+  L.plant.bounds = bounds;
   const double zeta_base[3] = {250, 100, 100}, zeta_c[3] = {0.5, 0, 0};
   for (int i = 0; i < 3; ++i) {
     CstrLaw& w = L.controller.laws[static_cast<std::size_t>(i)];
@@ -59,8 +60,8 @@ void build(const Scenario& sc, CstrLoop& L) {
     w.B2 = (T * Bi).block(1, 0, 1, 1);
     const int down = (i + 1) % 3;  // the tank fed by tank i
     w.known = CstrKnown{&p, i, Tf, Tinv, p.Fup(down) / p.V[down]};
-    w.rho = CstrRho{Tinv, rho_a[i], rho_b[i]};
-    w.mu = CstrMu{i};
+    w.rho = CstrRho{bounds, i};
+    w.mu = CstrMu{bounds, i};
     w.zeta = CstrZeta{zeta_base[i], zeta_c[i]};
     w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(L.controller.eps)};
   }
@@ -98,13 +99,8 @@ VerifyReport verify_cstr(const Scenario& sc) {
     const design::Box<2> x = design::box_of(p.domain(i));
     return design::Box<1>{x.lo.head<1>(), x.hi.head<1>()};
   });
-  const auto gamma = [](const Vecd<3>& za) {  // delta^a bounds on S (Lemma 6.1): gamma_1j = 5 sin^2(z11), gamma_33 = 2 cos^2(z31)
-    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(3, 3);
-    const double s11 = std::sin(za(0)), c31 = std::cos(za(2));
-    g.row(0).setConstant(5.0 * s11 * s11);
-    g(2, 2) = 2.0 * c31 * c31;
-    return g;
-  };
+  const CstrBounds& bounds = L.plant.bounds;  // model/cstr.hpp
+  const auto gamma = [&](const Vecd<3>& za) { return Eigen::MatrixXd(bounds.gamma_a(za)); };  // Lemma 6.1 on S
   double offset = 0.0;  // |Gamma^s_ii(0)|: Table 6.2 is rounded
   for (int i = 0; i < 3; ++i) offset = std::max(offset, std::abs(p.Xi_ii<double>(i, Vecd<2>::Zero())(0)));
   // the known Xi_ii and upstream inflows of the model (6.37)-(6.39), decomposed by (6.19)
@@ -120,9 +116,9 @@ VerifyReport verify_cstr(const Scenario& sc) {
       design::stacked<2, 3>([&](int i) { return design::image(T, design::box_of(p.domain(i))); }), "Theorem 6.2");
   const auto t62 = design::theorem62_check<2, 6>(
       L.controller.laws,
-      [](const Vecd<6>& z) {
-        const double s11 = std::sin(z(0));
-        return 0.5 * s11 * s11 * (z.segment<2>(2).norm() + z.segment<2>(4).norm());
+      [&](const Vecd<6>& z) {
+        const Vecd<2> zi[3] = {z.segment<2>(0), z.segment<2>(2), z.segment<2>(4)};
+        return bounds.nu(0.0, zi);
       },
       z_box, opt);
   rep.conditions.push_back(make_report("Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) over D", t62,

@@ -30,32 +30,19 @@ struct CstrKnown {
     return Vec<S, 1>(g(1) + c_down * z(1));
   }
 };
-/// rho_i of (6.46)-(6.47): a |x_i1| + b |x_i2|.
+/// The law's view of the model's bounds (model/cstr.hpp) for tank i:
+/// rho_i(t, z_i) and sum_j mu_ji(t, z_i) of (6.28).
 struct CstrRho {
-  Matd<2, 2> Tinv = Matd<2, 2>::Identity();
-  double a = 0.0, b = 0.0;
-  template <class S>
-  S operator()(double, const Vec<S, 2>& z) const {
-    using std::abs;
-    const Vec<S, 2> x = Tinv.template cast<S>() * z;
-    return a * abs(x(0)) + b * abs(x(1));
-  }
-};
-/// The superposition parts assigned to each tank (spec/cases.md section 4).
-struct CstrMu {
+  CstrBounds bounds{};
   int i = 0;
   template <class S>
-  S operator()(double, const Vec<S, 2>& z) const {
-    using std::abs;
-    using std::cos;
-    using std::sin;
-    using std::sqrt;
-    const S n = safe_sqrt(S(z(0) * z(0) + z(1) * z(1)));
-    if (i == 0) { const S s = sin(z(0)); return 0.5 * s * s * n; }
-    if (i == 1) return 6.0 * abs(z(0)) + 5.0 * abs(z(1)) + 0.7 * abs(z(1));
-    const S c = cos(z(0));
-    return 0.2 * c * c * n;
-  }
+  S operator()(double t, const Vec<S, 2>& z) const { return bounds.rho(i, t, z); }
+};
+struct CstrMu {
+  CstrBounds bounds{};
+  int i = 0;
+  template <class S>
+  S operator()(double t, const Vec<S, 2>& z) const { return bounds.mu_from(i, t, z); }
 };
 struct CstrZeta {
   double base = 100.0, c = 0.0;
@@ -75,6 +62,7 @@ struct CstrPlant {
   static constexpr int nu = 3;  // (Q_1, Q_2, Q_3), kJ/h
   CstrCascade p{};
   Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();  // the realisation is written in z = T x
+  CstrBounds bounds{};  // model/cstr.hpp: the realisation stays inside them
   bool uncertain = true;
 
   template <class S>
@@ -90,17 +78,13 @@ struct CstrPlant {
     }
     S phi[3] = {S(0.0), S(0.0), S(0.0)};
     Vec<S, 2> psi[3] = {Vec<S, 2>::Zero(), Vec<S, 2>::Zero(), Vec<S, 2>::Zero()};
-    if (uncertain) {
-      phi[0] = 0.9 * (1000.0 * abs(x[0](0)) + 800.0 * abs(x[0](1))) * sin(60.0 * t);
-      phi[1] = 0.9 * (2000.0 * abs(x[1](0)) + 600.0 * abs(x[1](1))) * cos(85.0 * t);
-      S n[3];
-      for (int i = 0; i < 3; ++i) n[i] = safe_sqrt(S(z[i](0) * z[i](0) + z[i](1) * z[i](1)));
-      const S nz = safe_sqrt(S(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
-      const S s11 = sin(z[0](0)), c11 = cos(z[0](0)), c31 = cos(z[2](0));
-      const Vec<S, 2> d1(0.9 * 5.0 * s11 * s11 * nz * sin(40.0 * t), 0.9 * 0.5 * s11 * s11 * (n[0] + n[1] + n[2]) * cos(70.0 * t));
-      const Vec<S, 2> d2(S(0.0), 0.9 * (6.0 * abs(z[1](0)) + 5.0 * abs(z[1](1))) * sin(55.0 * t));
-      const Vec<S, 2> d3(0.9 * 2.0 * c31 * c31 * n[2] * cos(45.0 * t),
-                         0.9 * (0.2 * c11 * c11 * c31 * c31 * n[2] + 0.7 * abs(z[1](1))) * sin(95.0 * t));
+    if (uncertain) {  // strictly inside the model's bounds (0.9), spec/cases.md section 4
+      phi[0] = 0.9 * bounds.rho_x(0, x[0]) * sin(60.0 * t);
+      phi[1] = 0.9 * bounds.rho_x(1, x[1]) * cos(85.0 * t);
+      const Vec<S, 2> D1 = bounds.delta(0, t, z, 0.9), D2 = bounds.delta(1, t, z, 0.9), D3 = bounds.delta(2, t, z, 0.9);
+      const Vec<S, 2> d1(D1(0) * sin(40.0 * t), D1(1) * cos(70.0 * t));
+      const Vec<S, 2> d2(S(0.0), D2(1) * sin(55.0 * t));
+      const Vec<S, 2> d3(D3(0) * cos(45.0 * t), D3(1) * sin(95.0 * t));
       psi[0] = Tinv.template cast<S>() * d1;  // psi_i = T_i^{-1} delta_i
       psi[1] = Tinv.template cast<S>() * d2;
       psi[2] = Tinv.template cast<S>() * d3;
@@ -125,6 +109,7 @@ struct CstrPlant {
 /// The controller part: the three laws (6.28), each reading its own x_i
 /// through LocalState, around the operating point of `model`.
 struct CstrControl {
+  static constexpr bool infallible = true;  // (6.28) has no status of its own
   CstrCascade model{};  // what the controller knows: the setpoints, and Xi_ii in CstrKnown
   std::array<CstrLaw, 3> laws{};
   Matd<2, 2> T = Matd<2, 2>::Identity();

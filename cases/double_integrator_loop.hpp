@@ -16,6 +16,7 @@ namespace smc::cases {
 
 /// The law (3.14) as the loop's controller part; the domain is all of R^2.
 struct DoubleIntegratorControl {
+  static constexpr bool infallible = true;  // (3.14) has no status of its own
   DoubleIntegratorSmc ctl{};
   double reach_eps = 0.0;  // reaching test |sigma| <= reach_eps
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "alloc_counter.hpp"
 #include "cstr_loop.hpp"
@@ -48,6 +49,7 @@ TEST(Cstr, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
   const double Tm[4] = {1, 0, -0.1, 1};
   L.plant.T << Tm[0], Tm[1], Tm[2], Tm[3];
   L.plant.Tinv = L.plant.T.inverse();
+  L.plant.bounds = CstrBounds{L.plant.Tinv};
   L.controller.T = L.plant.T;
   const CstrCascade& p = L.controller.model;
   for (int i = 0; i < 3; ++i) {
@@ -56,8 +58,8 @@ TEST(Cstr, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
     w.A4 = Matd<1, 1>(p.a(i));
     w.B2 = Matd<1, 1>(p.b(i));
     w.known = CstrKnown{&p, i, L.plant.T, L.plant.Tinv, p.Fup((i + 1) % 3) / p.V[(i + 1) % 3]};
-    w.rho = CstrRho{L.plant.Tinv, 1000, 800};
-    w.mu = CstrMu{i};
+    w.rho = CstrRho{CstrBounds{L.plant.Tinv}, i};
+    w.mu = CstrMu{CstrBounds{L.plant.Tinv}, i};
     w.zeta = CstrZeta{250, 0.5};
     w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(0.01)};
   }
@@ -314,4 +316,38 @@ TEST(VerifyCh6, PlatoonFindingsAndTheTransposedLyapunovEquation) {
   // a far smaller Q_1 breaks Theorem 6.1: car 2's coupling to car 1 then dominates
   const VerifyReport bad = verify_scenario(load_case("ahs-platoon6", {"design.Q1=1"}));
   EXPECT_EQ(condition(bad, "Theorem 6.1").verdict, design::Verdict::Fails);
+}
+
+// The model's bounds (model/cstr.hpp, model/vehicle.hpp): the parts the laws
+// take, sum_j mu_ij(z_j) by source plus the coupling nu_i, cover the
+// mismatched b-part bounds of (6.27) that the realisation stays inside.
+TEST(ModelBounds, TheSuperpositionAndCouplingPartsCoverEveryBPartBound) {
+  std::mt19937 rng(61);
+  std::uniform_real_distribution<double> U(-3.0, 3.0);
+  const Matd<2, 2> T2 = (Matd<2, 2>() << 1, 0, -0.1, 1).finished();
+  const CstrBounds cb{T2.inverse()};
+  const PlatoonBounds printed = PlatoonBounds::printed6(Matd<3, 3>::Identity());
+  const PlatoonBounds pattern = PlatoonBounds::pattern(9, Matd<3, 3>::Identity());
+  for (int k = 0; k < 2000; ++k) {
+    Vecd<2> z[3];
+    for (auto& zi : z) zi = Vecd<2>(U(rng), U(rng));
+    double need = 0.0, have = cb.nu(0.0, z);
+    for (int i = 0; i < 3; ++i) {
+      need += cb.delta(i, 0.0, z)(1);
+      have += cb.mu_from(i, 0.0, z[i]);
+      EXPECT_NEAR(cb.delta(i, 0.0, z, 0.9)(1), 0.9 * cb.delta(i, 0.0, z)(1), 1e-12 * (1 + cb.delta(i, 0.0, z)(1)));
+    }
+    EXPECT_GE(have, need - 1e-12 * need) << k;
+    for (const PlatoonBounds* b : {&printed, &pattern}) {
+      Vecd<3> zv[9];
+      for (auto& zi : zv) zi = Vecd<3>(U(rng), U(rng), U(rng));
+      double nb = 0.0, hb = 0.0;
+      for (std::size_t i = 0; i < b->n; ++i) {
+        nb += b->delta(i, true, 0.0, zv);
+        hb += b->mu_from(i, 0.0, zv[i]) + b->nu(i, zv);
+      }
+      EXPECT_NEAR(hb, nb, 1e-12 * (1 + nb)) << k;  // (6.27): an exact split for the platoon
+      EXPECT_GT(nb, 0.0);
+    }
+  }
 }

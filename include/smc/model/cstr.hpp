@@ -87,4 +87,74 @@ struct CstrCascade {  // Table 6.1
   }
 };
 
+/// The bounds of the cascade's uncertainty (spec/cases.md section 4; rho_i of
+/// (6.46)-(6.47)) in z_i = T x_i, on any scalar, all of the form (t, z) -> S:
+///   rho(i, t, z_i)      the matched bound a_i |x_i1| + b_i |x_i2| (rho_3 = 0)
+///   delta(i, t, z, k)   k times the mismatched bound (delta_i^a, delta_i^b) of tank i
+///   mu_from(j, t, z_j)  sum_i mu_ij(z_j): the superposition parts (6.27) that
+///                       x_j contributes (what the law (6.28) of tank j takes)
+///   nu(t, z)            sum_i nu_i: the coupling part the zeta_i must cover (6.29)
+///   gamma_a(z^a)        the gamma_ij of Lemma 6.1 from delta^a on S (Theorem 6.1)
+struct CstrBounds {
+  Matd<2, 2> Tinv = Matd<2, 2>::Identity();
+
+  template <class S>
+  S rho_x(int i, const Vec<S, 2>& x) const {
+    using std::abs;
+    constexpr double a[3] = {1000, 2000, 0}, b[3] = {800, 600, 0};  // (6.46)-(6.47)
+    return a[i] * abs(x(0)) + b[i] * abs(x(1));
+  }
+  template <class S>
+  S rho(int i, double, const Vec<S, 2>& z) const {
+    return rho_x<S>(i, Tinv.template cast<S>() * z);
+  }
+  /// ||z_i|| with a finite derivative at 0.
+  template <class S>
+  static S norm(const Vec<S, 2>& z) {
+    return safe_sqrt(S(z(0) * z(0) + z(1) * z(1)));
+  }
+  /// k delta_i (a realisation at the fraction k of its bound multiplies first,
+  /// so that k is applied in one place and the products keep their order).
+  template <class S>
+  Vec<S, 2> delta(int i, double, const Vec<S, 2>* z, double k = 1.0) const {
+    using std::abs;
+    using std::cos;
+    using std::sin;
+    const S n[3] = {norm(z[0]), norm(z[1]), norm(z[2])};
+    if (i == 0) {
+      const S nz = safe_sqrt(S(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
+      const S s11 = sin(z[0](0));
+      return Vec<S, 2>(k * 5.0 * s11 * s11 * nz, k * 0.5 * s11 * s11 * (n[0] + n[1] + n[2]));
+    }
+    if (i == 1) return Vec<S, 2>(S(0.0), k * (6.0 * abs(z[1](0)) + 5.0 * abs(z[1](1))));
+    const S c11 = cos(z[0](0)), c31 = cos(z[2](0));
+    return Vec<S, 2>(k * 2.0 * c31 * c31 * n[2], k * (0.2 * c11 * c11 * c31 * c31 * n[2] + 0.7 * abs(z[1](1))));
+  }
+  template <class S>
+  S mu_from(int j, double, const Vec<S, 2>& z) const {
+    using std::abs;
+    using std::cos;
+    using std::sin;
+    const S n = norm(z);
+    if (j == 0) { const S s = sin(z(0)); return 0.5 * s * s * n; }    // mu_11
+    if (j == 1) return 6.0 * abs(z(0)) + 5.0 * abs(z(1)) + 0.7 * abs(z(1));  // mu_22 + mu_32
+    const S c = cos(z(0));
+    return 0.2 * c * c * n;  // mu_33 (covers cos^2 z_11 cos^2 z_31 ||z_3||)
+  }
+  template <class S>
+  S nu(double, const Vec<S, 2>* z) const {
+    using std::sin;
+    const S s11 = sin(z[0](0));
+    return 0.5 * s11 * s11 * (norm(z[1]) + norm(z[2]));  // nu_1 = 0.5 sin^2(z11)(||z2|| + ||z3||)
+  }
+  /// Lemma 6.1 on S (z_i2 = 0): gamma_1j = 5 sin^2(z_11), gamma_33 = 2 cos^2(z_31).
+  Matd<3, 3> gamma_a(const Vecd<3>& za) const {
+    Matd<3, 3> g = Matd<3, 3>::Zero();
+    const double s11 = std::sin(za(0)), c31 = std::cos(za(2));
+    g.row(0).setConstant(5.0 * s11 * s11);
+    g(2, 2) = 2.0 * c31 * c31;
+    return g;
+  }
+};
+
 }  // namespace smc
