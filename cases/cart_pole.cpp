@@ -56,11 +56,20 @@ struct CartPoleSigma {  // sigma = v + K x1 (5.9)
 };
 struct CartPoleDelta {  // ||Psi|| <= delta (5.2): Psi = (0, 0, l Psi_w, 0)
   double d1 = 0.0;
-  double operator()(const CartPole&, double, const Vecd<4>& x) const { return d1 * std::abs(std::sin(x(1))); }
+  template <class S>
+  S operator()(const CartPole&, double, const Vec<S, 4>& x) const {
+    using std::abs;
+    using std::sin;
+    return d1 * abs(sin(x(1)));
+  }
 };
 struct CartPoleMu {  // ||Phi|| <= mu (5.3)
   double m0 = 0.0, m1 = 0.0;
-  double operator()(const CartPole&, double, const Vecd<4>& x) const { return m0 + m1 * std::abs(x(3)); }
+  template <class S>
+  S operator()(const CartPole&, double, const Vec<S, 4>& x) const {
+    using std::abs;
+    return m0 + m1 * abs(x(3));
+  }
 };
 using CartPoleSmc = GrfSmc<CartPole, CartPoleSigma, CartPoleDelta, CartPoleMu>;
 

@@ -86,6 +86,28 @@ TEST(GrfSmc, GammaByAutodiffEqualsFiniteDifferencesAndCorrectedPrintedForms) {
   }
 }
 
+TEST(GrfSmc, TheBoundsTakeAnyScalarAndTheirAutodiffGradientIsTheDifferenceQuotient) {
+  // (5.43)-(5.44) on the scalar of x: double for the law, autodiff for checks
+  const WmrGrfDelta delta{5e-5};
+  const WmrGrfMu mu{};
+  const WmrGrfErrorSystem sys{0.4, 0.7};
+  for (int k = 0; k < 50; ++k) {
+    const Vecd<3> x(uni(-1, 1), uni(-0.9, 0.9), uni(-3, 3));
+    const auto d = value_and_jacobian<3>([&](const auto& xa) { return Vec<typename std::decay_t<decltype(xa)>::Scalar, 1>(delta(sys, 0.0, xa)); }, x);
+    const auto m = value_and_jacobian<3>([&](const auto& xa) { return Vec<typename std::decay_t<decltype(xa)>::Scalar, 1>(mu(sys, 0.0, xa)); }, x);
+    EXPECT_DOUBLE_EQ(d.value(0), delta(sys, 0.0, x));  // within 4 ulp: Eigen sums a double norm with SIMD
+    EXPECT_DOUBLE_EQ(m.value(0), mu(sys, 0.0, x));
+    for (int j = 0; j < 3; ++j) {
+      const double h = 1e-6;
+      Vecd<3> xp = x, xm = x;
+      xp(j) += h;
+      xm(j) -= h;
+      EXPECT_NEAR(d.jacobian(0, j), (delta(sys, 0.0, xp) - delta(sys, 0.0, xm)) / (2 * h), 1e-6) << j;
+      EXPECT_NEAR(m.jacobian(0, j), (mu(sys, 0.0, xp) - mu(sys, 0.0, xm)) / (2 * h), 1e-6) << j;
+    }
+  }
+}
+
 TEST(GrfSmc, ReachingConditionWithBoundsHoldsForEveryAdmissibleUncertainty) {
   // (5.28)-(5.32): sigma^T sigma' <= -eta ||sigma|| for any Psi, Phi within the bounds.
   WmrGrfController ctl;
@@ -282,10 +304,10 @@ struct UserSigma {
   template <class T> Vec<T, 1> operator()(const Vec<T, 2>& x) const { return Vec<T, 1>(x(1) + x(0)); }
 };
 struct UserDelta {  // |Psi| <= 0.2 |x1|
-  template <class M, class X> double operator()(const M&, double, const X& x) const { return 0.2 * std::abs(x(0)); }
+  template <class M, class X> typename X::Scalar operator()(const M&, double, const X& x) const { using std::abs; return 0.2 * abs(x(0)); }
 };
 struct UserMu {  // |Phi| <= 0.5 + |x2|
-  template <class M, class X> double operator()(const M&, double, const X& x) const { return 0.5 + std::abs(x(1)); }
+  template <class M, class X> typename X::Scalar operator()(const M&, double, const X& x) const { using std::abs; return 0.5 + abs(x(1)); }
 };
 using UserSmc = GrfSmc<UserSystem, UserSigma, UserDelta, UserMu>;
 

@@ -27,8 +27,8 @@ enum class ControlStatus { Ok, SingularLambda, NonFinite };
 /// A bound that is identically zero (no uncertainty assumed).
 struct ZeroBound {
   template <class Model, class X>
-  double operator()(const Model&, double, const X&) const {
-    return 0.0;
+  typename X::Scalar operator()(const Model&, double, const X&) const {
+    return typename X::Scalar(0.0);
   }
 };
 
@@ -45,7 +45,11 @@ struct GrfControlResult {
 };
 
 /// `Sigma`: callable templated on the scalar, Vec<T, NX> -> Vec<T, NU>.
-/// `Delta`, `Mu`: callables (model, t, x) -> double, the bounds (5.2)-(5.3).
+/// `Delta`, `Mu`: the bounds (5.2)-(5.3), callables (model, t, x) -> S on the
+/// scalar S of x (double here; autodiff and intervals in design/ checks): the
+/// form (t, x) -> S of every bound in the toolkit (the chapter-6 ones are
+/// (t, z_i) -> S, model/cstr.hpp, model/vehicle.hpp), with the design model
+/// at t first, because (5.43)-(5.44) depend on the reference through it.
 template <ControlAffineModel Model, class Sigma, class Delta = ZeroBound, class Mu = ZeroBound>
 struct GrfSmc {
   static constexpr int nx = Model::nx;

@@ -74,17 +74,21 @@ struct WmrGrfSigma {
 struct WmrGrfDelta {
   double alpha = 5e-5;
   template <class Model, class X>
-  double operator()(const Model&, double, const X& x) const {
-    const double s = std::sin(x(2));
-    const double r = std::sqrt(x(1) * x(1) + alpha);
-    return s * s * r + 0.1 * std::abs(x(0) * x(1)) * r;
+  typename X::Scalar operator()(const Model&, double, const X& x) const {
+    using S = typename X::Scalar;
+    using std::abs;
+    using std::sin;
+    using std::sqrt;
+    const S s = sin(x(2));
+    const S r = sqrt(x(1) * x(1) + alpha);
+    return s * s * r + 0.1 * abs(x(0) * x(1)) * r;
   }
 };
 
 /// mu(t,x) of (5.44): ||Phi|| <= 0.5 ||x|| + 0.6 |v_r omega_r|.
 struct WmrGrfMu {
   template <class Model, class X>
-  double operator()(const Model& m, double, const X& x) const {
+  typename X::Scalar operator()(const Model& m, double, const X& x) const {
     return 0.5 * x.norm() + 0.6 * std::abs(m.v_r * m.omega_r);
   }
 };
