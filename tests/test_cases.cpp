@@ -83,6 +83,8 @@ TEST(DoubleIntegratorBoundaryLayer, TheStiffSolverGivesTheSameRunWithinTheTolera
     for (const char* c : {"x1", "x2", "sigma"})
       e = std::max(e, std::abs(a.result.at(i, a.result.column(c)) - b.result.at(i, b.result.column(c))));
   EXPECT_LT(e, 1e-6);  // both at rtol 1e-9 on |x| <= 1
+  ASSERT_TRUE(a.result.reaching_time.has_value());
+  ASSERT_TRUE(b.result.reaching_time.has_value());
   EXPECT_EQ(*a.result.reaching_time, *b.result.reaching_time);
 }
 

@@ -267,6 +267,8 @@ TEST(Platoon6, TheStiffSolverRunsAndMatchesDopri5) {
     }
   RecordProperty("max_abs_difference", std::to_string(worst));
   EXPECT_LT(worst, 5e-5);  // measured 3e-6 at rtol 1e-7 / atol 1e-9 (x up to ~20)
+  ASSERT_TRUE(rb.result.reaching_time.has_value());
+  ASSERT_TRUE(dp.result.reaching_time.has_value());
   EXPECT_NEAR(*rb.result.reaching_time, *dp.result.reaching_time, 0.02);
 }
 
