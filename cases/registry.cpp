@@ -195,8 +195,6 @@ VerifyReport verify_scenario(const Scenario& sc) {
   return r;
 }
 
-std::vector<ParamSpec> sim_params() { return schema_of<SimParams>(); }
-
 sim::SimConfig sim_config(const Scenario& sc) {
   const SimParams p = read_params<SimParams>(sc);
   sim::SimConfig c;

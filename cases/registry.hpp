@@ -111,8 +111,6 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress = {});
 VerifyReport verify_scenario(const Scenario& sc);
 
 // ---- shared pieces of the systems ----
-/// The sim.* keys every system has.
-std::vector<ParamSpec> sim_params();
 /// SimConfig from the sim.* keys and the scenario's run limits. Throws
 /// InputError when a count derived from them (output rows, samples, rk4
 /// steps) is not representable or above the limits.
