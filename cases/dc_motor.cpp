@@ -28,8 +28,9 @@ struct Setpoint {
 struct MotorPlant {
   static constexpr int nx = 2, nu = 1;  // (w_m rad/s, i_m A); u_v V
   DcMotorWithCurrent motor{};
-  void derivative(double, const double* s, const double* u, double* ds) const {
-    const Vecd<2> d = motor.derivative(Vecd<2>(s[0], s[1]), u[0]);  // (5.62)
+  template <class S>
+  void derivative(double, const S* s, const S* u, S* ds) const {
+    const Vec<S, 2> d = motor.derivative<S>(Vec<S, 2>(s[0], s[1]), u[0]);  // (5.62)
     ds[0] = d(0);
     ds[1] = d(1);
   }
@@ -177,6 +178,8 @@ SystemDef dc_motor_system() {
   SystemDef d;
   d.name = "dc-motor-ch5";
   d.modes = {"sampled"};  // the PI speed loop is discrete
+  // rosenbrock4: the plant is written on the scalar, the PI only holds between samples
+  d.solvers = {"dopri5", "rk4", "rosenbrock4"};
   d.error_columns = {"error"};  // final_state_norm
   d.params = schema_of<MotorParams>();
   d.run = run_motor;

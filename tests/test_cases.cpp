@@ -88,6 +88,27 @@ TEST(DoubleIntegratorBoundaryLayer, TheStiffSolverGivesTheSameRunWithinTheTolera
   EXPECT_EQ(*a.result.reaching_time, *b.result.reaching_time);
 }
 
+TEST(DcMotor, TheStiffSolverGivesTheSameSampledRunWithinTheTolerances) {
+  // (5.62) has poles near -12 and -432 1/s: Rosenbrock4 with the plant's
+  // autodiff Jacobian, the PI (5.63) held between samples
+  const CaseRun a = run_scenario(load_case("dc-motor-ch5-sine", {}));
+  const CaseRun b = run_scenario(load_case("dc-motor-ch5-sine", {"sim.solver=rosenbrock4"}));
+  ASSERT_TRUE(a.result.ok()) << a.result.message;
+  ASSERT_TRUE(b.result.ok()) << b.result.message;
+  EXPECT_GT(b.result.jacobian_evaluations, 0);
+  ASSERT_EQ(a.result.rows, b.result.rows);
+  double e = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < a.result.rows; ++i)
+    for (const char* c : {"w_m", "i_m", "u_v"}) {
+      const double va = a.result.at(i, a.result.column(c)), vb = b.result.at(i, b.result.column(c));
+      e = std::max(e, std::abs(va - vb));
+      scale = std::max(scale, std::abs(va));
+    }
+  RecordProperty("max_abs_difference", std::to_string(e));
+  EXPECT_LT(e, 1e-6 * scale);  // both at the case's tolerances
+  EXPECT_NEAR(a.metrics["error_rms_after_1s"].get<double>(), b.metrics["error_rms_after_1s"].get<double>(), 1e-6);
+}
+
 TEST(WmrCh4Circle, SlidingVariablesFollowTheDecoupledReachingLaw) {
   // (4.16) with the element-wise boundary layer: sigma_i' = -eta_i sigma_i/(|sigma_i|+delta_i),
   // whose implicit solution is |sigma_i| + delta_i ln|sigma_i| + eta_i t = const.

@@ -17,9 +17,11 @@ struct DcMotorWithCurrent {
   double R = 2.4;      // ohm
   double TL = 0.0;     // load torque, N m
 
-  /// (5.62): state (w_m, i_m), input voltage u_v.
-  Vecd<2> derivative(const Vecd<2>& s, double u_v) const {
-    return Vecd<2>(Kt / J * s(1) - TL / J, -Ke / L * s(0) - R / L * s(1) + u_v / L);
+  /// (5.62): state (w_m, i_m), input voltage u_v, on any scalar (autodiff:
+  /// the Jacobian of the stiff solver).
+  template <class S>
+  Vec<S, 2> derivative(const Vec<S, 2>& s, const S& u_v) const {
+    return Vec<S, 2>(Kt / J * s(1) - TL / J, -Ke / L * s(0) - R / L * s(1) + u_v / L);
   }
   Matd<2, 2> A() const {
     Matd<2, 2> a;
