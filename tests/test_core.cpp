@@ -1,11 +1,15 @@
 // core: autodiff Jacobians equal central differences; switching laws; angles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
+#include <type_traits>
 
 #include "smc/control/wmr_ch4.hpp"
 #include "smc/core/angle.hpp"
 #include "smc/core/autodiff.hpp"
+#include "smc/core/norms.hpp"
 #include "smc/core/switching.hpp"
 #include "smc/model/unicycle.hpp"
 #include "smc/model/wmr_error.hpp"
@@ -156,4 +160,68 @@ TEST(Angle, WrapToMinusPiPi) {
     EXPECT_LE(w, kPi);
     EXPECT_NEAR(std::remainder(a - w, 2 * kPi), 0.0, 1e-12);
   }
+}
+
+namespace {
+/// The AD derivative of ||A + s D||_2 at s = 0 against a central difference.
+template <int R, int C>
+void expect_spectral_norm_derivative(std::mt19937& g) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Matd<R, C> A, D;
+    for (int i = 0; i < R; ++i)
+      for (int j = 0; j < C; ++j) {
+        A(i, j) = u(g);
+        D(i, j) = u(g);
+      }
+    Mat<AD<1>, R, C> M;
+    for (int i = 0; i < R; ++i)
+      for (int j = 0; j < C; ++j) M(i, j) = AD<1>(A(i, j), Vecd<1>(D(i, j)));
+    const AD<1> n = spectral_norm(M);
+    const double h = 1e-6;
+    const double fd = (spectral_norm(Matd<R, C>(A + h * D)) - spectral_norm(Matd<R, C>(A - h * D))) / (2 * h);
+    EXPECT_NEAR(n.value(), spectral_norm(A), 1e-12 * spectral_norm(A)) << R << "x" << C;
+    EXPECT_NEAR(n.derivatives()(0), fd, 1e-6 * std::max(1.0, std::abs(fd))) << R << "x" << C << " trial " << trial;
+  }
+}
+}  // namespace
+
+TEST(Norms, TheSpectralNormOnAutodiffHasTheDifferenceQuotientAsDerivative) {
+  // d||A||_2 = u^T dA v with the singular vectors of the largest (simple) singular value
+  std::mt19937 g(11);
+  expect_spectral_norm_derivative<2, 3>(g);
+  expect_spectral_norm_derivative<3, 2>(g);
+  expect_spectral_norm_derivative<2, 2>(g);
+  expect_spectral_norm_derivative<1, 3>(g);
+  expect_spectral_norm_derivative<3, 1>(g);
+  // at A = 0 there is no derivative: 0, not NaN
+  const Mat<AD<1>, 2, 2> Z = Mat<AD<1>, 2, 2>::Constant(AD<1>(0.0, Vecd<1>(1.0)));
+  EXPECT_EQ(spectral_norm(Z).value(), 0.0);
+  EXPECT_EQ(spectral_norm(Z).derivatives()(0), 0.0);
+}
+
+TEST(Angle, WrappingAnAutodiffAngleKeepsItsDerivative) {
+  for (double a : {-7.0, -3.5, 0.3, 3.2, 9.9}) {
+    const AD<2> w = wrap_angle(AD<2>(a, Vecd<2>(1.0, -2.0)));
+    EXPECT_EQ(w.value(), wrap_angle(a));  // the same value as the double path
+    EXPECT_EQ(w.derivatives()(0), 1.0);
+    EXPECT_EQ(w.derivatives()(1), -2.0);
+  }
+}
+
+TEST(AutoDiff, NestedForwardModeGivesTheJacobianOfAJacobian) {
+  // f(x) = (x0^2 x1, sin x1): J = [[2 x0 x1, x0^2], [0, cos x1]]; d J00/dx = (2 x1, 2 x0)
+  const auto f = [](const auto& x) {
+    using std::sin;
+    using T = std::remove_cvref_t<decltype(x(0))>;
+    return Vec<T, 2>(x(0) * x(0) * x(1), sin(x(1)));
+  };
+  const Vecd<2> x(0.7, -1.3);
+  const auto vj = value_and_jacobian<2>(f, seed<2>(x));  // Jacobian on AD<2>: nested
+  EXPECT_DOUBLE_EQ(vj.jacobian(0, 0).value(), 2 * x(0) * x(1));
+  EXPECT_DOUBLE_EQ(vj.jacobian(0, 0).derivatives()(0), 2 * x(1));
+  EXPECT_DOUBLE_EQ(vj.jacobian(0, 0).derivatives()(1), 2 * x(0));
+  EXPECT_DOUBLE_EQ(vj.jacobian(0, 1).derivatives()(0), 2 * x(0));
+  EXPECT_DOUBLE_EQ(vj.jacobian(1, 1).derivatives()(1), -std::sin(x(1)));
+  EXPECT_DOUBLE_EQ(vj.value(1).derivatives()(1), std::cos(x(1)));
 }

@@ -46,42 +46,61 @@ namespace smc {
 template <int N>
 using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
 
-/// The value of a scalar, whether it is a double or an AD scalar.
+/// The AD scalar whose derivatives are of scalar S: AD<N> for S = double,
+/// AD over AD when S is itself an AD scalar (nested forward mode: the
+/// Jacobian of a law that differentiates its own sliding function, (5.12),
+/// for the stiff solver's Jacobian of the closed loop). Fixed size: no heap.
+template <class S, int N>
+using ADOver = Eigen::AutoDiffScalar<Eigen::Matrix<S, N, 1>>;
+
+/// The value of a scalar, whether it is a double or an AD scalar (nested
+/// AD scalars included: the innermost value).
 inline double value_of(double x) { return x; }
 template <class D>
 double value_of(const Eigen::AutoDiffScalar<D>& x) {
-  return x.value();
+  return value_of_scalar(x);
+}
+/// The values of a fixed-size matrix of any scalar.
+template <class S, int R, int C>
+Matd<R, C> value_of(const Mat<S, R, C>& A) {
+  Matd<R, C> V;
+  for (int i = 0; i < R; ++i)
+    for (int j = 0; j < C; ++j) V(i, j) = value_of(A(i, j));
+  return V;
 }
 
-/// Seed x as the independent variables of an AD<N> evaluation.
-template <int N>
-Vec<AD<N>, N> seed(const Vecd<N>& x) {
-  Vec<AD<N>, N> xa;
-  for (int i = 0; i < N; ++i) xa(i) = AD<N>(x(i), N, i);
+/// Seed x as the independent variables of an ADOver<S, N> evaluation (AD<N>
+/// for a double x).
+template <int N, class S>
+Vec<ADOver<S, N>, N> seed(const Vec<S, N>& x) {
+  using A = ADOver<S, N>;
+  Vec<A, N> xa;
+  for (int i = 0; i < N; ++i) xa(i) = A(x(i), A::DerType::Unit(i));
   return xa;
 }
 
 /// Jacobian df/dx of a scalar-templated f : R^N -> R^M at x, by forward AD.
-/// `f` must be callable on Vec<AD<N>, N> and return a fixed-size Vec<AD<N>, M>.
-template <int N, class F>
-auto jacobian(F&& f, const Vecd<N>& x) {
+/// `f` must be callable on Vec<ADOver<S, N>, N> and return a fixed-size vector.
+template <int N, class S, class F>
+auto jacobian(F&& f, const Vec<S, N>& x) {
   const auto ya = f(seed<N>(x));
   constexpr int M = std::remove_cvref_t<decltype(ya)>::RowsAtCompileTime;
   static_assert(M != Eigen::Dynamic, "jacobian: f must return a fixed-size vector");
-  Matd<M, N> J;
+  Mat<S, M, N> J;
   for (int i = 0; i < M; ++i) J.row(i) = ya(i).derivatives().transpose();
   return J;
 }
 
-/// Value f(x) and Jacobian df/dx from one AD evaluation.
-template <int N, class F>
-auto value_and_jacobian(F&& f, const Vecd<N>& x) {
+/// Value f(x) and Jacobian df/dx from one AD evaluation, on any scalar S of
+/// x (double, or an AD scalar: then value and Jacobian carry S's derivatives).
+template <int N, class S, class F>
+auto value_and_jacobian(F&& f, const Vec<S, N>& x) {
   const auto ya = f(seed<N>(x));
   constexpr int M = std::remove_cvref_t<decltype(ya)>::RowsAtCompileTime;
   static_assert(M != Eigen::Dynamic, "value_and_jacobian: f must return a fixed-size vector");
   struct Result {
-    Vecd<M> value;
-    Matd<M, N> jacobian;
+    Vec<S, M> value;
+    Mat<S, M, N> jacobian;
   } r;
   for (int i = 0; i < M; ++i) {
     r.value(i) = ya(i).value();

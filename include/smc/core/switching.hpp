@@ -23,12 +23,6 @@ enum class SwitchingKind {
 /// Scalar sign function (3.44): sign(0) = 0.
 inline double sign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
 
-inline double value_of_scalar(double x) { return x; }
-template <class T>
-double value_of_scalar(const T& x) {
-  return value_of_scalar(x.value());
-}
-
 /// A switching law chosen at run time (per scenario). `eps` holds the
 /// boundary-layer widths: eps(0) for the unit-vector form, eps(k) per
 /// component for the element-wise and saturation forms.

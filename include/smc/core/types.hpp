@@ -18,6 +18,14 @@ using Vecd = Vec<double, N>;
 template <int R, int C>
 using Matd = Mat<double, R, C>;
 
+/// The value of a double or of a (nested) AD scalar (anything with .value()),
+/// without naming Eigen's AD type: the innermost value.
+inline double value_of_scalar(double x) { return x; }
+template <class T>
+double value_of_scalar(const T& x) {
+  return value_of_scalar(x.value());
+}
+
 inline constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace smc
