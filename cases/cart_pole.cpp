@@ -158,11 +158,13 @@ struct CartPolePlant {
   CartPoleMu mu;
   bool uncertain = false;
   BoxDomain<4, 2> domain;
+  template <class S = double>
   struct Realisation {
-    double Phi = 0.0, Psi_w = 0.0, delta = 0.0, mu = 0.0;
+    S Phi = S(0.0), Psi_w = S(0.0), delta = S(0.0), mu = S(0.0);
   };
-  Realisation realise(double t, const Vecd<4>& x) const {
-    Realisation e;
+  template <class S>
+  Realisation<S> realise(double t, const Vec<S, 4>& x) const {
+    Realisation<S> e;
     e.delta = delta(model, t, x);
     e.mu = mu(model, t, x);
     if (uncertain) {
@@ -171,10 +173,12 @@ struct CartPolePlant {
     }
     return e;
   }
-  void derivative(double t, const double* s, const double* u, double* ds) const {
-    const Vecd<4> x(s[0], s[1], s[2], s[3]);
-    const Realisation e = realise(t, x);
-    Vecd<4> dx = model.F(t, x) + model.G(t, x) * (u[0] + e.Phi);  // (5.1)
+  /// On any scalar: the stiff solver differentiates the loop through it.
+  template <class S>
+  void derivative(double t, const S* s, const S* u, S* ds) const {
+    const Vec<S, 4> x(s[0], s[1], s[2], s[3]);
+    const Realisation<S> e = realise(t, x);
+    Vec<S, 4> dx = model.F(t, x) + model.G(t, x) * (u[0] + e.Phi);  // (5.1)
     dx(2) += model.l * e.Psi_w;                                     // Psi = (0, 0, l Psi_w, 0)
     for (int k = 0; k < 4; ++k) ds[k] = dx(k);
   }
@@ -191,7 +195,7 @@ struct CartPoleSignals {
   void record(const CartPolePlant& pl, const CartPoleLaw& c, double t, const double* s, const double* u,
               double* row) const {
     const Vecd<4> x(s[0], s[1], s[2], s[3]);
-    const CartPolePlant::Realisation e = pl.realise(t, x);
+    const CartPolePlant::Realisation<> e = pl.realise(t, x);
     const double vals[] = {t,    s[0], s[1], s[2],    s[3],    (s[2] - std::cos(s[1]) * s[3]) / pl.model.l,
                            u[0], c.ctl.sigma(x)(0), e.Phi, e.Psi_w, e.mu, e.delta};
     for (int i = 0; i < 12; ++i) row[i] = vals[i];

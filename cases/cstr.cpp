@@ -132,7 +132,6 @@ VerifyReport verify_cstr(const Scenario& sc) {
 SystemDef cstr_system() {
   SystemDef d;
   d.name = "cstr";
-  d.solvers = {"dopri5", "rk4", "rosenbrock4"};
   d.params = schema_of<CstrParams>();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);

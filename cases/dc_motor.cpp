@@ -178,8 +178,6 @@ SystemDef dc_motor_system() {
   SystemDef d;
   d.name = "dc-motor-ch5";
   d.modes = {"sampled"};  // the PI speed loop is discrete
-  // rosenbrock4: the plant is written on the scalar, the PI only holds between samples
-  d.solvers = {"dopri5", "rk4", "rosenbrock4"};
   d.error_columns = {"error"};  // final_state_norm
   d.params = schema_of<MotorParams>();
   d.run = run_motor;

@@ -34,7 +34,6 @@ SystemDef double_integrator_system() {
   SystemDef d;
   d.name = "double-integrator";
   d.error_columns = {"x1", "x2"};  // final_state_norm
-  d.solvers = {"dopri5", "rk4", "rosenbrock4"};  // rosenbrock4: Jacobian by autodiff of the loop (sim/feedback_loop.hpp)
   d.params = schema_of<DoubleIntegratorParams>();
 
   d.run = [](const Scenario& sc, const Progress& progress) {

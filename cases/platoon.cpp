@@ -227,7 +227,6 @@ PlatoonLoop::State platoon_initial_state(const PlatoonLoop& L) { return initial_
 SystemDef platoon_system() {
   SystemDef d;
   d.name = "ahs-platoon";
-  d.solvers = {"dopri5", "rk4", "rosenbrock4"};  // rosenbrock4: Jacobian by autodiff of the loop (sim/ad_jacobian.hpp)
   d.params = schema_of<PlatoonParams>();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);

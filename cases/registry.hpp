@@ -61,9 +61,12 @@ struct SystemDef {
   std::string name;
   std::vector<ParamSpec> params;
   /// The sim.mode and sim.solver values this system really supports; others
-  /// are refused when the scenario is loaded (exit 2).
+  /// are refused when the scenario is loaded (exit 2). Every loop on
+  /// sim::FeedbackLoop whose parts are written on the scalar takes all three
+  /// solvers (rosenbrock4: the Jacobian by autodiff, sim/ad_jacobian.hpp); a
+  /// discrete law (a PI) only runs sampled.
   std::vector<std::string> modes{"continuous", "sampled"};
-  std::vector<std::string> solvers{"dopri5", "rk4"};
+  std::vector<std::string> solvers{"dopri5", "rk4", "rosenbrock4"};
   /// Columns whose final values make final_state_norm (the case's error
   /// state); empty when the case reports final_state_norm itself.
   std::vector<std::string> error_columns;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "smc/control/wmr_ch4.hpp"
@@ -28,16 +29,17 @@ struct WmrCh4Common {
   double c1 = 0.6;
   Vecd<2> delta = Vecd<2>(0.05, 0.01);  // reaching test |sigma_i| <= delta_i
 
-  template <class S>
-  static Vecd<3> q_of(const S& x) {
-    return Vecd<3>(x[0], x[1], x[2]);
+  /// q, q_r and q_e of a state (a pointer or an array) of any scalar.
+  template <class X>
+  static auto q_of(const X& x) {
+    return Vec<std::remove_cvref_t<decltype(x[0])>, 3>(x[0], x[1], x[2]);
   }
-  template <class S>
-  static Vecd<3> qr_of(const S& x) {
-    return Vecd<3>(x[3], x[4], x[5]);
+  template <class X>
+  static auto qr_of(const X& x) {
+    return Vec<std::remove_cvref_t<decltype(x[0])>, 3>(x[3], x[4], x[5]);
   }
-  template <class S>
-  static Vecd<3> qe_of(const S& x) {
+  template <class X>
+  static auto qe_of(const X& x) {
     return error_coordinates(q_of(x), qr_of(x));  // (4.5)
   }
   Vecd<2> sigma(double t, const Vecd<3>& qe) const {
@@ -49,7 +51,8 @@ struct WmrCh4Common {
     if (!d.inside) return {sim::StopReason::LeftDomain, d.inequality, d.margin};
     return {};
   }
-  static sim::LoopStatus control_status(const WmrCh4Controller::Result& r) {
+  template <class S>
+  static sim::LoopStatus control_status(const GrfControlResult<3, 2, S>& r) {
     if (r.status == ControlStatus::SingularLambda)
       return {sim::StopReason::SingularControl, "Lambda of (4.14) is singular", r.lambda_rcond};
     if (r.status == ControlStatus::NonFinite)
@@ -78,9 +81,10 @@ struct WmrCh4Common {
 struct WmrCh4Kinematics {
   static constexpr int nx = 6, nu = 2;
   ConstantTwistReference ref{};
-  void derivative(double t, const double* x, const double* u, double* dx) const {
-    const Vecd<3> dq = Unicycle{}.G(t, WmrCh4Common::q_of(x)) * Vecd<2>(u[0], u[1]);  // (4.2)
-    const Vecd<3> dqr = ref.derivative(t, WmrCh4Common::qr_of(x));                    // (4.4)
+  template <class S>
+  void derivative(double t, const S* x, const S* u, S* dx) const {
+    const Vec<S, 3> dq = Unicycle{}.G(t, WmrCh4Common::q_of(x)) * Vec<S, 2>(u[0], u[1]);  // (4.2)
+    const Vec<S, 3> dqr = ref.derivative(t, WmrCh4Common::qr_of(x));                      // (4.4)
     for (int k = 0; k < 3; ++k) {
       dx[k] = dq(k);
       dx[3 + k] = dqr(k);
@@ -91,11 +95,12 @@ struct WmrCh4Kinematics {
 /// The SMC (4.14) as the loop's controller part: its domain (4.8) is checked
 /// in every mode, its status (a singular Lambda) in continuous mode.
 struct WmrCh4Law : WmrCh4Common {
-  sim::LoopStatus control(double t, const double* x, double* u) const {
-    const auto r = ctl.compute(t, qe_of(x), ref.v(t), ref.omega(t));
+  template <class S>
+  sim::LoopStatus control(double t, const S* x, S* u) const {
+    const auto r = ctl.compute<S>(t, qe_of(x), ref.v(t), ref.omega(t));
     const bool ok = r.status == ControlStatus::Ok;
-    u[0] = ok ? r.u(0) : 0.0;
-    u[1] = ok ? r.u(1) : 0.0;
+    u[0] = ok ? r.u(0) : S(0.0);
+    u[1] = ok ? r.u(1) : S(0.0);
     return control_status(r);
   }
   sim::LoopStatus check(double t, const double* x) const { return validity(t, qe_of(x)); }
@@ -121,19 +126,21 @@ struct WmrCh4Robot {
   ConstantTwistReference ref{};
   DifferentialDrive drive{};
   DcMotor motor{};
-  Vecd<2> body_velocity(const double* x) const {
-    return drive.body_velocity(2.0 * kPi * x[6], 2.0 * kPi * x[7]);  // (4.3), wheel rad/s
+  template <class S>
+  Vec<S, 2> body_velocity(const S* x) const {
+    return drive.body_velocity<S>(2.0 * kPi * x[6], 2.0 * kPi * x[7]);  // (4.3), wheel rad/s
   }
-  void derivative(double t, const double* x, const double* volts, double* dx) const {
-    const Vecd<2> vw = body_velocity(x);
-    const Vecd<3> dq = Unicycle{}.G(t, WmrCh4Common::q_of(x)) * vw;  // (4.2) driven by the wheels
-    const Vecd<3> dqr = ref.derivative(t, WmrCh4Common::qr_of(x));  // (4.4)
+  template <class S>
+  void derivative(double t, const S* x, const S* volts, S* dx) const {
+    const Vec<S, 2> vw = body_velocity(x);
+    const Vec<S, 3> dq = Unicycle{}.G(t, WmrCh4Common::q_of(x)) * vw;  // (4.2) driven by the wheels
+    const Vec<S, 3> dqr = ref.derivative(t, WmrCh4Common::qr_of(x));  // (4.4)
     for (int k = 0; k < 3; ++k) {
       dx[k] = dq(k);
       dx[3 + k] = dqr(k);
     }
-    dx[6] = motor.derivative(x[6], volts[0]);  // (4.19)
-    dx[7] = motor.derivative(x[7], volts[1]);
+    dx[6] = motor.derivative<S>(x[6], volts[0]);  // (4.19)
+    dx[7] = motor.derivative<S>(x[7], volts[1]);
   }
 };
 

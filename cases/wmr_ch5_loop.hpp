@@ -26,17 +26,20 @@ using WmrGrfController = GrfSmc<WmrGrfErrorSystem, WmrGrfSigma, WmrGrfDelta, Wmr
 struct WmrCh5Uncertainty {
   bool enabled = false;
   double a1 = 0.9, a2 = 0.3, a3 = 0.5;
+  template <class S = double>
   struct Value {
-    Vecd<3> Psi = Vecd<3>::Zero();   // (Psi1, Psi21, 0), x-coordinates (5.39)
-    Vecd<2> phi = Vecd<2>::Zero();   // matched, in the input channel of (5.33)
-    Vecd<2> Phi = Vecd<2>::Zero();   // (5.42)
+    Vec<S, 3> Psi = Vec<S, 3>::Zero();  // (Psi1, Psi21, 0), x-coordinates (5.39)
+    Vec<S, 2> phi = Vec<S, 2>::Zero();  // matched, in the input channel of (5.33)
+    Vec<S, 2> Phi = Vec<S, 2>::Zero();  // (5.42)
   };
-  Value operator()(double t, const Vecd<3>& x, double delta, double mu) const {
-    Value v;
+  template <class S>
+  Value<S> operator()(double t, const Vec<S, 3>& x, const S& delta, const S& mu) const {
+    using std::tanh;
+    Value<S> v;
     if (!enabled) return v;
-    v.Psi = Vecd<3>(a1 * delta * std::tanh(x(0) / 0.05), a2 * mu * std::sin(5.0 * t), 0.0);
-    v.phi = a3 * mu * Vecd<2>(std::sin(3.0 * t), std::cos(2.0 * t)) / std::sqrt(2.0);
-    v.Phi = v.phi - Vecd<2>(v.Psi(1), 0.0);
+    v.Psi = Vec<S, 3>(a1 * delta * tanh(x(0) / 0.05), a2 * mu * std::sin(5.0 * t), S(0.0));
+    v.phi = a3 * mu * Vec<S, 2>(S(std::sin(3.0 * t)), S(std::cos(2.0 * t))) / std::sqrt(2.0);
+    v.Phi = v.phi - Vec<S, 2>(v.Psi(1), S(0.0));
     return v;
   }
 };
@@ -50,10 +53,11 @@ struct WmrCh5ModelAt {
     return WmrGrfErrorSystem{cp.v, cp.omega};
   }
 };
-/// x = T(q, q_r) of (5.35) from the loop's state (q, q_r).
+/// x = T(q, q_r) of (5.35) from the loop's state (q, q_r), on any scalar.
 struct WmrCh5Coordinates {
-  Vecd<3> operator()(const double* s) const {
-    return grf_coordinates(Vecd<3>(s[0], s[1], s[2]), Vecd<3>(s[3], s[4], s[5]));
+  template <class S>
+  Vec<S, 3> operator()(const S* s) const {
+    return grf_coordinates(Vec<S, 3>(s[0], s[1], s[2]), Vec<S, 3>(s[3], s[4], s[5]));
   }
 };
 
@@ -68,14 +72,16 @@ struct WmrCh5Plant {
   WmrGrfMu mu{};
   WmrCh5Uncertainty unc{};
 
+  template <class S = double>
   struct Eval {
     WmrGrfErrorSystem model;
-    Vecd<3> x;
-    double delta, mu;
-    WmrCh5Uncertainty::Value w;
+    Vec<S, 3> x;
+    S delta, mu;
+    WmrCh5Uncertainty::Value<S> w;
   };
-  Eval realise(double t, const double* s) const {
-    Eval e;
+  template <class S>
+  Eval<S> realise(double t, const S* s) const {
+    Eval<S> e;
     e.model = model(t);
     e.x = WmrCh5Coordinates{}(s);
     e.delta = delta(e.model, t, e.x);
@@ -83,12 +89,14 @@ struct WmrCh5Plant {
     e.w = unc(t, e.x, e.delta, e.mu);
     return e;
   }
-  void derivative(double t, const double* s, const double* u, double* ds) const {
-    const Eval e = realise(t, s);
-    const Vecd<3> q(s[0], s[1], s[2]);
-    const Vecd<3> psi_q = -grf_rotation(q(2)) * e.w.Psi;                           // (5.39) inverted, T~^{-1} = T~
-    const Vecd<3> dq = Unicycle{}.G(t, q) * (Vecd<2>(u[0], u[1]) + e.w.phi) + psi_q;  // (5.33)
-    const Vecd<3> dqr = Unicycle{}.G(t, Vecd<3>(s[3], s[4], s[5])) * Vecd<2>(e.model.v_r, e.model.omega_r);  // (5.34)
+  template <class S>
+  void derivative(double t, const S* s, const S* u, S* ds) const {
+    const Eval<S> e = realise(t, s);
+    const Vec<S, 3> q(s[0], s[1], s[2]);
+    const Vec<S, 3> psi_q = -grf_rotation(q(2)) * e.w.Psi;                              // (5.39) inverted, T~^{-1} = T~
+    const Vec<S, 3> dq = Unicycle{}.G(t, q) * (Vec<S, 2>(u[0], u[1]) + e.w.phi) + psi_q;  // (5.33)
+    const Vec<S, 2> vr(S(e.model.v_r), S(e.model.omega_r));
+    const Vec<S, 3> dqr = Unicycle{}.G(t, Vec<S, 3>(s[3], s[4], s[5])) * vr;           // (5.34)
     for (int k = 0; k < 3; ++k) {
       ds[k] = dq(k);
       ds[3 + k] = dqr(k);

@@ -3,7 +3,9 @@
 
 #include <cmath>
 
+#include "loop_checks.hpp"
 #include "registry.hpp"
+#include "wmr_ch4_loop.hpp"
 
 using namespace smc;
 using namespace smc::cases;
@@ -73,39 +75,14 @@ TEST(DoubleIntegratorBoundaryLayer, SlidesOnTheLineAfterReaching) {
 TEST(DoubleIntegratorBoundaryLayer, TheStiffSolverGivesTheSameRunWithinTheTolerances) {
   // rosenbrock4 through sim::FeedbackLoop's autodiff Jacobian; after reaching,
   // sigma sits at exactly 0, where the unit-vector layer's Jacobian is I/eps
-  const auto a = run_case("double-integrator-bl");
-  const auto b = run_case("double-integrator-bl", {"sim.solver=rosenbrock4"});
-  ASSERT_TRUE(a.result.ok() && b.result.ok()) << b.result.message;
-  ASSERT_EQ(a.result.rows, b.result.rows);
-  EXPECT_GT(b.result.jacobian_evaluations, 0);
-  double e = 0.0;
-  for (std::size_t i = 0; i < a.result.rows; ++i)
-    for (const char* c : {"x1", "x2", "sigma"})
-      e = std::max(e, std::abs(a.result.at(i, a.result.column(c)) - b.result.at(i, b.result.column(c))));
-  EXPECT_LT(e, 1e-6);  // both at rtol 1e-9 on |x| <= 1
-  ASSERT_TRUE(a.result.reaching_time.has_value());
-  ASSERT_TRUE(b.result.reaching_time.has_value());
-  EXPECT_EQ(*a.result.reaching_time, *b.result.reaching_time);
+  smc_test::expect_stiff_solver_agrees("double-integrator-bl", {}, {"x1", "x2", "sigma"}, 1e-6, 0.0);  // rtol 1e-9, |x| <= 1
 }
 
 TEST(DcMotor, TheStiffSolverGivesTheSameSampledRunWithinTheTolerances) {
   // (5.62) has poles near -12 and -432 1/s: Rosenbrock4 with the plant's
   // autodiff Jacobian, the PI (5.63) held between samples
-  const CaseRun a = run_scenario(load_case("dc-motor-ch5-sine", {}));
-  const CaseRun b = run_scenario(load_case("dc-motor-ch5-sine", {"sim.solver=rosenbrock4"}));
-  ASSERT_TRUE(a.result.ok()) << a.result.message;
-  ASSERT_TRUE(b.result.ok()) << b.result.message;
-  EXPECT_GT(b.result.jacobian_evaluations, 0);
-  ASSERT_EQ(a.result.rows, b.result.rows);
-  double e = 0.0, scale = 0.0;
-  for (std::size_t i = 0; i < a.result.rows; ++i)
-    for (const char* c : {"w_m", "i_m", "u_v"}) {
-      const double va = a.result.at(i, a.result.column(c)), vb = b.result.at(i, b.result.column(c));
-      e = std::max(e, std::abs(va - vb));
-      scale = std::max(scale, std::abs(va));
-    }
-  RecordProperty("max_abs_difference", std::to_string(e));
-  EXPECT_LT(e, 1e-6 * scale);  // both at the case's tolerances
+  const CaseRun a = run_case("dc-motor-ch5-sine");
+  const CaseRun b = smc_test::expect_stiff_solver_agrees("dc-motor-ch5-sine", {}, {"w_m", "i_m", "u_v"}, 1e-6, 0.0);  // measured 1.5e-9
   EXPECT_NEAR(a.metrics["error_rms_after_1s"].get<double>(), b.metrics["error_rms_after_1s"].get<double>(), 1e-6);
 }
 
@@ -274,4 +251,31 @@ TEST(CartPole, BadParametersNameTheKeyAndTheCondition) {
     EXPECT_NE(std::string(e.what()).find("design.pole2"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("stable sliding motion"), std::string::npos) << e.what();
   }
+}
+
+// ---- every case takes the stiff solver (sim/ad_jacobian.hpp through the generic loop) ----
+
+TEST(WmrCh4Circle, TheClosedLoopJacobianOfTheStiffSolverIsTheDifferenceQuotient) {
+  // the law (4.14) on the autodiff scalar: Lambda = J G with J by nested AD
+  WmrCh4KinematicLoop L;
+  L.controller.ctl = WmrCh4Controller(0.6, 1.2, 0.1, SwitchingLaw<2>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<2>(0.05, 0.01)});
+  for (const double t : {0.3, 2.0}) {
+    const WmrCh4KinematicLoop::State s = {0.4, -0.3, 0.7, 0.1, 0.2, -0.4};
+    smc_test::expect_jacobian_is_difference_quotient(L, t, s, 1e-6);
+  }
+}
+
+TEST(WmrCh4Circle, TheStiffSolverGivesTheSameRunContinuousAndSampled) {
+  const std::vector<std::string> cols = {"xe", "ye", "thetae", "v", "omega", "sigma1", "sigma2"};
+  smc_test::expect_stiff_solver_agrees("wmr-ch4-circle", {}, cols, 1e-4, 1e-3);
+  smc_test::expect_stiff_solver_agrees("wmr-ch4-circle", {"sim.mode=sampled", "sim.Ts=0.01"}, cols, 1e-4, 1e-3);
+}
+
+TEST(WmrCh4CircleHw, TheStiffSolverGivesTheSameSampledRun) {
+  // the plant (4.2)-(4.3)-(4.19) on the autodiff scalar, the firmware step held
+  smc_test::expect_stiff_solver_agrees("wmr-ch4-circle-hw", {}, {"xe", "ye", "thetae", "wR", "wL", "uR", "uL"}, 1e-4, 1e-3);
+}
+
+TEST(CartPole, TheStiffSolverGivesTheSameRun) {
+  smc_test::expect_stiff_solver_agrees("cart-pole", {}, {"p", "theta", "w", "v", "u", "sigma"}, 1e-4, 1e-3);
 }

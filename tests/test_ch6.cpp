@@ -7,6 +7,7 @@
 #include "alloc_counter.hpp"
 #include "cstr_loop.hpp"
 #include "platoon_loop.hpp"
+#include "loop_checks.hpp"
 #include "registry.hpp"
 #include "smc/sim/simulate.hpp"
 
@@ -63,21 +64,8 @@ TEST(Cstr, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
     w.zeta = CstrZeta{250, 0.5};
     w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(0.01)};
   }
-  CstrLoop::State s = {2.0, 436.0, 1.9, 419.0, 1.95, 430.0};
-  double J[36], dfdt[6];
-  sim::ad_jacobian(L, 0.3, s, J, dfdt);  // the engine's, in chunks of AD<8>
-  for (int c = 0; c < 6; ++c) {
-    CstrLoop::State sp = s, sm = s, fp, fm;
-    const double h = 1e-6 * std::max(1.0, std::abs(s[static_cast<std::size_t>(c)]));
-    sp[static_cast<std::size_t>(c)] += h;
-    sm[static_cast<std::size_t>(c)] -= h;
-    L.derivative(0.3, sp, fp);
-    L.derivative(0.3, sm, fm);
-    for (int r = 0; r < 6; ++r) {
-      const double fd = (fp[static_cast<std::size_t>(r)] - fm[static_cast<std::size_t>(r)]) / (2 * h);
-      EXPECT_NEAR(J[r * 6 + c], fd, 1e-5 * std::max(1.0, std::abs(fd))) << r << "," << c;
-    }
-  }
+  const CstrLoop::State s = {2.0, 436.0, 1.9, 419.0, 1.95, 430.0};
+  smc_test::expect_jacobian_is_difference_quotient(L, 0.3, s, 1e-5);  // the engine's, in chunks of AD<8>
 }
 
 TEST(Cstr, ClosedLoopReachesAndConvergesWithTheStiffSolver) {
@@ -89,13 +77,7 @@ TEST(Cstr, ClosedLoopReachesAndConvergesWithTheStiffSolver) {
   // the same run with the explicit solver agrees
   const auto ex = run_scenario(load_case("cstr", {"sim.solver=dopri5"}));
   ASSERT_TRUE(ex.result.ok());
-  ASSERT_EQ(ex.result.rows, run.result.rows);
-  double worst = 0.0;
-  for (const char* c : {"CA1", "T1", "CA2", "T2", "CA3", "T3"}) {
-    const std::size_t k = run.result.column(c);
-    for (std::size_t i = 0; i < run.result.rows; ++i)
-      worst = std::max(worst, std::abs(run.result.at(i, k) - ex.result.at(i, k)));
-  }
+  const double worst = smc_test::max_difference(run.result, ex.result, {"CA1", "T1", "CA2", "T2", "CA3", "T3"});
   EXPECT_LT(worst, 1e-3);
   EXPECT_LT(run.result.steps * 10, ex.result.steps);  // and needs far fewer steps
 }
@@ -204,26 +186,7 @@ TEST(Platoon, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
     s[3 * i + 1] = 20.0 + 0.7 - 0.4 * di;
     s[3 * i + 2] = 220.0 + 3.0 * di - 1.0;
   }
-  std::vector<double> J(144), dfdt(12);
-  sim::ad_jacobian(L, 0.7, s, J.data(), dfdt.data());
-  for (std::size_t c = 0; c < 12; ++c) {
-    PlatoonLoop::State sp = s, sm = s, fp, fm;
-    const double h = 1e-6 * std::max(1.0, std::abs(s[c]));
-    sp[c] += h;
-    sm[c] -= h;
-    L.derivative(0.7, sp, fp);
-    L.derivative(0.7, sm, fm);
-    for (std::size_t r = 0; r < 12; ++r) {
-      const double fd = (fp[r] - fm[r]) / (2 * h);
-      EXPECT_NEAR(J[r * 12 + c], fd, 1e-5 * std::max(1.0, std::abs(fd))) << r << "," << c;
-    }
-  }
-  // d f/dt against a difference quotient with a different step
-  PlatoonLoop::State fp, fm;
-  L.derivative(0.7 + 1e-5, s, fp);
-  L.derivative(0.7 - 1e-5, s, fm);
-  for (std::size_t r = 0; r < 12; ++r)
-    EXPECT_NEAR(dfdt[r], (fp[r] - fm[r]) / 2e-5, 1e-4 * std::max(1.0, std::abs(dfdt[r]))) << r;
+  smc_test::expect_jacobian_is_difference_quotient(L, 0.7, s, 1e-5);
 }
 
 TEST(Platoon, ALoopStepAllocatesNothingOnceSized) {
@@ -256,15 +219,10 @@ TEST(Platoon6, TheStiffSolverRunsAndMatchesDopri5) {
   EXPECT_GT(rb.result.jacobian_evaluations, 0);
   const auto dp = run_scenario(load_case("ahs-platoon6", {}));
   ASSERT_TRUE(dp.result.ok());
-  ASSERT_EQ(rb.result.rows, dp.result.rows);
-  double worst = 0.0;
+  std::vector<std::string> cols;
   for (int i = 1; i <= 6; ++i)
-    for (const char* n : {"1", "2", "3"}) {
-      const std::size_t k = rb.result.column("x" + std::to_string(i) + n);
-      ASSERT_LT(k, rb.result.columns.size());
-      for (std::size_t r = 0; r < rb.result.rows; ++r)
-        worst = std::max(worst, std::abs(rb.result.at(r, k) - dp.result.at(r, k)));
-    }
+    for (const char* n : {"1", "2", "3"}) cols.push_back("x" + std::to_string(i) + n);
+  const double worst = smc_test::max_difference(rb.result, dp.result, cols);
   RecordProperty("max_abs_difference", std::to_string(worst));
   EXPECT_LT(worst, 5e-5);  // measured 3e-6 at rtol 1e-7 / atol 1e-9 (x up to ~20)
   ASSERT_TRUE(rb.result.reaching_time.has_value());

@@ -188,10 +188,13 @@ TEST(Limits, HugeOutputsAreRefusedWithTheEstimateAndTheKeys) {
 
 // ---- 4. every mode a case accepts is real (the hold itself: test_cases) ----
 
-TEST(Modes, AnUnsupportedSolverIsRefusedAtLoadTime) {
-  const auto r = smc("run wmr-ch5-corner-nominal --no-figures --set sim.solver=rosenbrock4 --out " + tmpdir("rb").string());
+TEST(Modes, AnUnsupportedModeIsRefusedAtLoadTime) {
+  // every case takes every solver; a discrete law (the PI (5.63)) runs only sampled
+  const fs::path d = tmpdir("cont");
+  const auto r = smc("run dc-motor-ch5-sine --no-figures --set sim.mode=continuous --out " + d.string());
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("sim.solver = rosenbrock4 is not supported"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sim.mode = continuous is not supported by system 'dc-motor-ch5'"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d));
 }
 
 TEST(Modes, TheStiffSolverForALargePlatoonIsSizedBeforeAllocating) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "loop_checks.hpp"
 #include "registry.hpp"
 #include "wmr_ch5_loop.hpp"
 #include "smc/control/grf_smc.hpp"
@@ -405,4 +406,63 @@ TEST(GrfConditions, InvolutivityConditionSeparatesLinearFromUnicycleInputs) {
   EXPECT_EQ(uni.verdict, design::Verdict::Fails);  // (5.36): [g1, g2] not in span{g1, g2}
   EXPECT_LT(uni.margin, -0.1);
   EXPECT_EQ(uni.worst_point.size(), 4u);
+}
+
+// ---- the stiff solver on the GRF loops: nested autodiff through (5.12)-(5.27) ----
+
+namespace {
+WmrGrfController boundary_layer_controller() {
+  WmrGrfController c;
+  c.sigma = WmrGrfSigma{1.2, 2.0, 0.01};
+  c.eta = Vecd<2>::Constant(0.5);
+  c.law.kind = SwitchingKind::UnitVectorBoundaryLayer;
+  c.law.eps = Vecd<2>::Constant(0.05);
+  return c;
+}
+}  // namespace
+
+TEST(GrfSmc, TheLawOnAnAutodiffScalarHasTheDifferenceQuotientOfTheLawAsDerivative) {
+  // J = d sigma/dx is taken by AD over the AD scalar of x (nested forward
+  // mode), ||J|| and ||Gamma_G|| by u^T dA v: the derivative of u of (5.27)
+  const WmrGrfController ctl = boundary_layer_controller();
+  const WmrGrfErrorSystem m{0.3, 0.4};
+  for (int trial = 0; trial < 50; ++trial) {
+    const Vecd<3> x(uni(-0.5, 0.5), uni(-0.5, 0.5), uni(-1.0, 1.0));
+    const auto rd = ctl.compute(m, 0.2, x);
+    const auto ra = ctl.compute<AD<3>>(m, 0.2, seed<3>(x));
+    ASSERT_EQ(ra.status, ControlStatus::Ok);
+    ASSERT_EQ(rd.status, ControlStatus::Ok);
+    EXPECT_GT(value_of(ra.robust_gain), 0.0);  // the bounds' part of the law is exercised
+    for (int k = 0; k < 2; ++k) EXPECT_NEAR(ra.u(k).value(), rd.u(k), 1e-12 * std::max(1.0, std::abs(rd.u(k))));
+    for (int c = 0; c < 3; ++c) {
+      const double h = 1e-6;
+      const Vecd<3> e = Vecd<3>::Unit(c) * h;
+      const Vecd<2> fd = (ctl.compute(m, 0.2, Vecd<3>(x + e)).u - ctl.compute(m, 0.2, Vecd<3>(x - e)).u) / (2 * h);
+      for (int k = 0; k < 2; ++k)
+        EXPECT_NEAR(ra.u(k).derivatives()(c), fd(k), 1e-6 * std::max(1.0, std::abs(fd(k)))) << trial << " " << k << c;
+    }
+  }
+}
+
+TEST(WmrCh5, TheClosedLoopJacobianOfTheStiffSolverIsTheDifferenceQuotient) {
+  // the loop (5.33)-(5.34) with the realisations and the law on (q, q_r):
+  // sim/ad_jacobian.hpp differentiates coordinates (5.35), law and plant
+  WmrCh5Loop<LemniscateCurve> L;
+  L.controller.ctl = boundary_layer_controller();
+  L.controller.model = L.plant.model;
+  L.plant.delta = L.controller.ctl.delta;
+  L.plant.mu = L.controller.ctl.mu;
+  L.plant.unc.enabled = true;
+  for (double t : {0.4, 3.1}) {
+    const Vecd<3> qr = L.plant.model.ref.start_pose(t);
+    const WmrCh5Loop<LemniscateCurve>::State s = {qr(0) + 0.1, qr(1) - 0.05, qr(2) + 0.3, qr(0), qr(1), qr(2)};
+    smc_test::expect_jacobian_is_difference_quotient(L, t, s, 1e-6);
+  }
+}
+
+TEST(WmrCh5, TheStiffSolverGivesTheSameRunWithinTheTolerances) {
+  const std::vector<std::string> cols = {"x1", "x21", "x22", "v", "omega"};
+  smc_test::expect_stiff_solver_agrees("wmr-ch5-lemniscate-uncertain", {}, cols, 1e-4, 1e-3);
+  smc_test::expect_stiff_solver_agrees("wmr-ch5-corner-nominal", {}, cols, 1e-4, 1e-3);
+  smc_test::expect_stiff_solver_agrees("wmr-ch5-lemniscate-nominal", {"sim.mode=sampled", "sim.Ts=0.01"}, cols, 1e-4, 1e-3);
 }

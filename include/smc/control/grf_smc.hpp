@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/LU>
 
@@ -32,15 +33,19 @@ struct ZeroBound {
   }
 };
 
-template <int NX, int NU>
+/// The law's parts at (t, x). S is the scalar of x: double for the
+/// controller, an AD scalar for the stiff solver's Jacobian of the closed
+/// loop (then sigma, J and u carry derivatives; lambda_rcond and status are
+/// of the values).
+template <int NX, int NU, class S = double>
 struct GrfControlResult {
-  Vecd<NU> u = Vecd<NU>::Zero();
-  Vecd<NU> sigma = Vecd<NU>::Zero();
-  Matd<NU, NX> J = Matd<NU, NX>::Zero();          // d sigma / dx
-  Matd<NU, NU> Gamma_G = Matd<NU, NU>::Zero();    // (5.12); "Lambda" of (4.14)
-  Vecd<NU> Gamma_F = Vecd<NU>::Zero();            // (5.13)
-  double robust_gain = 0.0;                       // ||J|| delta + ||Gamma_G|| mu
-  double lambda_rcond = 0.0;                      // |det Gamma_G| / ||Gamma_G||_F^NU
+  Vec<S, NU> u = Vec<S, NU>::Zero();
+  Vec<S, NU> sigma = Vec<S, NU>::Zero();
+  Mat<S, NU, NX> J = Mat<S, NU, NX>::Zero();        // d sigma / dx
+  Mat<S, NU, NU> Gamma_G = Mat<S, NU, NU>::Zero();  // (5.12); "Lambda" of (4.14)
+  Vec<S, NU> Gamma_F = Vec<S, NU>::Zero();          // (5.13)
+  S robust_gain = S(0.0);                           // ||J|| delta + ||Gamma_G|| mu
+  double lambda_rcond = 0.0;                        // |det Gamma_G| / ||Gamma_G||_F^NU
   ControlStatus status = ControlStatus::Ok;
 };
 
@@ -63,34 +68,45 @@ struct GrfSmc {
   SwitchingLaw<nu> law{};
   double singular_tol = 1e-9;       // Gamma_G treated as singular below this rcond
 
-  /// Gamma_G, Gamma_F and sigma at (t, x), without the control.
-  Result gammas(const Model& model, double t, const Vecd<nx>& x) const {
-    Result r;
+  /// Gamma_G, Gamma_F and sigma at (t, x), without the control. On an AD
+  /// scalar S, J = d sigma/dx comes from AD over S (nested forward mode).
+  template <class S>
+  GrfControlResult<nx, nu, S> gammas(const Model& model, double t, const Vec<S, nx>& x) const {
+    GrfControlResult<nx, nu, S> r;
     const auto vj = value_and_jacobian<nx>([this](const auto& xa) { return sigma(xa); }, x);
     r.sigma = vj.value;
     r.J = vj.jacobian;
     r.Gamma_G = r.J * model.G(t, x);  // (5.12)
     r.Gamma_F = r.J * model.F(t, x);  // (5.13)
-    const double det = r.Gamma_G.determinant();
-    const double scale = std::pow(r.Gamma_G.norm(), nu);
+    const Matd<nu, nu> Gv = value_of(r.Gamma_G);
+    const double det = Gv.determinant();
+    const double scale = std::pow(Gv.norm(), nu);
     r.lambda_rcond = scale > 0.0 ? std::abs(det) / scale : 0.0;
     if (!(r.lambda_rcond > singular_tol)) r.status = ControlStatus::SingularLambda;
     return r;
   }
+  Result gammas(const Model& model, double t, const Vecd<nx>& x) const { return gammas<double>(model, t, x); }
 
-  Result compute(const Model& model, double t, const Vecd<nx>& x) const {
-    Result r = gammas(model, t, x);
+  /// u of (5.27) at (t, x), on double or (for the Jacobian) an AD scalar.
+  template <class S>
+  GrfControlResult<nx, nu, S> compute(const Model& model, double t, const Vec<S, nx>& x) const {
+    GrfControlResult<nx, nu, S> r = gammas<S>(model, t, x);
     if (r.status != ControlStatus::Ok) return r;
-    const double d = delta(model, t, x);
-    const double m = mu(model, t, x);
-    r.robust_gain = (d != 0.0 ? spectral_norm(r.J) * d : 0.0) +
-                    (m != 0.0 ? spectral_norm(r.Gamma_G) * m : 0.0);
-    const Vecd<nu> s = law(r.sigma);
-    const Vecd<nu> rhs = r.Gamma_F + r.robust_gain * s + eta.cwiseProduct(s);
+    const S d = delta(model, t, x);
+    const S m = mu(model, t, x);
+    r.robust_gain = (value_of(d) != 0.0 ? S(spectral_norm(r.J) * d) : S(0.0)) +
+                    (value_of(m) != 0.0 ? S(spectral_norm(r.Gamma_G) * m) : S(0.0));
+    Vec<S, nu> s;
+    if constexpr (std::is_same_v<S, double>)
+      s = law(r.sigma);
+    else
+      s = law.apply(r.sigma);  // the same law, differentiable where it is smooth
+    const Vec<S, nu> rhs = r.Gamma_F + r.robust_gain * s + eta.template cast<S>().cwiseProduct(s);
     r.u = -r.Gamma_G.inverse() * rhs;  // (5.27) / (4.14)
-    if (!r.u.allFinite()) r.status = ControlStatus::NonFinite;
+    if (!value_of(r.u).allFinite()) r.status = ControlStatus::NonFinite;
     return r;
   }
+  Result compute(const Model& model, double t, const Vecd<nx>& x) const { return compute<double>(model, t, x); }
 };
 
 /// Without uncertainty bounds: the law (4.14).

@@ -74,9 +74,14 @@ struct WmrCh4Controller {
   /// The law for the direction of v_r: sigma (4.9) forward, (4.18) in reverse.
   const Inner& for_direction(double v_r) const { return v_r >= 0.0 ? forward_ : reverse_; }
   /// u = (v, omega) for the error q_e and reference velocities (v_r, omega_r).
-  Result compute(double t, const Vecd<3>& qe, double v_r, double omega_r) const {
+  /// On any scalar of q_e (AD for the stiff solver's Jacobian of the loop).
+  template <class S>
+  GrfControlResult<3, 2, S> compute(double t, const Vec<S, 3>& qe, double v_r, double omega_r) const {
     const WmrErrorSystem sys{v_r, omega_r};
-    return for_direction(v_r).compute(sys, t, qe);
+    return for_direction(v_r).template compute<S>(sys, t, qe);
+  }
+  Result compute(double t, const Vecd<3>& qe, double v_r, double omega_r) const {
+    return compute<double>(t, qe, v_r, omega_r);
   }
 
  private:

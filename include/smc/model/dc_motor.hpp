@@ -10,7 +10,12 @@ struct DcMotor {
   double b = 3.846;
 
   /// (4.19)
-  double derivative(double w_m, double u_m) const { return -a * w_m + b * u_m; }
+  double derivative(double w_m, double u_m) const { return derivative<double>(w_m, u_m); }
+  /// The same on any scalar (AD for the stiff solver's Jacobian).
+  template <class T>
+  T derivative(const T& w_m, const T& u_m) const {
+    return -a * w_m + b * u_m;
+  }
   /// Steady-state speed for a constant voltage.
   double dc_gain() const { return b / a; }
 };

@@ -13,8 +13,11 @@ struct DifferentialDrive {
   double R = 0.09;    // wheel separation, m
 
   /// (4.3): wheel speeds (rad/s) -> (v, omega).
-  Vecd<2> body_velocity(double wR, double wL) const {
-    return Vecd<2>(0.5 * r * (wR + wL), r / R * (wR - wL));
+  Vecd<2> body_velocity(double wR, double wL) const { return body_velocity<double>(wR, wL); }
+  /// The same on any scalar (AD for the stiff solver's Jacobian).
+  template <class T>
+  Vec<T, 2> body_velocity(const T& wR, const T& wL) const {
+    return Vec<T, 2>(0.5 * r * (wR + wL), r / R * (wR - wL));
   }
   /// inverse of (4.3): (v, omega) -> (w_R, w_L) in rad/s.
   Vecd<2> wheel_speeds(double v, double omega) const {

@@ -18,8 +18,9 @@ struct ConstantTwistReference {
   double omega(double) const { return omega_r; }
 
   /// q_r'(t) of (4.4).
-  Vecd<3> derivative(double t, const Vecd<3>& qr) const {
-    return Unicycle{}.G(t, qr) * Vecd<2>(v(t), omega(t));
+  template <class T>
+  Vec<T, 3> derivative(double t, const Vec<T, 3>& qr) const {
+    return Unicycle{}.G(t, qr) * Vec<T, 2>(T(v(t)), T(omega(t)));
   }
 
   /// Closed-form solution of (4.4) for constant velocities (used by tests).

@@ -20,14 +20,16 @@ Mat<T, 3, 3> error_rotation(const T& theta) {
 
 /// R (q_r - q) with the heading component (left unchanged by R) wrapped to (-pi, pi]:
 /// the error coordinates (4.5) and (5.35) differ only in R.
-inline Vecd<3> rotated_pose_error(const Matd<3, 3>& R, const Vecd<3>& q, const Vecd<3>& qr) {
-  Vecd<3> e = R * (qr - q);
+template <class T>
+Vec<T, 3> rotated_pose_error(const Mat<T, 3, 3>& R, const Vec<T, 3>& q, const Vec<T, 3>& qr) {
+  Vec<T, 3> e = R * (qr - q);
   e(2) = wrap_angle(e(2));
   return e;
 }
 
 /// q_e = T~(q)(q_r - q) (4.5), with theta_e wrapped to (-pi, pi].
-inline Vecd<3> error_coordinates(const Vecd<3>& q, const Vecd<3>& qr) {
+template <class T>
+Vec<T, 3> error_coordinates(const Vec<T, 3>& q, const Vec<T, 3>& qr) {
   return rotated_pose_error(error_rotation(q(2)), q, qr);
 }
 

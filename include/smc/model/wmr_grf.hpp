@@ -26,7 +26,8 @@ Mat<T, 3, 3> grf_rotation(const T& theta) {
 }
 
 /// x = T(q) of (5.35), heading error wrapped to (-pi, pi].
-inline Vecd<3> grf_coordinates(const Vecd<3>& q, const Vecd<3>& qr) {
+template <class T>
+Vec<T, 3> grf_coordinates(const Vec<T, 3>& q, const Vec<T, 3>& qr) {
   return rotated_pose_error(grf_rotation(q(2)), q, qr);
 }
 

@@ -14,25 +14,29 @@ namespace smc::sim {
 
 /// (5.27)'s status as the engine's: a singular Gamma_G (Assumption 5.2), or a
 /// non-finite control.
-template <int NX, int NU>
-LoopStatus grf_status(const GrfControlResult<NX, NU>& r) {
+template <int NX, int NU, class S>
+LoopStatus grf_status(const GrfControlResult<NX, NU, S>& r) {
   if (r.status == ControlStatus::SingularLambda)
     return {StopReason::SingularControl, "Gamma_G of (5.12) is singular (Assumption 5.2)", r.lambda_rcond};
   if (r.status == ControlStatus::NonFinite) return {StopReason::NonFinite, "control (5.27) is not finite", 0.0};
   return {};
 }
 
-/// The loop's state is the law's x (the default coordinates).
+/// The loop's state is the law's x (the default coordinates), on any scalar.
 template <int NX>
 struct StateIsX {
-  Vecd<NX> operator()(const double* s) const { return Eigen::Map<const Vecd<NX>>(s); }
+  template <class S>
+  Vec<S, NX> operator()(const S* s) const {
+    return Eigen::Map<const Vec<S, NX>>(s);
+  }
 };
 
 /// `Smc` a GrfSmc<Model, ...>. `ModelAt` is the model, or a callable t ->
 /// model for a time-varying one (a reference's v_r(t), omega_r(t));
 /// `Coordinates` maps the loop's state to the law's x (the tracking error of
-/// a robot and its reference, say). Where the law fails, the plant receives
-/// u = 0 and the loop stops with the status.
+/// a robot and its reference, say), templated on the scalar like the law, so
+/// the loop's Jacobian (the stiff solver) differentiates through both. Where
+/// the law fails, the plant receives u = 0 and the loop stops with the status.
 template <class Smc, class ModelAt, class Coordinates = StateIsX<Smc::nx>>
 struct GrfLaw {
   static constexpr int nx = Smc::nx, nu = Smc::nu;
@@ -47,11 +51,15 @@ struct GrfLaw {
     else
       return (model);
   }
-  Vecd<nx> x_of(const double* s) const { return coordinates(s); }
-  LoopStatus control(double t, const double* s, double* u) const {
-    const auto r = ctl.compute(model_at(t), t, x_of(s));  // (5.27)
+  template <class S>
+  Vec<S, nx> x_of(const S* s) const {
+    return coordinates(s);
+  }
+  template <class S>
+  LoopStatus control(double t, const S* s, S* u) const {
+    const auto r = ctl.template compute<S>(model_at(t), t, x_of(s));  // (5.27)
     const bool ok = r.status == ControlStatus::Ok;
-    for (int k = 0; k < nu; ++k) u[k] = ok ? r.u(k) : 0.0;
+    for (int k = 0; k < nu; ++k) u[k] = ok ? r.u(k) : S(0.0);
     return grf_status(r);
   }
   bool reached(double, const double* s) const { return Vecd<nu>(ctl.sigma(x_of(s))).norm() <= reach_eps; }
