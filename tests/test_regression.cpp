@@ -2,7 +2,8 @@
 // gave before the toolkit refactor: tests/regression/CASE.json holds 25
 // sampled rows (all columns), the metrics and the verdicts, written by
 // tools/regression_baseline.py from the build before it (commit 69c6378);
-// cart-pole.json (a case added after it) from the build that added it.
+// cart-pole.json and grf-interconnected3.json (cases added after it) from
+// the builds that added them.
 // Values agree to 1e-12 relative to the column's scale. One stored value was
 // changed since, with its reason: the cstr Theorem 6.2 margin (350.3626 ->
 // 350.5515) when the search region became the exact image T(D) of the

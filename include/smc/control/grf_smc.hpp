@@ -3,9 +3,11 @@
 // For x' = F(t,x) + G(t,x)(u + Phi) + Psi (5.1) and a sliding function
 // sigma(x) (5.9), with J = d sigma/dx by autodiff:
 //   Gamma_G = J G  (5.12),   Gamma_F = J F  (5.13)
-//   u = -Gamma_G^{-1} ( Gamma_F + (||J|| delta + ||Gamma_G|| mu) sw(sigma) + diag(eta) sw(sigma) )
+//   u = -Gamma_G^{-1} ( Gamma_F + (||J|| delta + ||Gamma_G|| mu + k) sw(sigma) + diag(eta) sw(sigma) )
 // This is (5.27) for a scalar eta (all entries equal) and, with delta = mu = 0
-// and eta = (eta_1, ..., eta_m), the chapter-4 law (4.14): one machinery.
+// and eta = (eta_1, ..., eta_m), the chapter-4 law (4.14), and with delta = 0,
+// mu = rho_i and the gain k the interconnection terms, the decentralised
+// law (7.31) of one subsystem (Gamma_G = Gamma_i of (7.9)): one machinery.
 // With the unit-vector law, sigma^T sigma' <= -min(eta) ||sigma|| (5.32).
 // Norms are spectral. No heap, no exceptions: a singular Gamma_G is reported.
 #pragma once
@@ -55,7 +57,10 @@ struct GrfControlResult {
 /// form (t, x) -> S of every bound in the toolkit (the chapter-6 ones are
 /// (t, z_i) -> S, model/cstr.hpp, model/vehicle.hpp), with the design model
 /// at t first, because (5.43)-(5.44) depend on the reference through it.
-template <ControlAffineModel Model, class Sigma, class Delta = ZeroBound, class Mu = ZeroBound>
+/// `Gain`: an optional reaching gain k(model, t, x) >= 0 added to the robust
+/// gain, for terms not scaled by a norm (the interconnection terms of the
+/// decentralised law (7.31)).
+template <ControlAffineModel Model, class Sigma, class Delta = ZeroBound, class Mu = ZeroBound, class Gain = ZeroBound>
 struct GrfSmc {
   static constexpr int nx = Model::nx;
   static constexpr int nu = Model::nu;
@@ -64,6 +69,7 @@ struct GrfSmc {
   Sigma sigma{};
   Delta delta{};
   Mu mu{};
+  Gain gain{};
   Vecd<nu> eta = Vecd<nu>::Ones();  // reaching gains
   SwitchingLaw<nu> law{};
   double singular_tol = 1e-9;       // Gamma_G treated as singular below this rcond
@@ -96,6 +102,7 @@ struct GrfSmc {
     const S m = mu(model, t, x);
     r.robust_gain = (value_of(d) != 0.0 ? S(spectral_norm(r.J) * d) : S(0.0)) +
                     (value_of(m) != 0.0 ? S(spectral_norm(r.Gamma_G) * m) : S(0.0));
+    if constexpr (!std::is_same_v<Gain, ZeroBound>) r.robust_gain += gain(model, t, x);  // e.g. (7.31)
     Vec<S, nu> s;
     if constexpr (std::is_same_v<S, double>)
       s = law(r.sigma);

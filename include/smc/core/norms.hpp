@@ -11,6 +11,14 @@
 
 namespace smc {
 
+/// sqrt(v) with a finite derivative at v = 0 (for autodiff Jacobians of
+/// norms: sqrt'(0) times a zero derivative would be NaN).
+template <class S>
+S safe_sqrt(const S& v) {
+  using std::sqrt;
+  return sqrt(v + 1e-300);
+}
+
 /// Largest singular value ||A||_2.
 template <int R, int C>
 double spectral_norm(const Matd<R, C>& A) {

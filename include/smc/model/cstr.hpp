@@ -8,18 +8,12 @@
 
 #include <cmath>
 
+#include "smc/core/norms.hpp"  // safe_sqrt
 #include "smc/core/types.hpp"
 #include "smc/model/domain.hpp"
 #include "smc/model/interconnected.hpp"
 
 namespace smc {
-
-/// sqrt(v) with a finite derivative at v = 0 (for autodiff Jacobians of norms).
-template <class S>
-S safe_sqrt(const S& v) {
-  using std::sqrt;
-  return sqrt(v + 1e-300);
-}
 
 struct CstrCascade {  // Table 6.1
   double F0[3] = {4.998, 30.0, 60.0}, V[3] = {1.0, 3.0, 9.0};

@@ -1,0 +1,458 @@
+// Chapter 7: decentralised SMC of an interconnected system in the
+// generalised regular form, the example of section 7.4, (7.40)-(7.45):
+// spec/cases.md section 6. The plant and its bounds are
+// model/grf_interconnected.hpp; the law of each subsystem is the library's
+// GRF SMC (control/grf_smc.hpp: Gamma_i = (d sigma_i/dX_i) G_i of (7.9) by
+// autodiff) with the terms of (7.31); each reads X_i only (LocalState).
+#include <array>
+#include <cmath>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "registry.hpp"
+#include "smc/control/grf_smc.hpp"
+#include "smc/core/autodiff.hpp"
+#include "smc/design/decentralised_checks.hpp"
+#include "smc/design/domain_check.hpp"
+#include "smc/design/grf_interconnected_checks.hpp"
+#include "smc/model/grf_interconnected.hpp"
+#include "smc/model/interconnected.hpp"
+#include "smc/sim/feedback_loop.hpp"
+
+namespace smc::cases {
+namespace {
+
+constexpr int kN = GrfInterconnected3::N;
+
+struct Ch7Params {
+  SimParams sim;
+  double beta = 0, c = 0, zeta = 0, epsilon = 0, eps = 0, x2_max = 0, verify_x_max = 0, verify_r_min = 0;
+  bool uncertain = true;
+  double x0[kN][3] = {};
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);
+    v.number("design.beta", beta, "1", "beta_i of phi_i and of (7.7)", positive("(7.7) needs beta_i > 0"));
+    v.number("design.c", c, "1", "c_i of phi_i = (0, sqrt(beta_i c_i) X_i1/sqrt(c_i + X_i1^2))",
+             positive("phi_i needs c_i > 0"));
+    v.number("controller.zeta", zeta, "1", "zeta_i of (7.31)", positive("(7.39) needs zeta_i > 0"));
+    v.number("controller.epsilon", epsilon, "1", "epsilon_j of (7.31) and (7.34)", positive("(7.34) needs epsilon_j > 0"));
+    v.number("controller.eps", eps, "1", "element-wise boundary layer of sgn(sigma_i); the reaching test max |sigma| <= eps",
+             positive("the boundary layer (3.45) needs eps > 0"));
+    v.flag("uncertainty.enabled", uncertain, "realise H_ij and Phi_i inside their bounds (spec/cases.md section 6)");
+    for (int i = 0; i < kN; ++i)
+      for (int k = 0; k < 3; ++k)
+        v.number(fmt::format("initial.X{}{}", i + 1, k + 1), x0[i][k], "1", fmt::format("X_{}{}(0)", i + 1, k + 1));
+    v.number("domain.x2_max", x2_max, "rad",
+             "the run stops when |X_i2| reaches it: Gamma_i (7.9) is nonsingular for |X_i2| < pi/2",
+             [](double x) { return x > 0 && x < kPi / 2 ? std::string() : std::string("must be in (0, pi/2)"); });
+    v.number("verify.x_max", verify_x_max, "1", "|X_i1|, |X_i3| range searched by smc verify", positive("x_max > 0"));
+    v.number("verify.r_min", verify_r_min, "1", "ball around 0 left out of Theorem 7.1's check", positive("r_min > 0"));
+  }
+};
+
+/// rho_i(t, X_i) of (7.12), in GrfSmc's bound form (model, t, x) -> S.
+struct Ch7Rho {
+  GrfInterconnected3 sys{};
+  int i = 0;
+  template <class M, class S>
+  S operator()(const M&, double, const Vec<S, 3>& x) const {
+    return sys.rho(i, x);
+  }
+};
+/// The interconnection terms of (7.31) that X_i carries:
+///   sum_j epsilon_j^{-1} (Xi^a_ji(X_i))^2 + sum_j Xi^b_ji(X_i) + N epsilon_i beta_i.
+/// (7.31) prints Xi^a_ji(||X_j||); its proof, (7.33) and (7.36), has
+/// Xi^a_ji(||X_i||): the effect of X_i on subsystem j, as a decentralised law needs.
+struct Ch7Interconnection {
+  GrfInterconnected3 sys{};
+  int i = 0;
+  double epsilon = 0.5, beta = 1.0;
+  template <class M, class S>
+  S operator()(const M&, double, const Vec<S, 3>& x) const {
+    S k = S(kN * epsilon * beta);
+    for (int j = 0; j < kN; ++j) {
+      const S xa = sys.xi_a(j, i, x);
+      k += xa * xa / epsilon + sys.xi_b(j, i, x);
+    }
+    return k;
+  }
+};
+using Ch7Smc = GrfSmc<GrfSubsystem7, GrfSigma7, ZeroBound, Ch7Rho, Ch7Interconnection>;  // (7.31)
+
+/// The realisation of spec/cases.md section 6, inside the bounds (0.9 of each):
+///   H^a_ij = 0.9 Xi^a_ij(X_j) sin(w_ij t + j - 1),  H^b_ij = 0.9 c^b_ij ||X_j|| (cos w_ij t, sin w_ij t),
+///   Phi_i = 0.9 rho_i (cos(2t + i - 1), sin(2t + i - 1)),  w_ij = 1 + 0.5 (i - 1) + 0.3 (j - 1).
+struct Ch7Realisation {
+  GrfInterconnected3 sys{};
+  bool enabled = true;
+  static double w(int i, int j) { return 1.0 + 0.5 * i + 0.3 * j; }
+  template <class S>
+  Vec<S, 3> H(int i, int j, double t, const Vec<S, 3>& xj) const {
+    if (!enabled) return Vec<S, 3>::Zero();
+    const S b = 0.9 * sys.xi_b(i, j, xj);
+    return Vec<S, 3>(0.9 * sys.xi_a(i, j, xj) * std::sin(w(i, j) * t + j), b * std::cos(w(i, j) * t),
+                     b * std::sin(w(i, j) * t));
+  }
+  template <class S>
+  Vec<S, 2> Phi(int i, double t, const Vec<S, 3>& xi) const {
+    if (!enabled) return Vec<S, 2>::Zero();
+    return 0.9 * sys.rho(i, xi) * Vec<S, 2>(S(std::cos(2.0 * t + i)), S(std::sin(2.0 * t + i)));
+  }
+};
+
+/// The plant part: (7.40)-(7.45) with the realisation; state (X_1, X_2, X_3),
+/// domain |X_i2| < domain.x2_max.
+struct Ch7Plant {
+  static constexpr int nx = 3 * kN, nu = 2 * kN;
+  GrfInterconnected3 sys{};
+  Ch7Realisation real{};
+  double x2_max = 1.5;
+  template <class S>
+  void derivative(double t, const S* x, const S* u, S* dx) const {
+    const GlobalStateView<3, S> X(x, kN);
+    for (int i = 0; i < kN; ++i) {
+      const Vec<S, 3> xi = X.sub(static_cast<std::size_t>(i));
+      const GrfSubsystem7 m = sys.subsystem(i);
+      const Vec<S, 2> ui(u[2 * i], u[2 * i + 1]);
+      Vec<S, 3> d = m.F(t, xi) + m.G(t, xi) * (ui + real.Phi(i, t, xi));  // (7.1)
+      for (int j = 0; j < kN; ++j) d += real.H(i, j, t, Vec<S, 3>(X.sub(static_cast<std::size_t>(j))));
+      for (int k = 0; k < 3; ++k) dx[3 * i + k] = d(k);
+    }
+  }
+  sim::LoopStatus check(double, const double* x) const {
+    for (int i = 0; i < kN; ++i)
+      if (!(std::abs(x[3 * i + 1]) < x2_max))
+        return {sim::StopReason::LeftDomain, "(section 7.4 domain) |X_i2| < domain.x2_max", x2_max - std::abs(x[3 * i + 1])};
+    return {};
+  }
+};
+
+/// The controller part: one (7.31) per subsystem, each handed X_i only.
+struct Ch7Control {
+  std::array<Ch7Smc, kN> laws{};
+  std::array<GrfSubsystem7, kN> models{};
+  double reach_eps = 0.01;
+  template <class S>
+  sim::LoopStatus control(double t, const S* x, S* u) const {
+    const GlobalStateView<3, S> X(x, kN);
+    sim::LoopStatus st{};
+    for (std::size_t i = 0; i < kN; ++i) {
+      const LocalState<3, S> xi = X.local(i);  // the law of subsystem i sees X_i, nothing else
+      const auto r = laws[i].template compute<S>(models[i], t, xi.x());
+      const bool ok = r.status == ControlStatus::Ok;
+      for (std::size_t k = 0; k < 2; ++k) u[2 * i + k] = ok ? r.u(static_cast<Eigen::Index>(k)) : S(0.0);
+      if (st.ok() && r.status == ControlStatus::SingularLambda)
+        st = {sim::StopReason::SingularControl, "Gamma_i of (7.9) is singular (Assumption 7.1)", r.lambda_rcond};
+      else if (st.ok() && r.status == ControlStatus::NonFinite)
+        st = {sim::StopReason::NonFinite, "control (7.31) is not finite", 0.0};
+    }
+    return st;
+  }
+  Vecd<2> sigma(int i, const double* x) const { return laws[static_cast<std::size_t>(i)].sigma(Vecd<3>(x[3 * i], x[3 * i + 1], x[3 * i + 2])); }
+  bool reached(double, const double* x) const {
+    for (int i = 0; i < kN; ++i)
+      if (sigma(i, x).cwiseAbs().maxCoeff() > reach_eps) return false;
+    return true;
+  }
+};
+
+struct Ch7Signals {
+  std::vector<std::string> columns() const {
+    std::vector<std::string> c{"t"};
+    for (int i = 1; i <= kN; ++i)
+      for (int k = 1; k <= 3; ++k) c.push_back(fmt::format("X{}{}", i, k));
+    for (const char* name : {"U", "sigma"})
+      for (int i = 1; i <= kN; ++i)
+        for (int k = 1; k <= 2; ++k) c.push_back(fmt::format("{}{}{}", name, i, k));
+    return c;
+  }
+  void record(const Ch7Plant&, const Ch7Control& c, double t, const double* x, const double* u, double* row) const {
+    row[0] = t;
+    for (int k = 0; k < 3 * kN; ++k) row[1 + k] = x[k];
+    for (int k = 0; k < 2 * kN; ++k) row[1 + 3 * kN + k] = u[k];
+    for (int i = 0; i < kN; ++i) {
+      const Vecd<2> s = c.sigma(i, x);
+      row[1 + 5 * kN + 2 * i] = s(0);
+      row[2 + 5 * kN + 2 * i] = s(1);
+    }
+  }
+};
+using Ch7Loop = sim::FeedbackLoop<Ch7Plant, Ch7Control, Ch7Signals>;
+
+/// The composite reaching condition (7.30) at (t, x) for the ideal law
+/// (sgn(sigma_i) = sigma_i/||sigma_i||, as the proof of Theorem 7.2 reads it)
+/// with the plant's realisation: sum_i sigma_i^T sigma_i' / ||sigma_i|| + sum_i zeta_i,
+/// <= 0 by (7.39). NaN where some sigma_i = 0 (the condition says nothing there).
+double composite_reaching_margin(const Ch7Loop& L, double t, const double* x) {
+  Ch7Control ideal = L.controller;
+  for (auto& w : ideal.laws) w.law = SwitchingLaw<2>{SwitchingKind::UnitVector, Vecd<2>::Zero()};
+  std::array<double, Ch7Plant::nu> u{};
+  std::array<double, Ch7Plant::nx> dx{};
+  if (!ideal.control(t, x, u.data()).ok()) return std::nan("");
+  L.plant.derivative(t, x, u.data(), dx.data());
+  double sum = 0.0;
+  for (int i = 0; i < kN; ++i) {
+    const auto& w = ideal.laws[static_cast<std::size_t>(i)];
+    const auto r = w.gammas(ideal.models[static_cast<std::size_t>(i)], t, Vecd<3>(x[3 * i], x[3 * i + 1], x[3 * i + 2]));
+    const double n = r.sigma.norm();
+    if (!(n > 1e-9)) return std::nan("");
+    sum += r.sigma.dot(r.J * Vecd<3>(dx[3 * i], dx[3 * i + 1], dx[3 * i + 2])) / n + w.eta(0);
+  }
+  return sum;
+}
+
+void build(const Ch7Params& P, Ch7Loop& L) {
+  const GrfInterconnected3 sys{};
+  L.plant.sys = sys;
+  L.plant.real = Ch7Realisation{sys, P.uncertain};
+  L.plant.x2_max = P.x2_max;
+  L.controller.reach_eps = P.eps;
+  for (int i = 0; i < kN; ++i) {
+    Ch7Smc& w = L.controller.laws[static_cast<std::size_t>(i)];
+    w.sigma = GrfSigma7{P.beta, P.c};
+    w.mu = Ch7Rho{sys, i};
+    w.gain = Ch7Interconnection{sys, i, P.epsilon, P.beta};
+    w.eta = Vecd<2>::Constant(P.zeta);
+    w.law = SwitchingLaw<2>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<2>::Constant(P.eps)};
+    L.controller.models[static_cast<std::size_t>(i)] = sys.subsystem(i);
+  }
+}
+
+CaseRun run(const Scenario& sc, const Progress& progress) {
+  sim::SimConfig cfg = sim_config(sc);
+  cfg.progress = progress;
+  const auto P = read_params<Ch7Params>(sc);
+  Ch7Loop L;
+  build(P, L);
+  L.sampled = cfg.mode == sim::Mode::Sampled;
+  Ch7Loop::State x0{};
+  for (int i = 0; i < kN; ++i)
+    for (int k = 0; k < 3; ++k) x0[static_cast<std::size_t>(3 * i + k)] = P.x0[i][k];
+  for (int i = 0; i < kN; ++i) {
+    if (!(std::abs(x0[static_cast<std::size_t>(3 * i + 1)]) < P.x2_max))
+      throw InputError(fmt::format("{}: X_{}2(0) = {} is outside the domain |X_i2| < domain.x2_max = {}",
+                                   sc.values.at(fmt::format("initial.X{}2", i + 1)).where, i + 1,
+                                   x0[static_cast<std::size_t>(3 * i + 1)], P.x2_max));
+  }
+  CaseRun r;
+  r.result = sim::simulate(L, x0, cfg);
+  auto& m = r.metrics;
+  double s0 = 0.0;
+  for (int i = 0; i < kN; ++i) s0 += L.controller.sigma(i, x0.data()).norm();
+  m["sigma0_sum"] = s0;  // sum_i ||sigma_i(0)||
+  m["in_domain"] = r.result.reason != sim::StopReason::LeftDomain;
+  const auto& res = r.result;
+  if (res.rows) {
+    m["max_abs_u"] = max_abs(res, {"U11", "U12", "U21", "U22", "U31", "U32"});
+    // the realisation stays inside its bounds along the run (Assumption 7.2)
+    double worst = -INFINITY;
+    for (std::size_t k = 0; k < res.rows; ++k) {
+      std::array<Vecd<3>, kN> X;
+      for (int i = 0; i < kN; ++i)
+        X[static_cast<std::size_t>(i)] = Vecd<3>(res.at(k, static_cast<std::size_t>(1 + 3 * i)), res.at(k, static_cast<std::size_t>(2 + 3 * i)),
+                            res.at(k, static_cast<std::size_t>(3 + 3 * i)));
+      const double t = res.at(k, 0);
+      for (int i = 0; i < kN; ++i) {
+        const auto& xi = X[static_cast<std::size_t>(i)];
+        worst = std::max(worst, L.plant.real.Phi(i, t, xi).norm() - L.plant.sys.rho(i, xi));
+        for (int j = 0; j < kN; ++j) {
+          const auto& xj = X[static_cast<std::size_t>(j)];
+          const Vecd<3> h = L.plant.real.H(i, j, t, xj);
+          worst = std::max(worst, std::abs(h(0)) - L.plant.sys.xi_a(i, j, xj));
+          worst = std::max(worst, h.tail<2>().norm() - L.plant.sys.xi_b(i, j, xj));
+        }
+      }
+    }
+    m["realisation_excess_over_bounds"] = worst;  // the largest ||H|| - Xi, ||Phi|| - rho
+    // (7.30)/(7.39) along the run, for the ideal law at the recorded states
+    double reach = -INFINITY;
+    std::array<double, Ch7Plant::nx> x{};
+    for (std::size_t k = 0; k < res.rows; ++k) {
+      for (std::size_t c = 0; c < x.size(); ++c) x[c] = res.at(k, 1 + c);
+      const double v = composite_reaching_margin(L, res.at(k, 0), x.data());
+      if (std::isfinite(v)) reach = std::max(reach, v);
+    }
+    m["reaching_condition_margin"] = reach;  // max of sum_i sigma_i^T sigma_i'/||sigma_i|| + sum_i zeta_i: <= 0  // <= 0: (7.10)-(7.12) hold along the run
+  }
+  return r;
+}
+
+
+/// X_j on its sliding surface S_j (7.8): X_j^b = -phi_j(X_j^a).
+Vecd<3> on_surface(const GrfSigma7& sig, double x1) { return Vecd<3>(x1, 0.0, -sig.phi2(x1)); }
+
+/// min over i, j of f(i, j, |X_j1|, Xi^a_ij(X_j on S_j)) at X_j1 = x1 (`at_zero`
+/// at 0, where the ratios say nothing), and the pair "gamma_ij" attaining it.
+template <class F>
+std::pair<double, std::string> worst_on_surface(const GrfInterconnected3& sys, const GrfSigma7& sig, double x1,
+                                                double at_zero, F&& f) {
+  const double x = std::abs(x1);
+  if (x < 1e-12) return {at_zero, ""};
+  std::pair<double, std::string> w{INFINITY, ""};
+  for (int i = 0; i < kN; ++i)
+    for (int j = 0; j < kN; ++j) {
+      const double m = f(i, j, x, sys.xi_a(i, j, on_surface(sig, x1)));
+      if (m < w.first) w = {m, fmt::format("gamma_{}{}", i + 1, j + 1)};
+    }
+  return w;
+}
+
+/// The thesis's gamma_ij of section 7.4 and its mu_i3.
+constexpr double kPrintedGamma[kN][kN] = {{0.51, 0.35, 0.45}, {0.35, 0.55, 0.41}, {0.45, 0.55, 0.45}};
+constexpr double kPrintedMu3[kN] = {0.6, 0.5, 0.7};
+
+VerifyReport verify(const Scenario& sc) {
+  const auto P = read_params<Ch7Params>(sc);
+  Ch7Loop L;
+  build(P, L);
+  const GrfInterconnected3& sys = L.plant.sys;
+  const GrfSigma7 sig{P.beta, P.c};
+  const double xm = P.verify_x_max, x2m = P.x2_max, rmin = P.verify_r_min;
+  const design::SamplingOptions opt = sampling_options(sc);
+  VerifyReport rep;
+  rep.domain = fmt::format("|X_i1|, |X_i3| <= {}, |X_i2| <= {} (domain.x2_max); on S_i for Lemma 7.1 and Theorem 7.1",
+                           xm, x2m);
+  {
+    // (7.7) with M_phi = d phi_i / d X_i^a by autodiff
+    design::SamplingOptions o = opt;
+    o.accept = -1e-12;
+    o.reject = -1e-12;
+    const auto res = design::check_over_box<1>(
+        [&](const Vecd<1>& xa) {
+          const auto M = jacobian<1>(
+              [&](const auto& v) {
+                using T = std::remove_cvref_t<decltype(v(0))>;
+                return Vec<T, 2>(T(0.0) * v(0), sig.phi2(v(0)));
+              },
+              xa);
+          return P.beta - (M * M.transpose()).eigenvalues().real().maxCoeff();
+        },
+        design::Box<1>{Vecd<1>(-xm), Vecd<1>(xm)}, o);
+    rep.conditions.push_back(make_report(
+        "(7.7)", "(7.7)", "M_phi M_phi^T <= beta_i I (phi_i of section 7.4, the same for i = 1, 2, 3)", res, {"X_i1"},
+        "beta_i - lambda_max(M_phi M_phi^T)", "holds for every X_i1: M_phi M_phi^T = diag(0, beta c^3/(c + X_i1^2)^3)",
+        true, "the supremum beta_i is attained at X_i1 = 0 (margin 0)"));
+  }
+  for (int i = 0; i < kN; ++i) {
+    // Assumption 7.1: Gamma_i of (7.9), from GrfSmc's autodiff J G, nonsingular
+    const auto& law = L.controller.laws[static_cast<std::size_t>(i)];
+    const auto& model = L.controller.models[static_cast<std::size_t>(i)];
+    const auto smin = [&](const Vecd<3>& x) { return smallest_singular_value(law.gammas(model, 0.0, x).Gamma_G); };
+    design::SamplingOptions o = opt;
+    o.accept = 1e-9;
+    o.reject = 1e-9;
+    const std::vector<std::string> names = {fmt::format("X{}1", i + 1), fmt::format("X{}2", i + 1),
+                                            fmt::format("X{}3", i + 1)};
+    const auto dom = design::check_over_box<3>(smin, design::Box<3>{Vecd<3>(-xm, -x2m, -xm), Vecd<3>(xm, x2m, xm)}, o);
+    rep.conditions.push_back(make_report(
+        fmt::format("Assumption 7.1 (i = {})", i + 1), "(7.9)", "Gamma_i = G_i^b + M_phi G_i^a nonsingular on the domain",
+        dom, names, "smallest singular value of Gamma_i", "Gamma_i nonsingular for X_i in R^3 (section 7.4)", true));
+    const auto all = design::check_over_box<3>(smin, design::Box<3>{Vecd<3>(-xm, -kPi, -xm), Vecd<3>(xm, kPi, xm)}, o);
+    rep.conditions.push_back(make_report(
+        fmt::format("Assumption 7.1 on R^3 (i = {})", i + 1), "(7.9)",
+        "Gamma_i nonsingular for every X_i2 (the thesis: X_i in R^3)", all, names, "smallest singular value of Gamma_i",
+        "Gamma_i nonsingular for X_i in R^3", true,
+        "det Gamma_i = 1 + sqrt(beta c) c sin(X_i2)/(c + X_i1^2)^{3/2}: 0 at X_i1 = 0, X_i2 = -pi/2 (beta = 1)"));
+  }
+  {
+    // Lemma 7.1: on S_j, Xi^a_ij(X_j) <= Xi^s_ij(|X_j1|) = c^a_ij sqrt(1 + beta_j) |X_j1| (|cos| <= 1)
+    design::SamplingOptions o = opt;
+    o.accept = -1e-12;
+    o.reject = -1e-12;
+    const auto res = design::check_over_box<1>(
+        [&](const Vecd<1>& xa) {
+          return worst_on_surface(sys, sig, xa(0), 0.0, [&](int i, int j, double x, double xi_a) {
+                   return (design::lemma71_bound([&](double r) { return sys.ca[i][j] * r; }, P.beta, x) - xi_a) / x;
+                 }).first;
+        },
+        design::Box<1>{Vecd<1>(-xm), Vecd<1>(xm)}, o);
+    rep.conditions.push_back(make_report("Lemma 7.1", "(7.17)-(7.22)",
+                                         "||H^s_ij|| <= Xi^a_ij(sqrt(1 + beta_j) ||X_j^a||) on S_j, every i, j", res,
+                                         {"X_j1"}, "min over i, j of (Xi^s_ij - Xi^a_ij on S_j)/|X_j1|",
+                                         "holds (with beta_j, errata)", true));
+    // the printed gamma_ij as bounds: Xi^a_ij(X_j) <= gamma_ij |X_j1| on S_j?
+    const auto printed_margin = [&](int i, int j, double x, double xi_a) { return kPrintedGamma[i][j] - xi_a / x; };
+    const auto printed = design::check_over_box<1>(
+        [&](const Vecd<1>& xa) { return worst_on_surface(sys, sig, xa(0), 1.0, printed_margin).first; },
+        design::Box<1>{Vecd<1>(-xm), Vecd<1>(xm)}, o);
+    const std::string worst_pair = worst_on_surface(sys, sig, printed.worst_point(0), 1.0, printed_margin).second;
+    std::string computed;
+    for (int i = 0; i < kN; ++i)
+      for (int j = 0; j < kN; ++j)
+        computed += fmt::format("{}gamma_{}{} = {:.3f} (printed {})", computed.empty() ? "" : ", ", i + 1, j + 1,
+                                sys.ca[i][j] * std::sqrt(1.0 + P.beta), kPrintedGamma[i][j]);
+    rep.conditions.push_back(make_report(
+        "Section 7.4 gamma_ij", "(7.17), (7.25)", "the printed gamma_ij bound Xi^a_ij on S_j: Xi^a_ij <= gamma_ij |X_j1|",
+        printed, {"X_j1"}, "min over i, j of gamma_ij - Xi^a_ij(X_j on S_j)/|X_j1|",
+        "gamma_11 = 0.51, ..., gamma_33 = 0.45 from Lemma 7.1", true,
+        fmt::format("worst {}; Lemma 7.1 gives gamma_ij = c^a_ij sqrt(1 + beta_j): {} (the print divides by sqrt(2) "
+                    "where (7.21) multiplies)",
+                    worst_pair, computed)));
+  }
+  {
+    // Theorem 7.1 with V_i = X_i1^2/2: on S_i, V_i' = X_i1 F^s_i = -mu_i3^2 X_i1^2 (7.15), mu_i4 = 1,
+    // gamma_ij = c^a_ij sqrt(1 + beta_j) from Lemma 7.1
+    const auto mu3 = [&](int i, double x) {
+      const double fs = sys.subsystem(i).F(0.0, on_surface(sig, x))(0);  // F^s_i (7.15)
+      return std::sqrt(std::max(0.0, -fs / x));
+    };
+    const auto mu4 = [](int, double) { return 1.0; };
+    const auto gamma = [&](int i, int j, double xj) {
+      return design::lemma71_bound([&](double r) { return sys.ca[i][j] * r; }, P.beta, xj) / xj;  // (7.28)
+    };
+    design::SamplingOptions o = opt;
+    o.accept = 1e-12;
+    o.reject = 0.0;
+    const auto res = design::check_over_box<3>(
+        [&](const Vecd<3>& xi) {
+          return design::theorem61_margin(design::theorem71_matrix(Eigen::VectorXd(xi), mu3, mu4, gamma));
+        },
+        design::Box<3>{Vecd<3>::Constant(rmin), Vecd<3>::Constant(xm)}, o);
+    rep.conditions.push_back(make_report(
+        "Theorem 7.1", "Theorem 7.1", "W^T + W > 0 on the sliding surface, gamma_ij from the bounds (Lemma 7.1)", res,
+        {"|X_11|", "|X_21|", "|X_31|"}, "lambda_min((W + W^T)/2)", "W^T + W > 0 (section 7.4)", true,
+        "w_ii = mu_i3^2 - gamma_ii as the proof's quadratic form has it; mu_i3^2 = a_i + sqrt(beta c)/sqrt(c + X_i1^2) "
+        "from F^s_i (7.15)"));
+    // the thesis's own numbers: mu_i3 = 0.6, 0.5, 0.7 (unsquared, as printed), mu_i4 = 1, the printed gamma_ij
+    const Eigen::MatrixXd Wp = design::theorem71_matrix(
+        Eigen::VectorXd::Ones(kN), [](int i, double) { return kPrintedMu3[i]; }, mu4,
+        [](int i, int j, double) { return kPrintedGamma[i][j]; }, true);
+    design::CheckResult<1> pr;
+    pr.worst_margin = design::theorem61_margin(Wp);
+    pr.verdict = pr.worst_margin > 0.0 ? design::Verdict::Holds : design::Verdict::Fails;
+    pr.evaluations = 1;
+    rep.conditions.push_back(make_report(
+        "Theorem 7.1 (printed numbers)", "Theorem 7.1", "W^T + W > 0 with the printed mu_i3, mu_i4 and gamma_ij", pr,
+        {"-"}, "lambda_min((W + W^T)/2)", "W^T + W > 0 \"by direct computation\"", true,
+        fmt::format("w_22 = mu_23 - gamma_22 = 0.5 - 0.55 = {:.2f} < 0 already", Wp(1, 1))));
+  }
+  return rep;
+}
+
+}  // namespace
+
+SystemDef grf_interconnected_system() {
+  SystemDef d;
+  d.name = "grf-interconnected";
+  d.params = schema_of<Ch7Params>();
+  d.error_columns = {"X11", "X12", "X13", "X21", "X22", "X23", "X31", "X32", "X33"};  // final_state_norm
+  d.run = run;
+  d.verify = verify;
+  FigurePanel u{{"U{i}1", "U{i}2"}, "U_i (solid: 1st, dashed: 2nd input)"}, s{{"sigma{i}1", "sigma{i}2"}, "sigma_i"};
+  u.styles = s.styles = {"-", "--"};  // one colour per subsystem i
+  d.figures = {
+      {"fig7_1_states.png", "Fig. 7.1: states of (7.40)-(7.45) under (7.31)",
+       {{{"X1{i}"}, "X_1"}, {{"X2{i}"}, "X_2"}, {{"X3{i}"}, "X_3"}}},
+      {"fig7_2_control_sliding.png", "Fig. 7.2: controls (7.31) and sliding functions (7.6)", {u, s}},
+  };
+  return d;
+}
+
+SMC_REGISTER_SYSTEM(grf_interconnected_system);
+
+}  // namespace smc::cases
