@@ -2,9 +2,13 @@
 // derivative of (4.5), the wheel mapping (4.3), the DC motor (4.19).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "smc/core/autodiff.hpp"
+#include "smc/model/bicycle.hpp"
 #include "smc/model/control_affine.hpp"
 #include "smc/model/cstr.hpp"
 #include "smc/model/domain.hpp"
@@ -15,6 +19,7 @@
 #include "smc/model/reference.hpp"
 #include "smc/model/unicycle.hpp"
 #include "smc/model/wmr_error.hpp"
+#include "smc/sim/feedback_loop.hpp"
 
 using namespace smc;
 
@@ -24,6 +29,7 @@ double uni(double a, double b) { return std::uniform_real_distribution<double>(a
 }  // namespace
 
 static_assert(ControlAffineModel<Unicycle>);
+static_assert(ControlAffineModel<Bicycle>);
 static_assert(ControlAffineModel<WmrErrorSystem>);
 static_assert(ControlAffineModel<DoubleIntegrator>);
 
@@ -179,4 +185,104 @@ TEST(Vehicle, DesignForm665IsThePlantInErrorCoordinatesExactly) {
     EXPECT_LT((dx - form).norm(), 1e-10 * (1.0 + dx.norm())) << k;
   }
   EXPECT_STREQ(veh.domain().violated(Vecd<3>(0.0, 20.0, 0.0))->what, "(6.72) |x_i2| < 20");
+}
+
+// ---- the nonholonomic models of section 3.3 along simulated paths ----
+
+namespace {
+/// A driftless model q' = S(q) u(t) driven open loop by smooth inputs, as a
+/// sim::FeedbackLoop (the engine's Dopri5, rtol 1e-10), recording q.
+template <class Model>
+struct OpenLoopPlant {
+  static constexpr int nx = Model::nx, nu = Model::nu;
+  Model model{};
+  template <class S>
+  void derivative(double t, const S* x, const S* u, S* dx) const {
+    const Vec<S, nx> dq = model.G(t, Vec<S, nx>(Eigen::Map<const Vec<S, nx>>(x))) * Vec<S, 2>(u[0], u[1]);
+    for (int k = 0; k < nx; ++k) dx[k] = dq(k);
+  }
+};
+struct SmoothInputs {  // u(t) = (1 + 0.5 sin t, 0.8 cos 0.7 t)
+  static constexpr bool infallible = true;
+  template <class S>
+  sim::LoopStatus control(double t, const S*, S* u) const {
+    u[0] = S(1.0 + 0.5 * std::sin(t));
+    u[1] = S(0.8 * std::cos(0.7 * t));
+    return {};
+  }
+  bool reached(double, const double*) const { return false; }
+};
+template <int NX>
+struct RecordQ {
+  std::vector<std::string> columns() const {
+    std::vector<std::string> c{"t"};
+    for (int k = 0; k < NX; ++k) c.push_back("q" + std::to_string(k + 1));
+    return c;
+  }
+  template <class P>
+  void record(const P&, const SmoothInputs&, double t, const double* x, const double*, double* row) const {
+    row[0] = t;
+    for (int k = 0; k < NX; ++k) row[1 + k] = x[k];
+  }
+};
+
+/// The largest |A(q) q'| along a simulated path, q' by fourth-order central
+/// differences of the recorded q: error O(dt^4) plus the dense output's error
+/// (~1e-11 at rtol 1e-11) over dt = 1e-3, so ~1e-8 where the model holds.
+template <class Model, class Constraint>
+double path_constraint_residual(const Model& m, Constraint&& A, const Vecd<Model::nx>& q0) {
+  constexpr int n = Model::nx;
+  sim::FeedbackLoop<OpenLoopPlant<Model>, SmoothInputs, RecordQ<n>> L;
+  L.plant.model = m;
+  sim::SimConfig cfg;
+  cfg.T = 10.0;
+  cfg.output_dt = 1e-3;
+  cfg.rtol = 1e-11;
+  cfg.atol = 1e-13;
+  typename decltype(L)::State x0{};
+  for (int k = 0; k < n; ++k) x0[static_cast<std::size_t>(k)] = q0(k);
+  const sim::SimResult r = sim::simulate(L, x0, cfg);
+  EXPECT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.rows, 10001u);
+  double worst = 0.0;
+  for (std::size_t i = 2; i + 2 < r.rows; ++i) {
+    Vecd<n> q, dq;
+    for (int k = 0; k < n; ++k) {
+      const std::size_t c = static_cast<std::size_t>(1 + k);
+      q(k) = r.at(i, c);
+      dq(k) = (-r.at(i + 2, c) + 8.0 * r.at(i + 1, c) - 8.0 * r.at(i - 1, c) + r.at(i - 2, c)) / (12.0 * cfg.output_dt);
+    }
+    worst = std::max(worst, (A(q) * dq).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(Unicycle, ASimulatedPathSatisfiesTheNonholonomicConstraint) {
+  // (3.71): x' sin th - y' cos th = 0 along the path, to the differencing error
+  const double res = path_constraint_residual(Unicycle{}, [](const Vecd<3>& q) { return Unicycle::constraint(q); },
+                                              Vecd<3>(0.3, -0.2, 0.5));
+  RecordProperty("max_residual", std::to_string(res * 1e9) + "e-9");
+  EXPECT_LT(res, 1e-7);  // measured 4.9e-8
+}
+
+TEST(Bicycle, ASimulatedPathSatisfiesBothNonholonomicConstraints) {
+  const Bicycle b{1.2};
+  // S spans the null space of A (3.76)-(3.77) at random q
+  for (int k = 0; k < 100; ++k) {
+    const Vecd<4> q(uni(-5, 5), uni(-5, 5), uni(-3, 3), uni(-1.2, 1.2));
+    EXPECT_LT((b.constraint(q) * b.G(0.0, q)).cwiseAbs().maxCoeff(), 1e-14);
+  }
+  const double res = path_constraint_residual(b, [&](const Vecd<4>& q) { return b.constraint(q); },
+                                              Vecd<4>(0.0, 0.0, 0.2, 0.1));
+  RecordProperty("max_residual", std::to_string(res * 1e9) + "e-9");
+  EXPECT_LT(res, 1e-7);  // measured 9.7e-9
+  // with the thesis's S written with 1/r, r != l, the front wheel slips: A S != 0,
+  // and the same path check sees it
+  Bicycle wrong = b;
+  wrong.l = 2.0;  // S with 1/2 while A has l = 1.2
+  const Vecd<4> q(0.0, 0.0, 0.2, 0.4);
+  EXPECT_GT(std::abs((b.constraint(q) * wrong.G(0.0, q))(1, 0)), 0.1);
+  EXPECT_GT(path_constraint_residual(wrong, [&](const Vecd<4>& x) { return b.constraint(x); }, Vecd<4>(0.0, 0.0, 0.2, 0.1)),
+            1e-2);
 }

@@ -1,6 +1,6 @@
-// Unicycle / two-wheeled mobile robot kinematics, section 4.2.
-//   Pfaffian constraint (4.1): A(q) q' = 0,  A(q) = [sin th, -cos th, 0]
-//   kinematic model (4.2):     q' = S(q) u,  u = (v, omega)
+// Unicycle / two-wheeled mobile robot kinematics, sections 3.3 and 4.2.
+//   Pfaffian constraint (3.71)-(3.73) = (4.1): A(q) q' = 0,  A(q) = [sin th, -cos th, 0]
+//   kinematic model (3.74) = (4.2):           q' = S(q) u,  u = (v, omega)
 #pragma once
 
 #include <cmath>
