@@ -306,131 +306,172 @@ std::pair<double, std::string> worst_on_surface(const GrfInterconnected3& sys, c
 constexpr double kPrintedGamma[kN][kN] = {{0.51, 0.35, 0.45}, {0.35, 0.55, 0.41}, {0.45, 0.55, 0.45}};
 constexpr double kPrintedMu3[kN] = {0.6, 0.5, 0.7};
 
-VerifyReport verify(const Scenario& sc) {
-  const auto P = read_params<Ch7Params>(sc);
+/// What every chapter-7 condition reads: the design, the bounds and the region.
+struct Ch7Checks {
+  Ch7Params P;
   Ch7Loop L;
-  build(P, L);
-  const GrfInterconnected3& sys = L.plant.sys;
-  const GrfSigma7 sig{P.beta, P.c};
-  const double xm = P.verify_x_max, x2m = P.x2_max, rmin = P.verify_r_min;
-  const design::SamplingOptions opt = sampling_options(sc);
+  GrfInterconnected3 sys;
+  GrfSigma7 sig;
+  double xm = 0, x2m = 0, rmin = 0;
+  design::SamplingOptions opt;
+};
+
+/// (7.7) with M_phi = d phi_i / d X_i^a by autodiff.
+void check_77(const Ch7Checks& c, VerifyReport& rep) {
+  const auto& P = c.P;
+  const auto& sig = c.sig;
+  const auto& xm = c.xm;
+  const auto& opt = c.opt;
+  design::SamplingOptions o = opt;
+  o.accept = -1e-12;
+  o.reject = -1e-12;
+  const auto res = design::check_over_box<1>(
+      [&](const Vecd<1>& xa) {
+        const auto M = jacobian<1>(
+            [&](const auto& v) {
+              using T = std::remove_cvref_t<decltype(v(0))>;
+              return Vec<T, 2>(T(0.0) * v(0), sig.phi2(v(0)));
+            },
+            xa);
+        return P.beta - (M * M.transpose()).eigenvalues().real().maxCoeff();
+      },
+      design::Box<1>{Vecd<1>(-xm), Vecd<1>(xm)}, o);
+  rep.conditions.push_back(make_report(
+      "(7.7)", "(7.7)", "M_phi M_phi^T <= beta_i I (phi_i of section 7.4, the same for i = 1, 2, 3)", res, {"X_i1"},
+      "beta_i - lambda_max(M_phi M_phi^T)", "holds for every X_i1: M_phi M_phi^T = diag(0, beta c^3/(c + X_i1^2)^3)",
+      true, "the supremum beta_i is attained at X_i1 = 0 (margin 0)"));
+}
+
+/// Assumption 7.1 for subsystem i, on the domain and on R^3.
+void check_assumption71(const Ch7Checks& c, int i, VerifyReport& rep) {
+  const auto& L = c.L;
+  const auto& xm = c.xm;
+  const auto& x2m = c.x2m;
+  const auto& opt = c.opt;
+  // Assumption 7.1: Gamma_i of (7.9), from GrfSmc's autodiff J G, nonsingular
+  const auto& law = L.controller.laws[static_cast<std::size_t>(i)];
+  const auto& model = L.controller.models[static_cast<std::size_t>(i)];
+  const auto smin = [&](const Vecd<3>& x) { return smallest_singular_value(law.gammas(model, 0.0, x).Gamma_G); };
+  design::SamplingOptions o = opt;
+  o.accept = 1e-9;
+  o.reject = 1e-9;
+  const std::vector<std::string> names = {fmt::format("X{}1", i + 1), fmt::format("X{}2", i + 1),
+                                          fmt::format("X{}3", i + 1)};
+  const auto dom = design::check_over_box<3>(smin, design::Box<3>{Vecd<3>(-xm, -x2m, -xm), Vecd<3>(xm, x2m, xm)}, o);
+  rep.conditions.push_back(make_report(
+      fmt::format("Assumption 7.1 (i = {})", i + 1), "(7.9)", "Gamma_i = G_i^b + M_phi G_i^a nonsingular on the domain",
+      dom, names, "smallest singular value of Gamma_i", "Gamma_i nonsingular for X_i in R^3 (section 7.4)", true));
+  const auto all = design::check_over_box<3>(smin, design::Box<3>{Vecd<3>(-xm, -kPi, -xm), Vecd<3>(xm, kPi, xm)}, o);
+  rep.conditions.push_back(make_report(
+      fmt::format("Assumption 7.1 on R^3 (i = {})", i + 1), "(7.9)",
+      "Gamma_i nonsingular for every X_i2 (the thesis: X_i in R^3)", all, names, "smallest singular value of Gamma_i",
+      "Gamma_i nonsingular for X_i in R^3", true,
+      "det Gamma_i = 1 + sqrt(beta c) c sin(X_i2)/(c + X_i1^2)^{3/2}: 0 at X_i1 = 0, X_i2 = -pi/2 (beta = 1)"));
+}
+
+/// Lemma 7.1, and the printed gamma_ij as bounds.
+void check_lemma71(const Ch7Checks& c, VerifyReport& rep) {
+  const auto& P = c.P;
+  const auto& sys = c.sys;
+  const auto& sig = c.sig;
+  const auto& xm = c.xm;
+  const auto& opt = c.opt;
+  design::SamplingOptions o = opt;
+  o.accept = -1e-12;
+  o.reject = -1e-12;
+  const auto res = design::check_over_box<1>(
+      [&](const Vecd<1>& xa) {
+        return worst_on_surface(sys, sig, xa(0), 0.0, [&](int i, int j, double x, double xi_a) {
+                 return (design::lemma71_bound([&](double r) { return sys.ca[i][j] * r; }, P.beta, x) - xi_a) / x;
+               }).first;
+      },
+      design::Box<1>{Vecd<1>(-xm), Vecd<1>(xm)}, o);
+  rep.conditions.push_back(make_report("Lemma 7.1", "(7.17)-(7.22)",
+                                       "||H^s_ij|| <= Xi^a_ij(sqrt(1 + beta_j) ||X_j^a||) on S_j, every i, j", res,
+                                       {"X_j1"}, "min over i, j of (Xi^s_ij - Xi^a_ij on S_j)/|X_j1|",
+                                       "holds (with beta_j, errata)", true));
+  // the printed gamma_ij as bounds: Xi^a_ij(X_j) <= gamma_ij |X_j1| on S_j?
+  const auto printed_margin = [&](int i, int j, double x, double xi_a) { return kPrintedGamma[i][j] - xi_a / x; };
+  const auto printed = design::check_over_box<1>(
+      [&](const Vecd<1>& xa) { return worst_on_surface(sys, sig, xa(0), 1.0, printed_margin).first; },
+      design::Box<1>{Vecd<1>(-xm), Vecd<1>(xm)}, o);
+  const std::string worst_pair = worst_on_surface(sys, sig, printed.worst_point(0), 1.0, printed_margin).second;
+  std::string computed;
+  for (int i = 0; i < kN; ++i)
+    for (int j = 0; j < kN; ++j)
+      computed += fmt::format("{}gamma_{}{} = {:.3f} (printed {})", computed.empty() ? "" : ", ", i + 1, j + 1,
+                              sys.ca[i][j] * std::sqrt(1.0 + P.beta), kPrintedGamma[i][j]);
+  rep.conditions.push_back(make_report(
+      "Section 7.4 gamma_ij", "(7.17), (7.25)", "the printed gamma_ij bound Xi^a_ij on S_j: Xi^a_ij <= gamma_ij |X_j1|",
+      printed, {"X_j1"}, "min over i, j of gamma_ij - Xi^a_ij(X_j on S_j)/|X_j1|",
+      "gamma_11 = 0.51, ..., gamma_33 = 0.45 from Lemma 7.1", true,
+      fmt::format("worst {}; Lemma 7.1 gives gamma_ij = c^a_ij sqrt(1 + beta_j): {} (the print divides by sqrt(2) "
+                  "where (7.21) multiplies)",
+                  worst_pair, computed)));
+}
+
+/// Theorem 7.1 with the computed gamma_ij, and with the thesis's own numbers.
+void check_theorem71(const Ch7Checks& c, VerifyReport& rep) {
+  const auto& P = c.P;
+  const auto& sys = c.sys;
+  const auto& sig = c.sig;
+  const auto& xm = c.xm;
+  const auto& rmin = c.rmin;
+  const auto& opt = c.opt;
+  // Theorem 7.1 with V_i = X_i1^2/2: on S_i, V_i' = X_i1 F^s_i = -mu_i3^2 X_i1^2 (7.15), mu_i4 = 1,
+  // gamma_ij = c^a_ij sqrt(1 + beta_j) from Lemma 7.1
+  const auto mu3 = [&](int i, double x) {
+    const double fs = sys.subsystem(i).F(0.0, on_surface(sig, x))(0);  // F^s_i (7.15)
+    return std::sqrt(std::max(0.0, -fs / x));
+  };
+  const auto mu4 = [](int, double) { return 1.0; };
+  const auto gamma = [&](int i, int j, double xj) {
+    return design::lemma71_bound([&](double r) { return sys.ca[i][j] * r; }, P.beta, xj) / xj;  // (7.28)
+  };
+  design::SamplingOptions o = opt;
+  o.accept = 1e-12;
+  o.reject = 0.0;
+  const auto res = design::check_over_box<3>(
+      [&](const Vecd<3>& xi) {
+        return design::theorem61_margin(design::theorem71_matrix(Eigen::VectorXd(xi), mu3, mu4, gamma));
+      },
+      design::Box<3>{Vecd<3>::Constant(rmin), Vecd<3>::Constant(xm)}, o);
+  rep.conditions.push_back(make_report(
+      "Theorem 7.1", "Theorem 7.1", "W^T + W > 0 on the sliding surface, gamma_ij from the bounds (Lemma 7.1)", res,
+      {"|X_11|", "|X_21|", "|X_31|"}, "lambda_min((W + W^T)/2)", "W^T + W > 0 (section 7.4)", true,
+      "w_ii = mu_i3^2 - gamma_ii as the proof's quadratic form has it; mu_i3^2 = a_i + sqrt(beta c)/sqrt(c + X_i1^2) "
+      "from F^s_i (7.15)"));
+  // the thesis's own numbers: mu_i3 = 0.6, 0.5, 0.7 (unsquared, as printed), mu_i4 = 1, the printed gamma_ij
+  const Eigen::MatrixXd Wp = design::theorem71_matrix(
+      Eigen::VectorXd::Ones(kN), [](int i, double) { return kPrintedMu3[i]; }, mu4,
+      [](int i, int j, double) { return kPrintedGamma[i][j]; }, true);
+  design::CheckResult<1> pr;
+  pr.worst_margin = design::theorem61_margin(Wp);
+  pr.verdict = pr.worst_margin > 0.0 ? design::Verdict::Holds : design::Verdict::Fails;
+  pr.evaluations = 1;
+  rep.conditions.push_back(make_report(
+      "Theorem 7.1 (printed numbers)", "Theorem 7.1", "W^T + W > 0 with the printed mu_i3, mu_i4 and gamma_ij", pr,
+      {"-"}, "lambda_min((W + W^T)/2)", "W^T + W > 0 \"by direct computation\"", true,
+      fmt::format("w_22 = mu_23 - gamma_22 = 0.5 - 0.55 = {:.2f} < 0 already", Wp(1, 1))));
+}
+
+VerifyReport verify(const Scenario& sc) {
+  Ch7Checks c;
+  c.P = read_params<Ch7Params>(sc);
+  build(c.P, c.L);
+  c.sys = c.L.plant.sys;
+  c.sig = GrfSigma7{c.P.beta, c.P.c};
+  c.xm = c.P.verify_x_max;
+  c.x2m = c.P.x2_max;
+  c.rmin = c.P.verify_r_min;
+  c.opt = sampling_options(sc);
   VerifyReport rep;
   rep.domain = fmt::format("|X_i1|, |X_i3| <= {}, |X_i2| <= {} (domain.x2_max); on S_i for Lemma 7.1 and Theorem 7.1",
-                           xm, x2m);
-  {
-    // (7.7) with M_phi = d phi_i / d X_i^a by autodiff
-    design::SamplingOptions o = opt;
-    o.accept = -1e-12;
-    o.reject = -1e-12;
-    const auto res = design::check_over_box<1>(
-        [&](const Vecd<1>& xa) {
-          const auto M = jacobian<1>(
-              [&](const auto& v) {
-                using T = std::remove_cvref_t<decltype(v(0))>;
-                return Vec<T, 2>(T(0.0) * v(0), sig.phi2(v(0)));
-              },
-              xa);
-          return P.beta - (M * M.transpose()).eigenvalues().real().maxCoeff();
-        },
-        design::Box<1>{Vecd<1>(-xm), Vecd<1>(xm)}, o);
-    rep.conditions.push_back(make_report(
-        "(7.7)", "(7.7)", "M_phi M_phi^T <= beta_i I (phi_i of section 7.4, the same for i = 1, 2, 3)", res, {"X_i1"},
-        "beta_i - lambda_max(M_phi M_phi^T)", "holds for every X_i1: M_phi M_phi^T = diag(0, beta c^3/(c + X_i1^2)^3)",
-        true, "the supremum beta_i is attained at X_i1 = 0 (margin 0)"));
-  }
-  for (int i = 0; i < kN; ++i) {
-    // Assumption 7.1: Gamma_i of (7.9), from GrfSmc's autodiff J G, nonsingular
-    const auto& law = L.controller.laws[static_cast<std::size_t>(i)];
-    const auto& model = L.controller.models[static_cast<std::size_t>(i)];
-    const auto smin = [&](const Vecd<3>& x) { return smallest_singular_value(law.gammas(model, 0.0, x).Gamma_G); };
-    design::SamplingOptions o = opt;
-    o.accept = 1e-9;
-    o.reject = 1e-9;
-    const std::vector<std::string> names = {fmt::format("X{}1", i + 1), fmt::format("X{}2", i + 1),
-                                            fmt::format("X{}3", i + 1)};
-    const auto dom = design::check_over_box<3>(smin, design::Box<3>{Vecd<3>(-xm, -x2m, -xm), Vecd<3>(xm, x2m, xm)}, o);
-    rep.conditions.push_back(make_report(
-        fmt::format("Assumption 7.1 (i = {})", i + 1), "(7.9)", "Gamma_i = G_i^b + M_phi G_i^a nonsingular on the domain",
-        dom, names, "smallest singular value of Gamma_i", "Gamma_i nonsingular for X_i in R^3 (section 7.4)", true));
-    const auto all = design::check_over_box<3>(smin, design::Box<3>{Vecd<3>(-xm, -kPi, -xm), Vecd<3>(xm, kPi, xm)}, o);
-    rep.conditions.push_back(make_report(
-        fmt::format("Assumption 7.1 on R^3 (i = {})", i + 1), "(7.9)",
-        "Gamma_i nonsingular for every X_i2 (the thesis: X_i in R^3)", all, names, "smallest singular value of Gamma_i",
-        "Gamma_i nonsingular for X_i in R^3", true,
-        "det Gamma_i = 1 + sqrt(beta c) c sin(X_i2)/(c + X_i1^2)^{3/2}: 0 at X_i1 = 0, X_i2 = -pi/2 (beta = 1)"));
-  }
-  {
-    // Lemma 7.1: on S_j, Xi^a_ij(X_j) <= Xi^s_ij(|X_j1|) = c^a_ij sqrt(1 + beta_j) |X_j1| (|cos| <= 1)
-    design::SamplingOptions o = opt;
-    o.accept = -1e-12;
-    o.reject = -1e-12;
-    const auto res = design::check_over_box<1>(
-        [&](const Vecd<1>& xa) {
-          return worst_on_surface(sys, sig, xa(0), 0.0, [&](int i, int j, double x, double xi_a) {
-                   return (design::lemma71_bound([&](double r) { return sys.ca[i][j] * r; }, P.beta, x) - xi_a) / x;
-                 }).first;
-        },
-        design::Box<1>{Vecd<1>(-xm), Vecd<1>(xm)}, o);
-    rep.conditions.push_back(make_report("Lemma 7.1", "(7.17)-(7.22)",
-                                         "||H^s_ij|| <= Xi^a_ij(sqrt(1 + beta_j) ||X_j^a||) on S_j, every i, j", res,
-                                         {"X_j1"}, "min over i, j of (Xi^s_ij - Xi^a_ij on S_j)/|X_j1|",
-                                         "holds (with beta_j, errata)", true));
-    // the printed gamma_ij as bounds: Xi^a_ij(X_j) <= gamma_ij |X_j1| on S_j?
-    const auto printed_margin = [&](int i, int j, double x, double xi_a) { return kPrintedGamma[i][j] - xi_a / x; };
-    const auto printed = design::check_over_box<1>(
-        [&](const Vecd<1>& xa) { return worst_on_surface(sys, sig, xa(0), 1.0, printed_margin).first; },
-        design::Box<1>{Vecd<1>(-xm), Vecd<1>(xm)}, o);
-    const std::string worst_pair = worst_on_surface(sys, sig, printed.worst_point(0), 1.0, printed_margin).second;
-    std::string computed;
-    for (int i = 0; i < kN; ++i)
-      for (int j = 0; j < kN; ++j)
-        computed += fmt::format("{}gamma_{}{} = {:.3f} (printed {})", computed.empty() ? "" : ", ", i + 1, j + 1,
-                                sys.ca[i][j] * std::sqrt(1.0 + P.beta), kPrintedGamma[i][j]);
-    rep.conditions.push_back(make_report(
-        "Section 7.4 gamma_ij", "(7.17), (7.25)", "the printed gamma_ij bound Xi^a_ij on S_j: Xi^a_ij <= gamma_ij |X_j1|",
-        printed, {"X_j1"}, "min over i, j of gamma_ij - Xi^a_ij(X_j on S_j)/|X_j1|",
-        "gamma_11 = 0.51, ..., gamma_33 = 0.45 from Lemma 7.1", true,
-        fmt::format("worst {}; Lemma 7.1 gives gamma_ij = c^a_ij sqrt(1 + beta_j): {} (the print divides by sqrt(2) "
-                    "where (7.21) multiplies)",
-                    worst_pair, computed)));
-  }
-  {
-    // Theorem 7.1 with V_i = X_i1^2/2: on S_i, V_i' = X_i1 F^s_i = -mu_i3^2 X_i1^2 (7.15), mu_i4 = 1,
-    // gamma_ij = c^a_ij sqrt(1 + beta_j) from Lemma 7.1
-    const auto mu3 = [&](int i, double x) {
-      const double fs = sys.subsystem(i).F(0.0, on_surface(sig, x))(0);  // F^s_i (7.15)
-      return std::sqrt(std::max(0.0, -fs / x));
-    };
-    const auto mu4 = [](int, double) { return 1.0; };
-    const auto gamma = [&](int i, int j, double xj) {
-      return design::lemma71_bound([&](double r) { return sys.ca[i][j] * r; }, P.beta, xj) / xj;  // (7.28)
-    };
-    design::SamplingOptions o = opt;
-    o.accept = 1e-12;
-    o.reject = 0.0;
-    const auto res = design::check_over_box<3>(
-        [&](const Vecd<3>& xi) {
-          return design::theorem61_margin(design::theorem71_matrix(Eigen::VectorXd(xi), mu3, mu4, gamma));
-        },
-        design::Box<3>{Vecd<3>::Constant(rmin), Vecd<3>::Constant(xm)}, o);
-    rep.conditions.push_back(make_report(
-        "Theorem 7.1", "Theorem 7.1", "W^T + W > 0 on the sliding surface, gamma_ij from the bounds (Lemma 7.1)", res,
-        {"|X_11|", "|X_21|", "|X_31|"}, "lambda_min((W + W^T)/2)", "W^T + W > 0 (section 7.4)", true,
-        "w_ii = mu_i3^2 - gamma_ii as the proof's quadratic form has it; mu_i3^2 = a_i + sqrt(beta c)/sqrt(c + X_i1^2) "
-        "from F^s_i (7.15)"));
-    // the thesis's own numbers: mu_i3 = 0.6, 0.5, 0.7 (unsquared, as printed), mu_i4 = 1, the printed gamma_ij
-    const Eigen::MatrixXd Wp = design::theorem71_matrix(
-        Eigen::VectorXd::Ones(kN), [](int i, double) { return kPrintedMu3[i]; }, mu4,
-        [](int i, int j, double) { return kPrintedGamma[i][j]; }, true);
-    design::CheckResult<1> pr;
-    pr.worst_margin = design::theorem61_margin(Wp);
-    pr.verdict = pr.worst_margin > 0.0 ? design::Verdict::Holds : design::Verdict::Fails;
-    pr.evaluations = 1;
-    rep.conditions.push_back(make_report(
-        "Theorem 7.1 (printed numbers)", "Theorem 7.1", "W^T + W > 0 with the printed mu_i3, mu_i4 and gamma_ij", pr,
-        {"-"}, "lambda_min((W + W^T)/2)", "W^T + W > 0 \"by direct computation\"", true,
-        fmt::format("w_22 = mu_23 - gamma_22 = 0.5 - 0.55 = {:.2f} < 0 already", Wp(1, 1))));
-  }
+                           c.xm, c.x2m);
+  check_77(c, rep);
+  for (int i = 0; i < kN; ++i) check_assumption71(c, i, rep);
+  check_lemma71(c, rep);
+  check_theorem71(c, rep);
   return rep;
 }
 
