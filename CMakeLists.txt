@@ -55,6 +55,7 @@ smc_header_layer(design smc_control fmt::fmt)  # host-only (dynamic sizes, Desig
 # ---- smc::sim: simulation engine and output files ----
 add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp)
 add_library(smc::sim ALIAS smc_sim)
+set_target_properties(smc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into libsmc_cases.so
 target_include_directories(smc_sim PUBLIC ${SMC_LAYER_ROOTS}/sim)
 target_link_libraries(smc_sim PUBLIC smc_design Boost::headers fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(smc_sim PRIVATE ${SMC_WARNINGS})
@@ -91,11 +92,15 @@ add_custom_command(
   DEPENDS ${SMC_CASE_FILES} ${PROJECT_SOURCE_DIR}/tools/plot_case.py ${PROJECT_SOURCE_DIR}/tools/embed.cmake
   COMMENT "Embedding case files and the plot script"
   VERBATIM)
-# An object library: every case file is linked, so its SMC_REGISTER_SYSTEM
-# registrar runs (a static archive would drop the unreferenced ones). The
-# case sources are globbed too: a system is one .cpp in cases/.
+# A shared library: every case file is linked in whole, so its
+# SMC_REGISTER_SYSTEM registrar runs (a static archive would drop the
+# unreferenced ones), and it is linked once: as an object library its code
+# and debug information (about 250 MB with -g) were copied into the smc tool
+# and into every test executable, 16 GB for the three builds of
+# scripts/test.sh. The case sources are globbed too: a system is one .cpp in
+# cases/.
 file(GLOB SMC_CASE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/*.cpp)
-add_library(smc_cases OBJECT ${SMC_CASE_SOURCES} ${SMC_EMBEDDED})
+add_library(smc_cases SHARED ${SMC_CASE_SOURCES} ${SMC_EMBEDDED})
 target_include_directories(smc_cases PUBLIC ${PROJECT_SOURCE_DIR}/cases)
 target_link_libraries(smc_cases PUBLIC smc_sim yaml-cpp)
 target_compile_options(smc_cases PRIVATE ${SMC_WARNINGS})
