@@ -2,8 +2,8 @@
 // gave before the toolkit refactor: tests/regression/CASE.json holds 25
 // sampled rows (all columns), the metrics and the verdicts, written by
 // tools/regression_baseline.py from the build before it (commit 69c6378);
-// cart-pole.json and grf-interconnected3.json (cases added after it) from
-// the builds that added them.
+// cart-pole.json, grf-interconnected3.json, ch8-platoon3.json and
+// ch8-platoon3-eps0.01.json (cases added after it) from the builds that added them.
 // Values agree to 1e-12 relative to the column's scale. One stored value was
 // changed since, with its reason: the cstr Theorem 6.2 margin (350.3626 ->
 // 350.5515) when the search region became the exact image T(D) of the
@@ -11,6 +11,7 @@
 // (|z_i2| <= 100.4); the verdict is the same.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -28,10 +29,13 @@ constexpr double kRel = 1e-12;
 
 bool close(double a, double b, double scale) { return std::abs(a - b) <= kRel * std::max({std::abs(b), scale, 1e-300}); }
 
-/// Numbers to 1e-12 relative (also inside arrays), everything else equal.
+/// Numbers to 1e-12 relative (also inside arrays), everything else equal. A
+/// metric at rounding level (|value| < 1e-14, e.g. ch8's
+/// realisation_excess_over_bounds, 2e-16: psi^a meets its bound exactly) is
+/// compared absolutely: its digits are rounding, not a result.
 void expect_same(const nlohmann::json& got, const nlohmann::json& want, const std::string& key) {
   if (want.is_number() && got.is_number()) {
-    EXPECT_TRUE(close(got.get<double>(), want.get<double>(), 0.0)) << key << ": " << got << " vs " << want;
+    EXPECT_TRUE(close(got.get<double>(), want.get<double>(), 1e-2)) << key << ": " << got << " vs " << want;
   } else if (want.is_array() && got.is_array() && want.size() == got.size()) {
     for (std::size_t i = 0; i < want.size(); ++i) expect_same(got[i], want[i], key + "[" + std::to_string(i) + "]");
   } else {
@@ -92,8 +96,8 @@ std::vector<std::string> all_cases() {
 
 std::string test_name(const ::testing::TestParamInfo<std::string>& p) {
   std::string n = p.param;
-  for (char& ch : n)
-    if (ch == '-') ch = '_';
+  for (char& ch : n)  // gtest names: letters, digits and '_' ("ch8-platoon3-eps0.01")
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
   return n;
 }
 

@@ -185,7 +185,7 @@ std::string summary(const cases::Scenario& sc, const sim::SimResult& r, const nl
                                            : fmt::format("; settled (2%) at {} s", num_of(m, "settling_time_2pct"));
   if (m.contains("min_spacing_margin")) {
     const double mm = m["min_spacing_margin"].is_number() ? m["min_spacing_margin"].get<double>() : NAN;
-    s += fmt::format("; min spacing margin {} m{}", num(mm), mm < 0 ? " (UNSAFE: below the safe distance (6.61))" : "");
+    s += fmt::format("; min spacing margin {} m{}", num(mm), mm < 0 ? fmt::format(" (UNSAFE: below the safe distance {})", m.value("safe_distance", std::string("(6.61)"))) : "");
   }
   if (m.contains("pos_err_rms_after_2s"))
     s += fmt::format("; position error after 2 s rms {} max {}", num_of(m, "pos_err_rms_after_2s"),

@@ -17,7 +17,7 @@ undef=$("$NM" -u -C "$obj" || true)
 echo "undefined symbols of the Cortex-M3 object:"; echo "$undef" | sed 's/^/  /'
 bad=$(echo "$undef" | grep -E 'operator new|operator delete|malloc|calloc|realloc|free\b|__cxa_throw|__cxa_allocate_exception|__gxx_personality|printf|puts|fwrite' || true)
 if [ -n "$bad" ]; then echo "FAIL: the firmware object needs heap, exceptions or I/O:"; echo "$bad"; exit 1; fi
-for sym in smc_control_step smc_di_step smc_jacobian smc_plant_step; do
+for sym in smc_control_step smc_di_step smc_jacobian smc_plant_step smc_ch8_step; do
   "$NM" -C "$obj" | grep -q " T $sym" || { echo "FAIL: $sym not defined"; exit 1; }
 done
-echo "PASS: core + chapter-4 controller + chapter-6 plants and domains build for cortex-m3 without heap, exceptions or I/O"
+echo "PASS: core + chapter-4 controller + chapter-6 plants and domains + chapter-8 law build for cortex-m3 without heap, exceptions or I/O"

@@ -3,6 +3,7 @@
 // thesis's Arduino Due (Cortex-M3) and pull in no heap and no exceptions
 // (the test inspects the object's undefined symbols).
 #include "smc/control/double_integrator_smc.hpp"
+#include "smc/control/input_distribution_smc.hpp"
 #include "smc/control/wmr_ch4.hpp"
 #include "smc/control/wmr_ch4_drive.hpp"
 #include "smc/core/autodiff.hpp"
@@ -12,6 +13,7 @@
 #include "smc/model/domain.hpp"
 #include "smc/model/vehicle.hpp"
 #include "smc/model/unicycle.hpp"
+#include "smc/model/vehicle_following.hpp"
 
 namespace {
 smc::WmrCh4Drive g_drive;
@@ -50,4 +52,18 @@ extern "C" int smc_plant_step(const double* s, double u, double* ds) {
   ds[4] = t(1);
   const smc::Vecd<3> x = veh.error(s[0], s[1], s[2]);
   return veh.domain().contains(x) && cstr.domain(0).contains(smc::Vecd<2>(s[3] - cstr.Cs[0], s[4] - cstr.Ts[0]));
+}
+
+// Chapter 8: car 2's law (8.33)-(8.34) (control/input_distribution_smc.hpp),
+// M_phi by autodiff, with the bounds of section 8.5 (model/vehicle_following.hpp).
+extern "C" void smc_ch8_step(const double* x, double* u) {
+  static const smc::InputDistributionSmc<3, 2, smc::VehicleFollowingCar, smc::VehicleFollowingCarried,
+                                         smc::ConstantBound, smc::AffineNormBound>
+      law{{smc::VehicleFollowing3{}, 1}, {smc::VehicleFollowing3{}, 1, 520.0}, {0.00031}, {1.0, 1.19}, 0.65, 5.0,
+          smc::SwitchingLaw<2>{smc::SwitchingKind::ElementwiseBoundaryLayer, smc::Vecd<2>::Constant(0.001)}};
+  smc::Vecd<5> xv;
+  for (int k = 0; k < 5; ++k) xv(k) = x[k];
+  const auto r = law.compute(0.0, xv);
+  u[0] = r.u(0);
+  u[1] = r.u(1);
 }

@@ -1,0 +1,646 @@
+// Chapter 8: decentralised SMC under uncertainty in the input distribution,
+// the three-car following system of section 8.5, (8.43)-(8.54):
+// spec/cases.md section 7. The plant and its bounds are
+// model/vehicle_following.hpp; the law of each car is the library's
+// (8.33)-(8.34) (control/input_distribution_smc.hpp: M_phi by autodiff),
+// knowing only the nominal g_i and reading x_i only (LocalState); beta_i of
+// (8.18) is computed over the domain (8.53) (design/input_distribution_checks.hpp).
+#include <array>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "registry.hpp"
+#include "smc/control/decentralised_smc.hpp"
+#include "smc/control/input_distribution_smc.hpp"
+#include "smc/core/autodiff.hpp"
+#include "smc/design/decentralised_checks.hpp"
+#include "smc/design/domain_check.hpp"
+#include "smc/design/grf_interconnected_checks.hpp"
+#include "smc/design/input_distribution_checks.hpp"
+#include "smc/design/search_box.hpp"
+#include "smc/model/interconnected.hpp"
+#include "smc/model/vehicle_following.hpp"
+#include "smc/sim/domain_exit.hpp"
+#include "smc/sim/feedback_loop.hpp"
+
+namespace smc::cases {
+namespace {
+
+using Sys = VehicleFollowing3;
+constexpr int kN = Sys::N;
+using X5 = Vecd<5>;
+
+struct Ch8Params {
+  SimParams sim;
+  double v0 = 0, ts = 0, k1 = 0, k2 = 0, n = 0, eps = 0, k_hat = 0, scale = 0, r_min = 0;
+  double K[kN] = {}, alpha[kN] = {}, zeta0[kN] = {}, zeta1[kN] = {}, mass_factor[kN] = {}, w[kN] = {};
+  bool uncertain = true;
+  double x0[kN][5] = {};
+  template <class V>
+  void visit(V& v) {
+    sim.visit(v);
+    v.number("road.v0", v0, "m/s", "speed of vehicle 0 (straight ahead)", positive("v0 > 0"));
+    v.number("road.ts", ts, "s", "headway t_s of the spacing policy (8.48)", positive("t_s > 0"));
+    v.number("design.k1", k1, "1", "k_i1 of phi_i (8.54)", positive("k_i1 > 0"));
+    v.number("design.k2", k2, "1", "k_i2 of phi_i (8.54)", positive("k_i2 > 0"));
+    v.number("controller.n", n, "1", "n_i of (8.33) and (8.35)", positive("n_i > 0"));
+    v.number("controller.eps", eps, "1",
+             "element-wise boundary layer of sgn(sigma_i); the reaching test max |sigma| <= eps",
+             positive("the boundary layer (3.45) needs eps > 0"));
+    for (int i = 0; i < kN; ++i) {
+      const int c = i + 1;
+      v.number(fmt::format("design.K{}", c), K[i], "1", fmt::format("K_{} of V_{} (8.59), Theorem 8.1", c, c),
+               positive("K_i > 0"));
+      v.number(fmt::format("controller.alpha{}", c), alpha[i], "1", fmt::format("alpha_{} of Assumption 8.2 (8.6)", c),
+               [](double a) { return a >= 0 ? std::string() : std::string("Assumption 8.2 needs alpha_i >= 0"); });
+      v.number(fmt::format("controller.zeta0_{}", c), zeta0[i], "1",
+               fmt::format("zeta_{} = zeta0_{} + zeta1_{} ||x_{}|| of (8.33)", c, c, c, c), positive("zeta_i > 0"));
+      v.number(fmt::format("controller.zeta1_{}", c), zeta1[i], "1", fmt::format("see controller.zeta0_{}", c),
+               [](double a) { return a >= 0 ? std::string() : std::string("must be >= 0"); });
+      v.number(fmt::format("uncertainty.mass_factor{}", c), mass_factor[i], "1",
+               fmt::format("m^_{} = mass_factor{} m_{} in the actual g^_{}", c, c, c, c), positive("a mass > 0"));
+      v.number(fmt::format("uncertainty.w{}", c), w[i], "rad/s", fmt::format("frequency of psi_{}^b", c),
+               [](double a) { return std::isfinite(a) ? std::string() : std::string("must be finite"); });
+    }
+    v.number("uncertainty.k_hat", k_hat, "s", "k^ of the actual g^_i (steering rate into force)",
+             [](double a) { return a >= 0 ? std::string() : std::string("must be >= 0"); });
+    v.number("uncertainty.scale", scale, "1", "||psi_i^b|| = scale delta^b_i", [](double a) {
+      return a >= 0 && a <= 1 ? std::string() : std::string("must be in [0, 1]: (8.4) bounds psi_i^b by delta^b_i");
+    });
+    v.flag("uncertainty.enabled", uncertain, "actual g^_i and psi_i^b (spec/cases.md section 7); off: g^_i = g_i, psi^b = 0");
+    for (int i = 0; i < kN; ++i)
+      for (int k = 0; k < 5; ++k)
+        v.number(fmt::format("initial.x{}{}", i + 1, k + 1), x0[i][k], k == 2 || k == 4 ? "rad" : k == 3 ? "m/s" : "m",
+                 fmt::format("x_{}{}(0)", i + 1, k + 1));
+    v.number("verify.r_min", r_min, "1", "x_i^a closer to 0 than this is checked at that radius (Theorem 8.1)",
+             positive("r_min > 0"));
+  }
+};
+
+using Ch8Smc = InputDistributionSmc<3, 2, VehicleFollowingCar, VehicleFollowingCarried, ConstantBound, AffineNormBound>;  // (8.33)-(8.34)
+
+/// The realisation of spec/cases.md section 7: the actual input matrix g^_i
+/// (mass m^_i, factor k^) and psi_i^b = scale delta^b_i (cos(w_i t + i - 1), sin(w_i t + i - 1)).
+struct Ch8Realisation {
+  Sys sys{};
+  bool enabled = true;
+  double m_hat[kN] = {}, k_hat = 0.0, w[kN] = {}, scale = 0.9;
+  template <class S>
+  Mat<S, 2, 2> g_actual(int i, const Vec<S, 5>& x) const {
+    return enabled ? sys.g_actual(x, m_hat[i], k_hat) : Mat<S, 2, 2>(sys.g(i).cast<S>());
+  }
+  template <class S>
+  Vec<S, 2> psi_b(int i, double t, const std::array<Vec<S, 5>, kN>& X) const {
+    if (!enabled) return Vec<S, 2>::Zero();
+    const S b = scale * sys.delta_b(i, X);
+    return Vec<S, 2>(b * std::cos(w[i] * t + i), b * std::sin(w[i] * t + i));
+  }
+};
+
+template <class S>
+std::array<Vec<S, 5>, kN> cars(const S* x) {
+  std::array<Vec<S, 5>, kN> X;
+  const GlobalStateView<5, S> V(x, kN);
+  for (int i = 0; i < kN; ++i) X[static_cast<std::size_t>(i)] = V.sub(static_cast<std::size_t>(i));
+  return X;
+}
+
+/// The plant: (8.50)-(8.52) with the actual g^_i and psi^b; the domain D_1 x D_2 x D_3 (8.53).
+struct Ch8Plant {
+  static constexpr int nx = 5 * kN, nu = 2 * kN;
+  Sys sys{};
+  Ch8Realisation real{};
+  template <class S>
+  void derivative(double t, const S* x, const S* u, S* dx) const {
+    const auto X = cars(x);
+    for (int i = 0; i < kN; ++i) {
+      const auto& xi = X[static_cast<std::size_t>(i)];
+      const Vec<S, 5> prev = i > 0 ? X[static_cast<std::size_t>(i - 1)] : Vec<S, 5>::Zero();
+      const Vec<S, 3> da = sys.fa(i, xi) + sys.psi_a(i, xi, prev);                                       // (8.50), (8.52)
+      const Vec<S, 2> db = real.g_actual(i, xi) * Vec<S, 2>(u[2 * i], u[2 * i + 1]) + real.psi_b(i, t, X);  // (8.51)
+      for (int k = 0; k < 3; ++k) dx[5 * i + k] = da(k);
+      for (int k = 0; k < 2; ++k) dx[5 * i + 3 + k] = db(k);
+    }
+  }
+  sim::LoopStatus check(double, const double* x) const {
+    const auto D = sys.domain();
+    for (int i = 0; i < kN; ++i) {
+      const sim::LoopStatus st = sim::domain_status(D, X5(Eigen::Map<const X5>(x + 5 * i)));
+      if (!st.ok()) return st;
+    }
+    return {};
+  }
+};
+
+/// The controller: one (8.33) per car, each handed x_i only.
+struct Ch8Control {
+  std::array<Ch8Smc, kN> laws{};
+  double reach_eps = 0.001;
+  template <class S>
+  sim::LoopStatus control(double t, const S* x, S* u) const {
+    decentralised_control<5, 2>(laws.data(), GlobalStateView<5, S>(x, kN), t, u);  // (8.33): car i sees x_i only
+    for (int k = 0; k < 2 * kN; ++k)
+      if (!std::isfinite(value_of_scalar(u[k]))) return {sim::StopReason::NonFinite, "control (8.33) is not finite", 0.0};
+    return {};
+  }
+  Vecd<2> sigma(int i, const double* x) const {
+    return laws[static_cast<std::size_t>(i)].sigma(X5(Eigen::Map<const X5>(x + 5 * i)));
+  }
+  bool reached(double, const double* x) const {
+    for (int i = 0; i < kN; ++i)
+      if (sigma(i, x).cwiseAbs().maxCoeff() > reach_eps) return false;
+    return true;
+  }
+};
+
+struct Ch8Signals {
+  std::vector<std::string> columns() const {
+    std::vector<std::string> c{"t"};
+    for (int i = 1; i <= kN; ++i)
+      for (int k = 1; k <= 5; ++k) c.push_back(fmt::format("x{}{}", i, k));
+    for (int i = 1; i <= kN; ++i) {
+      c.push_back(fmt::format("F{}", i));
+      c.push_back(fmt::format("omega{}", i));
+    }
+    for (int i = 1; i <= kN; ++i)
+      for (int k = 1; k <= 2; ++k) c.push_back(fmt::format("sigma{}{}", i, k));
+    c.push_back("x_norm");              // ||x||, for settling_time_2pct and final_state_norm
+    c.push_back("min_spacing_margin");  // min_i q^e_y,i - t_s v_i = x_i2 - t_s x_i4 (8.48), xi_d0 = 0
+    return c;
+  }
+  void record(const Ch8Plant& p, const Ch8Control& c, double t, const double* x, const double* u, double* row) const {
+    row[0] = t;
+    for (int k = 0; k < 5 * kN; ++k) row[1 + k] = x[k];
+    for (int k = 0; k < 2 * kN; ++k) row[1 + 5 * kN + k] = u[k];
+    double gap = INFINITY;
+    for (int i = 0; i < kN; ++i) {
+      const Vecd<2> s = c.sigma(i, x);
+      row[1 + 7 * kN + 2 * i] = s(0);
+      row[2 + 7 * kN + 2 * i] = s(1);
+      gap = std::min(gap, x[5 * i + 1] - p.sys.ts * x[5 * i + 3]);
+    }
+    row[1 + 9 * kN] = Eigen::Map<const Vecd<5 * kN>>(x).norm();
+    row[2 + 9 * kN] = gap;
+  }
+};
+using Ch8Loop = sim::FeedbackLoop<Ch8Plant, Ch8Control, Ch8Signals>;
+
+Sys model_of(const Ch8Params& P) {
+  Sys s;
+  s.v0 = P.v0;
+  s.ts = P.ts;
+  s.k1 = P.k1;
+  s.k2 = P.k2;
+  return s;
+}
+
+/// beta_i of (8.18) over D_i^a, the x^a part of (8.53) (its closure).
+design::Supremum<3> beta_of(const Sys& sys, int i) {
+  const design::Box<5> b = design::box_of(sys.domain());
+  design::SamplingOptions o;
+  o.grid_per_dim = 21;
+  return design::beta_of_phi<3>([&](const auto& xa) { return sys.phi(i, xa); },
+                                design::Box<3>{b.lo.head<3>(), b.hi.head<3>()}, o);
+}
+
+void build(const Ch8Params& P, Ch8Loop& L, std::array<design::Supremum<3>, kN>& beta) {
+  const Sys sys = model_of(P);
+  for (int i = 0; i < kN; ++i) beta[static_cast<std::size_t>(i)] = beta_of(sys, i);
+  L.plant.sys = sys;
+  Ch8Realisation& re = L.plant.real;
+  re.sys = sys;
+  re.enabled = P.uncertain;
+  re.k_hat = P.k_hat;
+  re.scale = P.scale;
+  for (int i = 0; i < kN; ++i) {
+    re.m_hat[i] = P.mass_factor[i] * sys.m[i];
+    re.w[i] = P.w[i];
+  }
+  L.controller.reach_eps = P.eps;
+  for (int i = 0; i < kN; ++i) {
+    Ch8Smc& w = L.controller.laws[static_cast<std::size_t>(i)];
+    w.sub = VehicleFollowingCar{sys, i};
+    w.carried = VehicleFollowingCarried{sys, i, i + 1 < kN ? beta[static_cast<std::size_t>(i + 1)].value : 0.0};
+    w.rho = ConstantBound{sys.rho_bound[i]};
+    w.zeta = AffineNormBound{P.zeta0[i], P.zeta1[i]};
+    w.alpha = P.alpha[i];
+    w.n = P.n;
+    w.law = SwitchingLaw<2>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<2>::Constant(P.eps)};
+  }
+}
+
+/// The actual g~_i = g^_i - g_i at x_i.
+Matd<2, 2> g_tilde(const Ch8Loop& L, int i, const X5& x) {
+  return L.plant.real.g_actual(i, x) - L.plant.sys.g(i);
+}
+
+/// The composite reaching condition of the proof of Theorem 8.2 at (t, x),
+/// for the ideal law (element-wise sgn, as (8.33) is written) with the plant's
+/// realisation: sum_i sigma_i^T sigma_i'/||sigma_i|| + sum_i (1 - alpha_i sqrt(n_i)/2) zeta_i
+/// - sum_i nu_i, <= 0 by (8.42) whatever (8.35) says. NaN where some sigma_i = 0.
+/// `composite` gets sum_i sigma_i^T sigma_i'/||sigma_i|| itself ((8.31) asks < 0).
+double composite_reaching_margin(const Ch8Loop& L, const Ch8Control& ideal, double t, const double* x,
+                                 double* composite = nullptr) {
+  std::array<double, Ch8Plant::nu> u{};
+  std::array<double, Ch8Plant::nx> dx{};
+  if (!ideal.control(t, x, u.data()).ok()) return std::nan("");
+  L.plant.derivative(t, x, u.data(), dx.data());
+  const auto X = cars(x);
+  double sum = 0.0, rest = 0.0;
+  for (int i = 0; i < kN; ++i) {
+    const auto& w = ideal.laws[static_cast<std::size_t>(i)];
+    const X5 xi = X[static_cast<std::size_t>(i)];
+    const auto J = jacobian<5>([&](const auto& v) { return L.plant.sys.sigma(i, v); }, xi);  // [M_phi, I]
+    const Vecd<2> s = w.sigma(xi);
+    const double n = s.norm();
+    if (!(n > 1e-12)) return std::nan("");
+    sum += s.dot(J * Eigen::Map<const X5>(dx.data() + 5 * i)) / n;
+    rest += design::theorem82_weight(w.alpha, w.n) * w.zeta(t, xi) - L.plant.sys.nu_bound(i, X);
+  }
+  if (composite) *composite = sum;
+  return sum + rest;
+}
+
+Ch8Control ideal_control(const Ch8Loop& L) {
+  Ch8Control ideal = L.controller;
+  for (auto& w : ideal.laws) w.law = SwitchingLaw<2>{SwitchingKind::Sign, Vecd<2>::Zero()};
+  return ideal;
+}
+
+/// Along the run: the realisation inside the bounds (8.3)-(8.5), the
+/// smallest (8.6) margin, and the reaching conditions.
+void along_the_run(const Ch8Loop& L, const sim::SimResult& res, nlohmann::json& m) {
+  const Ch8Control ideal = ideal_control(L);
+  double excess = -INFINITY, a82 = INFINITY, reach = -INFINITY, comp = -INFINITY;
+  std::array<double, Ch8Plant::nx> x{};
+  for (std::size_t k = 0; k < res.rows; ++k) {
+    for (std::size_t c = 0; c < x.size(); ++c) x[c] = res.at(k, 1 + c);
+    const double t = res.at(k, 0);
+    const auto X = cars(x.data());
+    for (int i = 0; i < kN; ++i) {
+      const X5& xi = X[static_cast<std::size_t>(i)];
+      const X5 prev = i > 0 ? X[static_cast<std::size_t>(i - 1)] : X5::Zero();
+      const Matd<2, 2> gt = g_tilde(L, i, xi);
+      const auto over = [&](double size, double bound) { excess = std::max(excess, (size - bound) / (1.0 + bound)); };
+      over(L.plant.sys.psi_a(i, xi, prev).norm(), i > 0 ? L.plant.sys.delta_a_on_follower(i - 1, prev) : 0.0);  // (8.3)
+      over(L.plant.real.psi_b(i, t, X).norm(), L.plant.sys.delta_b(i, X));                                       // (8.4)
+      over(spectral_norm(gt), L.plant.sys.rho_bound[i]);                                                           // (8.5)
+      a82 = std::min(a82, design::assumption82_margin<2>(gt, L.plant.sys.g_inv(i), L.controller.laws[static_cast<std::size_t>(i)].alpha));
+    }
+    double c = 0.0;
+    const double v = composite_reaching_margin(L, ideal, t, x.data(), &c);
+    if (std::isfinite(v)) {
+      reach = std::max(reach, v);
+      comp = std::max(comp, c);
+    }
+  }
+  // max of (size - bound)/(1 + bound) for psi^a, psi^b, g~: <= 0 (psi^a meets its bound: rounding only)
+  m["realisation_excess_over_bounds"] = excess;
+  m["assumption82_margin_along_run"] = a82;      // min lambda_min of (8.6): >= 0
+  m["reaching_condition_margin"] = reach;        // max of (8.42)'s sum: <= 0
+  m["composite_reaching_max"] = comp;            // max of (8.31)'s sum (for the ideal law): < 0 where (8.35) holds
+}
+
+std::string where3(const Vecd<3>& x) { return fmt::format("(x_i1, x_i2, x_i3) = ({:.4g}, {:.4g}, {:.4g})", x(0), x(1), x(2)); }
+
+CaseRun run_case(const Scenario& sc, const Progress& progress, Ch8Loop& L) {
+  sim::SimConfig cfg = sim_config(sc);
+  cfg.progress = progress;
+  const auto P = read_params<Ch8Params>(sc);
+  std::array<design::Supremum<3>, kN> beta;
+  build(P, L, beta);
+  L.sampled = cfg.mode == sim::Mode::Sampled;
+  Ch8Loop::State x0{};
+  for (int i = 0; i < kN; ++i)
+    for (int k = 0; k < 5; ++k) x0[static_cast<std::size_t>(5 * i + k)] = P.x0[i][k];
+  const auto D = L.plant.sys.domain();
+  for (int i = 0; i < kN; ++i) {
+    const Bound* b = D.violated(X5(Eigen::Map<const X5>(x0.data() + 5 * i)));
+    if (b != nullptr)
+      throw InputError(fmt::format("{}: x_{}(0) is outside the domain: {}",
+                                   sc.values.at(fmt::format("initial.x{}{}", i + 1, b->coordinate + 1)).where, i + 1,
+                                   b->what));
+  }
+  CaseRun r;
+  r.result = sim::simulate(L, x0, cfg);
+  auto& m = r.metrics;
+  for (int i = 0; i < kN; ++i) {
+    const auto& bi = beta[static_cast<std::size_t>(i)];
+    m[fmt::format("beta_{}", i + 1)] = bi.value;  // (8.18), computed
+    m[fmt::format("beta_{}_attained_at", i + 1)] = std::vector<double>{bi.at(0), bi.at(1), bi.at(2)};
+  }
+  m["in_domain"] = r.result.reason != sim::StopReason::LeftDomain;
+  m["reaching_test"] = fmt::format("max_i,k |sigma_ik| <= {}", P.eps);
+  const auto& res = r.result;
+  if (res.rows) {
+    add_large_scale_metrics(m, res, {"F1", "omega1", "F2", "omega2", "F3", "omega3"});
+    m["max_abs_F"] = max_abs(res, {"F1", "F2", "F3"});
+    m["max_abs_omega"] = max_abs(res, {"omega1", "omega2", "omega3"});
+    double mm = INFINITY;
+    for (double v : sim::column_values(res, "min_spacing_margin")) mm = std::min(mm, v);
+    m["min_spacing_margin"] = mm;
+    m["safe_distance"] = "(8.48) xi_d0 + t_s v_i, xi_d0 = 0";
+    along_the_run(L, res, m);
+  }
+  return r;
+}
+
+CaseRun run(const Scenario& sc, const Progress& progress) {
+  Ch8Loop L;
+  return run_case(sc, progress, L);
+}
+
+// ---- smc verify ----
+
+/// The thesis's numbers of section 8.5.
+constexpr double kPrintedBeta[kN] = {22.8, 22.84, 22.82};
+constexpr double kPrintedMu3Coeff[kN] = {0.902, 0.884, 0.89};  // mu_i3 = K_i sqrt(c sin(x_i3)/x_i3)
+
+/// What every chapter-8 condition reads.
+struct Ch8Checks {
+  Ch8Params P;
+  Ch8Loop L;
+  Sys sys;
+  std::array<design::Supremum<3>, kN> beta;
+  design::Box<5> Di;  // the closure of D_i (8.53)
+  design::SamplingOptions opt;
+  design::SamplingOptions with(double accept, double reject) const {
+    design::SamplingOptions o = opt;
+    o.accept = accept;
+    o.reject = reject;
+    return o;
+  }
+};
+
+design::Box<3> xa_box(const design::Box<5>& b) { return {b.lo.head<3>(), b.hi.head<3>()}; }
+design::Box<1> x4_box(const design::Box<5>& b) { return {Vecd<1>(b.lo(3)), Vecd<1>(b.hi(3))}; }
+
+/// (8.18): the computed beta_i, checked as a bound over D_i^a, and the printed beta_i.
+void check_818(const Ch8Checks& c, VerifyReport& rep) {
+  double printed_worst = INFINITY;
+  for (int i = 0; i < kN; ++i) {
+    const auto& bi = c.beta[static_cast<std::size_t>(i)];
+    const auto phi = [&](const auto& xa) { return c.sys.phi(i, xa); };
+    const auto res = design::check_over_box<3>(
+        [&](const Vecd<3>& xa) { return (bi.value - design::lambda_max_MMt<3>(phi, xa)) / bi.value; },
+        xa_box(c.Di), c.with(-1e-9, -1e-9));
+    rep.conditions.push_back(make_report(
+        fmt::format("(8.18) (i = {})", i + 1), "(8.18)",
+        fmt::format("M_phi M_phi^T <= beta_{} I over D_{}^a, beta_{} = {:.6g} computed (the supremum)", i + 1, i + 1,
+                    i + 1, bi.value),
+        res, {"x_i1", "x_i2", "x_i3"}, "(beta_i - lambda_max(M_phi M_phi^T)) / beta_i",
+        "M_phi M_phi^T <= beta_i I for a constant beta_i (the printed value: \"(8.18) printed beta_i\")", true,
+        fmt::format("the supremum is attained at {}; sqrt(beta_{}) = {:.4g}: the printed {} is about ||M_phi||, "
+                    "not its square",
+                    where3(bi.at), i + 1, std::sqrt(bi.value), kPrintedBeta[i])));
+    printed_worst = std::min(printed_worst, kPrintedBeta[i] - bi.value);
+  }
+  design::CheckResult<1> pr;
+  pr.worst_margin = printed_worst;
+  pr.verdict = printed_worst >= 0.0 ? design::Verdict::Holds : design::Verdict::Fails;
+  pr.evaluations = kN;
+  rep.conditions.push_back(make_report("(8.18) printed beta_i", "(8.18)",
+                                       "the printed beta_i = 22.8, 22.84, 22.82 bound M_phi M_phi^T", pr, {"-"},
+                                       "min_i printed beta_i - sup lambda_max(M_phi M_phi^T)",
+                                       "M_phi M_phi^T <= beta_i I with the printed beta_i", true,
+                                       "the law uses the computed beta_i (spec/cases.md section 7)"));
+}
+
+/// Assumption 8.1 (iii) (8.5) and Assumption 8.2 (8.6) over D_i: both depend on x_i4 only.
+void check_input_distribution(const Ch8Checks& c, int i, VerifyReport& rep) {
+  const auto x_of = [](double x4) {
+    X5 x = X5::Zero();
+    x(3) = x4;
+    return x;
+  };
+  const double rho = c.sys.rho_bound[i];
+  const auto r85 = design::check_over_box<1>(
+      [&](const Vecd<1>& z) { return rho - spectral_norm(g_tilde(c.L, i, x_of(z(0)))); }, x4_box(c.Di), c.with(0.0, 0.0));
+  rep.conditions.push_back(make_report(
+      fmt::format("Assumption 8.1 (iii) (i = {})", i + 1), "(8.5)",
+      fmt::format("||g~_{}|| <= rho_{} = {} over D_{} (m^ = {} m, k^ = {})", i + 1, i + 1, rho, i + 1,
+                  c.P.mass_factor[i], c.P.k_hat),
+      r85, {"x_i4"}, "rho_i - ||g~_i||", "rho_i bounds g~_i", true));
+  const double alpha = c.P.alpha[i];
+  const auto r86 = design::check_over_box<1>(
+      [&](const Vecd<1>& z) { return design::assumption82_margin<2>(g_tilde(c.L, i, x_of(z(0))), c.sys.g_inv(i), alpha); },
+      x4_box(c.Di), c.with(0.0, 0.0));
+  const double limit = 2.0 / std::sqrt(c.P.n);
+  rep.conditions.push_back(make_report(
+      fmt::format("Assumption 8.2 (i = {})", i + 1), "(8.6)",
+      fmt::format("g~ g^-1 + (g~ g^-1)^T + alpha_{} I >= 0 over D_{}, alpha_{} = {} < 2/sqrt(n_i) = {:.4f}{}", i + 1,
+                  i + 1, i + 1, alpha, limit, alpha < limit ? "" : " (violated)"),
+      r86, {"x_i4"}, "lambda_min of (8.6)", fmt::format("alpha_{} = {} satisfies (8.6)", i + 1, alpha), true,
+      fmt::format("the smallest alpha_i that (8.6) allows is {:.4f}", alpha - r86.worst_margin)));
+}
+
+/// (8.6) and the bounds (8.3)-(8.5) along a run of the case.
+void check_along_run(const Scenario& sc, VerifyReport& rep) {
+  Ch8Loop L;
+  const CaseRun run = run_case(sc, {}, L);
+  const auto& m = run.metrics;
+  const long rows = static_cast<long>(run.result.rows);
+  const auto one = [&](double margin, double tol = 0.0) {
+    design::CheckResult<1> r;
+    r.worst_margin = margin;
+    r.verdict = !std::isfinite(margin) ? design::Verdict::Unknown
+                : margin >= -tol       ? design::Verdict::Holds
+                                       : design::Verdict::Fails;
+    r.evaluations = rows;
+    return r;
+  };
+  rep.conditions.push_back(make_report("Assumption 8.2 along the run", "(8.6)",
+                                       "(8.6) at every output row of the run (i = 1, 2, 3)",
+                                       one(m.value("assumption82_margin_along_run", NAN)), {"-"}, "min lambda_min of (8.6)",
+                                       "(8.6) holds", true, run.result.ok() ? "" : run.result.message));
+  rep.conditions.push_back(make_report("Assumption 8.1 along the run", "(8.3)-(8.5)",
+                                       "the realisation psi^a, psi^b, g~ inside delta^a, delta^b, rho at every row",
+                                       one(-m.value("realisation_excess_over_bounds", NAN), 1e-12), {"-"},
+                                       "min of (bound - size)/(1 + bound)", "the bounds hold", true,
+                                       "||psi_i^a|| equals its bound sqrt(x_4^2 + (1 + a^2) Q^2): margin 0 up to rounding"));
+  rep.conditions.push_back(make_report(
+      "(8.42) along the run", "(8.42)",
+      "sum sigma_i^T sigma_i'/||sigma_i|| <= -sum (1 - alpha_i sqrt(n_i)/2) zeta_i + sum nu_i (ideal law, every row)",
+      one(-m.value("reaching_condition_margin", NAN)), {"-"}, "min of the right side - the left side",
+      "the proof's bound (8.42)", true,
+      fmt::format("(8.31) itself: max sum sigma_i^T sigma_i'/||sigma_i|| = {:.4g} along the run",
+                  m.value("composite_reaching_max", NAN))));
+}
+
+double sinc(double x) { return x == 0.0 ? 1.0 : std::sin(x) / x; }
+
+/// x_i^a scaled out to radius r_min where it is closer to 0 (M has limits at
+/// x_i^a = 0 but 0/0 values there); the zero vector goes along x_i1.
+Vecd<3> off_origin(Vecd<3> xa, double r_min) {
+  const double n = xa.norm();
+  if (n >= r_min) return xa;
+  return n > 0.0 ? Vecd<3>(xa * (r_min / n)) : Vecd<3>(r_min, 0.0, 0.0);
+}
+
+/// -x_i^a . f_i^s(x_i^a) / ||x_i^a||^2 on S_i (8.21): V_i' = -K_i times it times ||x_i^a||^2.
+double decay_rate(const Sys& sys, int i, const Vecd<3>& xa) {
+  return -xa.dot(sys.fa(i, sys.on_surface(i, xa))) / xa.squaredNorm();
+}
+/// gamma_ij(x_j^a) on S_j: delta^a_ij(x_j on S_j)/||x_j^a|| (the bound (8.3) with x_j^b = -phi_j).
+double gamma_on_surface(const Sys& sys, int j, const Vecd<3>& xa) {
+  return sys.delta_a_on_follower(j, sys.on_surface(j, xa)) / xa.norm();
+}
+
+/// Theorem 8.1 with functions from the model, the printed gamma_21, gamma_32
+/// as bounds, Assumption 8.3 (ii) with the printed varsigma_i3, and Theorem 8.1 with the printed functions.
+void check_theorem81(const Ch8Checks& c, VerifyReport& rep) {
+  const Sys& sys = c.sys;
+  const double r_min = c.P.r_min;
+  const auto& K = c.P.K;
+  design::Box<9> box;
+  for (int i = 0; i < kN; ++i) {
+    box.lo.segment<3>(3 * i) = c.Di.lo.head<3>();
+    box.hi.segment<3>(3 * i) = c.Di.hi.head<3>();
+  }
+  std::vector<std::string> names;
+  for (int i = 1; i <= kN; ++i)
+    for (int k = 1; k <= 3; ++k) names.push_back(fmt::format("x{}{}", i, k));
+  const auto xa = [&](const Vecd<9>& z, int i) { return off_origin(z.segment<3>(3 * i), r_min); };
+  // V_i = K_i/2 ||x_i^a||^2 (8.59): varsigma_i3^2 = -V_i' = K_i decay ||x||^2, mu_i4 = K_i,
+  // gamma_ij only for j = i - 1 (psi_1^a = 0)
+  const auto margin = [&](const Vecd<9>& z, bool printed) {
+    const Eigen::VectorXd ones = Eigen::VectorXd::Ones(kN);
+    const Eigen::MatrixXd M = design::theorem71_matrix(
+        ones,
+        [&](int i, double) {
+          const Vecd<3> x = xa(z, i);
+          if (!printed) return std::sqrt(std::max(0.0, K[i] * decay_rate(sys, i, x)));
+          return K[i] * std::sqrt(kPrintedMu3Coeff[i] * sinc(x(2)));
+        },
+        [&](int i, double) { return K[i]; },
+        [&](int i, int j, double) {
+          if (j != i - 1) return 0.0;
+          const Vecd<3> x = xa(z, j);
+          if (!printed) return gamma_on_surface(sys, j, x);
+          return j == 0 ? 13.9 * std::sqrt(0.0001 + x(2) * x(2)) + 0.7 : 13.6 * std::sqrt(0.001 + x(2) * x(2)) + 0.84;
+        },
+        printed);
+    return design::theorem61_margin(M);
+  };
+  const auto computed = design::check_over_box<9>([&](const Vecd<9>& z) { return margin(z, false); }, box, c.with(1e-12, 0.0));
+  rep.conditions.push_back(make_report(
+      "Theorem 8.1", "Theorem 8.1", "M^T + M > 0 on the sliding surface over D_1^a x D_2^a x D_3^a (V_i of (8.59))",
+      computed, names, "lambda_min((M + M^T)/2)", "M^T + M > 0 \"by direct computation\"", true,
+      fmt::format("m_ii = mu_i3^2 (the proof's quadratic form, as in Theorem 7.1) with mu_i3^2 = -V_i'/||x_i^a||^2 "
+                  "from f_i^s (8.21); gamma_ij = delta^a_ij(x_j on S_j)/||x_j^a||; x_i^a inside ||x|| < {} is taken "
+                  "at that radius",
+                  r_min)));
+  const auto printed = design::check_over_box<9>([&](const Vecd<9>& z) { return margin(z, true); }, box, c.with(1e-12, 0.0));
+  rep.conditions.push_back(make_report(
+      "Theorem 8.1 (printed functions)", "Theorem 8.1",
+      "M^T + M > 0 with the printed mu_i3 = K_i sqrt(c_i sin x_i3/x_i3), mu_i4 = K_i, gamma_21 (8.56), gamma_32 (8.57)",
+      printed, names, "lambda_min((M + M^T)/2), m_ii = mu_i3 as printed", "M^T + M > 0", true));
+  // the printed gamma_21, gamma_32 as bounds on S_1, S_2
+  const auto gam = design::check_over_box<3>(
+      [&](const Vecd<3>& z) {
+        const Vecd<3> x = off_origin(z, r_min);
+        return std::min(13.9 * std::sqrt(0.0001 + x(2) * x(2)) + 0.7 - gamma_on_surface(sys, 0, x),
+                        13.6 * std::sqrt(0.001 + x(2) * x(2)) + 0.84 - gamma_on_surface(sys, 1, x));
+      },
+      xa_box(c.Di), c.with(0.0, 0.0));
+  rep.conditions.push_back(make_report("(8.56)-(8.57)", "(8.56)-(8.57)",
+                                       "||psi_i^s|| <= gamma_{i,i-1} ||x_{i-1}^a|| with the printed gamma_21, gamma_32",
+                                       gam, {"x_j1", "x_j2", "x_j3"}, "min of printed gamma - delta^a on S_j / ||x_j^a||",
+                                       "gamma_21, gamma_32 bound psi^s", true));
+  // Assumption 8.3 (ii) with the printed varsigma_i3: V_i' <= -varsigma_i3^2
+  for (int i = 0; i < kN; ++i) {
+    const auto a83 = design::check_over_box<3>(
+        [&](const Vecd<3>& z) {
+          const Vecd<3> x = off_origin(z, r_min);
+          return K[i] * decay_rate(sys, i, x) - K[i] * K[i] * kPrintedMu3Coeff[i] * sinc(x(2));
+        },
+        xa_box(c.Di), c.with(0.0, 0.0));
+    rep.conditions.push_back(make_report(
+        fmt::format("Assumption 8.3 (ii) printed (i = {})", i + 1), "Assumption 8.3",
+        fmt::format("V_{}' <= -varsigma_{}3^2 with the printed varsigma_{}3 = K_{} sqrt({} sin x_{}3/x_{}3) r, K_{} = {}",
+                    i + 1, i + 1, i + 1, i + 1, kPrintedMu3Coeff[i], i + 1, i + 1, i + 1, K[i]),
+        a83, {"x_i1", "x_i2", "x_i3"}, "(-V_i' - varsigma_i3^2)/||x_i^a||^2", "varsigma_i3 as printed", true,
+        "V_i' is linear in K_i and the printed varsigma_i3^2 quadratic: it holds only for K_i small enough"));
+  }
+}
+
+/// Theorem 8.2's (8.35) over D_1 x D_2 x D_3.
+void check_theorem82(const Ch8Checks& c, VerifyReport& rep) {
+  design::Box<15> box;
+  for (int i = 0; i < kN; ++i) {
+    box.lo.segment<5>(5 * i) = c.Di.lo;
+    box.hi.segment<5>(5 * i) = c.Di.hi;
+  }
+  std::vector<std::string> names;
+  for (int i = 1; i <= kN; ++i)
+    for (int k = 1; k <= 5; ++k) names.push_back(fmt::format("x{}{}", i, k));
+  const auto& laws = c.L.controller.laws;
+  const auto res = design::check_over_box<15>(
+      [&](const Vecd<15>& z) {
+        const auto X = cars(z.data());
+        double s = 0.0;
+        for (int i = 0; i < kN; ++i) {
+          const auto& w = laws[static_cast<std::size_t>(i)];
+          s += design::theorem82_weight(w.alpha, w.n) * w.zeta(0.0, X[static_cast<std::size_t>(i)]) - c.sys.nu_bound(i, X);
+        }
+        return s;
+      },
+      box, c.with(1e-12, 0.0));
+  const auto X0 = cars(Vecd<15>::Zero().eval().data());
+  double lhs0 = 0.0;
+  for (int i = 0; i < kN; ++i)
+    lhs0 += design::theorem82_weight(laws[static_cast<std::size_t>(i)].alpha, c.P.n) *
+            laws[static_cast<std::size_t>(i)].zeta(0.0, X0[static_cast<std::size_t>(i)]);
+  rep.conditions.push_back(make_report(
+      "Theorem 8.2", "(8.35)", "sum_i (1 - alpha_i sqrt(n_i)/2) zeta_i > sum_i nu_i over D_1 x D_2 x D_3", res, names,
+      "sum_i (1 - alpha_i sqrt(n_i)/2) zeta_i - sum_i nu_i",
+      "zeta_1 = 1 + 1.44||x_1||, zeta_2 = 1 + 1.19||x_2||, zeta_3 = 1 guarantee (8.35)", true,
+      fmt::format("at x = 0 the left side is {:.4f} and nu_1 + nu_2 = 0.2 v0 + 0.1 v0 = {:.4g}: nu_i does not vanish "
+                  "at the origin (|x_24 + v0|)",
+                  lhs0, 0.3 * c.sys.v0)));
+}
+
+VerifyReport verify(const Scenario& sc) {
+  Ch8Checks c;
+  c.P = read_params<Ch8Params>(sc);
+  build(c.P, c.L, c.beta);
+  c.sys = c.L.plant.sys;
+  c.Di = design::box_of(c.sys.domain());
+  c.opt = sampling_options(sc);
+  VerifyReport rep;
+  rep.domain = "D_i of (8.53), its closure; on S_i (x_i^b = -phi_i(x_i^a)) for Theorem 8.1";
+  check_818(c, rep);
+  for (int i = 0; i < kN; ++i) check_input_distribution(c, i, rep);
+  check_along_run(sc, rep);
+  check_theorem81(c, rep);
+  check_theorem82(c, rep);
+  return rep;
+}
+
+}  // namespace
+
+SystemDef vehicle_following_system() {
+  SystemDef d;
+  d.name = "vehicle-following";
+  d.params = schema_of<Ch8Params>();
+  d.run = run;
+  d.verify = verify;
+  const auto cars3 = [](const char* col, const char* label) { return FigurePanel{{col}, label, "t", "t (s)", {"car {i}"}}; };
+  d.figures = {
+      {"fig8_3_states.png", "Fig. 8.3: states of (8.50)-(8.51) under (8.33)",
+       {cars3("x{i}1", "x_i1 = q^e_x (m)"), cars3("x{i}2", "x_i2 = q^e_y - t_s v0 (m)"),
+        cars3("x{i}3", "x_i3 = q^e_theta (rad)"), cars3("x{i}4", "x_i4 = v_i - v0 (m/s)"),
+        cars3("x{i}5", "x_i5 = phi_i (rad)")}},
+      {"fig8_4_controls.png", "Fig. 8.4: controls (8.33)",
+       {cars3("F{i}", "F_i (N)"), cars3("omega{i}", "omega_i (rad/s)")}},
+  };
+  return d;
+}
+
+SMC_REGISTER_SYSTEM(vehicle_following_system);
+
+}  // namespace smc::cases
