@@ -21,6 +21,7 @@
 #include "smc/design/grf_interconnected_checks.hpp"
 #include "smc/model/grf_interconnected.hpp"
 #include "smc/model/interconnected.hpp"
+#include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
 
 namespace smc::cases {
@@ -106,7 +107,7 @@ struct Ch7Realisation {
 };
 
 /// The plant part: (7.40)-(7.45) with the realisation; state (X_1, X_2, X_3),
-/// domain |X_i2| < domain.x2_max.
+/// domain GrfInterconnected3::domain (|X_i2| < domain.x2_max).
 struct Ch7Plant {
   static constexpr int nx = 3 * kN, nu = 2 * kN;
   GrfInterconnected3 sys{};
@@ -125,9 +126,11 @@ struct Ch7Plant {
     }
   }
   sim::LoopStatus check(double, const double* x) const {
-    for (int i = 0; i < kN; ++i)
-      if (!(std::abs(x[3 * i + 1]) < x2_max))
-        return {sim::StopReason::LeftDomain, "(section 7.4 domain) |X_i2| < domain.x2_max", x2_max - std::abs(x[3 * i + 1])};
+    const auto D = GrfInterconnected3::domain(x2_max);
+    for (int i = 0; i < kN; ++i) {
+      const sim::LoopStatus st = sim::domain_status(D, Vecd<3>(x[3 * i], x[3 * i + 1], x[3 * i + 2]));
+      if (!st.ok()) return st;
+    }
     return {};
   }
 };
@@ -233,11 +236,13 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   Ch7Loop::State x0{};
   for (int i = 0; i < kN; ++i)
     for (int k = 0; k < 3; ++k) x0[static_cast<std::size_t>(3 * i + k)] = P.x0[i][k];
+  const auto D = GrfInterconnected3::domain(P.x2_max);
   for (int i = 0; i < kN; ++i) {
-    if (!(std::abs(x0[static_cast<std::size_t>(3 * i + 1)]) < P.x2_max))
-      throw InputError(fmt::format("{}: X_{}2(0) = {} is outside the domain |X_i2| < domain.x2_max = {}",
-                                   sc.values.at(fmt::format("initial.X{}2", i + 1)).where, i + 1,
-                                   x0[static_cast<std::size_t>(3 * i + 1)], P.x2_max));
+    const Bound* b = D.violated(Vecd<3>(P.x0[i][0], P.x0[i][1], P.x0[i][2]));
+    if (b != nullptr)
+      throw InputError(fmt::format("{}: X_{}{}(0) = {} is outside the domain: {} = {}",
+                                   sc.values.at(fmt::format("initial.X{}{}", i + 1, b->coordinate + 1)).where, i + 1,
+                                   b->coordinate + 1, P.x0[i][b->coordinate], b->what, P.x2_max));
   }
   CaseRun r;
   r.result = sim::simulate(L, x0, cfg);

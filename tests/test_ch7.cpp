@@ -92,3 +92,13 @@ TEST(GrfInterconnected3, ADomainOutsideWhereGammaIsRegularIsRefused) {
     EXPECT_NE(std::string(e.what()).find("(0, pi/2)"), std::string::npos) << e.what();
   }
 }
+
+TEST(GrfInterconnected3, AnInitialStateOutsideTheDomainIsRefusedWithItsKeyAndBound) {
+  try {
+    (void)run_scenario(load_case(kCase, {"initial.X22=1.6"}));
+    FAIL() << "X_22(0) = 1.6 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("initial.X22"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("|X_i2| < domain.x2_max = 1.5"), std::string::npos) << e.what();
+  }
+}

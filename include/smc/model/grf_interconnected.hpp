@@ -19,6 +19,7 @@
 
 #include "smc/core/norms.hpp"
 #include "smc/core/types.hpp"
+#include "smc/model/domain.hpp"
 
 namespace smc {
 
@@ -83,6 +84,15 @@ struct GrfInterconnected3 {
   template <class S>
   S xi_b(int i, int j, const Vec<S, 3>& xj) const {
     return cb[i][j] * safe_sqrt(S(xj.squaredNorm()));
+  }
+  /// The run's domain of each subsystem: |X_i2| < x2_max (< pi/2, where
+  /// Gamma_i (7.9) is nonsingular; the thesis says X_i in R^3, but Gamma_i is
+  /// singular at X_i1 = 0, X_i2 = -pi/2: docs/cases.md).
+  static BoxDomain<3, 1> domain(double x2_max) {
+    BoxDomain<3, 1> d;
+    d.name = "section 7.4 domain";
+    d.bounds = {Bound{1, -x2_max, x2_max, true, "(section 7.4 domain) |X_i2| < domain.x2_max", "domain.x2_max"}};
+    return d;
   }
   /// rho_i(X_i) of (7.12): the bound on ||Phi_i||.
   template <class S>
