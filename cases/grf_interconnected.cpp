@@ -23,6 +23,7 @@
 #include "smc/model/interconnected.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/reaching.hpp"
 
 namespace smc::cases {
 namespace {
@@ -158,9 +159,7 @@ struct Ch7Control {
   }
   Vecd<2> sigma(int i, const double* x) const { return laws[static_cast<std::size_t>(i)].sigma(Vecd<3>(x[3 * i], x[3 * i + 1], x[3 * i + 2])); }
   bool reached(double, const double* x) const {
-    for (int i = 0; i < kN; ++i)
-      if (sigma(i, x).cwiseAbs().maxCoeff() > reach_eps) return false;
-    return true;
+    return sim::all_sigma_within(kN, reach_eps, [&](int i) { return sigma(i, x); });
   }
 };
 

@@ -26,6 +26,7 @@
 #include "smc/model/vehicle_following.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/reaching.hpp"
 
 namespace smc::cases {
 namespace {
@@ -151,9 +152,7 @@ struct Ch8Control {
     return laws[static_cast<std::size_t>(i)].sigma(X5(Eigen::Map<const X5>(x + 5 * i)));
   }
   bool reached(double, const double* x) const {
-    for (int i = 0; i < kN; ++i)
-      if (sigma(i, x).cwiseAbs().maxCoeff() > reach_eps) return false;
-    return true;
+    return sim::all_sigma_within(kN, reach_eps, [&](int i) { return sigma(i, x); });
   }
 };
 

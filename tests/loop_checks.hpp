@@ -61,6 +61,18 @@ inline double max_difference(const smc::sim::SimResult& a, const smc::sim::SimRe
   return e;
 }
 
+/// The largest |sigma_ik| (columns sigma11 .. sigma<n>2, m components each) at grid times >= t0.
+inline double max_abs_sigma_after(const smc::sim::SimResult& r, double t0, int n = 3, int m = 2) {
+  double e = 0.0;
+  for (std::size_t k = 0; k < r.rows; ++k) {
+    if (r.at(k, 0) < t0) continue;
+    for (int i = 1; i <= n; ++i)
+      for (int j = 1; j <= m; ++j)
+        e = std::max(e, std::abs(r.at(k, r.column("sigma" + std::to_string(i) + std::to_string(j)))));
+  }
+  return e;
+}
+
 /// A shipped case run with its solver and with rosenbrock4 (the Jacobian by
 /// autodiff of the loop): the same sampled trajectory within `tol` on the
 /// named columns, the same reaching time within `reach_tol`. Returns the

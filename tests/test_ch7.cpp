@@ -27,13 +27,7 @@ TEST(GrfInterconnected3, ReachesTheSurfacesAndStaysInTheDomain) {
   // run's reaching test (all of them, within eps) holds before that (measured 0.092 s)
   EXPECT_LT(*r.reaching_time, run.metrics["sigma0_sum"].get<double>() / 3.0);
   // after reaching, every sigma stays in the boundary layer's neighbourhood
-  double after = 0.0;
-  for (std::size_t k = 0; k < r.rows; ++k) {
-    if (r.at(k, 0) < *r.reaching_time) continue;
-    for (int i = 1; i <= 3; ++i)
-      for (int j = 1; j <= 2; ++j)
-        after = std::max(after, std::abs(r.at(k, r.column("sigma" + std::to_string(i) + std::to_string(j)))));
-  }
+  const double after = smc_test::max_abs_sigma_after(r, *r.reaching_time);
   RecordProperty("max_abs_sigma_after_reaching", std::to_string(after));
   EXPECT_LT(after, 0.02);
   // the sliding modes are asymptotically stable: the state decays

@@ -40,16 +40,6 @@ Matd<2, 3> m_phi_fd(const VehicleFollowing3& s, int i, const Vecd<3>& x) {
 double lambda_max(const Matd<2, 3>& M) {
   return Eigen::SelfAdjointEigenSolver<Matd<2, 2>>(M * M.transpose()).eigenvalues().maxCoeff();
 }
-double max_abs_sigma_after(const sim::SimResult& r, double t0) {
-  double m = 0.0;
-  for (std::size_t k = 0; k < r.rows; ++k) {
-    if (r.at(k, 0) < t0) continue;
-    for (int i = 1; i <= 3; ++i)
-      for (int j = 1; j <= 2; ++j)
-        m = std::max(m, std::abs(r.at(k, r.column("sigma" + std::to_string(i) + std::to_string(j)))));
-  }
-  return m;
-}
 }  // namespace
 
 TEST(VehicleFollowing3, MphiByAutodiffIsTheDifferenceQuotient) {
@@ -143,7 +133,7 @@ TEST(Ch8Platoon3, ReachesTheSurfacesAndStaysInTheDomain) {
     // after reaching, the boundary layer holds every sigma_ik near it: sigma_k' = -K sigma_k/(|sigma_k| + eps) + d_k
     // settles at |sigma_k| = eps |d_k|/(K - |d_k|), inside 2 eps while the gain K is at least twice the
     // disturbance d_k (measured: 1.38 eps for eps = 0.001, 1.30 eps for 0.01)
-    const double after = max_abs_sigma_after(r, *r.reaching_time);
+    const double after = smc_test::max_abs_sigma_after(r, *r.reaching_time);
     RecordProperty(std::string("max_abs_sigma_after_reaching_") + id, std::to_string(after));
     EXPECT_LE(after, 2 * eps) << id;
     // the spacing and speed errors decay on the surface; the lateral error is held
