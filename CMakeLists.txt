@@ -48,6 +48,12 @@ function(smc_header_layer layer)  # smc_header_layer(model core): INTERFACE targ
   target_link_libraries(smc_${layer} INTERFACE ${ARGN})
 endfunction()
 smc_header_layer(core Eigen3::Eigen)   # core/, model/, control/ build for bare metal:
+# No SIMD in Eigen, for the whole toolkit: the Cortex-M3 has none, and
+# Eigen's vectorised products and reductions sum in another order than its
+# scalar ones, so the host's controller would differ from the firmware's in
+# the last bit (docs/firmware.md). Set on the lowest layer, so every
+# translation unit sees the same Eigen (one definition rule).
+target_compile_definitions(smc_core INTERFACE EIGEN_DONT_VECTORIZE)
 smc_header_layer(model smc_core)       # no heap, no exceptions, no I/O
 smc_header_layer(control smc_model)
 smc_header_layer(design smc_control fmt::fmt)  # host-only (dynamic sizes, DesignError, messages)

@@ -2,6 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
 #include <cmath>
 #include <random>
 #include <type_traits>
@@ -10,6 +14,7 @@
 #include "smc/core/angle.hpp"
 #include "smc/core/autodiff.hpp"
 #include "smc/core/norms.hpp"
+#include "smc/core/portable_math.hpp"
 #include "smc/core/switching.hpp"
 #include "smc/model/unicycle.hpp"
 #include "smc/model/wmr_error.hpp"
@@ -224,4 +229,49 @@ TEST(AutoDiff, NestedForwardModeGivesTheJacobianOfAJacobian) {
   EXPECT_DOUBLE_EQ(vj.jacobian(0, 1).derivatives()(0), 2 * x(0));
   EXPECT_DOUBLE_EQ(vj.jacobian(1, 1).derivatives()(1), -std::sin(x(1)));
   EXPECT_DOUBLE_EQ(vj.value(1).derivatives()(1), std::cos(x(1)));
+}
+
+// core/portable_math.hpp: the controller's sin, cos, atan in double, the same
+// bits on host and firmware; against the C library (glibc, near correctly
+// rounded) they must be within 1 ulp everywhere, and exact at special values.
+namespace {
+long ulp_distance(double a, double b) {
+  auto key = [](double v) {
+    const auto i = std::bit_cast<std::int64_t>(v);
+    return i < 0 ? std::numeric_limits<std::int64_t>::min() - i : i;
+  };
+  return static_cast<long>(std::llabs(key(a) - key(b)));
+}
+}  // namespace
+
+TEST(PortableMath, WithinOneUlpOfTheCLibraryOverSixteenDecades) {
+  std::mt19937_64 g(7);
+  std::uniform_real_distribution<double> sgn(-1.0, 1.0), dec(-10.0, 6.0);
+  long worst_sin = 0, worst_cos = 0, worst_atan = 0;
+  for (int i = 0; i < 1000000; ++i) {
+    const double x = sgn(g) * std::pow(10.0, dec(g));
+    worst_sin = std::max(worst_sin, ulp_distance(smc::pmath::sin(x), std::sin(x)));
+    worst_cos = std::max(worst_cos, ulp_distance(smc::pmath::cos(x), std::cos(x)));
+    worst_atan = std::max(worst_atan, ulp_distance(smc::pmath::atan(1e4 * x), std::atan(1e4 * x)));
+  }
+  EXPECT_LE(worst_sin, 1);
+  EXPECT_LE(worst_cos, 1);
+  EXPECT_LE(worst_atan, 1);
+}
+
+TEST(PortableMath, SpecialValuesAndSymmetry) {
+  EXPECT_TRUE(std::isnan(smc::pmath::sin(std::numeric_limits<double>::infinity())));
+  EXPECT_TRUE(std::isnan(smc::pmath::cos(std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_TRUE(std::isnan(smc::pmath::atan(std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_EQ(smc::pmath::atan(std::numeric_limits<double>::infinity()), std::atan(std::numeric_limits<double>::infinity()));
+  EXPECT_EQ(smc::pmath::sin(0.0), 0.0);
+  EXPECT_TRUE(std::signbit(smc::pmath::sin(-0.0)));
+  EXPECT_EQ(smc::pmath::cos(0.0), 1.0);
+  for (double x : {0.3, 1.0, 2.5, 10.0, 1234.5}) {
+    EXPECT_EQ(smc::pmath::sin(-x), -smc::pmath::sin(x));
+    EXPECT_EQ(smc::pmath::cos(-x), smc::pmath::cos(x));
+    EXPECT_EQ(smc::pmath::atan(-x), -smc::pmath::atan(x));
+  }
+  // Beyond 2^20 pi/2 the C library's reduction is used.
+  EXPECT_EQ(smc::pmath::sin(1e7), std::sin(1e7));
 }

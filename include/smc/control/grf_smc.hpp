@@ -84,10 +84,20 @@ struct GrfSmc {
     r.J = vj.jacobian;
     r.Gamma_G = r.J * model.G(t, x);  // (5.12)
     r.Gamma_F = r.J * model.F(t, x);  // (5.13)
-    const Matd<nu, nu> Gv = value_of(r.Gamma_G);
-    const double det = Gv.determinant();
-    const double scale = std::pow(Gv.norm(), nu);
-    r.lambda_rcond = scale > 0.0 ? std::abs(det) / scale : 0.0;
+    // rcond in the law's precision (float in the firmware's float build);
+    // ||.||_F^nu by repeated products (pow costs thousands of soft-float
+    // instructions on a Cortex-M3).
+    using R = real_t<S>;
+    Mat<R, nu, nu> Gv;
+    if constexpr (std::is_floating_point_v<S>)
+      Gv = r.Gamma_G;
+    else
+      Gv = value_of(r.Gamma_G);
+    const R det = Gv.determinant();
+    const R fro = Gv.norm();
+    R scale = R(1);
+    for (int k = 0; k < nu; ++k) scale *= fro;
+    r.lambda_rcond = scale > R(0) ? static_cast<double>(std::abs(det) / scale) : 0.0;
     if (!(r.lambda_rcond > singular_tol)) r.status = ControlStatus::SingularLambda;
     return r;
   }
@@ -104,13 +114,18 @@ struct GrfSmc {
                     (value_of(m) != 0.0 ? S(spectral_norm(r.Gamma_G) * m) : S(0.0));
     if constexpr (!std::is_same_v<Gain, ZeroBound>) r.robust_gain += gain(model, t, x);  // e.g. (7.31)
     Vec<S, nu> s;
-    if constexpr (std::is_same_v<S, double>)
-      s = law(r.sigma);
+    if constexpr (std::is_floating_point_v<S>)
+      s = law.template eval<S>(r.sigma);  // double, or float in the firmware's float build
     else
       s = law.apply(r.sigma);  // the same law, differentiable where it is smooth
     const Vec<S, nu> rhs = r.Gamma_F + r.robust_gain * s + eta.template cast<S>().cwiseProduct(s);
     r.u = -r.Gamma_G.inverse() * rhs;  // (5.27) / (4.14)
-    if (!value_of(r.u).allFinite()) r.status = ControlStatus::NonFinite;
+    bool finite;
+    if constexpr (std::is_floating_point_v<S>)
+      finite = r.u.allFinite();
+    else
+      finite = value_of(r.u).allFinite();
+    if (!finite) r.status = ControlStatus::NonFinite;
     return r;
   }
   Result compute(const Model& model, double t, const Vecd<nx>& x) const { return compute<double>(model, t, x); }

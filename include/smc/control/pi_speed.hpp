@@ -8,27 +8,36 @@
 
 namespace smc {
 
-struct DiscretePI {
-  double Kp = 6.96;
-  double Ki = 17.94;
-  double Ts = 0.01;
-  double u_max = 8.7;
-  double I = 0.0;  // integrator state, I_0 = 0
+/// The PI in the precision Real (double; float in the firmware's float build).
+template <class Real>
+struct BasicDiscretePI {
+  Real Kp = Real(6.96);
+  Real Ki = Real(17.94);
+  Real Ts = Real(0.01);
+  Real u_max = Real(8.7);
+  Real I = Real(0);  // integrator state, I_0 = 0
 
-  static double clamp(double v, double lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
+  static Real clamp(Real v, Real lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
 
   /// One sample: setpoint and measured speed (same units), returns the voltage.
-  double step(double setpoint, double measured) {
-    const double e = setpoint - measured;
-    const double I_new = I + Ts * e;
-    const double v = Kp * e + Ki * I_new;
+  Real step(Real setpoint, Real measured) {
+    const Real e = setpoint - measured;
+    const Real I_new = I + Ts * e;
+    const Real v = Kp * e + Ki * I_new;
     const bool saturated = v > u_max || v < -u_max;
-    const bool pushes_further = (v > 0.0 && e > 0.0) || (v < 0.0 && e < 0.0);
+    const bool pushes_further = (v > Real(0) && e > Real(0)) || (v < Real(0) && e < Real(0));
     if (saturated && pushes_further) return clamp(Kp * e + Ki * I, u_max);  // hold I
     I = I_new;
     return clamp(v, u_max);
   }
-  void reset() { I = 0.0; }
+  void reset() { I = Real(0); }
+  /// The same PI (gains rounded, state included) in another precision.
+  template <class To>
+  BasicDiscretePI<To> cast() const {
+    return {To(Kp), To(Ki), To(Ts), To(u_max), To(I)};
+  }
 };
+
+using DiscretePI = BasicDiscretePI<double>;
 
 }  // namespace smc

@@ -19,13 +19,18 @@ struct SetpointLimit {
   SetpointLimitKind kind = SetpointLimitKind::Scale;
   double limit = 0.0;  // same units as the set-points
 
-  Vecd<2> operator()(const Vecd<2>& w) const {
-    const double m = std::max(std::abs(w(0)), std::abs(w(1)));
+  Vecd<2> operator()(const Vecd<2>& w) const { return apply<double>(w); }
+
+  /// The limit in the precision F (double; float in the firmware's float build).
+  template <class F>
+  Vec<F, 2> apply(const Vec<F, 2>& w) const {
+    const F m = std::max(std::abs(w(0)), std::abs(w(1)));
+    const F lim = F(limit);
     switch (kind) {
       case SetpointLimitKind::Scale:
-        return m > limit ? Vecd<2>(w * (limit / m)) : w;
+        return m > lim ? Vec<F, 2>(w * (lim / m)) : w;
       case SetpointLimitKind::Clip:
-        return w.cwiseMax(-limit).cwiseMin(limit);
+        return w.cwiseMax(-lim).cwiseMin(lim);
       case SetpointLimitKind::None:
         break;
     }

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "smc/control/sliding_surface_controller.hpp"
+#include "smc/core/portable_math.hpp"
 #include "smc/core/types.hpp"
 #include "smc/model/wmr_error.hpp"
 
@@ -18,8 +19,9 @@ struct WmrCh4Sigma {
 
   template <class T>
   Vec<T, 2> operator()(const Vec<T, 3>& qe) const {
-    using std::atan;
-    return Vec<T, 2>(c1 * qe(2) + s * atan(qe(1)), qe(0));
+    using math::atan;  // bit-identical on host and firmware (core/portable_math.hpp)
+    using R = real_t<T>;  // float in the firmware's float build
+    return Vec<T, 2>(R(c1) * qe(2) + R(s) * atan(qe(1)), qe(0));
   }
 };
 

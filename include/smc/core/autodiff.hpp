@@ -11,6 +11,7 @@
 #include <Eigen/Core>  // before the unsupported module
 #include <unsupported/Eigen/AutoDiff>
 
+#include "smc/core/portable_math.hpp"
 #include "smc/core/types.hpp"
 
 namespace Eigen {
@@ -22,7 +23,9 @@ inline AutoDiffScalar<typename internal::remove_all<DerType>::type::PlainObject>
   using std::atan;
   using Plain = typename internal::remove_all<DerType>::type::PlainObject;
   const auto v = x.value();
-  return AutoDiffScalar<Plain>(atan(v), x.derivatives() * (1.0 / (1.0 + v * v)));
+  using V = std::remove_cv_t<decltype(v)>;  // double, float, or an inner AD scalar
+  // the value by smc::math::atan: bit-identical on host and firmware in double
+  return AutoDiffScalar<Plain>(::smc::math::atan(v), x.derivatives() * (V(1) / (V(1) + v * v)));
 }
 
 // Eigen's atan2 returns a *dynamic* derivative vector (heap). This overload,

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <concepts>
 #include <type_traits>
 
 #include <Eigen/Eigenvalues>
@@ -19,20 +20,44 @@ S safe_sqrt(const S& v) {
   return sqrt(v + 1e-300);
 }
 
-/// Largest singular value ||A||_2.
-template <int R, int C>
-double spectral_norm(const Matd<R, C>& A) {
+/// Largest eigenvalue of a symmetric 2x2 [[a, b], [b, d]] in closed form,
+/// (a + d)/2 + sqrt(((a - d)/2)^2 + b^2): no iteration, and none of the
+/// eigen-solver's dynamic-size temporaries, whose heap fallback the
+/// firmware must not link.
+template <std::floating_point F>
+F lambda_max_sym2(F a, F b, F d) {
+  const F m = (a + d) / F(2), h = (a - d) / F(2);
+  return m + std::sqrt(h * h + b * b);
+}
+
+/// Largest singular value ||A||_2, in A's precision (double, or float in
+/// the firmware's float build).
+template <std::floating_point F, int R, int C>
+F spectral_norm(const Mat<F, R, C>& A) {
   if constexpr (R == 1 || C == 1) {
     return A.norm();
+  } else if constexpr (R == 2 || C == 2) {  // a 2x2 Gram matrix (the robot's and the cars' laws)
+    Mat<F, 2, 2> G;
+    if constexpr (R == 2)
+      G = A * A.transpose();
+    else
+      G = A.transpose() * A;
+    return std::sqrt(std::max(F(0), lambda_max_sym2(G(0, 0), G(0, 1), G(1, 1))));
   } else if constexpr (R <= C) {
-    const Matd<R, R> G = A * A.transpose();
-    Eigen::SelfAdjointEigenSolver<Matd<R, R>> es(G, Eigen::EigenvaluesOnly);
-    return std::sqrt(std::max(0.0, es.eigenvalues()(R - 1)));
+    const Mat<F, R, R> G = A * A.transpose();
+    Eigen::SelfAdjointEigenSolver<Mat<F, R, R>> es(G, Eigen::EigenvaluesOnly);
+    return std::sqrt(std::max(F(0), es.eigenvalues()(R - 1)));
   } else {
-    const Matd<C, C> G = A.transpose() * A;
-    Eigen::SelfAdjointEigenSolver<Matd<C, C>> es(G, Eigen::EigenvaluesOnly);
-    return std::sqrt(std::max(0.0, es.eigenvalues()(C - 1)));
+    const Mat<F, C, C> G = A.transpose() * A;
+    Eigen::SelfAdjointEigenSolver<Mat<F, C, C>> es(G, Eigen::EigenvaluesOnly);
+    return std::sqrt(std::max(F(0), es.eigenvalues()(C - 1)));
   }
+}
+
+/// The double case, also callable as spectral_norm<R, C>(A).
+template <int R, int C>
+double spectral_norm(const Matd<R, C>& A) {
+  return spectral_norm<double, R, C>(A);
 }
 
 /// ||A||_2 on an AD scalar (the stiff solver differentiates the robust gain
@@ -41,7 +66,7 @@ double spectral_norm(const Matd<R, C>& A) {
 /// left and right singular vectors u, v: d sigma = u^T dA v, exact where
 /// sigma is simple. At A = 0 the norm has no derivative: 0 is returned.
 template <class S, int R, int C>
-  requires(!std::is_same_v<S, double>)
+  requires(!std::is_floating_point_v<S>)
 S spectral_norm(const Mat<S, R, C>& A) {
   Matd<R, C> Av;
   for (int i = 0; i < R; ++i)

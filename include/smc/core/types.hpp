@@ -26,6 +26,22 @@ double value_of_scalar(const T& x) {
   return value_of_scalar(x.value());
 }
 
+/// The plain floating-point type a scalar computes in: float for float;
+/// double for double and for the AD scalars (their values are doubles).
+/// Parameters are stored as double and rounded to real_t<T> where a law
+/// uses them, so a controller instantiated on float computes in float (the
+/// firmware's float build), and on double or AD exactly as before.
+template <class T>
+struct real_of {
+  using type = double;
+};
+template <>
+struct real_of<float> {
+  using type = float;
+};
+template <class T>
+using real_t = typename real_of<T>::type;
+
 inline constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace smc

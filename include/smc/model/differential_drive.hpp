@@ -20,8 +20,11 @@ struct DifferentialDrive {
     return Vec<T, 2>(0.5 * r * (wR + wL), r / R * (wR - wL));
   }
   /// inverse of (4.3): (v, omega) -> (w_R, w_L) in rad/s.
-  Vecd<2> wheel_speeds(double v, double omega) const {
-    return Vecd<2>(v / r + R * omega / (2.0 * r), v / r - R * omega / (2.0 * r));
+  /// In the precision F of its arguments (float in the firmware's float build).
+  template <class F>
+  Vec<F, 2> wheel_speeds(F v, F omega) const {
+    const F r_ = F(r), R_ = F(R);
+    return Vec<F, 2>(v / r_ + R_ * omega / (F(2) * r_), v / r_ - R_ * omega / (F(2) * r_));
   }
 };
 

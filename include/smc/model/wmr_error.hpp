@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "smc/core/angle.hpp"
+#include "smc/core/portable_math.hpp"
 #include "smc/core/types.hpp"
 
 namespace smc {
@@ -11,10 +12,11 @@ namespace smc {
 /// T~(q) of (4.5): rotation of the world frame into the robot frame.
 template <class T>
 Mat<T, 3, 3> error_rotation(const T& theta) {
-  using std::cos;
-  using std::sin;
+  using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
+  using math::sin;
   Mat<T, 3, 3> R;
-  R << cos(theta), sin(theta), T(0.0), -sin(theta), cos(theta), T(0.0), T(0.0), T(0.0), T(1.0);
+  const T c = cos(theta), s = sin(theta);  // once each (a libm call costs hundreds of instructions on a Cortex-M3)
+  R << c, s, T(0.0), -s, c, T(0.0), T(0.0), T(0.0), T(1.0);
   return R;
 }
 
@@ -44,9 +46,10 @@ struct WmrErrorSystem {
 
   template <class T>
   Vec<T, 3> F(double, const Vec<T, 3>& x) const {
-    using std::cos;
-    using std::sin;
-    return Vec<T, 3>(v_r * cos(x(2)), v_r * sin(x(2)), T(omega_r));
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
+    using math::sin;
+    using R = real_t<T>;  // float in the firmware's float build
+    return Vec<T, 3>(R(v_r) * cos(x(2)), R(v_r) * sin(x(2)), T(R(omega_r)));
   }
   template <class T>
   Mat<T, 3, 2> G(double, const Vec<T, 3>& x) const {

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "smc/core/angle.hpp"
+#include "smc/core/portable_math.hpp"
 #include "smc/core/types.hpp"
 #include "smc/model/wmr_error.hpp"
 
@@ -18,10 +19,11 @@ namespace smc {
 /// T~(q) of (5.35); an involution (T~ T~ = I), so T~^{-1} = T~.
 template <class T>
 Mat<T, 3, 3> grf_rotation(const T& theta) {
-  using std::cos;
-  using std::sin;
+  using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
+  using math::sin;
   Mat<T, 3, 3> R;
-  R << -sin(theta), cos(theta), T(0.0), cos(theta), sin(theta), T(0.0), T(0.0), T(0.0), T(1.0);
+  const T c = cos(theta), s = sin(theta);  // once each (a libm call costs hundreds of instructions on a Cortex-M3)
+  R << -s, c, T(0.0), c, s, T(0.0), T(0.0), T(0.0), T(1.0);
   return R;
 }
 
@@ -40,9 +42,10 @@ struct WmrGrfErrorSystem {
 
   template <class T>
   Vec<T, 3> F(double, const Vec<T, 3>& x) const {
-    using std::cos;
-    using std::sin;
-    return Vec<T, 3>(v_r * sin(x(2)), v_r * cos(x(2)), T(omega_r));
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
+    using math::sin;
+    using R = real_t<T>;  // float in the firmware's float build
+    return Vec<T, 3>(R(v_r) * sin(x(2)), R(v_r) * cos(x(2)), T(R(omega_r)));
   }
   template <class T>
   Mat<T, 3, 2> G(double, const Vec<T, 3>& x) const {
@@ -62,12 +65,14 @@ struct WmrGrfSigma {
   template <class T>
   Vec<T, 2> phi(const Vec<T, 3>& x) const {
     using std::sqrt;
-    return Vec<T, 2>(T(0.0), x(0) / sqrt(c + x(0) * x(0) + x(1) * x(1)));
+    using R = real_t<T>;
+    return Vec<T, 2>(T(0.0), x(0) / sqrt(R(c) + x(0) * x(0) + x(1) * x(1)));
   }
   template <class T>
   Vec<T, 2> operator()(const Vec<T, 3>& x) const {
     const Vec<T, 2> p = phi(x);
-    return Vec<T, 2>(k1 * x(1) + p(0), k2 * x(2) + p(1));
+    using R = real_t<T>;
+    return Vec<T, 2>(R(k1) * x(1) + p(0), R(k2) * x(2) + p(1));
   }
 };
 
@@ -78,11 +83,12 @@ struct WmrGrfDelta {
   typename X::Scalar operator()(const Model&, double, const X& x) const {
     using S = typename X::Scalar;
     using std::abs;
-    using std::sin;
+    using math::sin;
     using std::sqrt;
+    using R = real_t<S>;
     const S s = sin(x(2));
-    const S r = sqrt(x(1) * x(1) + alpha);
-    return s * s * r + 0.1 * abs(x(0) * x(1)) * r;
+    const S r = sqrt(x(1) * x(1) + R(alpha));
+    return s * s * r + R(0.1) * abs(x(0) * x(1)) * r;
   }
 };
 
@@ -90,7 +96,8 @@ struct WmrGrfDelta {
 struct WmrGrfMu {
   template <class Model, class X>
   typename X::Scalar operator()(const Model& m, double, const X& x) const {
-    return 0.5 * x.norm() + 0.6 * std::abs(m.v_r * m.omega_r);
+    using R = real_t<typename X::Scalar>;
+    return R(0.5) * x.norm() + R(0.6) * std::abs(R(m.v_r) * R(m.omega_r));
   }
 };
 
