@@ -59,7 +59,7 @@ smc_header_layer(control smc_model)
 smc_header_layer(design smc_control fmt::fmt)  # host-only (dynamic sizes, DesignError, messages)
 
 # ---- smc::sim: simulation engine and output files ----
-add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp)
+add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp src/sim/controller_tape.cpp)
 add_library(smc::sim ALIAS smc_sim)
 set_target_properties(smc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into libsmc_cases.so
 target_include_directories(smc_sim PUBLIC ${SMC_LAYER_ROOTS}/sim)

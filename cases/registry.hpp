@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "params.hpp"
 #include "scenario.hpp"
 #include "verify_report.hpp"
+#include "smc/sim/controller_tape.hpp"
 #include "smc/sim/output.hpp"
 #include "smc/sim/simulate.hpp"
 #include "smc/design/domain_check.hpp"
@@ -22,6 +24,9 @@ using Progress = std::function<void(double)>;
 struct CaseRun {
   sim::SimResult result;
   nlohmann::json metrics;  // case-specific metrics and parameters (status ok or not)
+  /// What the sampled controller read and computed at every sample (systems
+  /// whose law the firmware runs, in sampled mode; else null).
+  std::shared_ptr<sim::ControllerTape> tape;
 };
 
 /// A figure the case declares and the generic plotter (tools/plot_case.py)

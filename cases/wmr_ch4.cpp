@@ -49,9 +49,13 @@ struct WmrCh4Params {
 struct WmrCh4HwParams : WmrCh4Params {
   double r = 0, R = 0, motor_a = 0, motor_b = 0, Kp = 0, Ki = 0, u_max = 0, w_max = 0;
   std::string setpoint_limit;
+  std::string precision = "double";
   template <class V>
   void visit(V& v) {
     WmrCh4Params::visit(v);
+    v.choice("controller.precision", precision, {"double", "float"},
+             "the firmware step's arithmetic: double, or float as the firmware's float build (docs/firmware.md)",
+             Default::FromField);
     v.number("hardware.r", r, "m", "wheel radius r of (4.3)", positive("(4.3)"));
     v.number("hardware.R", R, "m", "wheel separation R of (4.3)", positive("(4.3)"));
     v.number("hardware.motor_a", motor_a, "1/s", "pole a of (4.19) w' = -a w + b u", positive("a stable motor (4.19)"));
@@ -253,12 +257,16 @@ SystemDef wmr_ch4_hw_system() {
                          : lim == "clip" ? SetpointLimitKind::Clip
                                          : SetpointLimitKind::None;
     c.fw.limit.limit = P.w_max;
+    c.float_precision = P.precision == "float";
+    c.tape = WmrCh4Firmware::make_tape();
     WmrCh4HardwareLoop::State x0{};
     initial_pose(P, x0);  // motors at rest: x0[6] = x0[7] = 0
     require_start_in_domain(sc, c, x0);
     CaseRun run;
     run.result = sim::simulate(loop, x0, cfg);
     robot_metrics(run, c);
+    run.tape = loop.controller.tape;
+    run.metrics["controller_precision"] = P.precision;
     run.metrics["max_abs_voltage"] = run.result.rows ? max_abs(run.result, {"uR", "uL"}) : 0.0;
     run.metrics["max_abs_wheel_speed_revs"] =
         run.result.rows ? max_abs(run.result, {"wR", "wL"}) : 0.0;

@@ -6,6 +6,8 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -18,6 +20,7 @@
 #include "smc/model/reference.hpp"
 #include "smc/model/unicycle.hpp"
 #include "smc/model/wmr_error.hpp"
+#include "smc/sim/controller_tape.hpp"
 #include "smc/sim/feedback_loop.hpp"
 
 namespace smc::cases {
@@ -150,8 +153,44 @@ struct WmrCh4Robot {
 struct WmrCh4Firmware : WmrCh4Common {
   WmrCh4Drive fw{};
   WmrCh4Drive::Output held{};
+  /// controller.precision = float: the same step in float (fw.cast<float>(),
+  /// the firmware's float build), its inputs rounded to float, its outputs
+  /// widened back; fw_float is made from fw at the first sample.
+  bool float_precision = false;
+  std::optional<BasicWmrCh4Drive<float>> fw_float;
+  /// When set, every sample's inputs and outputs (firmware/laws/wmr_ch4_drive.hpp).
+  std::shared_ptr<sim::ControllerTape> tape;
+
+  static std::shared_ptr<sim::ControllerTape> make_tape() {
+    auto t = std::make_shared<sim::ControllerTape>();
+    t->law = "wmr-ch4-drive";
+    t->inputs = {"t", "qx", "qy", "theta", "qrx", "qry", "thetar", "v_r", "omega_r", "wR", "wL"};
+    t->outputs = {"uR", "uL", "v", "omega", "wR_set", "wL_set", "sigma1", "sigma2"};
+    return t;
+  }
+
   sim::LoopStatus step(double t, const double* x, double* volts) {
-    held = fw.step(t, q_of(x), qr_of(x), ref.v(t), ref.omega(t), x[6], x[7]);
+    const double in[11] = {t, x[0], x[1], x[2], x[3], x[4], x[5], ref.v(t), ref.omega(t), x[6], x[7]};
+    if (float_precision) {
+      if (!fw_float) fw_float = fw.cast<float>();
+      float f[11];
+      for (int k = 0; k < 11; ++k) f[k] = static_cast<float>(in[k]);
+      using V3 = Vec<float, 3>;
+      const auto o = fw_float->step(f[0], V3(f[1], f[2], f[3]), V3(f[4], f[5], f[6]), f[7], f[8], f[9], f[10]);
+      held.u_cmd = o.u_cmd.cast<double>();
+      held.w_set = o.w_set.cast<double>();
+      held.volts = o.volts.cast<double>();
+      held.sigma = o.sigma.cast<double>();
+      held.status = o.status;
+      held.lambda_rcond = o.lambda_rcond;
+    } else {
+      held = fw.step(in[0], Vecd<3>(in[1], in[2], in[3]), Vecd<3>(in[4], in[5], in[6]), in[7], in[8], in[9], in[10]);
+    }
+    if (tape) {
+      const double out[8] = {held.volts(0), held.volts(1), held.u_cmd(0), held.u_cmd(1),
+                             held.w_set(0), held.w_set(1), held.sigma(0), held.sigma(1)};
+      tape->push(in, out);
+    }
     volts[0] = held.volts(0);
     volts[1] = held.volts(1);
     if (held.status == ControlStatus::SingularLambda)

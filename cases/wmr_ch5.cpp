@@ -23,6 +23,7 @@ struct WmrCh5Params {
   double beta = 0, V_m = 0, x0 = 0, y0 = 0, theta0 = 0;
   double k1 = 0, k2 = 0, c = 0, eta = 0, alpha = 0, eps = 0;
   std::string switching;
+  std::string precision = "double";
   bool uncertain = true;
   double psi1_gain = 0, psi21_gain = 0, phi_gain = 0;
   double x1_max = 0, x21_max = 0, x22_max = 0, r_max = 0, samples = 0;
@@ -44,6 +45,10 @@ struct WmrCh5Params {
     v.number("controller.alpha", alpha, "m^2/s^2", "alpha of the bound (5.43)", positive("(5.43) needs alpha > 0"));
     v.choice("controller.switching", switching, switching_choices(), "switching law");
     v.number("controller.eps", eps, "1", "boundary-layer width", positive("the boundary layer (3.45) needs eps > 0"));
+    v.choice("controller.precision", precision, {"double", "float"},
+             "the law's arithmetic at a sample: double, or float as the firmware's float build (sim.mode = "
+             "sampled; docs/firmware.md)",
+             Default::FromField);
     v.flag("uncertainty.enabled", uncertain, "on: the realisation of cases.md; off: nominal");
     v.number("uncertainty.psi1_gain", psi1_gain, "1", "Psi1 = gain delta tanh(x1/0.05)",
              nonnegative("a realisation amplitude"));
@@ -109,6 +114,12 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
   plant.delta = law.ctl.delta;  // the realisation is sized by the design model's bounds
   plant.mu = law.ctl.mu;
   loop.sampled = cfg.mode == sim::Mode::Sampled;
+  if (P.precision == "float" && !loop.sampled)
+    throw InputError(fmt::format("{}: controller.precision = float needs sim.mode = sampled (the firmware's law "
+                                 "runs at samples; in continuous mode the solver evaluates it on AD scalars too)",
+                                 sc.values.at("controller.precision").where));
+  law.float_precision = P.precision == "float";
+  if (loop.sampled) law.tape = WmrCh5Law<Curve>::make_tape();
   plant.unc.enabled = P.uncertain;
   plant.unc.a1 = P.psi1_gain;
   plant.unc.a2 = P.psi21_gain;
@@ -118,7 +129,9 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
   CaseRun run;
   const Vecd<2> sigma0 = law.ctl.sigma(law.x_of(x0.data()));
   run.result = sim::simulate(loop, x0, cfg);
+  run.tape = loop.controller.tape;
   auto& m = run.metrics;
+  m["controller_precision"] = P.precision;
   const auto& r = run.result;
   m["reaching_bound"] = sigma0.norm() / P.eta;  // ||sigma(0)||/eta
   m["sigma0_norm"] = sigma0.norm();

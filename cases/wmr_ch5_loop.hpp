@@ -5,6 +5,8 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -12,6 +14,7 @@
 #include "smc/model/curve_reference.hpp"
 #include "smc/model/unicycle.hpp"
 #include "smc/model/wmr_grf.hpp"
+#include "smc/sim/controller_tape.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/grf_law.hpp"
 
@@ -104,8 +107,63 @@ struct WmrCh5Plant {
   }
 };
 
+/// The law (5.27) as the loop's controller part. At a sample (S = double) it
+/// can run in float, as the firmware's float build (controller.precision =
+/// float: the inputs rounded to float, u widened back), and record a
+/// controller tape (firmware/laws/wmr_ch5_grf.hpp reads the same inputs).
 template <class Curve>
-using WmrCh5Law = sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coordinates>;  // (5.27)
+struct WmrCh5Law : sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coordinates> {  // (5.27)
+  using Base = sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coordinates>;
+  bool float_precision = false;
+  std::shared_ptr<sim::ControllerTape> tape;
+
+  static std::shared_ptr<sim::ControllerTape> make_tape() {
+    auto t = std::make_shared<sim::ControllerTape>();
+    t->law = "wmr-ch5-grf";
+    t->inputs = {"t", "qx", "qy", "theta", "qrx", "qry", "thetar", "v_r", "omega_r"};
+    t->outputs = {"v", "omega", "sigma1", "sigma2"};
+    return t;
+  }
+
+  template <class S>
+  sim::LoopStatus control(double t, const S* s, S* u) const {
+    if constexpr (std::is_same_v<S, double>) {
+      if (float_precision || tape) return sample(t, s, u);
+    }
+    return Base::control(t, s, u);
+  }
+
+ private:
+  template <class R>
+  GrfControlResult<3, 2, R> compute_in(const WmrGrfErrorSystem& m, double t, const double* in) const {
+    using V3 = Vec<R, 3>;
+    const V3 q{static_cast<R>(in[1]), static_cast<R>(in[2]), static_cast<R>(in[3])};
+    const V3 qr{static_cast<R>(in[4]), static_cast<R>(in[5]), static_cast<R>(in[6])};
+    const WmrGrfErrorSystem mr{static_cast<double>(R(m.v_r)), static_cast<double>(R(m.omega_r))};
+    return this->ctl.template compute<R>(mr, t, grf_coordinates(q, qr));  // (5.35), (5.27)
+  }
+  sim::LoopStatus sample(double t, const double* s, double* u) const {
+    const WmrGrfErrorSystem m = this->model_at(t);
+    const double in[9] = {t, s[0], s[1], s[2], s[3], s[4], s[5], m.v_r, m.omega_r};
+    GrfControlResult<3, 2> r;
+    if (float_precision) {
+      const auto rf = compute_in<float>(m, t, in);
+      r.u = rf.u.template cast<double>();
+      r.sigma = rf.sigma.template cast<double>();
+      r.status = rf.status;
+      r.lambda_rcond = rf.lambda_rcond;
+    } else {
+      r = compute_in<double>(m, t, in);
+    }
+    const bool ok = r.status == ControlStatus::Ok;
+    for (int k = 0; k < 2; ++k) u[k] = ok ? r.u(k) : 0.0;
+    if (tape) {
+      const double out[4] = {u[0], u[1], r.sigma(0), r.sigma(1)};
+      tape->push(in, out);
+    }
+    return sim::grf_status(r);
+  }
+};
 
 struct WmrCh5Signals {
   std::vector<std::string> columns() const {

@@ -46,3 +46,6 @@ smc_test(test_regression test_regression.cpp)
 
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/check.sh ${CMAKE_CXX_COMPILER} ${SMC_LAYER_ROOTS})
 set_tests_properties(layering PROPERTIES PASS_REGULAR_EXPRESSION "PASS: layers")
+
+# The float controller in the host's closed loop, and the controller tape.
+smc_test(test_float_controller test_float_controller.cpp)

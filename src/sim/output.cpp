@@ -58,7 +58,8 @@ void write_marker(const fs::path& dir) {
 }  // namespace
 
 const std::vector<std::string>& run_file_names() {
-  static const std::vector<std::string> names = {"trajectory.csv", "metrics.json", "failure.json", "figures"};
+  static const std::vector<std::string> names = {"trajectory.csv", "metrics.json", "failure.json", "figures",
+                                                         "controller_tape.bin"};
   return names;
 }
 
@@ -95,7 +96,7 @@ StagedDir::StagedDir(fs::path final_dir, bool force) : final_(normal_dir(final_d
       throw OutputRefused(fmt::format(
           "--out {}: the folder holds files smc did not write (it has no {} marker); smc will not replace them. "
           "Choose a new or empty folder, or pass --force to write into it anyway (smc then replaces only files "
-          "of its own names: trajectory.csv, metrics.json, failure.json, figures/*)",
+          "of its own names: trajectory.csv, metrics.json, failure.json, figures/*, controller_tape.bin)",
           final_dir.string(), kMarkerFile));
   }
   const fs::path parent = final_.has_parent_path() ? final_.parent_path() : fs::path(".");
