@@ -112,7 +112,19 @@ target_link_libraries(smc_cases PUBLIC smc_sim yaml-cpp)
 target_compile_options(smc_cases PRIVATE ${SMC_WARNINGS})
 
 # ---- the smc command ----
-add_executable(smc apps/smc/main.cpp apps/smc/run.cpp)
+# The firmware project of `smc export` (firmware/ and the bare-metal headers), embedded.
+file(GLOB_RECURSE SMC_FIRMWARE_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/*)
+file(GLOB SMC_BAREMETAL_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/smc/core/*.hpp
+     ${PROJECT_SOURCE_DIR}/include/smc/control/*.hpp ${PROJECT_SOURCE_DIR}/include/smc/model/*.hpp)
+set(SMC_EMBEDDED_FW ${PROJECT_BINARY_DIR}/generated/embedded_firmware.cpp)
+add_custom_command(
+  OUTPUT ${SMC_EMBEDDED_FW}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${SMC_EMBEDDED_FW} -DSRC_DIR=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/tools/embed_firmware.cmake
+  DEPENDS ${SMC_FIRMWARE_FILES} ${SMC_BAREMETAL_HEADERS} ${PROJECT_SOURCE_DIR}/tools/embed_firmware.cmake
+  COMMENT "Embedding the firmware project"
+  VERBATIM)
+add_executable(smc apps/smc/main.cpp apps/smc/run.cpp apps/smc/export.cpp ${SMC_EMBEDDED_FW})
 target_link_libraries(smc PRIVATE smc_cases CLI11::CLI11)
 target_compile_options(smc PRIVATE ${SMC_WARNINGS})
 

@@ -49,3 +49,20 @@ set_tests_properties(layering PROPERTIES PASS_REGULAR_EXPRESSION "PASS: layers")
 
 # The float controller in the host's closed loop, and the controller tape.
 smc_test(test_float_controller test_float_controller.cpp)
+
+# Host-in-the-loop replay on a Cortex-M3 in QEMU (docs/firmware.md): the
+# exported firmware of each law, in double and in float, replays the host's
+# controller tape; tools/compare_tape.py compares every output: double bit
+# for bit (any differing output fails), float within 1e-3 + 1e-3 |host|.
+# Each test prints flash, RAM, stack and instructions per step.
+foreach(fw_case IN ITEMS "ch4;wmr-ch4-circle-hw" "ch5;wmr-ch5-lemniscate-uncertain")
+  list(GET fw_case 0 tag)
+  list(GET fw_case 1 name)
+  add_test(NAME firmware_${tag}_double
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/${tag}_double ${name} double --exact)
+  add_test(NAME firmware_${tag}_float
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/${tag}_float ${name} float --rtol 1e-3 --atol 1e-3)
+  set_tests_properties(firmware_${tag}_double firmware_${tag}_float PROPERTIES TIMEOUT 900)
+endforeach()

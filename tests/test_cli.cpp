@@ -198,3 +198,55 @@ TEST(Cli, TheExampleSystemRunsWithDeclaredFiguresAndVerifies) {
   r = smc("list");
   EXPECT_NE(r.out.find("cart-pole"), std::string::npos) << r.out;
 }
+
+// smc export (docs/firmware.md): a project with the case's parameters exactly
+// as the host holds them; bad input exits 2 and writes nothing; an existing
+// folder is never replaced. (The exported project is built and run in QEMU
+// by the firmware_* tests.)
+TEST(Cli, ExportWritesAFirmwareProjectWithTheCasesParameters) {
+  const fs::path out = tmpdir("export") / "fw";
+  const auto r = smc("export wmr-ch4-circle-hw --target cortex-m3 --set controller.eta1=1.25 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"CMakeLists.txt", "cortex-m3/arm-none-eabi.cmake", "cortex-m3/lm3s6965.ld",
+                        "cortex-m3/startup.cpp", "src/main.cpp", "src/hooks_board.cpp", "src/hooks_replay.cpp",
+                        "laws/wmr_ch4_drive.hpp", "include/smc/control/wmr_ch4_drive.hpp",
+                        "include/smc/core/portable_math.hpp", "smc_case.hpp", "README.md"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  std::ifstream h(out / "smc_case.hpp");
+  std::stringstream ss;
+  ss << h.rdbuf();
+  const std::string text = ss.str();
+  EXPECT_NE(text.find("inline constexpr double eta1 = 1.25;"), std::string::npos) << text;
+  EXPECT_NE(text.find("inline constexpr double c1 = 0.59999999999999998;"), std::string::npos) << text;
+  EXPECT_NE(text.find("smc::SwitchingKind::ElementwiseBoundaryLayer"), std::string::npos) << text;
+  EXPECT_NE(text.find("#include \"laws/wmr_ch4_drive.hpp\""), std::string::npos) << text;
+  // the folder now exists: a second export refuses and leaves it as it is
+  std::ofstream(out / "src" / "hooks_board.cpp") << "// my board\n";
+  const auto again = smc("export wmr-ch4-circle-hw --out " + out.string());
+  EXPECT_EQ(again.code, 2) << again.out;
+  EXPECT_NE(again.out.find("never replaces files"), std::string::npos) << again.out;
+  std::ifstream mine(out / "src" / "hooks_board.cpp");
+  std::string line;
+  std::getline(mine, line);
+  EXPECT_EQ(line, "// my board");
+}
+
+TEST(Cli, ExportAndControllerTapeRefuseWhatTheyCannotDo) {
+  const fs::path base = tmpdir("export-bad");
+  struct Case {
+    std::string args, expect;
+  } cases[] = {
+      {"export double-integrator-ideal --out " + (base / "a").string(), "this case's law is not exported yet"},
+      {"export wmr-ch4-circle-hw --target cortex-m4 --out " + (base / "b").string(), "the only target is cortex-m3"},
+      {"run wmr-ch5-lemniscate-uncertain --controller-tape --no-figures --out " + (base / "c").string(),
+       "records no controller tape"},
+  };
+  for (const auto& c : cases) {
+    const auto r = smc(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
+  }
+  EXPECT_FALSE(fs::exists(base / "a"));
+  EXPECT_FALSE(fs::exists(base / "b"));
+  EXPECT_FALSE(fs::exists(base / "c" / "trajectory.csv"));
+}

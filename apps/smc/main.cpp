@@ -38,6 +38,9 @@ int run_main(int argc, char** argv) {
   run->add_option("--out", ro.out_dir, "output folder (default out/CASE); see README for the rules");
   run->add_flag("--force", ro.force, "write into a non-empty folder smc did not create (replaces only smc's own file names)");
   run->add_flag("--no-figures", no_figures, "do not draw figures");
+  run->add_flag("--controller-tape", ro.controller_tape,
+                "write controller_tape.bin: what the sampled controller read and computed at every sample, for "
+                "replay on the firmware (docs/firmware.md; systems wmr-ch4-hw and wmr-ch5 in sampled mode)");
   run->add_option("--max-output", max_output, "refuse runs whose trajectory.csv (or state) would exceed this size, "
                                               "e.g. 1G, 500M, 2e9")
       ->capture_default_str();
@@ -59,6 +62,15 @@ int run_main(int argc, char** argv) {
   verify->add_option("--set", vsets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
   verify->add_option("--json", vo.json_file, "JSON report (default out/CASE/verify.json)");
   verify->add_flag("--force", vo.force, "replace a --json file smc did not write");
+
+  std::string etarget = smc::app::kDefaultCase;
+  std::vector<std::string> esets;
+  smc::app::ExportOptions eo;
+  auto* exp = app.add_subcommand("export", "Write a firmware project of a case's law (docs/firmware.md)");
+  exp->add_option("case", etarget, "case name or scenario FILE.yaml (systems wmr-ch4-hw, wmr-ch5)")->capture_default_str();
+  exp->add_option("--set", esets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
+  exp->add_option("--target", eo.target, "the target: cortex-m3")->capture_default_str();
+  exp->add_option("--out", eo.out_dir, "a new or empty folder (default out/CASE-firmware)");
 
   try {
     app.parse(argc, argv);
@@ -84,6 +96,7 @@ int run_main(int argc, char** argv) {
   }
   if (*params) return smc::app::params_command(ptarget, psets);
   if (*verify) return smc::app::verify_command(vtarget, vsets, vo);
+  if (*exp) return smc::app::export_command(etarget, esets, eo);
   return smc::app::kBadInput;
 }
 

@@ -321,6 +321,13 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
     std::fprintf(stderr, "smc: error: %s\n", e.what());
     return kBadInput;
   }
+  if (opt.controller_tape && sc.text("sim.mode") != "sampled") {  // known before the run (the system is checked after it)
+    std::fprintf(stderr,
+                 "smc: error: --controller-tape: %s (system %s, sim.mode = %s) records no controller tape: a tape "
+                 "holds the samples of a sampled controller; add --set sim.mode=sampled\n",
+                 sc.case_name.c_str(), sc.system.c_str(), sc.text("sim.mode").c_str());
+    return kBadInput;
+  }
   const std::string out_dir = opt.out_dir.empty() ? (fs::path("out") / sc.case_name).string() : opt.out_dir;
   // The output place is checked (rules, writability) before any work.
   std::optional<sim::StagedDir> staged;
@@ -345,11 +352,19 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
     std::fprintf(stderr, "smc: error: %s\n", e.what());
     return kBadInput;  // the staging folder goes with `staged`
   }
+  if (opt.controller_tape && !run.tape) {
+    std::fprintf(stderr,
+                 "smc: error: --controller-tape: %s (system %s, sim.mode = %s) records no controller tape; the "
+                 "firmware's laws are those of systems wmr-ch4-hw and wmr-ch5, in sim.mode = sampled\n",
+                 sc.case_name.c_str(), sc.system.c_str(), sc.text("sim.mode").c_str());
+    return kBadInput;
+  }
   const sim::SimResult& r = run.result;
   const bool interrupted = r.reason == sim::StopReason::Interrupted;
   bool figures_interrupted = false;
   try {
     sim::write_trajectory_csv(staged->path() / "trajectory.csv", r);
+    if (opt.controller_tape) sim::write_controller_tape(staged->path() / "controller_tape.bin", *run.tape);
     if (r.ok()) {
       sim::write_json(staged->path() / "metrics.json", run.metrics);
     } else {

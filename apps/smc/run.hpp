@@ -23,9 +23,17 @@ struct RunOptions {
   bool figures = true;
   bool force = false;         // write into a folder smc did not create
   double max_output = 1e9;    // bytes (--max-output)
+  bool controller_tape = false;  // write controller_tape.bin (--controller-tape)
 };
 
 int run_command(const std::string& case_or_file, const std::vector<std::string>& sets, const RunOptions& opt);
+
+struct ExportOptions {
+  std::string target = "cortex-m3";
+  std::string out_dir;  // empty: out/CASE-firmware; must be new or empty
+};
+/// `smc export CASE --target cortex-m3 --out DIR`: the firmware project of the case's law (docs/firmware.md).
+int export_command(const std::string& case_or_file, const std::vector<std::string>& sets, const ExportOptions& opt);
 
 int list_command();
 /// `smc params CASE`: every key of the case with its value, unit and meaning (from the case's typed parameters).
