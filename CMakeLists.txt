@@ -57,6 +57,15 @@ target_compile_definitions(smc_core INTERFACE EIGEN_DONT_VECTORIZE)
 smc_header_layer(model smc_core)       # no heap, no exceptions, no I/O
 smc_header_layer(control smc_model)
 smc_header_layer(design smc_control fmt::fmt)  # host-only (dynamic sizes, DesignError, messages)
+# The SLICOT-backed linear design tools (place, lyap, care, lqr): Debian's
+# libslicot-dev (SLICOT 5.0; it links LAPACK, BLAS and libgfortran itself).
+find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
+add_library(smc_design_linear STATIC src/design/linear.cpp)
+set_target_properties(smc_design_linear PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(smc_design_linear PUBLIC ${SMC_LAYER_ROOTS}/design)
+target_link_libraries(smc_design_linear PUBLIC smc_control fmt::fmt PRIVATE ${SLICOT_LIBRARY})
+target_compile_options(smc_design_linear PRIVATE ${SMC_WARNINGS})
+target_link_libraries(smc_design INTERFACE smc_design_linear)
 
 # ---- smc::sim: simulation engine and output files ----
 add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp src/sim/controller_tape.cpp)

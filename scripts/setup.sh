@@ -5,6 +5,7 @@ packages=(
   g++ cmake ninja-build git pkg-config
   libeigen3-dev          # fixed-size linear algebra, AutoDiffScalar
   libboost-dev           # Boost.Odeint (Dormand-Prince), header-only
+  libslicot-dev          # SLICOT: place (SB01BD), lyap (SB03MD), care/lqr (SB02OD)
   libyaml-cpp-dev        # scenario files
   libcli11-dev           # the smc command line
   nlohmann-json3-dev     # metrics.json

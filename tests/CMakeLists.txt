@@ -22,6 +22,9 @@ smc_test(test_cases test_cases.cpp)
 smc_test(test_scenario test_scenario.cpp)
 smc_test(test_grf test_grf.cpp)
 smc_test(test_design test_design.cpp)
+smc_test(test_slicot test_slicot.cpp)
+target_include_directories(test_slicot PRIVATE ${PROJECT_SOURCE_DIR}/src/design)  # slicot.hpp
+target_link_libraries(test_slicot PRIVATE ${SLICOT_LIBRARY})  # SB01BD as the battery's reference
 smc_test(test_ch6 test_ch6.cpp alloc_counter.cpp)
 smc_test(test_ch7 test_ch7.cpp)
 smc_test(test_ch8 test_ch8.cpp alloc_counter.cpp)

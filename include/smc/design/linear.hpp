@@ -4,11 +4,23 @@
 //   ctrb(A, B)        [B, AB, ..., A^{n-1} B]
 //   is_controllable   rank ctrb(A, B) = n (Assumption 6.1)
 //   regular_form(B)   T~ with T~ B = [0; B2], B2 nonsingular   (3.33), (6.4)-(6.5)
-//   place(A, B, p)    K with eig(A - B K) = p                 (as python-control / MATLAB)
+//   place(A, B, p)    K with eig(A - B K) = p, each pole at most rank B times
+//                     (python-control's place; SLICOT SB01BD, Varga's Schur method)
+//   place_varga(A, B, p[, alpha])  the same, any multiplicity (python-control's place_varga)
+//   acker(A, b, p)    single input, Ackermann's formula (python-control's acker)
 //   sliding_transform T = [[I, 0], [K, I]] T~                 (6.6)
-//   lyap(A, Q)        P with A^T P + P A = -Q                 (2.4), (6.15)
+//   lyap(A, Q)        P with A^T P + P A = -Q                 (2.4), (6.15)   (SLICOT SB03MD)
 //                     (python-control's lyap and MATLAB's lyap(A,Q) solve A X + X A^T + Q = 0:
 //                      call them with A^T to compare)
+//   lyap_solve(A, Q)  the same, with SB03MD's separation estimate and forward error bound
+//   care(A, B, Q[, R, S])  X with A^T X + X A - (X B + S) R^{-1} (B^T X + S^T) + Q = 0,
+//                     stabilising; G = R^{-1}(B^T X + S^T), L = eig(A - B G)  (SLICOT SB02OD)
+//   lqr(A, B, Q, R[, N])   K = R^{-1}(B^T S + N^T) minimising int x'Qx + u'Ru + 2x'Nu,
+//                     S the care solution, E = eig(A - B K)  (python-control's lqr)
+//
+// The functions marked SLICOT are compiled in src/design/linear.cpp against
+// Debian's libslicot (SLICOT 5.0, the library behind MATLAB's and
+// python-control's place, lyap and care); the rest are header-only.
 //
 // Every function checks its input as a numerical library does (dimensions,
 // finite entries, symmetry of Q) and throws DesignError naming the violated
@@ -20,6 +32,7 @@
 #include <complex>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <stdexcept>
 #include <vector>
@@ -177,55 +190,22 @@ inline Eigen::RowVectorXd acker(const MatrixXd& A, const VectorXd& b, const std:
   return (a / b0) * detail::acker_unit(A / a, b / b0, ps);
 }
 
-/// K with eig(A - B K) = poles. As python-control's place, a pole may be
-/// repeated at most rank(B) times (use acker for more, single input).
-/// Multi-input: K = F0 + v k with a fixed pseudo-random F0, v making
-/// (A - B F0, B v) controllable (Heymann), then Ackermann; on the scaled
-/// problem like acker.
-inline MatrixXd place(const MatrixXd& A, const MatrixXd& B, const std::vector<std::complex<double>>& poles) {
-  detail::require_pair("place", A, B);
-  detail::require_poles("place", A.rows(), poles);
-  const Eigen::Index n = A.rows(), m = B.cols();
-  const MatrixXd Bn = detail::normalised(B);
-  const auto rB = static_cast<std::size_t>(rank(Bn));
-  if (rB == 0) detail::design_fail("place", "(A, B) is not controllable (B = 0)");
-  if (detail::max_multiplicity(poles) > rB)
-    detail::design_fail("place", "a pole is repeated " + std::to_string(detail::max_multiplicity(poles)) +
-                                     " times, more than rank B = " + std::to_string(rB) +
-                                     " allows (use acker for repeated single-input poles)");
-  if (!is_controllable(A, B))
-    detail::design_fail("place", "(A, B) is not controllable (numerically: the controllability matrix of A/||A||, "
-                                 "B/||B|| has rank < n at relative tolerance 1e-10)");
-  if (m == 1) return acker(A, B.col(0), poles);
-  const double a = detail::scale_of(A), b0 = detail::scale_of(B);
-  const MatrixXd An = A / a;
-  std::vector<std::complex<double>> ps;
-  for (const auto& p : poles) ps.push_back(p / a);
-  std::uint64_t s = 0x9E3779B97F4A7C15ull;
-  auto rnd = [&]() {
-    s ^= s << 13;
-    s ^= s >> 7;
-    s ^= s << 17;
-    return static_cast<double>(s % 2000001) / 1e6 - 1.0;
-  };
-  for (int attempt = 0; attempt < 50; ++attempt) {
-    MatrixXd F0(m, n);
-    VectorXd v(m);
-    for (Eigen::Index i = 0; i < m; ++i) {
-      v(i) = rnd();
-      for (Eigen::Index j = 0; j < n; ++j) F0(i, j) = attempt == 0 ? 0.0 : rnd();
-    }
-    const MatrixXd Af = An - Bn * F0;
-    const VectorXd b = Bn * v;
-    if (rank(ctrb(detail::normalised(Af), detail::normalised(b)), 1e-9) < n) continue;
-    const double an = detail::scale_of(Af), bn = detail::scale_of(b);
-    std::vector<std::complex<double>> pf;
-    for (const auto& p : ps) pf.push_back(p / an);
-    const Eigen::RowVectorXd k = (an / bn) * detail::acker_unit(Af / an, b / bn, pf);
-    return (a / b0) * (F0 + v * k);
-  }
-  detail::design_fail("place", "no cyclic feedback found (Heymann's reduction failed 50 times)");
-}
+/// K with eig(A - B K) = poles, by SLICOT's SB01BD (Varga's Schur method,
+/// the method of python-control's place_varga and MATLAB's place for
+/// repeated poles). As python-control's place, a pole may be repeated at
+/// most rank(B) times (use place_varga or acker for more). Solved on the
+/// exactly scaled problem A/a, B/b0, poles/a (a, b0 the powers of two
+/// nearest ||A||, ||B||), K = a K'/b0. Complex poles must come in conjugate
+/// pairs; an uncontrollable pair is an error naming the number of
+/// uncontrollable eigenvalues SB01BD found.
+MatrixXd place(const MatrixXd& A, const MatrixXd& B, const std::vector<std::complex<double>>& poles);
+
+/// python-control's place_varga: as place, but any multiplicity (a repeated
+/// pole gets a Jordan block). With alpha, only the eigenvalues of A with
+/// real part >= alpha are moved, to the first poles (continuous time, as
+/// SB01BD's ALPHA); the poles vector then may be shorter than n.
+MatrixXd place_varga(const MatrixXd& A, const MatrixXd& B, const std::vector<std::complex<double>>& poles,
+                     std::optional<double> alpha = std::nullopt);
 
 /// T of (6.6): [[I, 0], [K, I]] T~.
 inline MatrixXd sliding_transform(const MatrixXd& Ttilde, const MatrixXd& K) {
@@ -240,41 +220,55 @@ inline MatrixXd sliding_transform(const MatrixXd& Ttilde, const MatrixXd& K) {
   return L * Ttilde;
 }
 
-/// P with A^T P + P A = -Q (2.4)/(6.15): Bartels-Stewart on the complex
-/// Schur form of A^T = U S U^H: S Y + Y S^H = -U^H Q U, P = U Y U^H.
-/// Q must be symmetric (to 100 eps relative): a non-symmetric Q is an error,
-/// not silently symmetrised. Eigenvalue pairs with |lambda_i + conj lambda_j|
-/// below 1e-13 ||A|| make the equation singular: an error.
-inline MatrixXd lyap(const MatrixXd& A, const MatrixXd& Q) {
-  using C = std::complex<double>;
-  const Eigen::Index n = A.rows();
-  if (n == 0 || A.cols() != n) detail::design_fail("lyap", "A must be square and non-empty, not " + detail::dims(A.rows(), A.cols()));
-  if (Q.rows() != n || Q.cols() != n)
-    detail::design_fail("lyap", "Q must be " + detail::dims(n, n) + " like A, not " + detail::dims(Q.rows(), Q.cols()));
-  detail::require_finite("lyap", "A", A);
-  detail::require_finite("lyap", "Q", Q);
-  if ((Q - Q.transpose()).norm() > 100.0 * std::numeric_limits<double>::epsilon() * Q.norm())
-    detail::design_fail("lyap", "Q must be symmetric (||Q - Q^T|| / ||Q|| = " +
-                                    std::to_string((Q - Q.transpose()).norm() / Q.norm()) + ")");
-  const double scaleA = A.norm();
-  Eigen::ComplexSchur<MatrixXd> cs(A.transpose());
-  const Eigen::MatrixXcd U = cs.matrixU(), S = cs.matrixT();
-  const Eigen::MatrixXcd Cm = -(U.adjoint() * Q.cast<C>() * U);
-  Eigen::MatrixXcd Y = Eigen::MatrixXcd::Zero(n, n);
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    for (Eigen::Index j = n - 1; j >= 0; --j) {
-      C acc = Cm(i, j);
-      for (Eigen::Index k = i + 1; k < n; ++k) acc -= S(i, k) * Y(k, j);
-      for (Eigen::Index k = j + 1; k < n; ++k) acc -= Y(i, k) * std::conj(S(j, k));
-      const C d = S(i, i) + std::conj(S(j, j));
-      if (!(std::abs(d) > 1e-13 * scaleA))
-        detail::design_fail("lyap", "A has eigenvalues with lambda_i + conj(lambda_j) = 0 (relative to ||A||): "
-                                    "A^T P + P A = -Q is singular");
-      Y(i, j) = acc / d;
-    }
-  }
-  const MatrixXd P = (U * Y * U.adjoint()).real();
-  return 0.5 * (P + P.transpose());
-}
+/// What SB03MD reports with a Lyapunov solution.
+struct LyapSolution {
+  MatrixXd P;        ///< A^T P + P A = -Q
+  double sep = 0.0;  ///< estimate of sep(A^T, -A) = min ||A^T X + X A||_F / ||X||_F: small means ill-posed
+  double ferr = 0.0; ///< estimated bound on ||P - P_exact||_F / ||P||_F
+};
+
+/// P with A^T P + P A = -Q (2.4)/(6.15), by SLICOT's SB03MD (Bartels-Stewart
+/// on the real Schur form of A), with its separation estimate and forward
+/// error bound. Q must be symmetric (to 100 eps relative): a non-symmetric Q
+/// is an error, not silently symmetrised. When A and -A^T have common or
+/// numerically close eigenvalues (SB03MD's INFO = N+1) the equation is
+/// singular: an error.
+LyapSolution lyap_solve(const MatrixXd& A, const MatrixXd& Q);
+
+/// lyap_solve(A, Q).P.
+MatrixXd lyap(const MatrixXd& A, const MatrixXd& Q);
+
+/// What care returns (python-control's X, L, G), and SB02OD's reciprocal
+/// condition number of the linear system it solved for X.
+struct CareSolution {
+  MatrixXd X;                             ///< the stabilising (or anti-stabilising) solution
+  std::vector<std::complex<double>> L;    ///< eig(A - B G)
+  MatrixXd G;                             ///< R^{-1}(B^T X + S^T)
+  double rcond = 0.0;
+};
+
+/// X with A^T X + X A - (X B + S) R^{-1} (B^T X + S^T) + Q = 0 (continuous
+/// algebraic Riccati equation), by SLICOT's SB02OD (generalised Schur
+/// method on the extended pencil; R need not be well conditioned). R empty:
+/// identity; S empty: zero. Q symmetric, R symmetric positive definite.
+/// stabilizing = false gives the anti-stabilising solution (python-control).
+/// No stabilising solution ((A, B) not stabilisable, or (Q, A) with an
+/// unobservable mode on the imaginary axis) is an error.
+CareSolution care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R = MatrixXd(),
+                  const MatrixXd& S = MatrixXd(), bool stabilizing = true);
+
+/// What lqr returns (python-control's K, S, E).
+struct LqrSolution {
+  MatrixXd K;                           ///< u = -K x
+  MatrixXd S;                           ///< the Riccati solution
+  std::vector<std::complex<double>> E;  ///< eig(A - B K)
+};
+
+/// The continuous-time linear quadratic regulator: u = -K x minimises
+/// int_0^inf x'Q x + u'R u + 2 x'N u dt; K = R^{-1}(B^T S + N^T), S = care(A, B, Q, R, N).X.
+/// The natural design of the linear part of a sliding surface (optimal
+/// sliding surface: lqr on the reduced-order pair (A11, A12) of (6.6)).
+LqrSolution lqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                const MatrixXd& N = MatrixXd());
 
 }  // namespace smc::design
