@@ -68,11 +68,13 @@ target_compile_options(smc_design_linear PRIVATE ${SMC_WARNINGS})
 target_link_libraries(smc_design INTERFACE smc_design_linear)
 
 # ---- smc::sim: simulation engine and output files ----
-add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp src/sim/controller_tape.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # trajectory.mat (--format mat)
+add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp src/sim/output_mat.cpp src/sim/controller_tape.cpp)
 add_library(smc::sim ALIAS smc_sim)
 set_target_properties(smc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into libsmc_cases.so
 target_include_directories(smc_sim PUBLIC ${SMC_LAYER_ROOTS}/sim)
-target_link_libraries(smc_sim PUBLIC smc_design Boost::headers fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(smc_sim PUBLIC smc_design Boost::headers fmt::fmt nlohmann_json::nlohmann_json PRIVATE PkgConfig::MATIO)
 target_compile_options(smc_sim PRIVATE ${SMC_WARNINGS})
 
 # every header of a layer, compiled against that layer's target alone

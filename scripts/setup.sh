@@ -6,6 +6,7 @@ packages=(
   libeigen3-dev          # fixed-size linear algebra, AutoDiffScalar
   libboost-dev           # Boost.Odeint (Dormand-Prince), header-only
   libslicot-dev          # SLICOT: place (SB01BD), lyap (SB03MD), care/lqr (SB02OD)
+  libmatio-dev           # trajectory.mat (smc run --format mat)
   libyaml-cpp-dev        # scenario files
   libcli11-dev           # the smc command line
   nlohmann-json3-dev     # metrics.json
@@ -13,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev   # tests
   libbenchmark-dev       # benchmarks
   python3 python3-matplotlib python3-numpy   # figures, via /usr/bin/python3
+  python3-pytest python3-scipy   # tests of trajectory.mat (scipy.io.loadmat) and the figures
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M3 firmware (docs/firmware.md)
   qemu-system-arm        # runs the firmware on an emulated Cortex-M3 (lm3s6965evb)
   clang-14 libclang-rt-14-dev   # libFuzzer harness (preset fuzz)

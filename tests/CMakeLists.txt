@@ -40,6 +40,13 @@ add_test(NAME baremetal_cortex_m3
                  ${CMAKE_CURRENT_BINARY_DIR}/baremetal)
 set_tests_properties(baremetal_cortex_m3 PROPERTIES PASS_REGULAR_EXPRESSION "PASS: core")
 
+# trajectory.mat, figure formats and re-plotting, checked from Python
+# (Debian's python3-pytest and python3-scipy, with /usr/bin/python3)
+add_test(NAME python_outputs
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_outputs.py)
+set_tests_properties(python_outputs PROPERTIES
+                     ENVIRONMENT "SMC_BINARY=$<TARGET_FILE:smc>;SMC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+
 add_test(NAME decentralised_compile_fail
          COMMAND ${CMAKE_COMMAND} -E env CXX=${CMAKE_CXX_COMPILER}
                  bash ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/check.sh ${PROJECT_SOURCE_DIR}

@@ -38,6 +38,16 @@ int run_main(int argc, char** argv) {
   run->add_option("--out", ro.out_dir, "output folder (default out/CASE); see README for the rules");
   run->add_flag("--force", ro.force, "write into a non-empty folder smc did not create (replaces only smc's own file names)");
   run->add_flag("--no-figures", no_figures, "do not draw figures");
+  run->add_option("--format", ro.formats,
+                  "trajectory file formats, comma-separated: csv (trajectory.csv), mat (trajectory.mat for "
+                  "MATLAB/Octave: one variable per column, metrics as a struct)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"csv", "mat"}))
+      ->capture_default_str();
+  run->add_option("--figures", ro.figure_formats, "figure file formats, comma-separated: png, pdf, svg")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"png", "pdf", "svg"}))
+      ->capture_default_str();
   run->add_flag("--controller-tape", ro.controller_tape,
                 "write controller_tape.bin: what the sampled controller read and computed at every sample, for "
                 "replay on the firmware (docs/firmware.md; systems wmr-ch4-hw and wmr-ch5 in sampled mode)");

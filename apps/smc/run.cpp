@@ -104,56 +104,106 @@ std::string python() {
 
 enum class Figures { Drawn, Failed, Interrupted };
 
-/// Draw the figures of a staged run folder with matplotlib. The script and
-/// its log are temporary files in that folder, removed here. A signal kills
-/// the plotter and returns Interrupted.
-Figures draw_figures(const fs::path& dir) {
-  const fs::path script = dir / ".plot_case.py", log = dir / ".plot.log";
-  {
-    std::ofstream f(script);
-    f << cases::plot_script();
-  }
-  const std::string py = python(), s = script.string(), d = dir.string(), l = log.string();
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, l.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  char* args[] = {const_cast<char*>(py.c_str()), const_cast<char*>(s.c_str()), const_cast<char*>(d.c_str()), nullptr};
-  pid_t pid = 0;
-  const int rc_spawn = posix_spawn(&pid, py.c_str(), &fa, nullptr, args, environ);
-  posix_spawn_file_actions_destroy(&fa);
-  int status = 0;
-  bool killed = false;
-  if (rc_spawn == 0) {
-    while (true) {
-      const pid_t w = ::waitpid(pid, &status, WNOHANG);
-      if (w == pid) break;
-      if (w < 0 && errno != EINTR) break;
-      if (SignalGuard::raised() && !killed) {
-        ::kill(pid, SIGTERM);
-        killed = true;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+/// The figure script (tools/plot_case.py, embedded), one Python process per
+/// run, started before the simulation so that Python's and matplotlib's
+/// imports (about half a second) run beside it on the other core. It waits
+/// on its stdin for its arguments (one per line, then an empty line; EOF:
+/// exit) and then draws every figure, in every format. Its script, log and
+/// the trajectory it reads (.plot-data.npy: full doubles, no CSV parsing)
+/// are temporary files of the staged folder, removed here.
+class Plotter {
+ public:
+  explicit Plotter(const fs::path& dir)
+      : script_(dir / ".plot_case.py"), log_(dir / ".plot.log"), data_(dir / ".plot-data.npy"), dir_(dir) {
+    {
+      std::ofstream f(script_);
+      f << cases::plot_script();
+    }
+    int fds[2];
+    if (::pipe(fds) != 0) return;
+    ::fcntl(fds[1], F_SETFD, FD_CLOEXEC);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, fds[0], 0);
+    posix_spawn_file_actions_addclose(&fa, fds[0]);
+    posix_spawn_file_actions_addopen(&fa, 1, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    const std::string s = script_.string(), d = dir_.string();
+    char wait_flag[] = "--wait";
+    char* args[] = {const_cast<char*>(py_.c_str()), const_cast<char*>(s.c_str()), const_cast<char*>(d.c_str()),
+                    wait_flag, nullptr};
+    const int rc = posix_spawn(&pid_, py_.c_str(), &fa, nullptr, args, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    ::close(fds[0]);
+    if (rc == 0) {
+      wfd_ = fds[1];
+    } else {
+      ::close(fds[1]);
+      pid_ = 0;
     }
   }
-  std::string out;
-  {
-    std::ifstream in(log);
+  Plotter(const Plotter&) = delete;
+  Plotter& operator=(const Plotter&) = delete;
+  ~Plotter() {
+    if (wfd_ >= 0) ::close(wfd_);  // EOF: the script exits without drawing
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      int st = 0;
+      while (::waitpid(pid_, &st, 0) < 0 && errno == EINTR) {
+      }
+    }
+    std::error_code ec;
+    fs::remove(script_, ec);
+    fs::remove(log_, ec);
+    fs::remove(data_, ec);
+  }
+
+  /// Hand the script the trajectory and wait for it. A signal kills it and
+  /// returns Interrupted.
+  Figures draw(const sim::SimResult& r, const std::vector<std::string>& formats) {
+    if (pid_ <= 0) return fail(": cannot start it");
+    sim::write_trajectory_npy(data_, r);
+    std::string fmts;
+    for (const auto& x : formats) fmts += (fmts.empty() ? "" : ",") + x;
+    const std::string msg = "--data=" + data_.string() + "\n--formats=" + fmts + "\n\n";
+    struct sigaction ign {}, old {};
+    ign.sa_handler = SIG_IGN;
+    sigaction(SIGPIPE, &ign, &old);  // the script may have died: EPIPE, not death
+    const bool sent = ::write(wfd_, msg.data(), msg.size()) == static_cast<ssize_t>(msg.size());
+    sigaction(SIGPIPE, &old, nullptr);
+    ::close(wfd_);
+    wfd_ = -1;
+    int status = 0;
+    bool killed = false;
+    while (true) {
+      const pid_t w = ::waitpid(pid_, &status, WNOHANG);
+      if (w == pid_) break;
+      if (w < 0 && errno != EINTR) break;
+      if (SignalGuard::raised() && !killed) {
+        ::kill(pid_, SIGTERM);
+        killed = true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    pid_ = 0;
+    if (SignalGuard::raised()) return Figures::Interrupted;
+    if (!sent || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return fail("");
+    return Figures::Drawn;
+  }
+
+ private:
+  Figures fail(const char* why) {
+    std::ifstream in(log_);
     std::stringstream ss;
     ss << in.rdbuf();
-    out = ss.str();
-  }
-  std::error_code ec;
-  fs::remove(script, ec);
-  fs::remove(log, ec);
-  if (SignalGuard::raised()) return Figures::Interrupted;
-  if (rc_spawn != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::fprintf(stderr, "smc: warning: figures not drawn (%s%s):\n%s", py.c_str(),
-                 rc_spawn != 0 ? ": cannot start it" : "", out.c_str());
+    std::fprintf(stderr, "smc: warning: figures not drawn (%s%s):\n%s", py_.c_str(), why, ss.str().c_str());
     return Figures::Failed;
   }
-  return Figures::Drawn;
-}
+  std::string py_ = python();
+  fs::path script_, log_, data_, dir_;
+  pid_t pid_ = 0;
+  int wfd_ = -1;
+};
 
 /// A number for people: 4 significant digits, never "-0", "n/a" if not finite.
 std::string num(double v) {
@@ -341,6 +391,8 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
     return kIoError;
   }
   SignalGuard signals;
+  std::optional<Plotter> plotter;  // imports matplotlib while the case runs
+  if (opt.figures) plotter.emplace(staged->path());
   sc.limits.max_output_bytes = opt.max_output;
   sc.limits.max_state_bytes = opt.max_output;
   sc.limits.stop_requested = [] { return SignalGuard::raised(); };
@@ -362,19 +414,22 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
   const sim::SimResult& r = run.result;
   const bool interrupted = r.reason == sim::StopReason::Interrupted;
   bool figures_interrupted = false;
+  const auto wants = [&](const char* f) { return std::find(opt.formats.begin(), opt.formats.end(), f) != opt.formats.end(); };
+  std::string written;  // for the summary line
   try {
-    sim::write_trajectory_csv(staged->path() / "trajectory.csv", r);
+    if (wants("csv")) sim::write_trajectory_csv(staged->path() / "trajectory.csv", r), written += "trajectory.csv, ";
     if (opt.controller_tape) sim::write_controller_tape(staged->path() / "controller_tape.bin", *run.tape);
-    if (r.ok()) {
-      sim::write_json(staged->path() / "metrics.json", run.metrics);
-    } else {
-      nlohmann::json f = run.metrics;
-      f["failure"] = interrupted ? fmt::format("interrupted at t = {:.6f} s ({})", r.stop_time, SignalGuard::name())
-                                 : r.message;
-      sim::write_json(staged->path() / "failure.json", f);
-    }
+    nlohmann::json meta = run.metrics;
+    if (!r.ok())
+      meta["failure"] = interrupted ? fmt::format("interrupted at t = {:.6f} s ({})", r.stop_time, SignalGuard::name())
+                                    : r.message;
+    sim::write_json(staged->path() / (r.ok() ? "metrics.json" : "failure.json"), meta);
+    if (wants("mat")) sim::write_trajectory_mat(staged->path() / "trajectory.mat", r, meta), written += "trajectory.mat, ";
+    written += r.ok() ? "metrics.json" : "failure.json";
+    if (opt.controller_tape) written += ", controller_tape.bin";
     if (opt.figures && r.rows > 1 && !SignalGuard::raised())
-      figures_interrupted = draw_figures(staged->path()) == Figures::Interrupted;
+      figures_interrupted = plotter->draw(r, opt.figure_formats) == Figures::Interrupted;
+    plotter.reset();  // its temporary files go before the commit
     if (figures_interrupted) fs::remove_all(staged->path() / "figures");  // half-drawn
     staged->commit();
   } catch (const std::exception& e) {
@@ -393,8 +448,8 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
     std::printf("%s\n", summary(sc, r, run.metrics, total).c_str());
     return kFailed;
   }
-  std::printf("%s\n  wrote %s/{trajectory.csv, metrics.json%s}\n", summary(sc, r, run.metrics, total).c_str(),
-              out_dir.c_str(), opt.figures && !figures_interrupted ? ", figures/" : "");
+  std::printf("%s\n  wrote %s/{%s%s}\n", summary(sc, r, run.metrics, total).c_str(), out_dir.c_str(), written.c_str(),
+              opt.figures && !figures_interrupted ? ", figures/" : "");
   if (figures_interrupted || SignalGuard::raised()) {
     std::fprintf(stderr, "smc: interrupted (%s) while drawing figures: the run's files are in %s, figures/ is not\n",
                  SignalGuard::name(), out_dir.c_str());

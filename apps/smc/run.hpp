@@ -24,6 +24,8 @@ struct RunOptions {
   bool force = false;         // write into a folder smc did not create
   double max_output = 1e9;    // bytes (--max-output)
   bool controller_tape = false;  // write controller_tape.bin (--controller-tape)
+  std::vector<std::string> formats = {"csv"};         // --format: csv, mat
+  std::vector<std::string> figure_formats = {"png"};  // --figures: png, pdf, svg
 };
 
 int run_command(const std::string& case_or_file, const std::vector<std::string>& sets, const RunOptions& opt);

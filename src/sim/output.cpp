@@ -3,7 +3,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <bit>
 #include <cerrno>
+#include <cstdint>
 #include <cstdlib>
 
 #include <cstdio>
@@ -58,8 +60,8 @@ void write_marker(const fs::path& dir) {
 }  // namespace
 
 const std::vector<std::string>& run_file_names() {
-  static const std::vector<std::string> names = {"trajectory.csv", "metrics.json", "failure.json", "figures",
-                                                         "controller_tape.bin"};
+  static const std::vector<std::string> names = {"trajectory.csv", "trajectory.mat", "metrics.json",
+                                                 "failure.json",   "figures",        "controller_tape.bin"};
   return names;
 }
 
@@ -210,6 +212,37 @@ void write_trajectory_csv(const fs::path& file, const SimResult& r) {
     std::fwrite(buf.data(), 1, buf.size(), f);
   }
   if (std::fclose(f) != 0) throw OutputError("cannot write " + file.string());
+}
+
+// NumPy's .npy format, version 2.0 (numpy.lib.format), written here by hand:
+// it is a 12-byte preamble, a Python-literal header and the raw array, and
+// no Debian package offers a C++ writer for structured dtypes (xtensor's
+// writes plain arrays only). Little-endian doubles, one named field per
+// column, so np.load gives an array indexed by column name.
+void write_trajectory_npy(const fs::path& file, const SimResult& r) {
+  std::string descr = "[";
+  for (const auto& c : r.columns) {
+    std::string q;
+    for (char ch : c) q += (ch == '\\' || ch == '\'') ? std::string("\\") + ch : std::string(1, ch);
+    descr += "('" + q + "', '<f8'), ";
+  }
+  descr += "]";
+  std::string header = "{'descr': " + descr + ", 'fortran_order': False, 'shape': (" + std::to_string(r.rows) + ",), }";
+  const std::size_t preamble = 12;  // magic (6), version (2), header length (4)
+  header.append((64 - (preamble + header.size() + 1) % 64) % 64, ' ');
+  header += '\n';
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  if (!f) throw OutputError("cannot write " + file.string());
+  const unsigned char magic[8] = {0x93, 'N', 'U', 'M', 'P', 'Y', 2, 0};
+  const auto len = static_cast<std::uint32_t>(header.size());
+  const unsigned char len_le[4] = {static_cast<unsigned char>(len), static_cast<unsigned char>(len >> 8),
+                                   static_cast<unsigned char>(len >> 16), static_cast<unsigned char>(len >> 24)};
+  static_assert(std::endian::native == std::endian::little, "the .npy writer assumes a little-endian host");
+  bool ok = std::fwrite(magic, 1, 8, f) == 8 && std::fwrite(len_le, 1, 4, f) == 4 &&
+            std::fwrite(header.data(), 1, header.size(), f) == header.size() &&
+            std::fwrite(r.data.data(), sizeof(double), r.data.size(), f) == r.data.size();
+  ok = std::fclose(f) == 0 && ok;
+  if (!ok) throw OutputError("cannot write " + file.string());
 }
 
 void write_json(const fs::path& file, const nlohmann::json& j) {

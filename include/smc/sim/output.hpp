@@ -75,6 +75,22 @@ void write_report_file(const std::filesystem::path& file, const nlohmann::json& 
 /// Header row, then one row per grid point, 15 significant digits.
 void write_trajectory_csv(const std::filesystem::path& file, const SimResult& r);
 
+/// The trajectory as a NumPy .npy file (a structured array, one float64
+/// field per column, full precision): what the figure script reads.
+void write_trajectory_npy(const std::filesystem::path& file, const SimResult& r);
+
+/// trajectory.mat (MAT 5, compressed; libmatio): one column vector per
+/// column of r, named by mat_identifiers(r.columns); `columns`, a cell row
+/// of the original names; `metrics`, the metrics as a struct (keys made
+/// identifiers the same way). Written to a temporary file and renamed.
+/// Throws OutputError.
+void write_trajectory_mat(const std::filesystem::path& file, const SimResult& r, const nlohmann::json& metrics);
+
+/// MATLAB identifiers for names, in order: characters other than letters,
+/// digits and '_' become '_', a name not starting with a letter gets an
+/// "x" in front, at most 63 characters, and a clash gets "_2", "_3", ...
+std::vector<std::string> mat_identifiers(const std::vector<std::string>& names);
+
 /// Pretty-printed JSON.
 void write_json(const std::filesystem::path& file, const nlohmann::json& j);
 
