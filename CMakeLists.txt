@@ -17,6 +17,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+include(GNUInstallDirs)
 
 set(SMC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
 if(SMC_WERROR)
@@ -44,8 +45,10 @@ endforeach()
 function(smc_header_layer layer)  # smc_header_layer(model core): INTERFACE target smc_model on smc_core
   add_library(smc_${layer} INTERFACE)
   add_library(smc::${layer} ALIAS smc_${layer})
-  target_include_directories(smc_${layer} INTERFACE ${SMC_LAYER_ROOTS}/${layer})
+  target_include_directories(smc_${layer} INTERFACE $<BUILD_INTERFACE:${SMC_LAYER_ROOTS}/${layer}>
+                                                    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(smc_${layer} INTERFACE ${ARGN})
+  set_target_properties(smc_${layer} PROPERTIES EXPORT_NAME ${layer})
 endfunction()
 smc_header_layer(core Eigen3::Eigen)   # core/, model/, control/ build for bare metal:
 # No SIMD in Eigen, for the whole toolkit: the Cortex-M3 has none, and
@@ -60,10 +63,13 @@ smc_header_layer(design smc_control fmt::fmt)  # host-only (dynamic sizes, Desig
 # The SLICOT-backed linear design tools (place, lyap, care, lqr): Debian's
 # libslicot-dev (SLICOT 5.0; it links LAPACK, BLAS and libgfortran itself).
 find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
+add_library(SLICOT::slicot UNKNOWN IMPORTED)  # smcConfig.cmake defines it the same way
+set_target_properties(SLICOT::slicot PROPERTIES IMPORTED_LOCATION ${SLICOT_LIBRARY})
 add_library(smc_design_linear STATIC src/design/linear.cpp)
-set_target_properties(smc_design_linear PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(smc_design_linear PUBLIC ${SMC_LAYER_ROOTS}/design)
-target_link_libraries(smc_design_linear PUBLIC smc_control fmt::fmt PRIVATE ${SLICOT_LIBRARY})
+set_target_properties(smc_design_linear PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME design_linear)
+target_include_directories(smc_design_linear PUBLIC $<BUILD_INTERFACE:${SMC_LAYER_ROOTS}/design>
+                                                    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(smc_design_linear PUBLIC smc_control fmt::fmt PRIVATE SLICOT::slicot)
 target_compile_options(smc_design_linear PRIVATE ${SMC_WARNINGS})
 target_link_libraries(smc_design INTERFACE smc_design_linear)
 
@@ -72,8 +78,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # trajectory.mat (--format mat)
 add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp src/sim/output_mat.cpp src/sim/controller_tape.cpp)
 add_library(smc::sim ALIAS smc_sim)
-set_target_properties(smc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into libsmc_cases.so
-target_include_directories(smc_sim PUBLIC ${SMC_LAYER_ROOTS}/sim)
+set_target_properties(smc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME sim)  # PIC: linked into libsmc_cases.so
+target_include_directories(smc_sim PUBLIC $<BUILD_INTERFACE:${SMC_LAYER_ROOTS}/sim>
+                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(smc_sim PUBLIC smc_design Boost::headers fmt::fmt nlohmann_json::nlohmann_json PRIVATE PkgConfig::MATIO)
 target_compile_options(smc_sim PRIVATE ${SMC_WARNINGS})
 
@@ -138,6 +145,24 @@ add_custom_command(
 add_executable(smc apps/smc/main.cpp apps/smc/run.cpp apps/smc/export.cpp ${SMC_EMBEDDED_FW})
 target_link_libraries(smc PRIVATE smc_cases CLI11::CLI11)
 target_compile_options(smc PRIVATE ${SMC_WARNINGS})
+
+# ---- the CMake package: cmake --install BUILD --prefix P ----
+# P/include/smc/{core,model,control,design,sim}, the libraries, the smc tool
+# (with libsmc_cases.so beside it, found through its RPATH) and
+# P/lib/cmake/smc/smcConfig.cmake: find_package(smc) gives smc::core,
+# smc::model, smc::control, smc::design and smc::sim (examples/).
+set_target_properties(smc PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS smc_core smc_model smc_control smc_design smc_design_linear smc_sim EXPORT smcTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS smc smc_cases RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/smc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT smcTargets NAMESPACE smc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smc)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/smcConfig.cmake.in ${PROJECT_BINARY_DIR}/smcConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smc PATH_VARS CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/smcConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/smcConfig.cmake ${PROJECT_BINARY_DIR}/smcConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smc)
 
 if(SMC_BUILD_TESTS OR SMC_BUILD_FUZZ)
   enable_testing()

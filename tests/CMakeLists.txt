@@ -47,6 +47,13 @@ add_test(NAME python_outputs
 set_tests_properties(python_outputs PROPERTIES
                      ENVIRONMENT "SMC_BINARY=$<TARGET_FILE:smc>;SMC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
 
+# cmake --install into a fresh prefix, then examples/pendulum built against it
+add_test(NAME install_package_example
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install_check ${CMAKE_CXX_COMPILER} ${CMAKE_BUILD_TYPE}
+                 "${CMAKE_CXX_FLAGS}" "${CMAKE_EXE_LINKER_FLAGS}")
+set_tests_properties(install_package_example PROPERTIES PASS_REGULAR_EXPRESSION "PASS: installed package" TIMEOUT 900)
+
 add_test(NAME decentralised_compile_fail
          COMMAND ${CMAKE_COMMAND} -E env CXX=${CMAKE_CXX_COMPILER}
                  bash ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/check.sh ${PROJECT_SOURCE_DIR}
