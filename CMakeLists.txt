@@ -10,6 +10,8 @@ option(SMC_BUILD_TESTS "Build the tests" ON)
 option(SMC_BUILD_BENCH "Build the benchmarks" ON)
 option(SMC_BUILD_FUZZ "Build the libFuzzer harness (clang; preset fuzz)" OFF)
 option(SMC_WERROR "Treat warnings as errors" ON)
+option(SMC_BUILD_PYTHON "Build the Python module smc (pybind11) into build/<preset>/python" ON)
+set(SMC_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for (Debian's, with numpy)")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)            # Odeint, header-only
@@ -145,6 +147,23 @@ add_custom_command(
 add_executable(smc apps/smc/main.cpp apps/smc/run.cpp apps/smc/export.cpp ${SMC_EMBEDDED_FW})
 target_link_libraries(smc PRIVATE smc_cases CLI11::CLI11)
 target_compile_options(smc PRIVATE ${SMC_WARNINGS})
+
+# ---- the Python module: import smc (PYTHONPATH=build/<preset>/python) ----
+if(SMC_BUILD_PYTHON)
+  set(PYBIND11_FINDPYTHON ON)
+  set(Python_EXECUTABLE ${SMC_PYTHON_EXECUTABLE})
+  find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 REQUIRED CONFIG)
+  pybind11_add_module(smc_python MODULE python/smc_module.cpp)
+  set_target_properties(smc_python PROPERTIES OUTPUT_NAME smc LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+  target_link_libraries(smc_python PRIVATE smc_cases)
+  target_compile_options(smc_python PRIVATE ${SMC_WARNINGS})
+  # cmake --install --prefix /usr/local puts it where Debian's python3 looks
+  # (/usr/local/lib/python3.11/dist-packages), libsmc_cases.so two levels up
+  set(SMC_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages)
+  set_target_properties(smc_python PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
+  install(TARGETS smc_python LIBRARY DESTINATION ${SMC_PYTHON_INSTALL_DIR})
+endif()
 
 # ---- the CMake package: cmake --install BUILD --prefix P ----
 # P/include/smc/{core,model,control,design,sim}, the libraries, the smc tool

@@ -4,5 +4,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-bash scripts/build.sh default smc >/dev/null
+bash scripts/build.sh default smc smc_python >/dev/null  # the tool and the Python module
 exec ./build/default/smc run "$@"

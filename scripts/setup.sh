@@ -15,6 +15,7 @@ packages=(
   libbenchmark-dev       # benchmarks
   python3 python3-matplotlib python3-numpy   # figures, via /usr/bin/python3
   python3-pytest python3-scipy   # tests of trajectory.mat (scipy.io.loadmat) and the figures
+  pybind11-dev python3-dev       # the Python module smc
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M3 firmware (docs/firmware.md)
   qemu-system-arm        # runs the firmware on an emulated Cortex-M3 (lm3s6965evb)
   clang-14 libclang-rt-14-dev   # libFuzzer harness (preset fuzz)

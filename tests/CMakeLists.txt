@@ -54,6 +54,14 @@ add_test(NAME install_package_example
                  "${CMAKE_CXX_FLAGS}" "${CMAKE_EXE_LINKER_FLAGS}")
 set_tests_properties(install_package_example PROPERTIES PASS_REGULAR_EXPRESSION "PASS: installed package" TIMEOUT 900)
 
+# the Python module (pybind11), tested from Python with pytest
+if(SMC_BUILD_PYTHON)
+  add_test(NAME python_module
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
+  set_tests_properties(python_module PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SMC_BINARY=$<TARGET_FILE:smc>;SMC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+endif()
+
 add_test(NAME decentralised_compile_fail
          COMMAND ${CMAKE_COMMAND} -E env CXX=${CMAKE_CXX_COMPILER}
                  bash ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/check.sh ${PROJECT_SOURCE_DIR}

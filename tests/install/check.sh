@@ -23,4 +23,9 @@ fi
 cmake --build "$work/example" > "$work/build.log"
 "$work/example/pendulum" "$work/pendulum.csv"
 test "$(head -1 "$work/pendulum.csv")" = "t,theta,omega,s,u"
+# the installed Python module, where Debian's python3 looks under a prefix
+mod=$(ls "$work"/prefix/lib/python3*/dist-packages/smc.*.so 2>/dev/null || true)
+if [ -n "$mod" ]; then
+  PYTHONPATH=$(dirname "$mod") /usr/bin/python3 -c "import smc; assert smc.cases(); print('python module:', smc.__file__)"
+fi
 echo "PASS: installed package, out-of-tree example"

@@ -1,0 +1,203 @@
+// The Python module `smc` (pybind11, numpy arrays in and out): the cases
+// (run, verify, cases) and the linear design tools, with the C++ library's
+// own messages in its exceptions. Built by the normal build into
+// build/default/python/ (README: PYTHONPATH=build/default/python).
+#include <pybind11/complex.h>
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "registry.hpp"
+#include "smc/design/linear.hpp"
+#include "verify_report.hpp"
+
+namespace py = pybind11;
+using namespace smc;
+
+namespace {
+
+/// nlohmann::json -> Python objects (through Python's json module: exact
+/// for every value nlohmann writes, numbers included).
+py::object to_python(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+
+/// Python overrides -> "key=value" strings as `smc run --set` takes them.
+/// A keyword's "__" stands for the key's "." (sim__T=5 is sim.T=5).
+std::vector<std::string> override_strings(const py::object& overrides, const py::kwargs& kw) {
+  std::vector<std::string> sets;
+  auto value_text = [](const py::handle& v) -> std::string {
+    if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+    if (py::isinstance<py::float_>(v)) return py::repr(v).cast<std::string>();  // round-trips
+    return py::str(v).cast<std::string>();
+  };
+  if (!overrides.is_none()) {
+    if (!py::isinstance<py::dict>(overrides)) throw py::type_error("overrides must be a dict {key: value}");
+    for (auto [k, v] : overrides.cast<py::dict>()) sets.push_back(py::str(k).cast<std::string>() + "=" + value_text(v));
+  }
+  for (auto [k, v] : kw) {
+    std::string key = py::str(k).cast<std::string>();
+    for (std::size_t p; (p = key.find("__")) != std::string::npos;) key.replace(p, 2, ".");
+    sets.push_back(key + "=" + value_text(v));
+  }
+  return sets;
+}
+
+cases::Scenario load(const std::string& case_or_yaml, const std::vector<std::string>& sets) {
+  if (case_or_yaml.find('\n') != std::string::npos) return cases::load_text(case_or_yaml, "<yaml text>", sets);
+  return cases::load_case(case_or_yaml, sets);
+}
+
+/// What smc.run returns.
+struct Result {
+  std::string case_name, status, message;
+  bool ok = false;
+  std::vector<std::string> columns;
+  py::dict data;  // name -> 1-D float64 array
+  py::object metrics;
+  py::array_t<double> column(const std::string& name) const {
+    if (!data.contains(name)) throw py::key_error("no column '" + name + "' (columns: see .columns)");
+    return data[py::str(name)].cast<py::array_t<double>>();
+  }
+};
+
+Result run(const std::string& case_or_yaml, const py::object& overrides, double max_output_bytes,
+           const py::kwargs& kw) {
+  cases::Scenario sc = load(case_or_yaml, override_strings(overrides, kw));
+  sc.limits.max_output_bytes = max_output_bytes;
+  sc.limits.max_state_bytes = max_output_bytes;
+  // Ctrl-C in Python stops the run (kept so far), then raises KeyboardInterrupt
+  sc.limits.stop_requested = [] { return PyErr_CheckSignals() != 0; };
+  cases::CaseRun cr = cases::run_scenario(sc);
+  if (PyErr_Occurred()) throw py::error_already_set();
+  const sim::SimResult& r = cr.result;
+  Result out;
+  out.case_name = sc.case_name;
+  out.status = sim::to_string(r.reason);
+  out.message = r.message;
+  out.ok = r.ok();
+  out.columns = r.columns;
+  const std::size_t nc = r.columns.size();
+  for (std::size_t c = 0; c < nc; ++c) {
+    py::array_t<double> a(static_cast<py::ssize_t>(r.rows));
+    auto m = a.mutable_unchecked<1>();
+    for (std::size_t k = 0; k < r.rows; ++k) m(static_cast<py::ssize_t>(k)) = r.at(k, c);
+    out.data[py::str(r.columns[c])] = a;
+  }
+  out.metrics = to_python(cr.metrics);
+  return out;
+}
+
+py::object verify(const std::string& case_or_yaml, const py::object& overrides, const py::kwargs& kw) {
+  const cases::Scenario sc = load(case_or_yaml, override_strings(overrides, kw));
+  return to_python(cases::to_json(cases::verify_scenario(sc))["conditions"]);
+}
+
+std::vector<std::complex<double>> poles_of(const py::object& p) {
+  std::vector<std::complex<double>> out;
+  for (auto v : p) out.push_back(v.cast<std::complex<double>>());
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(smc, m) {
+  m.doc() = R"(smc: design, simulate and verify sliding mode controllers.
+
+    r = smc.run('wmr-ch5-lemniscate-uncertain', {'sim.T': 5})   # or sim__T=5
+    r.metrics['reaching_time'], r.t, r['sigma1']
+    smc.verify('cstr')            # the design's conditions, as smc verify reports them
+    K = smc.place(A, B, [-1, -2]) # SLICOT SB01BD; lyap, lqr, care, acker, ctrb, regular_form
+
+Errors: smc.InputError (a case or scenario file: names file, line and key)
+and smc.DesignError (a design function: names the violated condition),
+both ValueError, with the messages of the smc command.)";
+
+  static py::exception<cases::InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<design::DesignError> design_error(m, "DesignError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const cases::InputError& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const design::DesignError& e) {
+      PyErr_SetString(design_error.ptr(), e.what());
+    }
+  });
+
+  py::class_<Result>(m, "Result", "What smc.run returns: the trajectory's columns as numpy arrays and the metrics.")
+      .def_readonly("case", &Result::case_name, "the case's name")
+      .def_readonly("status", &Result::status, "completed, left the domain, ... (as in metrics.json)")
+      .def_readonly("message", &Result::message, "why the run stopped early (empty when completed)")
+      .def_readonly("ok", &Result::ok, "True when the run completed")
+      .def_readonly("columns", &Result::columns, "the column names, in trajectory.csv's order")
+      .def_readonly("metrics", &Result::metrics, "metrics.json as a dict")
+      .def_property_readonly("t", [](const Result& r) { return r.column("t"); }, "time, s")
+      .def("__getitem__", &Result::column, "a column by name, e.g. r['sigma1']")
+      .def("__contains__", [](const Result& r, const std::string& n) { return r.data.contains(n); })
+      .def("as_dict", [](const Result& r) { return r.data; }, "{column name: array}")
+      .def("__repr__", [](const Result& r) {
+        return "<smc.Result " + r.case_name + ": " + r.status + ", " + std::to_string(r.columns.size()) + " columns>";
+      });
+
+  m.def("cases", [] {
+    std::vector<py::dict> out;
+    for (const auto& c : cases::builtin_cases()) {
+      const cases::Scenario sc = cases::load_case(c.name, {});
+      py::dict d;
+      d["name"] = c.name;
+      d["title"] = sc.title;
+      d["thesis"] = sc.thesis;
+      d["system"] = sc.system;
+      out.push_back(d);
+    }
+    return out;
+  }, "The built-in cases, in the thesis's order: [{'name', 'title', 'thesis', 'system'}].");
+
+  m.def("run", &run, py::arg("case_or_yaml"), py::arg("overrides") = py::none(), py::kw_only(),
+        py::arg("max_output_bytes") = 1e9,
+        R"(Run a case (a name from smc.cases(), a scenario FILE.yaml, or YAML text) with
+overrides as a dict {'sim.T': 5} or keywords (sim__T=5: '__' for '.').
+Returns a Result: .t, r['column'] (numpy arrays), .columns, .metrics (dict), .status, .ok.
+A run that fails (leaves the domain, ...) returns ok = False with the trajectory up to the failure.
+Raises smc.InputError for bad input, with the message of `smc run`.)");
+  m.def("verify", &verify, py::arg("case_or_yaml"), py::arg("overrides") = py::none(),
+        R"(Check a case's design conditions over its domain, as `smc verify` does.
+Returns the condition records: [{'id', 'equation', 'statement', 'verdict', 'margin', 'worst_point', ...}].)");
+
+  m.def("ctrb", &design::ctrb, py::arg("A"), py::arg("B"), "[B, AB, ..., A^(n-1) B].");
+  m.def("regular_form", &design::regular_form, py::arg("B"), "T~ with T~ B = [0; B2], B2 nonsingular (3.33), (6.5).");
+  m.def("place", [](const design::MatrixXd& A, const design::MatrixXd& B, const py::object& p) {
+    return design::place(A, B, poles_of(p));
+  }, py::arg("A"), py::arg("B"), py::arg("poles"),
+        "K with eig(A - B K) = poles, each at most rank(B) times (python-control's place; SLICOT SB01BD).");
+  m.def("place_varga", [](const design::MatrixXd& A, const design::MatrixXd& B, const py::object& p,
+                          std::optional<double> alpha) { return design::place_varga(A, B, poles_of(p), alpha); },
+        py::arg("A"), py::arg("B"), py::arg("poles"), py::arg("alpha") = py::none(),
+        "As place, any multiplicity; with alpha only eigenvalues with Re >= alpha move (SB01BD).");
+  m.def("acker", [](const design::MatrixXd& A, const design::VectorXd& b, const py::object& p) {
+    return design::acker(A, b, poles_of(p));
+  }, py::arg("A"), py::arg("b"), py::arg("poles"), "Single-input pole placement by Ackermann's formula.");
+  m.def("lyap", &design::lyap, py::arg("A"), py::arg("Q"),
+        "P with A^T P + P A = -Q (the thesis's (2.4); python-control's lyap(A, Q) solves A X + X A^T + Q = 0: "
+        "pass A.T to compare). SLICOT SB03MD.");
+  m.def("lyap_solve", [](const design::MatrixXd& A, const design::MatrixXd& Q) {
+    const auto s = design::lyap_solve(A, Q);
+    return py::make_tuple(s.P, s.sep, s.ferr);
+  }, py::arg("A"), py::arg("Q"), "(P, sep, ferr): lyap with SB03MD's separation estimate and forward error bound.");
+  m.def("care", [](const design::MatrixXd& A, const design::MatrixXd& B, const design::MatrixXd& Q,
+                   const std::optional<design::MatrixXd>& R, const std::optional<design::MatrixXd>& S, bool stabilizing) {
+    const auto c = design::care(A, B, Q, R.value_or(design::MatrixXd()), S.value_or(design::MatrixXd()), stabilizing);
+    return py::make_tuple(c.X, c.L, c.G);
+  }, py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R") = py::none(), py::arg("S") = py::none(),
+        py::arg("stabilizing") = true,
+        "(X, L, G) of A^T X + X A - (X B + S) R^-1 (B^T X + S^T) + Q = 0 (python-control's care; SLICOT SB02OD).");
+  m.def("lqr", [](const design::MatrixXd& A, const design::MatrixXd& B, const design::MatrixXd& Q,
+                  const design::MatrixXd& R, const std::optional<design::MatrixXd>& N) {
+    const auto s = design::lqr(A, B, Q, R, N.value_or(design::MatrixXd()));
+    return py::make_tuple(s.K, s.S, s.E);
+  }, py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"), py::arg("N") = py::none(),
+        "(K, S, E): u = -K x minimising the integral of x'Qx + u'Ru + 2x'Nu (python-control's lqr).");
+}
