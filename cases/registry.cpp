@@ -231,6 +231,15 @@ sim::SimConfig sim_config(const Scenario& sc) {
   return c;
 }
 
+void require_tape_fits(const Scenario& sc, const sim::SimConfig& cfg, std::size_t columns, std::size_t width) {
+  const sim::RunPlan plan = sim::plan_run(cfg, columns);
+  const double tape = plan.samples * static_cast<double>(width) * sizeof(double);
+  if (cfg.max_output_bytes > 0.0 && !(plan.csv_bytes + tape <= cfg.max_output_bytes))
+    throw InputError(fmt::format("{}: --controller-tape: the tape would be {:.4g} samples x {} values = {:.3g} bytes, "
+                                 "with {:.3g} bytes of trajectory.csv; the output limit is {:.3g} bytes (--max-output)",
+                                 sc.case_name, plan.samples, width, tape, plan.csv_bytes, cfg.max_output_bytes));
+}
+
 design::SamplingOptions sampling_options(const Scenario& sc) {
   design::SamplingOptions o;
   const double e = std::clamp(sc.limits.verify_effort, 1e-4, 1.0);

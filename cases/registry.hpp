@@ -123,6 +123,10 @@ VerifyReport verify_scenario(const Scenario& sc);
 /// InputError when a count derived from them (output rows, samples, rk4
 /// steps) is not representable or above the limits.
 sim::SimConfig sim_config(const Scenario& sc);
+/// A controller tape of `width` values a sample, recorded in memory and
+/// written beside trajectory.csv: both together must fit the output limit
+/// (--max-output); InputError naming the sizes otherwise.
+void require_tape_fits(const Scenario& sc, const sim::SimConfig& cfg, std::size_t columns, std::size_t width);
 /// Sampling options of `smc verify` with the scenario's limits applied.
 design::SamplingOptions sampling_options(const Scenario& sc);
 /// Switching-law choice names.

@@ -54,6 +54,7 @@ struct ScenarioValue {
 struct RunLimits {
   double max_output_bytes = 1e9;          // --max-output: trajectory.csv estimate, state memory
   std::function<bool()> stop_requested;   // SIGINT/SIGTERM in `smc run`
+  bool controller_tape = false;           // record the sampled law's tape (`smc run --controller-tape`)
   long max_steps = 100'000'000;           // solver steps of one run
   long max_verify_samples = 10'000'000;   // quasi-random samples of one condition
   double max_state_bytes = 1e9;           // a system's state and workspace (platoon: --vehicles)

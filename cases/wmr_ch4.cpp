@@ -258,7 +258,10 @@ SystemDef wmr_ch4_hw_system() {
                                          : SetpointLimitKind::None;
     c.fw.limit.limit = P.w_max;
     c.float_precision = P.precision == "float";
-    c.tape = WmrCh4Firmware::make_tape();
+    if (sc.limits.controller_tape) {  // only when asked for: it holds every sample in memory
+      c.tape = WmrCh4Firmware::make_tape();
+      require_tape_fits(sc, cfg, loop.columns().size(), c.tape->width());
+    }
     WmrCh4HardwareLoop::State x0{};
     initial_pose(P, x0);  // motors at rest: x0[6] = x0[7] = 0
     require_start_in_domain(sc, c, x0);

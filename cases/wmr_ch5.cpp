@@ -119,7 +119,11 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
                                  "runs at samples; in continuous mode the solver evaluates it on AD scalars too)",
                                  sc.values.at("controller.precision").where));
   law.float_precision = P.precision == "float";
-  if (loop.sampled) law.tape = WmrCh5Law<Curve>::make_tape();
+  law.sampled = loop.sampled;
+  if (loop.sampled && sc.limits.controller_tape) {  // only when asked for: it holds every sample in memory
+    law.tape = WmrCh5Law<Curve>::make_tape();
+    require_tape_fits(sc, cfg, loop.columns().size(), law.tape->width());
+  }
   plant.unc.enabled = P.uncertain;
   plant.unc.a1 = P.psi1_gain;
   plant.unc.a2 = P.psi21_gain;

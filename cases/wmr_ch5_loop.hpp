@@ -115,6 +115,7 @@ template <class Curve>
 struct WmrCh5Law : sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coordinates> {  // (5.27)
   using Base = sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coordinates>;
   bool float_precision = false;
+  bool sampled = false;  // sampled mode: the law runs as the firmware computes it, taped or not
   std::shared_ptr<sim::ControllerTape> tape;
 
   static std::shared_ptr<sim::ControllerTape> make_tape() {
@@ -128,7 +129,7 @@ struct WmrCh5Law : sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coo
   template <class S>
   sim::LoopStatus control(double t, const S* s, S* u) const {
     if constexpr (std::is_same_v<S, double>) {
-      if (float_precision || tape) return sample(t, s, u);
+      if (float_precision || sampled) return sample(t, s, u);
     }
     return Base::control(t, s, u);
   }

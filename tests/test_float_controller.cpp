@@ -18,7 +18,12 @@ using namespace smc::cases;
 
 namespace {
 
-CaseRun run(const std::string& c, std::vector<std::string> sets) { return run_scenario(load_case(c, sets)); }
+/// A run that records the controller tape (smc run --controller-tape).
+CaseRun run(const std::string& c, std::vector<std::string> sets, bool tape = true) {
+  Scenario sc = load_case(c, sets);
+  sc.limits.controller_tape = tape;
+  return run_scenario(sc);
+}
 
 struct Pair {
   CaseRun d, f;
@@ -99,4 +104,32 @@ TEST(FloatController, FloatNeedsSampledModeForCh5) {
     EXPECT_NE(std::string(e.what()).find("controller.precision = float needs sim.mode = sampled"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(FloatController, TheTapeIsRecordedOnlyWhenAskedForAndChangesNothing) {
+  for (const char* c : {"wmr-ch4-circle-hw", "wmr-ch5-lemniscate-uncertain"}) {
+    const CaseRun with = run(c, {"sim.T=1", "sim.mode=sampled"}, true);
+    const CaseRun without = run(c, {"sim.T=1", "sim.mode=sampled"}, false);
+    ASSERT_TRUE(with.tape) << c;
+    EXPECT_FALSE(without.tape) << c;
+    EXPECT_EQ(with.result.data, without.result.data) << c;  // bit for bit
+  }
+}
+
+TEST(FloatController, TheTapeCountsAgainstTheOutputLimit) {
+  Scenario sc = load_case("wmr-ch4-circle-hw", {"sim.T=10"});
+  const sim::SimConfig cfg = sim_config(sc);
+  const double csv = sim::plan_run(cfg, 22).csv_bytes;  // its 22 columns: the limit below lets the CSV through
+  sc.limits.max_output_bytes = csv * 1.0001;
+  sc.limits.controller_tape = true;
+  try {
+    run_scenario(sc);
+    FAIL() << "the tape should not fit";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--controller-tape: the tape would be 1001 samples x 19 values"),
+              std::string::npos)
+        << e.what();
+  }
+  sc.limits.controller_tape = false;
+  EXPECT_TRUE(run_scenario(sc).result.ok());
 }

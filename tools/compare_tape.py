@@ -63,11 +63,10 @@ def main():
     for i, (t, f) in enumerate(zip(tape, fw)):
         for k, o in enumerate(outs):
             h, v = t[n_in + k], f[k]
+            err = abs(h - v)
             if a.exact:
                 bad = struct.pack("<d", h) != struct.pack("<d", v)
-                err = abs(h - v) if not bad else abs(h - v)
             else:
-                err = abs(h - v)
                 bad = not (err <= a.atol + a.rtol * abs(h))
             if err > worst[o][0]: worst[o] = (err, i)
             if bad:

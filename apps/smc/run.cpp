@@ -396,6 +396,7 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
   sc.limits.max_output_bytes = opt.max_output;
   sc.limits.max_state_bytes = opt.max_output;
   sc.limits.stop_requested = [] { return SignalGuard::raised(); };
+  sc.limits.controller_tape = opt.controller_tape;
   cases::CaseRun run;
   try {
     ProgressLine progress(sc.case_name, sc.number("sim.T"));
