@@ -310,6 +310,20 @@ VerifyReport verify(const Scenario& sc) {
 SystemDef cart_pole_system() {
   SystemDef d;
   d.name = "cart-pole";
+  d.columns = {
+      {"t", "s", "time"},
+      {"p", "m", "cart position p"},
+      {"theta", "rad", "pendulum angle theta, 0 upright"},
+      {"w", "m/s", "w = l theta' + cos(theta) v, the third state"},
+      {"v", "m/s", "cart velocity v = p'"},
+      {"theta_dot", "rad/s", "pendulum rate theta' = (w - cos(theta) v)/l"},
+      {"u", "m/s^2", "acceleration command u of the SMC (5.27)"},
+      {"sigma", "m/s", "sliding function sigma = v + K (p, theta, w) (5.9); K's entries carry 1/s, m/(s rad), 1"},
+      {"Phi", "m/s^2", "matched uncertainty Phi: the drive's acceleration error"},
+      {"Psi_w", "rad/s^2", "mismatched uncertainty Psi_w: disturbance torque per unit inertia"},
+      {"mu", "m/s^2", "bound mu on |Phi| (5.3)"},
+      {"delta", "m/s^2", "bound delta on ||Psi|| = l |Psi_w| (5.2)"},
+  };
   d.params = schema_of<CartPoleParams>();
   d.error_columns = {"p", "theta", "w", "v"};  // final_state_norm
   d.run = run;

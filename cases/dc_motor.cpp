@@ -177,6 +177,14 @@ VerifyReport verify_motor(const Scenario& sc) {
 SystemDef dc_motor_system() {
   SystemDef d;
   d.name = "dc-motor-ch5";
+  d.columns = {
+      {"t", "s", "time"},
+      {"w_m", "rad/s", "motor speed w_m of (5.62) (the printed K_e is in V s/rad)"},
+      {"i_m", "A", "armature current i_m of (5.62)"},
+      {"u_v", "V", "armature voltage u_v from the PI (5.63)"},
+      {"w_set", "rad/s", "speed set-point"},
+      {"error", "rad/s", "set-point minus speed, w_set - w_m"},
+  };
   d.modes = {"sampled"};  // the PI speed loop is discrete
   d.error_columns = {"error"};  // final_state_norm
   d.params = schema_of<MotorParams>();

@@ -484,6 +484,16 @@ VerifyReport verify(const Scenario& sc) {
 SystemDef grf_interconnected_system() {
   SystemDef d;
   d.name = "grf-interconnected";
+  d.columns = {
+      {"t", "s", "time (the thesis gives no unit)"},
+      {"X{i}1", "1", "state X_{i}1 of subsystem {i} (7.40)-(7.45)"},
+      {"X{i}2", "1", "state X_{i}2 of subsystem {i} (7.40)-(7.45)"},
+      {"X{i}3", "1", "state X_{i}3 of subsystem {i} (7.40)-(7.45)"},
+      {"U{i}1", "1", "first input of subsystem {i}, control (7.31)"},
+      {"U{i}2", "1", "second input of subsystem {i}, control (7.31)"},
+      {"sigma{i}1", "1", "first entry of the sliding function sigma_{i} of subsystem {i}, sigma_{i} = X_{i}^b + phi_{i}(X_{i}^a) (7.6)"},
+      {"sigma{i}2", "1", "second entry of the sliding function sigma_{i} of subsystem {i}, sigma_{i} = X_{i}^b + phi_{i}(X_{i}^a) (7.6)"},
+  };
   d.params = schema_of<Ch7Params>();
   d.error_columns = {"X11", "X12", "X13", "X21", "X22", "X23", "X31", "X32", "X33"};  // final_state_norm
   d.run = run;

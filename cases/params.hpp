@@ -104,6 +104,13 @@ P read_params(const Scenario& sc) {
 struct SimParams {
   std::string mode = "continuous", solver = "dopri5";
   double T = 10.0, Ts = 0.01, output_dt = 0.001, rtol = 1e-9, atol = 1e-12, h = 1e-4;
+  /// The unit of the case's time (the CSTR's model is in hours).
+  const char* time_unit = "s";
+  static SimParams in_hours() {
+    SimParams p;
+    p.time_unit = "h";
+    return p;
+  }
 
   template <class V>
   void visit(V& v) {
@@ -111,13 +118,13 @@ struct SimParams {
     v.choice("sim.mode", mode, {"continuous", "sampled"}, "continuous | sampled (zero-order hold at sim.Ts)", D);
     v.choice("sim.solver", solver, {"dopri5", "rk4", "rosenbrock4"},
              "dopri5 (adaptive, rtol/atol) | rk4 (fixed step sim.h) | rosenbrock4 (stiff, autodiff Jacobian)", D);
-    v.number("sim.T", T, "s", "final time", positive("the run needs T > 0"), D);
-    v.number("sim.Ts", Ts, "s", "sampling period of the controller", positive("a sampling period Ts > 0"), D);
-    v.number("sim.output_dt", output_dt, "s", "output grid spacing", positive("the output grid needs a spacing > 0"),
+    v.number("sim.T", T, time_unit, "final time", positive("the run needs T > 0"), D);
+    v.number("sim.Ts", Ts, time_unit, "sampling period of the controller", positive("a sampling period Ts > 0"), D);
+    v.number("sim.output_dt", output_dt, time_unit, "output grid spacing", positive("the output grid needs a spacing > 0"),
              D);
     v.number("sim.rtol", rtol, "1", "relative tolerance of dopri5", positive("tolerance"), D);
     v.number("sim.atol", atol, "1", "absolute tolerance of dopri5", positive("tolerance"), D);
-    v.number("sim.h", h, "s", "fixed step of rk4; first trial step of dopri5", positive("a step h > 0"), D);
+    v.number("sim.h", h, time_unit, "fixed step of rk4; first trial step of dopri5", positive("a step h > 0"), D);
   }
 };
 

@@ -227,6 +227,22 @@ PlatoonLoop::State platoon_initial_state(const PlatoonLoop& L) { return initial_
 SystemDef platoon_system() {
   SystemDef d;
   d.name = "ahs-platoon";
+  d.columns = {
+      {"t", "s", "time"},
+      {"x{i}1", "m", "spacing error of vehicle {i}: gap minus the safe distance (6.61), (6.62)"},
+      {"x{i}2", "m/s", "speed error of vehicle {i}, v_{i} - v0 (6.63)"},
+      {"x{i}3", "kN", "force error of vehicle {i}, (f_{i} - A_p v0^2 - d)/1000 (6.64)"},
+      {"gap{i}", "m", "gap xi_{i} from vehicle {i} to the vehicle ahead (3.95)"},
+      {"v{i}", "m/s", "speed v_{i} of vehicle {i} (3.96)"},
+      {"f{i}", "N", "engine force f_{i} of vehicle {i} (3.97)"},
+      {"u{i}", "N", "engine command u_{i} = 220 + (6.28) of vehicle {i}"},
+      {"sigma{i}", "mixed", "sliding function sigma_{i} = z_{i}3 = k1 x_{i}1 + k2 x_{i}2 + x_{i}3, the last row of T_{i} (6.6) (the thesis: k = 13, 20.79), (6.13)"},
+      {"safe{i}", "m", "safe distance xi_d0 + beta v_{i} of vehicle {i} (6.61)"},
+      {"x_norm", "mixed", "||x|| over all vehicles' x_{i} (m, m/s, kN together)"},
+      {"max_abs_sigma", "mixed", "max over vehicles of |sigma_{i}|"},
+      {"min_spacing_margin", "m", "min over vehicles of gap minus safe distance (6.61)"},
+      {"max_abs_u", "N", "max over vehicles of |u_{i}|"},
+  };
   d.params = schema_of<PlatoonParams>();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);

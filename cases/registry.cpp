@@ -176,6 +176,7 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
     }
     m["figures"] = figs;
   }
+  m["columns"] = column_table(d->columns, run.result.columns);
   run.metrics = std::move(m);
   return run;
 }
@@ -252,6 +253,49 @@ design::SamplingOptions sampling_options(const Scenario& sc) {
 
 std::vector<std::string> switching_choices() {
   return {"sign", "unit-vector", "boundary-layer", "boundary-layer-elementwise", "saturation"};
+}
+
+namespace {
+// "{i}" matches a run of digits; the rest literally. Written by hand rather
+// than with std::regex: the names are short, a platoon of 1000 vehicles has
+// 9000 columns, and the one wildcard needs no escaping of the rest.
+bool match_from(const std::string& pat, std::size_t p, const std::string& name, std::size_t n, std::string& first) {
+  static const std::string wild = "{i}";
+  if (p == pat.size()) return n == name.size();
+  if (pat.compare(p, wild.size(), wild) != 0)
+    return n < name.size() && pat[p] == name[n] && match_from(pat, p + 1, name, n + 1, first);
+  std::size_t end = n;
+  while (end < name.size() && name[end] >= '0' && name[end] <= '9') ++end;
+  for (std::size_t e = end; e > n; --e) {  // the longest run first, then shorter ones
+    std::string inner = first;
+    if (match_from(pat, p + wild.size(), name, e, inner)) {
+      if (first.empty()) first = name.substr(n, e - n);
+      return true;
+    }
+  }
+  return false;
+}
+}  // namespace
+
+std::optional<ColumnDoc> find_column_doc(const std::vector<ColumnDoc>& docs, const std::string& column) {
+  for (const auto& d : docs) {
+    std::string i;
+    if (!match_from(d.name, 0, column, 0, i)) continue;
+    ColumnDoc out{column, d.unit, d.meaning};
+    for (std::size_t at; (at = out.meaning.find("{i}")) != std::string::npos;) out.meaning.replace(at, 3, i);
+    return out;
+  }
+  return std::nullopt;
+}
+
+nlohmann::json column_table(const std::vector<ColumnDoc>& docs, const std::vector<std::string>& columns) {
+  nlohmann::json table = nlohmann::json::array();
+  for (const auto& c : columns) {
+    const auto d = find_column_doc(docs, c);
+    table.push_back(d ? nlohmann::json{{"name", c}, {"unit", d->unit}, {"meaning", d->meaning}}
+                      : nlohmann::json{{"name", c}, {"unit", nullptr}, {"meaning", nullptr}});
+  }
+  return table;
 }
 
 double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols) {

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,19 @@ struct FigureSpec {
   std::vector<FigurePanel> panels;
 };
 
+/// A column of trajectory.csv: its unit and meaning, listed in metrics.json
+/// ("columns") for the user who reads the file in MATLAB, Python or a
+/// spreadsheet. As in figures, "{i}" in `name` stands for a subsystem's
+/// number (x{i}1: x11, x21, ..., x101) and is replaced by it in `meaning`.
+/// `unit` is SI-style text ("m/s", "kJ/h"); "1" is dimensionless; "mixed"
+/// marks a combination of quantities of different units (a sliding
+/// function built from states in m and rad, say), which `meaning` spells out.
+struct ColumnDoc {
+  std::string name;
+  std::string unit;
+  std::string meaning;
+};
+
 struct SystemDef {
   std::string name;
   std::vector<ParamSpec> params;
@@ -75,6 +89,9 @@ struct SystemDef {
   /// Columns whose final values make final_state_norm (the case's error
   /// state); empty when the case reports final_state_norm itself.
   std::vector<std::string> error_columns;
+  /// Every column the system writes, documented (a test checks that every
+  /// column of every built-in case matches one entry).
+  std::vector<ColumnDoc> columns;
   std::function<CaseRun(const Scenario&, const Progress&)> run;
   /// Figures drawn by the generic plotter (tools/plot_case.py, which has no
   /// per-case code): fixed, or, when `figures_for` is set, chosen by the
@@ -142,6 +159,14 @@ void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r);
 void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols);
 /// Largest absolute value over the given columns.
 double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols);
+
+/// The "columns" of metrics.json: {name, unit, meaning} per column of the run,
+/// in its order, from the system's ColumnDoc entries (the first that matches);
+/// a column no entry matches gets unit and meaning null.
+nlohmann::json column_table(const std::vector<ColumnDoc>& docs, const std::vector<std::string>& columns);
+/// The ColumnDoc entry a column matches ("{i}" matching one or more digits),
+/// with "{i}" in its meaning replaced; nullopt when none matches.
+std::optional<ColumnDoc> find_column_doc(const std::vector<ColumnDoc>& docs, const std::string& column);
 
 /// Self-registration: a system's .cpp file says
 ///   SMC_REGISTER_SYSTEM(my_system);   // SystemDef my_system();

@@ -625,6 +625,20 @@ VerifyReport verify(const Scenario& sc) {
 SystemDef vehicle_following_system() {
   SystemDef d;
   d.name = "vehicle-following";
+  d.columns = {
+      {"t", "s", "time"},
+      {"x{i}1", "m", "lateral error q^e_x of vehicle {i} (8.44), (8.49)"},
+      {"x{i}2", "m", "spacing error q^e_y - t_s v0 of vehicle {i} (8.45), (8.49)"},
+      {"x{i}3", "rad", "heading error q^e_theta of vehicle {i} (8.49)"},
+      {"x{i}4", "m/s", "speed error v_{i} - v0 of vehicle {i} (8.49)"},
+      {"x{i}5", "rad", "steering angle of vehicle {i} (8.49)"},
+      {"F{i}", "N", "traction force F_{i}, first input of vehicle {i} (8.33)"},
+      {"omega{i}", "rad/s", "steering rate omega_{i}, second input of vehicle {i} (8.33)"},
+      {"sigma{i}1", "m/s", "first entry of sigma_{i} = x_{i}^b + phi_{i}(x_{i}^a) (8.17), (8.54): the speed part"},
+      {"sigma{i}2", "rad", "second entry of sigma_{i} (8.17), (8.54): the steering part"},
+      {"x_norm", "mixed", "||x|| over all vehicles' states (m, rad, m/s together)"},
+      {"min_spacing_margin", "m", "min over vehicles of x_{i}2 - t_s x_{i}4, the spacing beyond the headway (8.48)"},
+  };
   d.params = schema_of<Ch8Params>();
   d.run = run;
   d.verify = verify;

@@ -200,11 +200,47 @@ std::vector<FigureSpec> ch4_figures(bool hardware) {
   };
 }
 
+/// trajectory.csv's columns (ColumnDoc): the kinematic loop's, and the
+/// hardware loop's wheels and motors besides.
+std::vector<ColumnDoc> ch4_columns(bool hardware) {
+  std::vector<ColumnDoc> c = {
+      {"t", "s", "time"},
+      {"qx", "m", "robot position x of (4.2)"},
+      {"qy", "m", "robot position y of (4.2)"},
+      {"theta", "rad", "robot heading of (4.2)"},
+      {"qrx", "m", "reference position x (4.4)"},
+      {"qry", "m", "reference position y (4.4)"},
+      {"thetar", "rad", "reference heading (4.4)"},
+      {"xe", "m", "tracking error x_e in the robot's frame (4.5)"},
+      {"ye", "m", "tracking error y_e in the robot's frame (4.5)"},
+      {"thetae", "rad", "heading error theta_e (4.5)"},
+      {"v", "m/s", "linear velocity commanded by the SMC (4.14)"},
+      {"omega", "rad/s", "angular velocity commanded by the SMC (4.14)"},
+      {"sigma1", "rad", "sigma1 = c1 theta_e + atan(y_e) (4.9) (- atan(y_e) for v_r < 0, (4.18))"},
+      {"sigma2", "m", "sigma2 = x_e (4.9)"},
+  };
+  if (hardware) {
+    const std::vector<ColumnDoc> hw = {
+        {"wR", "rev/s", "right motor speed w_m of (4.19) (errata: rev/s)"},
+        {"wL", "rev/s", "left motor speed w_m of (4.19)"},
+        {"uR", "V", "right motor voltage from the PI (4.20)"},
+        {"uL", "V", "left motor voltage from the PI (4.20)"},
+        {"v_actual", "m/s", "linear velocity of the robot from its wheels (4.3)"},
+        {"omega_actual", "rad/s", "angular velocity of the robot from its wheels (4.3)"},
+        {"wR_set", "rev/s", "right wheel set-point, inverse (4.3) of (v, omega) after the set-point limit"},
+        {"wL_set", "rev/s", "left wheel set-point, inverse (4.3) of (v, omega) after the set-point limit"},
+    };
+    c.insert(c.end(), hw.begin(), hw.end());
+  }
+  return c;
+}
+
 }  // namespace
 
 SystemDef wmr_ch4_system() {
   SystemDef d;
   d.name = "wmr-ch4";
+  d.columns = ch4_columns(false);
   d.error_columns = {"xe", "ye", "thetae"};  // final_state_norm
   d.params = schema_of<WmrCh4Params>();
   d.run = [](const Scenario& sc, const Progress& progress) {
@@ -231,6 +267,7 @@ SystemDef wmr_ch4_system() {
 SystemDef wmr_ch4_hw_system() {
   SystemDef d;
   d.name = "wmr-ch4-hw";
+  d.columns = ch4_columns(true);
   d.modes = {"sampled"};  // the PI (4.20) is discrete
   d.error_columns = {"xe", "ye", "thetae"};  // final_state_norm
   d.params = schema_of<WmrCh4HwParams>();

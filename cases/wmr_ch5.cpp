@@ -310,6 +310,30 @@ std::vector<FigureSpec> ch5_figures(const Scenario& sc) {
 SystemDef wmr_ch5_system() {
   SystemDef d;
   d.name = "wmr-ch5";
+  d.columns = {
+      {"t", "s", "time"},
+      {"qx", "m", "robot position x of (5.33)"},
+      {"qy", "m", "robot position y of (5.33)"},
+      {"theta", "rad", "robot heading of (5.33)"},
+      {"qrx", "m", "reference position x (5.34)"},
+      {"qry", "m", "reference position y (5.34)"},
+      {"thetar", "rad", "reference heading atan2(y', x') (5.34)"},
+      {"x1", "m", "error coordinate x1 of (5.35), x = T~(q)(q_r - q)"},
+      {"x21", "m", "error coordinate x21 of (5.35)"},
+      {"x22", "rad", "heading error x22 of (5.35), wrapped to (-pi, pi]"},
+      {"v", "m/s", "linear velocity command v, control (5.27)/(5.56)"},
+      {"omega", "rad/s", "angular velocity command omega, control (5.27)/(5.56)"},
+      {"sigma1", "m", "sigma1 = k1 x21 of (5.45)"},
+      {"sigma2", "mixed", "sigma2 = k2 x22 + x1/sqrt(c + x1^2 + x21^2) of (5.45) (rad and a ratio of lengths)"},
+      {"vr", "m/s", "reference speed v_r = sqrt(x'^2 + y'^2) (5.34)"},
+      {"omegar", "rad/s", "reference turn rate omega_r (5.34)"},
+      {"Psi1", "m/s", "mismatched uncertainty Psi1 in x1' (spec: 0.9 delta tanh(x1/0.05))"},
+      {"Psi21", "m/s", "mismatched uncertainty Psi21 in x21' (spec: 0.3 mu sin 5t)"},
+      {"Phi1", "m/s", "matched uncertainty phi, first entry (with v)"},
+      {"Phi2", "rad/s", "matched uncertainty phi, second entry (with omega)"},
+      {"delta", "m/s", "bound delta(t, x) on ||Psi1|| (5.43)"},
+      {"mu", "mixed", "bound mu(t, x) on ||Phi|| (5.44) (m/s and rad/s together)"},
+  };
   d.error_columns = {"x1", "x21", "x22"};  // final_state_norm
   d.params = schema_of<WmrCh5Params>();
   d.run = [](const Scenario& sc, const Progress& progress) {

@@ -279,3 +279,48 @@ TEST(WmrCh4CircleHw, TheStiffSolverGivesTheSameSampledRun) {
 TEST(CartPole, TheStiffSolverGivesTheSameRun) {
   smc_test::expect_stiff_solver_agrees("cart-pole", {}, {"p", "theta", "w", "v", "u", "sigma"}, 1e-4, 1e-3);
 }
+
+TEST(ColumnDocs, AFamilyMatchesAnySubsystemNumberAndNamesIt) {
+  const std::vector<ColumnDoc> docs = {{"x{i}1", "m", "spacing of vehicle {i}"},
+                                       {"x{i}2", "m/s", "speed of vehicle {i}"},
+                                       {"x_norm", "mixed", "||x||"}};
+  const auto a = find_column_doc(docs, "x121");  // vehicle 12, entry 1 (not vehicle 1, entry 21)
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->unit, "m");
+  EXPECT_EQ(a->meaning, "spacing of vehicle 12");
+  const auto b = find_column_doc(docs, "x1002");
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->meaning, "speed of vehicle 100");
+  EXPECT_FALSE(find_column_doc(docs, "x3"));    // the family needs a number and its entry
+  EXPECT_FALSE(find_column_doc(docs, "x13a"));  // whole names only
+  EXPECT_FALSE(find_column_doc(docs, "xa1"));   // {i} is digits
+  ASSERT_TRUE(find_column_doc(docs, "x_norm"));
+  const nlohmann::json t = column_table(docs, {"x11", "y"});
+  EXPECT_EQ(t[0]["meaning"], "spacing of vehicle 1");
+  EXPECT_TRUE(t[1]["unit"].is_null());  // undocumented: null, which the regression test refuses for every case
+}
+
+TEST(ColumnDocs, APlatoonOfTwelveDocumentsEveryVehiclesColumns) {
+  const CaseRun r = run_case("ahs-platoon", {"platoon.vehicles=12", "platoon.record_vehicles=12", "sim.T=0.01"});
+  const nlohmann::json& cols = r.metrics["columns"];
+  ASSERT_EQ(cols.size(), r.result.columns.size());
+  for (const auto& c : cols) EXPECT_TRUE(c["unit"].is_string()) << c["name"];
+  bool seen = false;
+  for (const auto& c : cols)
+    if (c["name"] == "x123") {
+      EXPECT_EQ(c["unit"], "kN");
+      EXPECT_NE(c["meaning"].get<std::string>().find("vehicle 12"), std::string::npos) << c["meaning"];
+      seen = true;
+    }
+  EXPECT_TRUE(seen);
+}
+
+TEST(ColumnDocs, TheCstrsTimeIsInHours) {
+  const CaseRun r = run_case("cstr", {"sim.T=0.002"});
+  EXPECT_EQ(r.metrics["columns"][0]["unit"], "h");
+  for (const auto& p : find_system("cstr")->params) {
+    if (p.key == "sim.T") {
+      EXPECT_EQ(p.unit, "h");
+    }
+  }
+}

@@ -68,6 +68,16 @@ TEST_P(Regression, SameTrajectoryMetricsAndVerdicts) {
                       << " (diff " << got - want << ", scale " << scale[c] << ")";
     }
   }
+  // metrics.json documents every column: name in order, a unit, a meaning.
+  const nlohmann::json& cols = run.metrics["columns"];
+  ASSERT_EQ(cols.size(), nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    EXPECT_EQ(cols[c]["name"], r.columns[c]);
+    EXPECT_TRUE(cols[c]["unit"].is_string() && !cols[c]["unit"].get<std::string>().empty())
+        << GetParam() << ": column " << r.columns[c] << " has no unit";
+    EXPECT_TRUE(cols[c]["meaning"].is_string() && !cols[c]["meaning"].get<std::string>().empty())
+        << GetParam() << ": column " << r.columns[c] << " has no meaning";
+  }
   for (const auto& [key, want] : base["metrics"].items()) {
     if (key == "parameters") continue;  // inputs, compared through the trajectory
     ASSERT_TRUE(run.metrics.contains(key)) << key;

@@ -65,6 +65,18 @@ def test_mat_metrics_struct_equals_metrics_json(cstr_run):
     assert float(m.parameters.sim_T) == 5.0
 
 
+def test_every_column_has_its_unit_and_meaning_in_json_and_mat(cstr_run):
+    names, _ = read_csv(cstr_run / "trajectory.csv")
+    cols = json.load(open(cstr_run / "metrics.json"))["columns"]
+    assert [c["name"] for c in cols] == names
+    units = {c["name"]: c["unit"] for c in cols}
+    assert units["t"] == "h" and units["CA2"] == "kmol/m^3" and units["T3"] == "K" and units["Q1"] == "kJ/h"
+    assert "tank 2" in cols[names.index("CA2")]["meaning"]
+    m = scipy.io.loadmat(cstr_run / "trajectory.mat", squeeze_me=True, struct_as_record=False)["metrics"]
+    got = [(c.name, c.unit, c.meaning) for c in m.columns]
+    assert got == [(c["name"], c["unit"], c["meaning"]) for c in cols]
+
+
 def test_every_figure_format_is_written(cstr_run):
     figs = sorted(os.listdir(cstr_run / "figures"))
     stems = {os.path.splitext(f)[0] for f in figs}
