@@ -43,7 +43,8 @@ set_tests_properties(baremetal_cortex_m3 PROPERTIES PASS_REGULAR_EXPRESSION "PAS
 # trajectory.mat, figure formats and re-plotting, checked from Python
 # (Debian's python3-pytest and python3-scipy, with /usr/bin/python3)
 add_test(NAME python_outputs
-         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_outputs.py)
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_outputs.py
+                 --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-outputs)
 set_tests_properties(python_outputs PROPERTIES
                      ENVIRONMENT "SMC_BINARY=$<TARGET_FILE:smc>;SMC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
 
@@ -57,7 +58,8 @@ set_tests_properties(install_package_example PROPERTIES PASS_REGULAR_EXPRESSION 
 # the Python module (pybind11), tested from Python with pytest
 if(SMC_BUILD_PYTHON)
   add_test(NAME python_module
-           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py
+                   --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-module)
   set_tests_properties(python_module PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SMC_BINARY=$<TARGET_FILE:smc>;SMC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
 endif()

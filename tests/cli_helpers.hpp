@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -37,9 +38,23 @@ inline Result smc(const std::string& args, const std::string& prefix = "") {
   return {decode(st), out};
 }
 
-/// A fresh folder path (not created) below a per-process test folder.
+/// The per-process test folder, removed with everything in it when the test
+/// process ends (set SMC_KEEP_TEST_FILES=1 to keep it for a look).
+inline const fs::path& test_root() {
+  struct Root {
+    fs::path path;
+    ~Root() {
+      std::error_code ec;
+      if (!std::getenv("SMC_KEEP_TEST_FILES")) fs::remove_all(path, ec);
+    }
+  };
+  static const Root root{fs::temp_directory_path() / ("smc_cli_test_" + std::to_string(::getpid()))};
+  return root.path;
+}
+
+/// A fresh folder path (not created) below the per-process test folder.
 inline fs::path tmpdir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("smc_cli_test_" + std::to_string(::getpid())) / name;
+  const fs::path d = test_root() / name;
   fs::remove_all(d);
   fs::create_directories(d.parent_path());
   return d;

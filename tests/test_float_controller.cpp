@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,7 @@ TEST(FloatController, TapeRecordsEverySampleWithTheLawsColumns) {
   EXPECT_EQ(back.inputs, r.tape->inputs);
   EXPECT_EQ(back.outputs, r.tape->outputs);
   EXPECT_EQ(back.data, r.tape->data);
+  std::remove(dir.c_str());
 }
 
 TEST(FloatController, FloatNeedsSampledModeForCh5) {
