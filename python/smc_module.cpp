@@ -4,15 +4,24 @@
 // build/default/python/ (README: PYTHONPATH=build/default/python).
 #include <pybind11/complex.h>
 #include <pybind11/eigen.h>
+#include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include "registry.hpp"
 #include "smc/design/linear.hpp"
+#include "smc/sim/output.hpp"
 #include "verify_report.hpp"
 
 namespace py = pybind11;
@@ -57,11 +66,61 @@ struct Result {
   std::vector<std::string> columns;
   py::dict data;  // name -> 1-D float64 array
   py::object metrics;
+  std::shared_ptr<const cases::CaseRun> run;  // for save()
   py::array_t<double> column(const std::string& name) const {
     if (!data.contains(name)) throw py::key_error("no column '" + name + "' (columns: see .columns)");
     return data[py::str(name)].cast<py::array_t<double>>();
   }
 };
+
+/// The figure script (tools/plot_case.py, embedded in the library), executed
+/// once per Python process: its imports (matplotlib, about half a second)
+/// are paid once, however many results are saved with figures.
+py::dict& plotter() {
+  static py::dict* ns = [] {
+    auto* d = new py::dict();  // never destroyed: it lives as long as the interpreter
+    (*d)["__name__"] = "smc_plot_case";
+    (*d)["__builtins__"] = py::module_::import("builtins");
+    py::exec(cases::plot_script(), *d);
+    return d;
+  }();
+  return *ns;
+}
+
+/// Result.save: the run's folder as `smc run --out DIR` writes it, with the
+/// same rules (a folder of the user's own files is refused unless force; a
+/// folder smc wrote has its run files replaced; written in a staging folder
+/// and moved into place only when complete), figures drawn in this process.
+std::string save(const Result& r, const std::string& out_dir, const std::vector<std::string>& formats,
+                 const std::vector<std::string>& figures, bool force) {
+  auto refuse_unknown = [](const std::vector<std::string>& got, const std::vector<std::string>& known,
+                           const char* what) {
+    for (const auto& f : got)
+      if (std::find(known.begin(), known.end(), f) == known.end())
+        throw cases::InputError(fmt::format("save: {} = {} is not one of {}", what, f, fmt::join(known, ", ")));
+  };
+  refuse_unknown(formats, {"csv", "mat"}, "formats");
+  refuse_unknown(figures, {"png", "pdf", "svg"}, "figures");
+  const cases::CaseRun& run = *r.run;
+  const sim::SimResult& res = run.result;
+  sim::StagedDir staged{std::filesystem::path(out_dir), force};
+  const auto wants = [&](const char* f) { return std::find(formats.begin(), formats.end(), f) != formats.end(); };
+  if (wants("csv")) sim::write_trajectory_csv(staged.path() / "trajectory.csv", res);
+  nlohmann::json meta = run.metrics;
+  if (!res.ok()) meta["failure"] = res.message;
+  sim::write_json(staged.path() / (res.ok() ? "metrics.json" : "failure.json"), meta);
+  if (wants("mat")) sim::write_trajectory_mat(staged.path() / "trajectory.mat", res, meta);
+  if (!figures.empty() && res.rows > 1 && meta.contains("figures")) {
+    py::dict& ns = plotter();
+    py::list arrays;
+    for (const auto& c : r.columns) arrays.append(r.data[py::str(c)]);
+    const py::object d = ns["Columns"](r.columns, arrays);
+    const int rc = ns["declared"](d, to_python(meta), staged.path().string(), py::cast(figures)).cast<int>();
+    if (rc != 0) throw std::runtime_error("save: drawing the figures failed (the reason is on stderr); nothing written");
+  }
+  staged.commit();
+  return out_dir;
+}
 
 Result run(const std::string& case_or_yaml, const py::object& overrides, double max_output_bytes,
            const py::kwargs& kw) {
@@ -87,6 +146,7 @@ Result run(const std::string& case_or_yaml, const py::object& overrides, double 
     out.data[py::str(r.columns[c])] = a;
   }
   out.metrics = to_python(cr.metrics);
+  out.run = std::make_shared<const cases::CaseRun>(std::move(cr));
   return out;
 }
 
@@ -124,6 +184,10 @@ both ValueError, with the messages of the smc command.)";
       PyErr_SetString(input_error.ptr(), e.what());
     } catch (const design::DesignError& e) {
       PyErr_SetString(design_error.ptr(), e.what());
+    } catch (const sim::OutputRefused& e) {  // exit 2 for the command: bad input
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const sim::OutputError& e) {  // exit 3 for the command
+      PyErr_SetString(PyExc_OSError, e.what());
     }
   });
 
@@ -134,7 +198,17 @@ both ValueError, with the messages of the smc command.)";
       .def_readonly("ok", &Result::ok, "True when the run completed")
       .def_readonly("columns", &Result::columns, "the column names, in trajectory.csv's order")
       .def_readonly("metrics", &Result::metrics, "metrics.json as a dict")
-      .def_property_readonly("t", [](const Result& r) { return r.column("t"); }, "time, s")
+      .def_property_readonly("t", [](const Result& r) { return r.column("t"); },
+                             "time (its unit: metrics['columns'][0]['unit'], h for the CSTR, else s)")
+      .def("save", &save, py::arg("out_dir"), py::kw_only(), py::arg("formats") = std::vector<std::string>{"csv"},
+           py::arg("figures") = std::vector<std::string>{"png"}, py::arg("force") = false,
+           R"(Write the run's folder as `smc run --out DIR` does: trajectory.csv and/or trajectory.mat
+(formats: 'csv', 'mat'), metrics.json (failure.json for a failed run) and figures/ in the
+formats given ('png', 'pdf', 'svg'; [] for none), drawn in this process: matplotlib is
+imported once per Python process, so a sweep pays only the drawing.
+A folder of your own files is refused (smc.InputError) unless force=True; a folder smc
+wrote has its run files replaced. Nothing is half-written: the folder appears when complete.
+Returns out_dir.)")
       .def("__getitem__", &Result::column, "a column by name, e.g. r['sigma1']")
       .def("__contains__", [](const Result& r, const std::string& n) { return r.data.contains(n); })
       .def("as_dict", [](const Result& r) { return r.data; }, "{column name: array}")

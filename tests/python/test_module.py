@@ -40,6 +40,43 @@ def test_run_matches_the_command_line(tmp_path):
     assert isinstance(r["sigma1"], np.ndarray) and r["sigma1"].dtype == np.float64
 
 
+def test_save_writes_the_folder_smc_run_writes_with_figures_drawn_in_process(tmp_path):
+    r = smc.run("cstr", {"sim.T": 0.3})
+    assert r.save(str(tmp_path / "py"), formats=["csv", "mat"], figures=["png", "svg"]) == str(tmp_path / "py")
+    subprocess.run([SMC, "run", "cstr", "--set", "sim.T=0.3", "--format", "csv,mat", "--figures", "png,svg", "--out",
+                    str(tmp_path / "cli")], check=True, capture_output=True)
+    py, cli = tmp_path / "py", tmp_path / "cli"
+    assert sorted(os.listdir(py)) == sorted(os.listdir(cli))
+    assert sorted(os.listdir(py / "figures")) == sorted(os.listdir(cli / "figures"))
+    assert open(py / "trajectory.csv").read() == open(cli / "trajectory.csv").read()
+    a, b = json.load(open(py / "metrics.json")), json.load(open(cli / "metrics.json"))
+    for m in (a, b):
+        m.pop("wall_seconds")
+    assert a == b
+    assert open(py / "figures" / "fig6_2_inputs.png", "rb").read(8) == b"\x89PNG\r\n\x1a\n"
+    # saved again: smc's own folder, its run files replaced, the user's kept
+    (py / "notes.txt").write_text("mine")
+    r.save(str(py), figures=[])
+    assert (py / "notes.txt").read_text() == "mine"
+
+
+def test_save_refuses_a_folder_of_the_users_files_and_bad_formats(tmp_path):
+    r = smc.run("double-integrator-bl", {"sim.T": 0.1})
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "data.csv").write_text("keep")
+    with pytest.raises(smc.InputError):
+        r.save(str(mine))
+    assert os.listdir(mine) == ["data.csv"] and (mine / "data.csv").read_text() == "keep"
+    with pytest.raises(smc.InputError, match="figures = jpg is not one of png, pdf, svg"):
+        r.save(str(tmp_path / "x"), figures=["jpg"])
+    with pytest.raises(smc.InputError, match="formats = xls"):
+        r.save(str(tmp_path / "x"), formats=["xls"])
+    assert not (tmp_path / "x").exists()
+    r.save(str(mine), force=True, figures=[])  # force: written beside the user's file
+    assert (mine / "data.csv").read_text() == "keep" and (mine / "trajectory.csv").exists()
+
+
 def test_keyword_overrides_and_yaml_text():
     a = smc.run("cstr", sim__T=0.5)
     assert a.t[-1] == pytest.approx(0.5)
