@@ -129,9 +129,16 @@ TEST(Interrupts, ASignalWhileDrawingFiguresLeavesNoStagingFolder) {
   const fs::path slow = d.string() + "-python.sh";
   const fs::path started = d.string() + "-plotter-started";
   fs::remove(started);
-  // the fake plotter says it started (its stdout goes to the staging folder's
-  // .plot.log, not to smc's log, so it writes a file of its own), then sleeps
-  std::ofstream(slow) << "#!/bin/sh\necho plotting > '" << started.string() << "'\nsleep 30\n";
+  // The fake plotter is started before the simulation (smc run overlaps
+  // Python's imports with it) and, like tools/plot_case.py --wait, reads its
+  // arguments on stdin up to an empty line: smc writes them only after the run
+  // has finished and its data file is written. Only then does it say it is
+  // drawing (a file of its own: its stdout goes to the staging folder's
+  // .plot.log), and sleeps. So the signal provably arrives while the figures
+  // are drawn, not while the case is still simulating (that race failed about
+  // 1 run in 3 under ASan when the marker was written at start).
+  std::ofstream(slow) << "#!/bin/sh\nwhile IFS= read -r line && [ -n \"$line\" ]; do :; done\n"
+                      << "echo plotting > '" << started.string() << "'\nexec sleep 30\n";
   fs::permissions(slow, fs::perms::owner_all);
   const fs::path log = d.string() + ".log";
   const pid_t pid = smc_background("run wmr-ch4-circle --set sim.T=1 --out " + d.string(), log,
