@@ -15,7 +15,7 @@
 #include "verify_report.hpp"
 #include "smc/sim/controller_tape.hpp"
 #include "smc/sim/output.hpp"
-#include "smc/sim/simulate.hpp"
+#include "smc/sim/run_types.hpp"
 #include "smc/design/domain_check.hpp"
 
 namespace smc::cases {

@@ -4,7 +4,7 @@ include(GoogleTest)
 function(smc_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE smc_cases GTest::gtest GTest::gtest_main)
-  target_compile_options(${name} PRIVATE ${SMC_WARNINGS})
+  target_compile_options(${name} PRIVATE ${SMC_WARNINGS} ${SMC_TEST_OPT})
   target_compile_definitions(${name} PRIVATE SMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              SMC_BINARY="$<TARGET_FILE:smc>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)

@@ -10,4 +10,6 @@ set(SMC_FUZZ_SECONDS 60 CACHE STRING "How long CTest fuzzes")
 add_test(NAME fuzz_scenarios
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh $<TARGET_FILE:smc_fuzz> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/work ${SMC_FUZZ_SECONDS})
-set_tests_properties(fuzz_scenarios PROPERTIES TIMEOUT 600)
+# COST: CTest starts it first, so its 60 s on one core overlap the rest of the
+# suite on the other instead of ending the run alone
+set_tests_properties(fuzz_scenarios PROPERTIES TIMEOUT 600 COST 1000)

@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "smc/sim/simulate.hpp"
+#include "smc/sim/run_types.hpp"
 
 namespace smc::sim {
 
