@@ -123,7 +123,7 @@ add_custom_command(
 # SMC_REGISTER_SYSTEM registrar runs (a static archive would drop the
 # unreferenced ones), and it is linked once: as an object library its code
 # and debug information (about 250 MB with -g) were copied into the smc tool
-# and into every test executable, 16 GB for the three builds of
+# and into every test executable, 16 GB for the builds of
 # scripts/test.sh. The case sources are globbed too: a system is one .cpp in
 # cases/.
 file(GLOB SMC_CASE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/*.cpp)
