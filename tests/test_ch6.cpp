@@ -4,6 +4,19 @@
 #include <cmath>
 #include <random>
 
+// AddressSanitizer is on: GCC defines __SANITIZE_ADDRESS__, clang (preset
+// sanitize) only answers __has_feature(address_sanitizer).
+#if defined(__SANITIZE_ADDRESS__)
+#define SMC_TEST_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SMC_TEST_UNDER_ASAN 1
+#endif
+#endif
+#ifndef SMC_TEST_UNDER_ASAN
+#define SMC_TEST_UNDER_ASAN 0
+#endif
+
 #include "alloc_counter.hpp"
 #include "cstr_loop.hpp"
 #include "platoon_loop.hpp"
@@ -231,7 +244,7 @@ TEST(Platoon6, TheStiffSolverRunsAndMatchesDopri5) {
 }
 
 TEST(Platoon, ScalesToAThousandVehicles) {
-#if defined(__SANITIZE_ADDRESS__)
+#if SMC_TEST_UNDER_ASAN
   const std::string T = "sim.T=1";  // sanitizers are slow; the full run is in the default build
 #else
   const std::string T = "sim.T=15";
