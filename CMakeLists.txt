@@ -68,11 +68,14 @@ smc_header_layer(design smc_control fmt::fmt)  # host-only (dynamic sizes, Desig
 find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
 add_library(SLICOT::slicot UNKNOWN IMPORTED)  # smcConfig.cmake defines it the same way
 set_target_properties(SLICOT::slicot PROPERTIES IMPORTED_LOCATION ${SLICOT_LIBRARY})
-add_library(smc_design_linear STATIC src/design/linear.cpp)
+# The certifier (branch and bound on the interval scalar, design/certify.hpp)
+# is compiled once here too: every case links it, none instantiates it.
+find_package(Threads REQUIRED)
+add_library(smc_design_linear STATIC src/design/linear.cpp src/design/certify.cpp)
 set_target_properties(smc_design_linear PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME design_linear)
 target_include_directories(smc_design_linear PUBLIC $<BUILD_INTERFACE:${SMC_LAYER_ROOTS}/design>
                                                     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(smc_design_linear PUBLIC smc_control fmt::fmt PRIVATE SLICOT::slicot)
+target_link_libraries(smc_design_linear PUBLIC smc_control fmt::fmt Threads::Threads PRIVATE SLICOT::slicot)
 target_compile_options(smc_design_linear PRIVATE ${SMC_WARNINGS})
 target_link_libraries(smc_design INTERFACE smc_design_linear)
 

@@ -19,9 +19,15 @@ struct CstrParams {
   double K = 0, eps = 0;
   bool uncertain = true;
   double dCA[3] = {}, dT[3] = {};
+  double CA_max = 4.0, dT_max = 100.0;  // D of 6.5.1
   template <class V>
   void visit(V& v) {
     sim.visit(v);
+    v.number("domain.CA_max", CA_max, "kmol/m^3",
+             "D: 0 <= C_Ai <= CA_max (4: the largest feed; the printed D has no upper bound)",
+             positive("the domain needs CA_max > 0"), Default::FromField);
+    v.number("domain.dT_max", dT_max, "K", "D: |T_i - T_i^s| <= dT_max (6.5.1)", positive("the domain needs dT_max > 0"),
+             Default::FromField);
     v.number("design.K", K, "K m^3/kmol", "K_i of T_i = [[1, 0], [K, 1]] (6.6) (the thesis: -0.1)");
     v.number("controller.eps", eps, "K", "boundary layer of sgn(z_i2) in (6.28)",
              positive("the boundary layer (3.45) needs eps > 0"));
@@ -35,6 +41,8 @@ struct CstrParams {
 
 void build(const Scenario& sc, CstrLoop& L) {
   const CstrParams P = read_params<CstrParams>(sc);
+  L.controller.model.C_max = L.plant.p.C_max = P.CA_max;
+  L.controller.model.dT_max = L.plant.p.dT_max = P.dT_max;
   const CstrCascade& p = L.controller.model;
   const double K = P.K;
   const design::MatrixXd B = (design::MatrixXd(2, 1) << 0.0, p.b(0)).finished();
@@ -73,7 +81,8 @@ VerifyReport verify_cstr(const Scenario& sc) {
   const CstrCascade& p = L.plant.p;
   const Matd<2, 2>& T = L.controller.T;
   VerifyReport rep;
-  rep.domain = "D of 6.5.1 (model/cstr.hpp): C_Ai in [0, 4] kmol/m^3 (0 to the largest feed), |T_i - T_i^s| <= 100 K";
+  rep.domain = fmt::format("D of 6.5.1: C_Ai in [0, {:g}] kmol/m^3 (domain.CA_max), |T_i - T_i^s| <= {:g} K (domain.dT_max)",
+                           p.C_max, p.dT_max);
   const design::SamplingOptions opt = sampling_options(sc);
   std::vector<design::Lyapunov615> lyap;
   const double printed[3] = {-0.005, -0.0115, -0.0237};
@@ -100,30 +109,31 @@ VerifyReport verify_cstr(const Scenario& sc) {
     return design::Box<1>{x.lo.head<1>(), x.hi.head<1>()};
   });
   const CstrBounds& bounds = L.plant.bounds;  // model/cstr.hpp
-  const auto gamma = [&](const Vecd<3>& za) { return Eigen::MatrixXd(bounds.gamma_a(za)); };  // Lemma 6.1 on S
   double offset = 0.0;  // |Gamma^s_ii(0)|: Table 6.2 is rounded
   for (int i = 0; i < 3; ++i) offset = std::max(offset, std::abs(p.Xi_ii<double>(i, Vecd<2>::Zero())(0)));
   // the known Xi_ii and upstream inflows of the model (6.37)-(6.39), decomposed by (6.19)
-  const auto t61 = design::theorem61_check(p, std::vector<Matd<2, 2>>(3, T), lyap, za_box, gamma, opt);
-  rep.conditions.push_back(make_report(
-      "Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain (z^a = (z_11, z_21, z_31))", t61,
-      {"z11", "z21", "z31"}, "lambda_min((M + M^T)/2)", "holds in D (verified with an LMI toolbox)", true,
+  auto t61 = std::make_shared<design::ConditionSpec>(design::theorem61_condition<CstrCascade, 3>(
+      {"Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain (z^a = (z_11, z_21, z_31))",
+       "lambda_min((M + M^T)/2)"},
+      design::domain_box(za_box, {"z11", "z21", "z31"}, {"kmol/m^3"}), p, std::vector<Matd<2, 2>>(3, T), lyap,
+      [bounds](const auto& za) { return bounds.gamma_a(za); }));  // Lemma 6.1 on S
+  rep.conditions.push_back(design::evaluate(
+      t61, opt, "holds in D (verified with an LMI toolbox)", true,
       fmt::format("Gamma~_ii by the mean-value form of the model's Xi_ii; |Gamma^s_ii(0)| = {:.3g} (Table 6.2 is rounded); "
                   "gamma_1j = 5 sin^2(z11), gamma_33 = 2 cos^2(z31) from the delta^a bounds",
                   offset)));
   // Theorem 6.2 (6.29) over z = T x, x in D: nu_1 = 0.5 sin^2(z11)(||z2|| + ||z3||)
   const design::Box<6> z_box = design::require_bounded(
       design::stacked<2, 3>([&](int i) { return design::image(T, design::box_of(p.domain(i))); }), "Theorem 6.2");
-  const auto t62 = design::theorem62_check<2, 6>(
-      L.controller.laws,
-      [&](const Vecd<6>& z) {
-        const Vecd<2> zi[3] = {z.segment<2>(0), z.segment<2>(2), z.segment<2>(4)};
+  auto t62 = std::make_shared<design::ConditionSpec>(design::theorem62_condition<2, 6>(
+      {"Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) over D", "sum zeta - sum nu"},
+      design::domain_box(z_box, {"z11", "z12", "z21", "z22", "z31", "z32"}, {"kmol/m^3", "K", "kmol/m^3", "K", "kmol/m^3", "K"}),
+      L.controller.laws, [bounds](const auto& z) {
+        using S = typename std::remove_cvref_t<decltype(z)>::Scalar;
+        const Vec<S, 2> zi[3] = {z.template segment<2>(0), z.template segment<2>(2), z.template segment<2>(4)};
         return bounds.nu(0.0, zi);
-      },
-      z_box, opt);
-  rep.conditions.push_back(make_report("Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) over D", t62,
-                                       {"z11", "z12", "z21", "z22", "z31", "z32"}, "sum zeta - sum nu",
-                                       "holds in D (direct computation)", true));
+      }));
+  rep.conditions.push_back(design::evaluate(t62, opt, "holds in D (direct computation)", true));
   return rep;
 }
 

@@ -18,6 +18,9 @@ controller:
   eps: 0.01            # K
 uncertainty:
   enabled: on
+domain:                # D of 6.5.1: where the design's conditions must hold (smc verify)
+  CA_max: 4.0          # kmol/m^3, 0 <= C_Ai <= CA_max (the largest feed; the printed D has no upper bound)
+  dT_max: 100.0        # K, |T_i - T_i^s| <= dT_max
 initial:               # (dC_A, dT) per tank
   dCA1: 0.20
   dT1: 5.0

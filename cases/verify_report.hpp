@@ -30,7 +30,28 @@ struct VerifyReport {
       if (c.verdict != design::Verdict::Holds) return false;
     return true;
   }
+  /// After `certify_report`: every declared condition proved (a supremum
+  /// enclosed) and every other one holding.
+  bool certified = false;
+  double certify_seconds = 0.0;
+  bool all_proved() const {
+    for (const auto& c : conditions) {
+      if (!c.spec || c.spec->kind == design::ConditionKind::Supremum) {
+        if (c.verdict != design::Verdict::Holds) return false;
+      } else if (c.certified.verdict != design::Certified::Proved) {
+        return false;
+      }
+    }
+    return true;
+  }
+  /// The exit status's verdict: all_proved() under --certify, else all_hold().
+  bool passed() const { return certified ? all_proved() : all_hold(); }
 };
+
+/// Certify every declared condition of the report (`budget_seconds` for the
+/// whole report, shared out over the conditions in turn; the time one leaves
+/// unused goes to the next).
+void certify_report(VerifyReport& r, double budget_seconds, int threads);
 
 nlohmann::json to_json(const VerifyReport& r);
 

@@ -13,6 +13,7 @@ packages=(
   libfmt-dev             # number formatting of trajectory.csv and messages
   libgtest-dev libgmock-dev   # tests
   libbenchmark-dev       # benchmarks
+  libflint-arb-dev       # Arb: rigorous ball arithmetic, the oracle of the interval scalar's tests
   python3 python3-matplotlib python3-numpy   # figures, via /usr/bin/python3
   python3-pytest python3-scipy   # tests of trajectory.mat (scipy.io.loadmat) and the figures
   pybind11-dev python3-dev       # the Python module smc

@@ -22,6 +22,12 @@ smc_test(test_cases test_cases.cpp)
 smc_test(test_scenario test_scenario.cpp)
 smc_test(test_grf test_grf.cpp)
 smc_test(test_design test_design.cpp)
+# The interval scalar against Arb's rigorous balls (Debian libflint-arb-dev: the
+# tests' oracle only), and the certifier on conditions with analytic answers.
+find_library(ARB_LIBRARY NAMES flint-arb arb REQUIRED)
+find_library(FLINT_LIBRARY NAMES flint REQUIRED)
+smc_test(test_certify test_certify.cpp)
+target_link_libraries(test_certify PRIVATE ${ARB_LIBRARY} ${FLINT_LIBRARY})
 smc_test(test_slicot test_slicot.cpp)
 target_include_directories(test_slicot PRIVATE ${PROJECT_SOURCE_DIR}/src/design)  # slicot.hpp
 target_link_libraries(test_slicot PRIVATE ${SLICOT_LIBRARY})  # SB01BD as the battery's reference

@@ -99,7 +99,7 @@ TEST(Cstr, LeavingTheDomainStopsTheRunNamingTheBound) {
   // D of 6.5.1 (model/cstr.hpp) is the simulation's exit event too
   const auto hot = run_scenario(load_case("cstr", {"initial.dT2=101"}));
   EXPECT_EQ(hot.result.reason, sim::StopReason::LeftDomain);
-  EXPECT_NE(hot.result.message.find("|T_i - T_i^s| <= 100 K"), std::string::npos) << hot.result.message;
+  EXPECT_NE(hot.result.message.find("|T_i - T_i^s| <= domain.dT_max (100 K by default)"), std::string::npos) << hot.result.message;
   const auto rich = run_scenario(load_case("cstr", {"initial.dCA1=2.2"}));  // C_A1 = 4.09 > 4
   EXPECT_EQ(rich.result.reason, sim::StopReason::LeftDomain);
   EXPECT_NE(rich.result.message.find("0 <= C_Ai <= 4"), std::string::npos) << rich.result.message;

@@ -160,7 +160,7 @@ TEST(Cstr, DomainIsTheConcentrationsAndTemperatureBandOfSection651) {
     EXPECT_TRUE(D.contains(Vecd<2>(-p.Cs[i], 100.0)));               // C_Ai = 0 at the band's edge
     EXPECT_FALSE(D.contains(Vecd<2>(-p.Cs[i] - 1e-9, 0.0)));         // C_Ai < 0
     EXPECT_FALSE(D.contains(Vecd<2>(4.0 - p.Cs[i] + 1e-9, 0.0)));    // beyond the largest feed
-    EXPECT_STREQ(D.violated(Vecd<2>(0.0, -100.5))->what, "|T_i - T_i^s| <= 100 K");
+    EXPECT_STREQ(D.violated(Vecd<2>(0.0, -100.5))->what, "|T_i - T_i^s| <= domain.dT_max (100 K by default)");
   }
 }
 

@@ -72,6 +72,12 @@ int run_main(int argc, char** argv) {
   verify->add_option("--set", vsets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
   verify->add_option("--json", vo.json_file, "JSON report (default out/CASE/verify.json)");
   verify->add_flag("--force", vo.force, "replace a --json file smc did not write");
+  verify->add_flag("--certify", vo.certify,
+                   "prove each condition over its whole domain, or refute it at a point, by interval branch and bound");
+  verify->add_option("--budget", vo.budget, "seconds for --certify over all conditions of the case")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  verify->add_option("--threads", vo.threads, "worker threads of --certify")->check(CLI::Range(1, 256))->capture_default_str();
 
   std::string etarget = smc::app::kDefaultCase;
   std::vector<std::string> esets;

@@ -302,6 +302,97 @@ int params_command(const std::string& case_or_file, const std::vector<std::strin
   return kOk;
 }
 
+namespace {
+
+/// The verify report for a reader: a table of verdicts (nothing cut: long
+/// text goes to the notes under it), then one note per condition.
+void print_verify_report(const cases::VerifyReport& rep) {
+  std::printf("smc verify %s\n  domain: %s\n  %s\n\n", rep.case_name.c_str(), rep.domain.c_str(),
+              rep.certified ? "certified: branch and bound on intervals over each condition's domain (docs/verification.md)"
+                            : "sampled search: evidence, not proof (--certify proves or refutes)");
+  std::size_t wid = 9, weq = 8;
+  for (const auto& c : rep.conditions) {
+    wid = std::max(wid, c.id.size());
+    weq = std::max(weq, c.equation.size());
+  }
+  const bool cert = rep.certified;
+  std::printf("%3s  %-*s  %-*s  %-8s  %s%-11s  %-7s  %s\n", "#", static_cast<int>(wid), "condition", static_cast<int>(weq),
+              "equation", cert ? "sampled" : "verdict", cert ? "certified        " : "", "margin", "thesis", "agrees");
+  int k = 0;
+  for (const auto& c : rep.conditions) {
+    ++k;
+    const std::string claim = !c.in_thesis() ? "-" : (c.claim_holds ? "holds" : "fails");
+    std::printf("%3d  %-*s  %-*s  %-8s  %s%-11s  %-7s  %s\n", k, static_cast<int>(wid), c.id.c_str(), static_cast<int>(weq),
+                c.equation.c_str(), design::to_string(c.verdict),
+                cert ? fmt::format("{:<17}", design::to_string(c.certified.verdict)).c_str() : "", num(c.margin).c_str(),
+                claim.c_str(), !c.in_thesis() ? "(not in the thesis)" : (c.agrees ? "yes" : "NO"));
+  }
+  std::printf(
+      "\n  verdict: holds / fails from the sampled search (no sample fails / a sample fails)%s.\n"
+      "  margin: the smallest found; > 0 where the condition holds, < 0 where it fails (each one's meaning below).\n"
+      "  thesis: what the thesis claims of the condition; agrees: whether our verdict matches that claim.\n",
+      cert ? "; certified: proved (on every point of the domain), refuted (a point where it certainly fails), undecided "
+             "(the budget ended), not certifiable (a number of a run or a fact of linear algebra)"
+           : "");
+  std::printf("\nnotes:\n");
+  k = 0;
+  for (const auto& c : rep.conditions) {
+    ++k;
+    std::printf("%3d  %s %s: %s\n", k, c.id.c_str(), c.equation.c_str(), c.statement.c_str());
+    std::printf("     margin %s: %s\n", num(c.margin).c_str(), c.margin_meaning.c_str());
+    if (!c.worst_point.empty() && !(c.worst_point.size() == 1 && c.worst_point[0].first == "-")) {
+      std::string wp;
+      for (std::size_t q = 0; q < c.worst_point.size(); ++q)
+        wp += fmt::format("{}{} = {}", q ? ", " : "", c.worst_point[q].first, num(c.worst_point[q].second));
+      std::printf("     smallest margin at: %s\n", wp.c_str());
+    }
+    if (c.spec) std::printf("     domain: %s\n", c.spec->domain.describe().c_str());
+    if (c.in_thesis())
+      std::printf("     thesis: %s -- we %s\n", c.thesis_claim.c_str(), c.agrees ? "agree" : "DISAGREE");
+    else
+      std::printf("     thesis: not in the thesis\n");
+    if (!c.note.empty()) std::printf("     note: %s\n", c.note.c_str());
+    if (!cert) continue;
+    const design::CertifyResult& x = c.certified;
+    if (c.spec && c.spec->kind == design::ConditionKind::Supremum) {
+      std::printf("     certified: the supremum is in [%s, %s] (%.2f s)\n", num(c.supremum.lower).c_str(),
+                  num(c.supremum.upper).c_str(), x.seconds);
+    } else if (!c.spec) {
+      std::printf("     certified: not certifiable: %s\n", x.how.c_str());
+    } else if (x.verdict == design::Certified::Proved) {
+      std::printf("     certified: PROVED over %ld boxes (depth %d) in %.2f s; certified margin >= %s (sampled minimum %s)\n",
+                  x.boxes, x.max_depth, x.seconds, num(x.certified_lower).c_str(), num(x.margin_upper).c_str());
+    } else if (x.verdict == design::Certified::Refuted) {
+      std::string p, p2;
+      for (Eigen::Index q = 0; q < x.counterexample.size(); ++q)
+        p += fmt::format("{}{} = {:.10g}", q ? ", " : "", c.spec->domain.names[static_cast<std::size_t>(q)],
+                         x.counterexample(q));
+      for (Eigen::Index q = 0; q < x.counterexample2.size(); ++q)
+        p2 += fmt::format("{}{} = {:.10g}", q ? ", " : "", c.spec->domain.names[static_cast<std::size_t>(q)],
+                          x.counterexample2(q));
+      if (p2.empty())
+        std::printf("     certified: REFUTED at %s: the margin there is in [%.6g, %.6g] (< 0 for certain); %.2f s\n",
+                    p.c_str(), x.counterexample_margin.lo, x.counterexample_margin.hi, x.seconds);
+      else
+        std::printf("     certified: REFUTED: %s (at %s and at %s); %.2f s\n", x.how.c_str(), p.c_str(), p2.c_str(),
+                    x.seconds);
+    } else {
+      std::printf("     certified: UNDECIDED after %ld boxes (depth %d), %.2f s: %.4f%% of the domain's volume proved "
+                  "(certified margin there >= %s); %s\n",
+                  x.boxes, x.max_depth, x.seconds, 100.0 * x.proved_share, num(x.certified_lower).c_str(), x.how.c_str());
+      for (const auto& b : x.worst_boxes) {
+        std::string bs;
+        for (std::size_t q = 0; q < b.box.size(); ++q)
+          bs += fmt::format("{}{} in [{:.6g}, {:.6g}]", q ? ", " : "", c.spec->domain.names[q], b.box[q].first,
+                            b.box[q].second);
+        std::printf("       open box: %s (margin >= %s)\n", bs.c_str(), num(b.lower).c_str());
+      }
+    }
+  }
+}
+
+}  // namespace
+
 int verify_command(const std::string& case_or_file, const std::vector<std::string>& sets, const VerifyOptions& opt) {
   cases::VerifyReport rep;
   std::string json_path = opt.json_file;
@@ -313,38 +404,8 @@ int verify_command(const std::string& case_or_file, const std::vector<std::strin
     std::fprintf(stderr, "smc: error: %s\n", e.what());
     return kBadInput;
   }
-  std::printf("smc verify %s\n  domain: %s\n\n", rep.case_name.c_str(), rep.domain.c_str());
-  auto cut = [](std::string s, std::size_t n) {
-    if (s.size() > n) s = s.substr(0, n - 3) + "...";
-    return s;
-  };
-  std::size_t wid = 9, weq = 8;
-  for (const auto& c : rep.conditions) {
-    wid = std::max(wid, std::min<std::size_t>(c.id.size(), 34));
-    weq = std::max(weq, c.equation.size());
-  }
-  auto row = [&](const std::string& id, const std::string& eq, const std::string& verdict, const std::string& margin,
-                 const std::string& agrees, const std::string& claim, const std::string& where) {
-    std::printf("%-*s  %-*s  %-7s  %-10s  %-6s  %-36s  %s\n", static_cast<int>(wid), cut(id, 34).c_str(),
-                static_cast<int>(weq), eq.c_str(), verdict.c_str(), margin.c_str(), agrees.c_str(),
-                cut(claim, 36).c_str(), where.c_str());
-  };
-  row("condition", "equation", "verdict", "margin", "agrees", "thesis says", "worst point");
-  for (const auto& c : rep.conditions) {
-    std::string wp;
-    for (std::size_t k = 0; k < c.worst_point.size() && k < 4; ++k)
-      wp += fmt::format("{}{} = {}", k ? ", " : "", c.worst_point[k].first, num(c.worst_point[k].second));
-    if (c.worst_point.size() > 4) wp += fmt::format(", ... ({} coordinates)", c.worst_point.size());
-    if (wp.empty()) wp = "-";
-    row(c.id, c.equation, design::to_string(c.verdict), num(c.margin), c.agrees ? "yes" : "NO", c.thesis_claim, wp);
-  }
-  std::printf("\ndetails:\n");
-  for (const auto& c : rep.conditions) {
-    std::printf("  %s %s: %s\n    margin = %s: %s\n", c.id.c_str(), c.equation.c_str(), c.statement.c_str(),
-                num(c.margin).c_str(), c.margin_meaning.c_str());
-    std::printf("    thesis: %s -- we %s\n", c.thesis_claim.c_str(), c.agrees ? "agree" : "DISAGREE");
-    if (!c.note.empty()) std::printf("    note: %s\n", c.note.c_str());
-  }
+  if (opt.certify) cases::certify_report(rep, opt.budget, opt.threads);
+  print_verify_report(rep);
   try {
     sim::write_report_file(json_path, cases::to_json(rep), opt.force);
   } catch (const sim::OutputRefused& e) {
@@ -356,9 +417,24 @@ int verify_command(const std::string& case_or_file, const std::vector<std::strin
   }
   long holds = 0;
   for (const auto& c : rep.conditions) holds += c.verdict == design::Verdict::Holds ? 1 : 0;
-  std::printf("\n%ld of %zu conditions hold%s; wrote %s\n", holds, rep.conditions.size(),
-              rep.all_hold() ? "" : " (exit 1)", json_path.c_str());
-  return rep.all_hold() ? kOk : kFailed;
+  if (rep.certified) {
+    long n[5] = {0, 0, 0, 0, 0};
+    for (const auto& c : rep.conditions) ++n[static_cast<int>(c.certified.verdict)];
+    std::printf("\ncertified in %.1f s: %ld proved, %ld refuted, %ld undecided, %ld not certifiable (of which %ld hold)%s; "
+                "wrote %s\n",
+                rep.certify_seconds, n[1], n[2], n[3], n[4],
+                [&] {
+                  long h = 0;
+                  for (const auto& c : rep.conditions)
+                    h += c.certified.verdict == design::Certified::NotApplicable && c.verdict == design::Verdict::Holds;
+                  return h;
+                }(),
+                rep.passed() ? "" : " (exit 1)", json_path.c_str());
+  } else {
+    std::printf("\n%ld of %zu conditions hold%s; wrote %s\n", holds, rep.conditions.size(), rep.passed() ? "" : " (exit 1)",
+                json_path.c_str());
+  }
+  return rep.passed() ? kOk : kFailed;
 }
 
 int run_command(const std::string& case_or_file, const std::vector<std::string>& sets, const RunOptions& opt) {

@@ -44,6 +44,9 @@ int params_command(const std::string& case_or_file, const std::vector<std::strin
 struct VerifyOptions {
   std::string json_file;      // empty: out/CASE/verify.json
   bool force = false;
+  bool certify = false;       // branch and bound on intervals (design/certify.hpp)
+  double budget = 60.0;       // seconds for the whole report under --certify
+  int threads = 2;            // workers of the branch and bound
 };
 
 int verify_command(const std::string& case_or_file, const std::vector<std::string>& sets, const VerifyOptions& opt);

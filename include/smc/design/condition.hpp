@@ -4,10 +4,12 @@
 // owns the theorem conditions); cases add the thesis's claim and notes.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "smc/design/certify.hpp"
 #include "smc/design/domain_check.hpp"
 
 namespace smc::design {
@@ -21,10 +23,41 @@ struct Condition {
   std::string margin_meaning;
   std::vector<std::pair<std::string, double>> worst_point;
   long evaluations = 0;
-  std::string thesis_claim;  // what the thesis states
+  std::string thesis_claim;  // what the thesis states (empty: the condition is not in the thesis)
+  bool claim_holds = true;   // the thesis claims the condition holds
   bool agrees = true;        // our verdict agrees with the thesis's claim
   std::string note;
+  /// The declared condition (design/certify.hpp), which `--certify` proves or
+  /// refutes; null for a number of a simulated run or a fact of linear algebra.
+  std::shared_ptr<const ConditionSpec> spec;
+  std::string not_certifiable;  // why there is no spec (shown under --certify)
+  CertifyResult certified;      // filled by --certify
+  SupremumEnclosure supremum;   // a Supremum condition after --certify
+  bool in_thesis() const { return !thesis_claim.empty(); }
 };
+
+/// The sampled verdict of a declared condition, as a report: the claim of the
+/// thesis (empty: not in the thesis) and whether it says the condition holds.
+inline Condition evaluate(std::shared_ptr<const ConditionSpec> spec, SamplingOptions opt, std::string claim,
+                          bool claim_holds, std::string note = {}) {
+  const CheckResult<Eigen::Dynamic> res = sample(*spec, opt);
+  Condition c;
+  c.id = spec->id;
+  c.equation = spec->equation;
+  c.statement = spec->statement;
+  c.verdict = res.verdict;
+  c.margin = res.worst_margin;
+  c.margin_meaning = spec->margin_meaning;
+  for (int i = 0; i < spec->domain.dims(); ++i)
+    c.worst_point.emplace_back(spec->domain.names[static_cast<std::size_t>(i)], res.worst_point(i));
+  c.evaluations = res.evaluations;
+  c.thesis_claim = std::move(claim);
+  c.claim_holds = claim_holds;
+  c.agrees = (res.verdict == Verdict::Holds) == claim_holds;
+  c.note = std::move(note);
+  c.spec = std::move(spec);
+  return c;
+}
 
 /// A condition from a check over a box with named coordinates.
 template <int N>
@@ -41,6 +74,7 @@ Condition make_report(std::string id, std::string eq, std::string statement, con
   for (int i = 0; i < N; ++i) c.worst_point.emplace_back(names[static_cast<std::size_t>(i)], res.worst_point(i));
   c.evaluations = res.evaluations;
   c.thesis_claim = std::move(claim);
+  c.claim_holds = claim_holds;
   c.agrees = (res.verdict == Verdict::Holds) == claim_holds;
   c.note = std::move(note);
   return c;
@@ -49,6 +83,7 @@ Condition make_report(std::string id, std::string eq, std::string statement, con
 /// The claim of the thesis for a condition and whether our verdict agrees with it.
 inline Condition& claim(Condition& c, std::string thesis_claim, bool claim_holds, std::string note = {}) {
   c.thesis_claim = std::move(thesis_claim);
+  c.claim_holds = claim_holds;
   c.agrees = (c.verdict == Verdict::Holds) == claim_holds;
   if (!note.empty()) c.note = std::move(note);
   return c;

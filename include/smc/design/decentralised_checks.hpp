@@ -23,8 +23,11 @@
 #include <fmt/format.h>
 
 #include "smc/core/autodiff.hpp"
+#include "smc/core/interval.hpp"
+#include "smc/core/interval_ad.hpp"
 #include "smc/core/norms.hpp"
 #include "smc/core/types.hpp"
+#include "smc/design/certify.hpp"
 #include "smc/design/condition.hpp"
 #include "smc/design/domain_check.hpp"
 #include "smc/design/linear.hpp"
@@ -199,6 +202,126 @@ CheckResult<NZ> theorem62_check(const Laws& laws, Nu&& nu, const Box<NZ>& box, S
         return zeta - nu(z);
       },
       box, opt);
+}
+
+// ---- the same conditions declared once, on any scalar (design/certify.hpp) ----
+
+/// ||A||_2 of a small matrix on double (core/norms.hpp) or Interval (core/interval.hpp).
+template <class S, int R, int C>
+S matrix_norm(const Mat<S, R, C>& A) {
+  if constexpr (std::is_same_v<S, double>)
+    return spectral_norm<R, C>(A);
+  else
+    return spectral_norm(A);
+}
+
+/// Gamma~(z) of (6.19), Gamma(z) - Gamma(0) = Gamma~(z) z, Gamma~(z) = int_0^1
+/// dGamma/dz(s z) ds: by 5-point Gauss-Legendre in double (mean_value_jacobian),
+/// and on intervals enclosed by the Jacobian over the box hull(0, z) (the
+/// integrand's values all lie in it), by autodiff on Interval.
+template <int N, class F, class S>
+Mat<S, std::remove_cvref_t<decltype(std::declval<F>()(std::declval<Vecd<N>>()))>::RowsAtCompileTime, N> mean_value_matrix(
+    F&& f, const Vec<S, N>& z) {
+  if constexpr (std::is_same_v<S, double>) {
+    return mean_value_jacobian<N>(f, z);
+  } else {
+    // int_0^1 J(s z) ds = sum_k int_{s_k}^{s_k+1} J(s z) ds, each piece in
+    // (1/K) J([s_k, s_k+1] z): K pieces make the enclosure about K times
+    // tighter than J(hull(0, z)), tight enough to refute at a point
+    constexpr int K = 8;
+    using J = decltype(jacobian<N>(f, Vec<Interval, N>()));
+    J acc = J::Zero();
+    for (int k = 0; k < K; ++k) {
+      const Interval s(static_cast<double>(k) / K, static_cast<double>(k + 1) / K);  // exact: K is a power of 2
+      Vec<Interval, N> h;
+      for (int d = 0; d < N; ++d) h(d) = s * z(d);
+      acc += jacobian<N>(f, h);
+    }
+    return J(acc * Interval(1.0 / K));
+  }
+}
+
+/// Theorem 6.1 (6.25) for an interconnected system (6.1) with z_i = T_i x_i,
+/// declared once: M(z^a) on double (the sampled search) and on Interval (the
+/// certifier). `gamma` is generic, (const Vec<S, NZ>& za) -> Mat<S, N, N>,
+/// the gamma_ij of the mismatched bounds (Lemma 6.1). The P_i, ||P_i|| and
+/// lambda_min(Q_i) are those of `lyap` (the floating-point solutions of
+/// (6.15), residuals reported by the (6.15) conditions): the proof is of M
+/// built with them.
+template <InterconnectedSystem Sys, int NZ, class Gamma>
+ConditionSpec theorem61_condition(ConditionInfo info, DomainBox domain, const Sys& sys,
+                                  const std::vector<Matd<Sys::nx, Sys::nx>>& T, const std::vector<Lyapunov615>& lyap,
+                                  Gamma gamma) {
+  constexpr int NX = Sys::nx, NA = Sys::nx - Sys::nu, N = NZ / NA;
+  static_assert(NZ % NA == 0, "z^a stacks N subsystems of NA coordinates");
+  if (sys.subsystems() != N || static_cast<int>(T.size()) != N || static_cast<int>(lyap.size()) != N ||
+      domain.dims() != NZ)
+    throw DesignError(fmt::format("theorem61_condition: {} subsystems, {} T_i, {} Lyapunov solutions, a domain of {} "
+                                  "coordinates; z^a has {}",
+                                  sys.subsystems(), T.size(), lyap.size(), domain.dims(), NZ));
+  std::vector<Matd<NX, NX>> Tinv;
+  for (const auto& Ti : T) Tinv.push_back(Ti.inverse());
+  std::vector<Matd<NA, NA>> P;
+  std::vector<double> normP, lminQ;
+  for (const auto& l : lyap) {
+    P.push_back(l.P);
+    normP.push_back(l.norm_P);
+    lminQ.push_back(l.lambda_min_Q);
+  }
+  auto M = [sys, T, Tinv, P, normP, lminQ, gamma](const auto& za) {
+    using S = typename std::remove_cvref_t<decltype(za)>::Scalar;
+    const Mat<S, N, N> g = gamma(za);
+    Mat<S, N, N> m;
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) {
+        S varsigma = S(0.0);
+        if (sys.coupled(i, j)) {
+          const auto on_surface = [&, i, j](const auto& zja) {  // Gamma^s_ij(z_j^a) = [T_i Xi_ij(T_j^{-1} (z_j^a, 0))]^a
+            using A = typename std::remove_cvref_t<decltype(zja)>::Scalar;
+            Vec<A, NX> z = Vec<A, NX>::Zero();
+            z.template head<NA>() = zja;
+            const Vec<A, NX> x = Tinv[static_cast<std::size_t>(j)].template cast<A>() * z;
+            return Vec<A, NA>((T[static_cast<std::size_t>(i)].template cast<A>() * sys.Xi(i, j, x)).template head<NA>());
+          };
+          const Mat<S, NA, NA> G = mean_value_matrix<NA>(on_surface, Vec<S, NA>(za.template segment<NA>(NA * j)));
+          const Mat<S, NA, NA> Pi = P[static_cast<std::size_t>(i)].template cast<S>();
+          varsigma = matrix_norm<S, NA, NA>(Mat<S, NA, NA>(Pi * G + G.transpose() * Pi));
+        }
+        m(i, j) = -varsigma - 2.0 * normP[static_cast<std::size_t>(i)] * g(i, j);
+      }
+      m(i, i) += lminQ[static_cast<std::size_t>(i)];
+    }
+    return m;
+  };
+  return positive_definite<NZ>(std::move(info), std::move(domain), M);
+}
+
+/// Theorem 6.2's (6.29), declared once: sum_i zeta_i(z_i) - nu(z) > 0, with
+/// `laws[i].zeta(t, z_i)` and `nu(z)` generic in the scalar.
+template <int NX, int NZ, class Laws, class Nu>
+ConditionSpec theorem62_condition(ConditionInfo info, DomainBox domain, const Laws& laws, Nu nu) {
+  static_assert(NZ % NX == 0, "z stacks N subsystems of NX coordinates");
+  std::vector<std::remove_cvref_t<decltype(laws[0].zeta)>> zeta;
+  for (const auto& l : laws) zeta.push_back(l.zeta);
+  return inequality<NZ>(std::move(info), std::move(domain), [zeta, nu](const auto& z) {
+    using S = typename std::remove_cvref_t<decltype(z)>::Scalar;
+    S sum = S(0.0);
+    for (int i = 0; i < NZ / NX; ++i)
+      sum += zeta[static_cast<std::size_t>(i)](0.0, Vec<S, NX>(z.template segment<NX>(NX * i)));
+    return S(sum - nu(z));
+  });
+}
+
+/// A DomainBox from a search box and its coordinate names (one unit for all, or one each).
+template <int N>
+DomainBox domain_box(const Box<N>& b, std::vector<std::string> names, std::vector<std::string> units) {
+  DomainBox d;
+  d.lo = b.lo;
+  d.hi = b.hi;
+  d.names = std::move(names);
+  if (units.size() == 1) units.resize(static_cast<std::size_t>(N), units[0]);
+  d.units = std::move(units);
+  return d;
 }
 
 }  // namespace smc::design

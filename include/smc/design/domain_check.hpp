@@ -55,7 +55,7 @@ template <int N>
 struct CheckResult {
   Verdict verdict = Verdict::Unknown;
   double worst_margin = 0.0;
-  Vecd<N> worst_point = Vecd<N>::Zero();
+  Vecd<N> worst_point = Vecd<N>::Zero(N == Eigen::Dynamic ? 0 : N);
   long evaluations = 0;
   long non_finite = 0;  // samples where the margin was not finite
 };
@@ -96,16 +96,18 @@ CheckResult<N> check_over_box(Margin&& m, const Box<N>& box, const SamplingOptio
     }
   };
   const Vecd<N> width = box.hi - box.lo;
+  const int n = static_cast<int>(box.lo.size());  // N, or the box's size when N is Eigen::Dynamic
+  if constexpr (N == Eigen::Dynamic) res.worst_point = Vecd<N>::Zero(n);
   // 1. regular grid
   int per = std::max(2, opt.grid_per_dim);
-  while (per > 2 && std::pow(static_cast<double>(per), N) > static_cast<double>(opt.max_grid)) --per;
+  while (per > 2 && std::pow(static_cast<double>(per), n) > static_cast<double>(opt.max_grid)) --per;
   long total = 1;
-  for (int d = 0; d < N; ++d) total *= per;
+  for (int d = 0; d < n; ++d) total *= per;
   const long stride = opt.strict_grid_cap && total > opt.max_grid ? (total + opt.max_grid - 1) / std::max(1L, opt.max_grid) : 1;
   for (long k = 0; k < total; k += stride) {
     long rem = k;
-    Vecd<N> z;
-    for (int d = 0; d < N; ++d) {
+    Vecd<N> z = box.lo;
+    for (int d = 0; d < n; ++d) {
       const long i = rem % per;
       rem /= per;
       z(d) = box.lo(d) + width(d) * static_cast<double>(i) / static_cast<double>(per - 1);
@@ -115,8 +117,8 @@ CheckResult<N> check_over_box(Margin&& m, const Box<N>& box, const SamplingOptio
   eval(box.lo + 0.5 * width);
   // 2. Halton points
   for (long i = 1; i <= opt.quasi_random; ++i) {
-    Vecd<N> z;
-    for (int d = 0; d < N; ++d) z(d) = box.lo(d) + width(d) * detail::radical_inverse(i, detail::prime(d));
+    Vecd<N> z = box.lo;
+    for (int d = 0; d < n; ++d) z(d) = box.lo(d) + width(d) * detail::radical_inverse(i, detail::prime(d));
     eval(z);
   }
   // 3. pattern search around the worst point
@@ -125,7 +127,7 @@ CheckResult<N> check_over_box(Margin&& m, const Box<N>& box, const SamplingOptio
     for (int it = 0; it < opt.refine_iters && step.maxCoeff() > 1e-12 * (1.0 + width.maxCoeff()); ++it) {
       const double before = res.worst_margin;
       const Vecd<N> centre = res.worst_point;
-      for (int d = 0; d < N; ++d) {
+      for (int d = 0; d < n; ++d) {
         for (double sgn : {-1.0, 1.0}) {
           Vecd<N> z = centre;
           z(d) = std::clamp(z(d) + sgn * step(d), box.lo(d), box.hi(d));

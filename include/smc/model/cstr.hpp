@@ -75,8 +75,8 @@ struct CstrCascade {  // Table 6.1
   BoxDomain<2, 2> domain(int i) const {
     BoxDomain<2, 2> d;
     d.name = "D of 6.5.1";
-    d.bounds = {Bound{0, -Cs[i], C_max - Cs[i], false, "0 <= C_Ai <= 4 kmol/m^3 (0 to the largest feed)", "D of 6.5.1"},
-                Bound{1, -dT_max, dT_max, false, "|T_i - T_i^s| <= 100 K", "D of 6.5.1"}};
+    d.bounds = {Bound{0, -Cs[i], C_max - Cs[i], false, "0 <= C_Ai <= domain.CA_max (4 kmol/m^3 by default: the largest feed)", "D of 6.5.1"},
+                Bound{1, -dT_max, dT_max, false, "|T_i - T_i^s| <= domain.dT_max (100 K by default)", "D of 6.5.1"}};
     return d;
   }
 };
@@ -142,9 +142,12 @@ struct CstrBounds {
     return 0.5 * s11 * s11 * (norm(z[1]) + norm(z[2]));  // nu_1 = 0.5 sin^2(z11)(||z2|| + ||z3||)
   }
   /// Lemma 6.1 on S (z_i2 = 0): gamma_1j = 5 sin^2(z_11), gamma_33 = 2 cos^2(z_31).
-  Matd<3, 3> gamma_a(const Vecd<3>& za) const {
-    Matd<3, 3> g = Matd<3, 3>::Zero();
-    const double s11 = std::sin(za(0)), c31 = std::cos(za(2));
+  template <class S>
+  Mat<S, 3, 3> gamma_a(const Vec<S, 3>& za) const {
+    using std::cos;
+    using std::sin;
+    Mat<S, 3, 3> g = Mat<S, 3, 3>::Zero();
+    const S s11 = sin(za(0)), c31 = cos(za(2));
     g.row(0).setConstant(5.0 * s11 * s11);
     g(2, 2) = 2.0 * c31 * c31;
     return g;

@@ -1,0 +1,311 @@
+// An interval scalar [lo, hi] with outward rounding: every operation returns
+// an interval that contains the exact result of the operation applied to any
+// reals in its arguments. Model, bound and sliding-function code templated on
+// the scalar runs on it unchanged, and its result encloses the function's
+// range over a box: what `smc verify --certify` builds its proofs on
+// (design/certify.hpp, docs/verification.md).
+//
+// Why written here and not Boost.Interval or Arb (bench/bench_interval.cpp
+// measures all three on the same expressions; docs/verification.md has the
+// numbers):
+//   - +, -, *, /, sqrt are correctly rounded in IEEE-754 (round to nearest):
+//     the exact result is within half an ulp of the double result, so one
+//     step outward (nextafter) of each end gives a rigorous enclosure, with no
+//     change of the FPU's rounding mode (which Boost.Interval switches per
+//     operation and which the compiler may reorder around without
+//     -frounding-math).
+//   - sin, cos, tan, atan, atan2, tanh, exp, log, pow come from the C library
+//     and are widened by kLibmUlps = 4 ulps: glibc documents errors of at most
+//     1-2 ulps for these functions on x86-64 (the glibc manual, "Known Maximum
+//     Errors in Math Functions"). That documented bound is what "proved" relies
+//     on for them; tests/test_interval.cpp checks every function against Arb's
+//     rigorous balls (libflint-arb) at 10^5 random points and over random boxes.
+//     Boost.Interval's rounded_transc_std calls the same C library in a
+//     directed rounding mode, which glibc does not honour for these functions:
+//     no more rigorous, and slower. Arb is rigorous by construction but about
+//     30-80x slower per operation (allocation per number), too slow for a
+//     branch and bound over 10^5-10^6 boxes on two cores.
+//   - Where the function has a maximum or minimum inside the interval (sin, cos
+//     at pi/2 + k pi, k pi), it is found with an enclosure of pi, not by
+//     sampling.
+//
+// Comparisons (<, >, ==) are deliberately not defined: a branch on an
+// interval that straddles the threshold would silently drop one side. Code
+// that branches on its scalar does not compile on Interval, and has to be
+// given an interval form (abs, max, min, fmin, fmax are here).
+//
+// Header only, no heap, no exceptions: builds for the firmware too (core/).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Core>
+
+namespace smc {
+
+struct Interval {
+  double lo = 0.0, hi = 0.0;
+  constexpr Interval() = default;
+  constexpr Interval(double x) : lo(x), hi(x) {}  // NOLINT: a double is the interval [x, x]
+  constexpr Interval(double l, double h) : lo(l), hi(h) {}
+  static constexpr Interval entire() {
+    return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  }
+  double mid() const {
+    if (!std::isfinite(lo) || !std::isfinite(hi)) return std::isfinite(lo) ? lo : (std::isfinite(hi) ? hi : 0.0);
+    return 0.5 * lo + 0.5 * hi;
+  }
+  double width() const { return hi - lo; }
+  double rad() const { return 0.5 * (hi - lo); }
+  bool contains(double x) const { return lo <= x && x <= hi; }
+  bool certainly_positive() const { return lo > 0.0; }
+  bool certainly_negative() const { return hi < 0.0; }
+  bool is_finite() const { return std::isfinite(lo) && std::isfinite(hi); }
+  Interval& operator+=(const Interval& b);
+  Interval& operator-=(const Interval& b);
+  Interval& operator*=(const Interval& b);
+  Interval& operator/=(const Interval& b);
+};
+
+namespace interval_detail {
+/// Errors of the C library's transcendental functions that every result is
+/// widened by (glibc documents at most 1-2 ulps for those used here).
+inline constexpr int kLibmUlps = 4;
+inline double down(double x) { return std::nextafter(x, -std::numeric_limits<double>::infinity()); }
+inline double up(double x) { return std::nextafter(x, std::numeric_limits<double>::infinity()); }
+inline double down_n(double x, int n) {
+  for (int k = 0; k < n; ++k) x = down(x);
+  return x;
+}
+inline double up_n(double x, int n) {
+  for (int k = 0; k < n; ++k) x = up(x);
+  return x;
+}
+/// [f_lo, f_hi] from round-to-nearest results, widened by one ulp (exact ops)
+/// and made the whole line where a NaN appeared (inf - inf, 0 * inf).
+inline Interval outward(double l, double h) {
+  if (std::isnan(l) || std::isnan(h)) return Interval::entire();
+  return {down(l), up(h)};
+}
+/// A libm result widened by kLibmUlps.
+inline Interval libm(double l, double h) {
+  if (std::isnan(l) || std::isnan(h)) return Interval::entire();
+  return {down_n(l, kLibmUlps), up_n(h, kLibmUlps)};
+}
+inline Interval clamp(Interval x, double a, double b) { return {std::max(x.lo, a), std::min(x.hi, b)}; }
+// pi between two doubles: kPiLo < pi < kPiHi
+inline constexpr double kPiLo = 3.141592653589793116;  // the double nearest pi, below it
+inline constexpr double kPiHi = 3.141592653589793560;  // the next double
+}  // namespace interval_detail
+
+inline Interval operator+(const Interval& a, const Interval& b) {
+  return interval_detail::outward(a.lo + b.lo, a.hi + b.hi);
+}
+inline Interval operator-(const Interval& a, const Interval& b) {
+  return interval_detail::outward(a.lo - b.hi, a.hi - b.lo);
+}
+inline Interval operator-(const Interval& a) { return {-a.hi, -a.lo}; }
+inline Interval operator+(const Interval& a) { return a; }
+inline Interval operator*(const Interval& a, const Interval& b) {
+  if (a.lo == a.hi && b.lo == b.hi) {  // a point: one product
+    const double p = a.lo * b.lo;
+    if (std::isnan(p)) return Interval::entire();
+    return {interval_detail::down(p), interval_detail::up(p)};
+  }
+  const double p1 = a.lo * b.lo, p2 = a.lo * b.hi, p3 = a.hi * b.lo, p4 = a.hi * b.hi;
+  if (std::isnan(p1) || std::isnan(p2) || std::isnan(p3) || std::isnan(p4)) return Interval::entire();
+  return interval_detail::outward(std::min(std::min(p1, p2), std::min(p3, p4)), std::max(std::max(p1, p2), std::max(p3, p4)));
+}
+inline Interval operator/(const Interval& a, const Interval& b) {
+  if (b.lo <= 0.0 && b.hi >= 0.0) return Interval::entire();  // the divisor may be 0
+  const double q1 = a.lo / b.lo, q2 = a.lo / b.hi, q3 = a.hi / b.lo, q4 = a.hi / b.hi;
+  if (std::isnan(q1) || std::isnan(q2) || std::isnan(q3) || std::isnan(q4)) return Interval::entire();
+  return interval_detail::outward(std::min(std::min(q1, q2), std::min(q3, q4)), std::max(std::max(q1, q2), std::max(q3, q4)));
+}
+inline Interval& Interval::operator+=(const Interval& b) { return *this = *this + b; }
+inline Interval& Interval::operator-=(const Interval& b) { return *this = *this - b; }
+inline Interval& Interval::operator*=(const Interval& b) { return *this = *this * b; }
+inline Interval& Interval::operator/=(const Interval& b) { return *this = *this / b; }
+
+/// The smallest interval holding both.
+inline Interval hull(const Interval& a, const Interval& b) { return {std::min(a.lo, b.lo), std::max(a.hi, b.hi)}; }
+/// The intersection (callers know it is not empty).
+inline Interval intersect(const Interval& a, const Interval& b) { return {std::max(a.lo, b.lo), std::min(a.hi, b.hi)}; }
+
+inline Interval abs(const Interval& a) {
+  if (a.lo >= 0.0) return a;
+  if (a.hi <= 0.0) return -a;
+  return {0.0, std::max(-a.lo, a.hi)};
+}
+inline Interval max(const Interval& a, const Interval& b) { return {std::max(a.lo, b.lo), std::max(a.hi, b.hi)}; }
+inline Interval min(const Interval& a, const Interval& b) { return {std::min(a.lo, b.lo), std::min(a.hi, b.hi)}; }
+inline Interval fmax(const Interval& a, const Interval& b) { return max(a, b); }
+inline Interval fmin(const Interval& a, const Interval& b) { return min(a, b); }
+
+/// x^2 (tighter than x * x when x straddles 0: never negative).
+inline Interval square(const Interval& a) {
+  const Interval m = abs(a);
+  const Interval r = interval_detail::outward(m.lo * m.lo, m.hi * m.hi);
+  return {std::max(0.0, r.lo), r.hi};
+}
+inline Interval sqrt(const Interval& a) {
+  // the real square root on the part of a that is >= 0 (a reaching below 0
+  // comes from widening, e.g. x^2 + y^2 near 0); correctly rounded, so one ulp
+  if (a.hi < 0.0) return Interval::entire();
+  const double l = a.lo <= 0.0 ? 0.0 : interval_detail::down(std::sqrt(a.lo));
+  return {std::max(0.0, l), interval_detail::up(std::sqrt(a.hi))};
+}
+inline Interval exp(const Interval& a) {
+  Interval r = interval_detail::libm(std::exp(a.lo), std::exp(a.hi));
+  r.lo = std::max(r.lo, 0.0);
+  return r;
+}
+inline Interval log(const Interval& a) {
+  if (a.hi <= 0.0) return Interval::entire();
+  const double l = a.lo <= 0.0 ? -std::numeric_limits<double>::infinity() : std::log(a.lo);
+  return interval_detail::libm(l, std::log(a.hi));
+}
+inline Interval tanh(const Interval& a) {
+  return interval_detail::clamp(interval_detail::libm(std::tanh(a.lo), std::tanh(a.hi)), -1.0, 1.0);
+}
+inline Interval atan(const Interval& a) {
+  return interval_detail::clamp(interval_detail::libm(std::atan(a.lo), std::atan(a.hi)), -interval_detail::kPiHi / 2,
+                                interval_detail::kPiHi / 2);
+}
+
+namespace interval_detail {
+/// Whether some point c + k pi (k integer) may lie in [lo, hi], with pi
+/// enclosed: returns the range of such k (kmin > kmax: none).
+inline void critical_range(double lo, double hi, double c_over_pi, double& kmin, double& kmax) {
+  // x = (c_over_pi + k) pi in [lo, hi]  <=>  k in [lo/pi - c, hi/pi - c]; bound lo/pi from below, hi/pi from above
+  const double a = std::min(lo / kPiLo, lo / kPiHi), b = std::max(hi / kPiLo, hi / kPiHi);
+  kmin = std::ceil(down_n(down_n(a, 2) - c_over_pi, 2));
+  kmax = std::floor(up_n(up_n(b, 2) - c_over_pi, 2));
+}
+inline bool is_even(double k) { return std::fmod(std::fabs(k), 2.0) == 0.0; }
+/// sin (phase 0) or cos (phase 1): hull of the ends and of the extremes inside.
+inline Interval sin_cos(const Interval& a, bool cosine) {
+  if (!a.is_finite() || a.hi - a.lo >= 2.0 * kPiHi) return {-1.0, 1.0};
+  const double fl = cosine ? std::cos(a.lo) : std::sin(a.lo), fh = cosine ? std::cos(a.hi) : std::sin(a.hi);
+  Interval r = libm(std::min(fl, fh), std::max(fl, fh));
+  // extremes: sin at pi/2 + k pi (+1 for even k), cos at k pi (+1 for even k)
+  double kmin, kmax;
+  critical_range(a.lo, a.hi, cosine ? 0.0 : 0.5, kmin, kmax);
+  for (double k = kmin; k <= kmax && k <= kmin + 3.0; k += 1.0) {
+    if (is_even(k)) r.hi = 1.0;
+    else r.lo = -1.0;
+  }
+  return clamp(r, -1.0, 1.0);
+}
+}  // namespace interval_detail
+
+inline Interval sin(const Interval& a) { return interval_detail::sin_cos(a, false); }
+inline Interval cos(const Interval& a) { return interval_detail::sin_cos(a, true); }
+inline Interval tan(const Interval& a) {
+  if (!a.is_finite() || a.hi - a.lo >= interval_detail::kPiLo) return Interval::entire();
+  double kmin, kmax;  // a pole pi/2 + k pi inside: unbounded
+  interval_detail::critical_range(a.lo, a.hi, 0.5, kmin, kmax);
+  if (kmin <= kmax) return Interval::entire();
+  return interval_detail::libm(std::tan(a.lo), std::tan(a.hi));
+}
+/// atan2(y, x) over the box y x x: the angles of a box that holds neither the
+/// origin nor a point of the branch cut (x <= 0, y = 0) are those of its
+/// corners; otherwise the whole (-pi, pi].
+inline Interval atan2(const Interval& y, const Interval& x) {
+  using interval_detail::kPiHi;
+  const bool holds_origin = x.lo <= 0.0 && x.hi >= 0.0 && y.lo <= 0.0 && y.hi >= 0.0;
+  const bool meets_cut = x.lo <= 0.0 && y.lo <= 0.0 && y.hi >= 0.0;
+  if (holds_origin || meets_cut || !x.is_finite() || !y.is_finite()) return {-kPiHi, kPiHi};
+  const double c[4] = {std::atan2(y.lo, x.lo), std::atan2(y.lo, x.hi), std::atan2(y.hi, x.lo), std::atan2(y.hi, x.hi)};
+  return interval_detail::clamp(interval_detail::libm(*std::min_element(c, c + 4), *std::max_element(c, c + 4)), -kPiHi,
+                                kPiHi);
+}
+/// x^p for x >= 0 (any real p), or an integer p (any sign of x).
+inline Interval pow(const Interval& x, double p) {
+  if (p == std::floor(p) && std::fabs(p) < 1e9) {
+    const long n = static_cast<long>(p);
+    if (n == 0) return Interval(1.0);
+    if (n == 2) return square(x);
+    if (n < 0) return Interval(1.0) / pow(x, -p);
+    if (n % 2 == 0) {
+      const Interval m = abs(x);
+      Interval r = interval_detail::libm(std::pow(m.lo, p), std::pow(m.hi, p));
+      r.lo = std::max(r.lo, 0.0);
+      return r;
+    }
+    return interval_detail::libm(std::pow(x.lo, p), std::pow(x.hi, p));  // odd: increasing
+  }
+  if (x.hi < 0.0) return Interval::entire();
+  const double l = std::max(x.lo, 0.0);
+  const double a = std::pow(l, p), b = std::pow(x.hi, p);
+  Interval r = interval_detail::libm(std::min(a, b), std::max(a, b));
+  r.lo = std::max(r.lo, 0.0);
+  return r;
+}
+inline Interval pow(const Interval& x, const Interval& p) {
+  if (p.lo == p.hi) return pow(x, p.lo);
+  if (x.lo <= 0.0) return Interval::entire();
+  return exp(p * log(x));  // x > 0
+}
+
+/// ||A||_2 enclosed: exact formulas for a vector and for 2 rows or columns
+/// (the largest eigenvalue of the 2x2 Gram matrix), else [largest column
+/// norm, Frobenius norm]. (No value_of_scalar for Interval on purpose: code
+/// that would take a midpoint and lose the enclosure does not compile.)
+template <int R, int C>
+Interval spectral_norm(const Eigen::Matrix<Interval, R, C>& A) {
+  if constexpr (R == 1 || C == 1) {
+    Interval s = 0.0;
+    for (int i = 0; i < A.size(); ++i) s += square(A(i));
+    return sqrt(s);
+  } else if constexpr (R == 2 || C == 2) {
+    Interval g00 = 0.0, g01 = 0.0, g11 = 0.0;  // the 2x2 Gram matrix
+    const int n = R == 2 ? C : R;
+    for (int k = 0; k < n; ++k) {
+      const Interval a = R == 2 ? A(0, k) : A(k, 0), b = R == 2 ? A(1, k) : A(k, 1);
+      g00 += square(a);
+      g11 += square(b);
+      g01 += a * b;
+    }
+    const Interval h = (g00 - g11) * 0.5;
+    const Interval lmax = (g00 + g11) * 0.5 + sqrt(square(h) + square(g01));
+    return sqrt(lmax);
+  } else {
+    Interval fro = 0.0, colmax = 0.0;
+    for (int j = 0; j < A.cols(); ++j) {
+      Interval c = 0.0;
+      for (int i = 0; i < A.rows(); ++i) c += square(A(i, j));
+      fro += c;
+      colmax = max(colmax, c);
+    }
+    return {sqrt(colmax).lo, sqrt(fro).hi};
+  }
+}
+
+}  // namespace smc
+
+namespace Eigen {
+template <>
+struct NumTraits<smc::Interval> : GenericNumTraits<double> {
+  using Real = smc::Interval;
+  using NonInteger = smc::Interval;
+  using Literal = double;
+  using Nested = smc::Interval;
+  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 0, ReadCost = 2, AddCost = 4, MulCost = 8 };
+  static inline smc::Interval epsilon() { return NumTraits<double>::epsilon(); }
+  static inline smc::Interval dummy_precision() { return NumTraits<double>::dummy_precision(); }
+  static inline smc::Interval highest() { return NumTraits<double>::highest(); }
+  static inline smc::Interval lowest() { return NumTraits<double>::lowest(); }
+  static inline int digits10() { return NumTraits<double>::digits10(); }
+};
+template <typename BinaryOp>
+struct ScalarBinaryOpTraits<smc::Interval, double, BinaryOp> {
+  using ReturnType = smc::Interval;
+};
+template <typename BinaryOp>
+struct ScalarBinaryOpTraits<double, smc::Interval, BinaryOp> {
+  using ReturnType = smc::Interval;
+};
+}  // namespace Eigen

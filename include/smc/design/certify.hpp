@@ -1,0 +1,211 @@
+// A theorem's condition declared once, on any scalar, and the two ways
+// `smc verify` evaluates it: the sampled search (design/domain_check.hpp,
+// quick: evidence) and the certifier (branch and bound with the interval
+// scalar of core/interval.hpp: a proof over the whole domain, or a
+// counterexample re-checked with intervals so that the failure is certain).
+//
+// The kinds (each made by one factory below from a generic lambda that is
+// instantiated on double for the sampled search and on Interval for the
+// certifier):
+//   inequality:        g(z) > 0                     ((5.18), (6.29), (8.6), (8.35), ...)
+//   positive_definite: M(z) + M(z)^T > 0            (Theorems 6.1, 7.1, 8.1)
+//   nonsingular:       Gamma(z) nonsingular         (Assumptions 5.2, 7.1)
+//   supremum:          an enclosure of sup_z f(z)   (beta_i of (8.18), sup |d phi/dx| of (5.18))
+// A condition along a run (the reaching condition, (8.42), the spacing
+// (6.61)) is a number of a simulated run, not of a box: cases report it with
+// design::Condition directly, and the certifier says it does not apply.
+//
+// Margins: > 0 where the condition holds (their meaning is the condition's
+// `margin_meaning`). The certified verdicts:
+//   proved     every box of the domain has an enclosure of the margin above
+//              `accept` (>= 0): the condition holds at every point of the domain
+//   refuted    a point where the margin's enclosure is below 0 (or, for
+//              nonsingularity, two points between which det Gamma changes sign)
+//   undecided  the budget ended first: the share of the domain's volume proved
+//              and the worst remaining boxes are reported
+#pragma once
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "smc/core/interval.hpp"
+#include "smc/core/types.hpp"
+#include "smc/design/domain_check.hpp"
+
+namespace smc::design {
+
+using IVec = Eigen::Matrix<Interval, Eigen::Dynamic, 1>;
+using IMat = Eigen::Matrix<Interval, Eigen::Dynamic, Eigen::Dynamic>;
+
+enum class ConditionKind { Inequality, PositiveDefinite, Nonsingular, Supremum };
+const char* to_string(ConditionKind k);
+
+enum class Certified { NotRun, Proved, Refuted, Undecided, NotApplicable };
+const char* to_string(Certified v);
+
+/// The box a condition is stated on: named coordinates with units.
+struct DomainBox {
+  std::vector<std::string> names;
+  std::vector<std::string> units;
+  Eigen::VectorXd lo, hi;
+  int dims() const { return static_cast<int>(lo.size()); }
+  /// "z11 in [0, 1.57] rad, ..." for reports.
+  std::string describe() const;
+};
+
+/// A box [lo, hi] as an interval vector.
+IVec to_intervals(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
+
+/// A condition, declared once. `margin` at a point (double), `enclose` over a
+/// box (rigorous). Made by the factories below.
+struct ConditionSpec {
+  std::string id, equation, statement;
+  ConditionKind kind = ConditionKind::Inequality;
+  std::string margin_meaning;
+  DomainBox domain;
+  double accept = 0.0;  // the condition holds where margin > accept (strict when 0)
+  std::function<double(const Eigen::VectorXd&)> margin;
+  std::function<Interval(const IVec&)> enclose;
+  /// Nonsingularity: an enclosure of det Gamma at a point (a sign change
+  /// between two points of the connected domain proves a singular point).
+  std::function<Interval(const IVec&)> det;
+};
+
+// ---- the certifier ----
+struct CertifyOptions {
+  double seconds = 30.0;   // wall-clock budget
+  long max_boxes = 2000000;
+  int max_depth = 60;      // bisections of one box
+  int threads = 2;         // workers (the branch and bound is shared)
+  long sample_points = 4000;  // quick sampled search first (finds a counterexample fast)
+};
+
+struct BoxReport {
+  std::vector<std::pair<double, double>> box;
+  double lower = 0.0, upper = 0.0;  // the enclosure of the margin on it
+};
+
+struct CertifyResult {
+  Certified verdict = Certified::NotRun;
+  long boxes = 0;           // enclosures evaluated
+  int max_depth = 0;        // deepest bisection reached
+  double proved_share = 0;  // share of the domain's volume proved
+  double certified_lower = NAN;  // smallest enclosure lower bound over the proved boxes
+  double margin_upper = NAN;     // smallest margin found at a point (an upper bound of the minimum)
+  Eigen::VectorXd counterexample;  // refuted: the point (or the first of two points for a det sign change)
+  Eigen::VectorXd counterexample2;
+  Interval counterexample_margin;  // the margin's enclosure there (hi < 0: certain)
+  std::vector<BoxReport> worst_boxes;  // undecided: the remaining boxes with the lowest lower bounds
+  double seconds = 0.0;
+  std::string how;  // one line: what decided it
+};
+
+/// Branch and bound of `c` over its domain.
+CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt = {});
+
+/// The sampled search of `c` (grid, Halton points, pattern search).
+CheckResult<Eigen::Dynamic> sample(const ConditionSpec& c, SamplingOptions opt);
+
+// ---- rigorous matrix tests (every matrix in the interval matrix) ----
+/// An enclosure [l, u] of lambda_min((A + A^T)/2) valid for every A in `A`:
+/// l from an interval Cholesky of mid - s I and the radius's norm, u from a
+/// Rayleigh quotient (Rump's approach; docs/verification.md).
+Interval lambda_min_enclosure(const IMat& A);
+/// lambda_min((A + A^T)/2) of a double matrix.
+double lambda_min_sym(const Eigen::MatrixXd& A);
+/// An enclosure of det A (square, up to 4 x 4 by cofactors; else entire).
+Interval det_enclosure(const IMat& A);
+
+// ---- factories: a generic lambda instantiated on double and on Interval ----
+struct ConditionInfo {
+  std::string id, equation, statement, margin_meaning;
+  double accept = 0.0;
+};
+
+namespace detail {
+template <int N, class S>
+Vec<S, N> fixed(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z) {
+  return Vec<S, N>(z);
+}
+inline ConditionSpec base(ConditionInfo info, ConditionKind kind, DomainBox domain) {
+  ConditionSpec c;
+  c.id = std::move(info.id);
+  c.equation = std::move(info.equation);
+  c.statement = std::move(info.statement);
+  c.margin_meaning = std::move(info.margin_meaning);
+  c.accept = info.accept;
+  c.kind = kind;
+  c.domain = std::move(domain);
+  return c;
+}
+template <class M>
+IMat to_imat(const M& m) {
+  IMat r(m.rows(), m.cols());
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
+  return r;
+}
+}  // namespace detail
+
+/// g(z) > accept over the domain; `g(const Vec<S, N>&) -> S` for S = double, Interval.
+template <int N, class G>
+ConditionSpec inequality(ConditionInfo info, DomainBox domain, G g) {
+  ConditionSpec c = detail::base(std::move(info), ConditionKind::Inequality, std::move(domain));
+  c.margin = [g](const Eigen::VectorXd& z) { return static_cast<double>(g(detail::fixed<N>(z))); };
+  c.enclose = [g](const IVec& z) { return Interval(g(detail::fixed<N>(z))); };
+  return c;
+}
+
+/// M(z) + M(z)^T > 0 over the domain; `m(const Vec<S, N>&)` -> a square matrix of S.
+/// The margin is lambda_min((M + M^T)/2).
+template <int N, class M>
+ConditionSpec positive_definite(ConditionInfo info, DomainBox domain, M m) {
+  ConditionSpec c = detail::base(std::move(info), ConditionKind::PositiveDefinite, std::move(domain));
+  c.margin = [m](const Eigen::VectorXd& z) { return lambda_min_sym(Eigen::MatrixXd(m(detail::fixed<N>(z)))); };
+  c.enclose = [m](const IVec& z) { return lambda_min_enclosure(detail::to_imat(m(detail::fixed<N>(z)))); };
+  return c;
+}
+
+/// Gamma(z) nonsingular over the domain (square); margin sigma_min(Gamma),
+/// certified through lambda_min(Gamma^T Gamma) = sigma_min^2.
+template <int N, class M>
+ConditionSpec nonsingular(ConditionInfo info, DomainBox domain, M m) {
+  ConditionSpec c = detail::base(std::move(info), ConditionKind::Nonsingular, std::move(domain));
+  c.margin = [m](const Eigen::VectorXd& z) {
+    const Eigen::MatrixXd G = m(detail::fixed<N>(z));
+    return Eigen::JacobiSVD<Eigen::MatrixXd>(G).singularValues().minCoeff();
+  };
+  c.enclose = [m](const IVec& z) {
+    const IMat G = detail::to_imat(m(detail::fixed<N>(z)));
+    const IMat GtG = G.transpose() * G;
+    const Interval l = lambda_min_enclosure(GtG);
+    return Interval(l.lo > 0.0 ? interval_detail::down(std::sqrt(l.lo)) : 0.0,
+                    l.hi > 0.0 ? interval_detail::up(std::sqrt(l.hi)) : 0.0);
+  };
+  c.det = [m](const IVec& z) { return det_enclosure(detail::to_imat(m(detail::fixed<N>(z)))); };
+  return c;
+}
+
+/// sup_z f(z) over the domain: `certify` gives an enclosure [lower, upper]
+/// (lower from the best point, upper from the boxes); the "margin" is -f, so
+/// the same branch and bound works on it.
+template <int N, class F>
+ConditionSpec supremum(ConditionInfo info, DomainBox domain, F f) {
+  ConditionSpec c = detail::base(std::move(info), ConditionKind::Supremum, std::move(domain));
+  c.margin = [f](const Eigen::VectorXd& z) { return -static_cast<double>(f(detail::fixed<N>(z))); };
+  c.enclose = [f](const IVec& z) { return -Interval(f(detail::fixed<N>(z))); };
+  return c;
+}
+
+/// The supremum's enclosure [lower, upper] after `certify` on a Supremum condition.
+struct SupremumEnclosure {
+  double lower = NAN, upper = NAN;
+  bool complete = false;  // every box accounted for (upper is a bound over the whole domain)
+};
+SupremumEnclosure certify_supremum(const ConditionSpec& c, const CertifyOptions& opt = {});
+
+}  // namespace smc::design

@@ -1,0 +1,453 @@
+// The certifier of design/certify.hpp: a branch and bound over the condition's
+// domain on the interval scalar, shared by the worker threads, and the
+// rigorous matrix tests it needs.
+#include "smc/design/certify.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <queue>
+#include <thread>
+
+#include <fmt/format.h>
+
+namespace smc::design {
+
+const char* to_string(ConditionKind k) {
+  switch (k) {
+    case ConditionKind::Inequality: return "inequality";
+    case ConditionKind::PositiveDefinite: return "positive definite";
+    case ConditionKind::Nonsingular: return "nonsingular";
+    case ConditionKind::Supremum: return "supremum";
+  }
+  return "?";
+}
+
+const char* to_string(Certified v) {
+  switch (v) {
+    case Certified::NotRun: return "not run";
+    case Certified::Proved: return "proved";
+    case Certified::Refuted: return "refuted";
+    case Certified::Undecided: return "undecided";
+    case Certified::NotApplicable: return "not certifiable";
+  }
+  return "?";
+}
+
+std::string DomainBox::describe() const {
+  std::string s;
+  for (int k = 0; k < dims(); ++k) {
+    if (k) s += ", ";
+    const std::string& u = k < static_cast<int>(units.size()) ? units[static_cast<std::size_t>(k)] : std::string();
+    s += fmt::format("{} in [{:.6g}, {:.6g}]{}{}", names[static_cast<std::size_t>(k)], lo(k), hi(k),
+                     u.empty() || u == "1" ? "" : " ", u == "1" ? "" : u);
+  }
+  return s;
+}
+
+IVec to_intervals(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  IVec z(lo.size());
+  for (Eigen::Index k = 0; k < lo.size(); ++k) z(k) = Interval(lo(k), hi(k));
+  return z;
+}
+
+double lambda_min_sym(const Eigen::MatrixXd& A) {
+  if (!A.allFinite()) return NAN;
+  const Eigen::MatrixXd S = 0.5 * (A + A.transpose());
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+}
+
+namespace {
+
+using interval_detail::down;
+using interval_detail::up;
+
+/// Whether the symmetric point matrix B (given exactly as doubles) is
+/// positive definite, by a Cholesky factorisation in interval arithmetic:
+/// every pivot certainly positive proves it (the exact factorisation of B
+/// lies in the interval one).
+bool cholesky_proves_pd(const Eigen::MatrixXd& B) {
+  const Eigen::Index n = B.rows();
+  IMat L = IMat::Zero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Interval d = B(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= square(L(j, k));
+    if (!(d.lo > 0.0)) return false;
+    L(j, j) = sqrt(d);
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      Interval s = B(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
+      L(i, j) = s / L(j, j);
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+Interval lambda_min_enclosure(const IMat& A) {
+  const Eigen::Index n = A.rows();
+  if (n == 0 || A.cols() != n) return Interval::entire();
+  // the symmetric part, S = (A + A^T)/2 (exactly: halving is exact)
+  IMat S(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Interval s = A(i, j) + A(j, i);
+      S(i, j) = Interval(0.5 * s.lo, 0.5 * s.hi);
+      if (!S(i, j).is_finite()) return Interval::entire();
+    }
+  // midpoint Mc (symmetric, doubles) and radius R with S in [Mc - R, Mc + R]
+  Eigen::MatrixXd Mc(n, n), R(n, n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j <= i; ++j) {
+      const double m = S(i, j).mid();
+      Mc(i, j) = Mc(j, i) = m;
+      R(i, j) = R(j, i) = up(std::max(up(S(i, j).hi - m), up(m - S(i, j).lo)));
+    }
+  // ||R||_2 <= ||R||_inf for a symmetric R >= 0 (rounded up)
+  double rnorm = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double row = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) row = up(row + R(i, j));
+    rnorm = std::max(rnorm, row);
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Mc);
+  if (es.info() != Eigen::Success) return Interval::entire();
+  const double lam = es.eigenvalues()(0);
+  // lower: lambda_min(Mc) > s when Mc - s I is proved positive definite;
+  // then lambda_min(S') >= s - ||R||_2 for every S' in S (Weyl)
+  double lower = -std::numeric_limits<double>::infinity();
+  const double scale = std::max(1.0, Mc.cwiseAbs().maxCoeff());
+  for (double rel : {1e-12, 1e-9, 1e-6, 1e-3}) {
+    const double s = lam - rel * scale;
+    Eigen::MatrixXd B = Mc;
+    for (Eigen::Index i = 0; i < n; ++i) B(i, i) = Mc(i, i) - s;  // rounding: B is what is tested, see below
+    // the test proves B > 0; B(i,i) = fl(Mc_ii - s) may differ from Mc_ii - s,
+    // so s is replaced by the s' that B really subtracts, bounded below:
+    double s_eff = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < n; ++i) s_eff = std::min(s_eff, (Interval(Mc(i, i)) - Interval(B(i, i))).lo);
+    if (cholesky_proves_pd(B)) {
+      // Mc = B + diag(Mc_ii - B_ii) >= B + s_eff I > s_eff I
+      lower = (Interval(s_eff) - Interval(rnorm)).lo;
+      break;
+    }
+  }
+  // upper: the Rayleigh quotient of the midpoint's eigenvector bounds lambda_min of every S'
+  const Eigen::VectorXd v = es.eigenvectors().col(0);
+  IVec vi(n);
+  for (Eigen::Index i = 0; i < n; ++i) vi(i) = v(i);
+  Interval num = 0.0, den = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    den += square(vi(i));
+    for (Eigen::Index j = 0; j < n; ++j) num += vi(i) * S(i, j) * vi(j);
+  }
+  const Interval q = num / den;
+  return Interval(std::min(lower, q.hi), q.hi);
+}
+
+Interval det_enclosure(const IMat& A) {
+  const Eigen::Index n = A.rows();
+  if (A.cols() != n) return Interval::entire();
+  if (n == 1) return A(0, 0);
+  if (n == 2) return A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
+  if (n > 4) return Interval::entire();
+  Interval d = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j) {  // expansion along the first row
+    IMat minor(n - 1, n - 1);
+    for (Eigen::Index r = 1; r < n; ++r)
+      for (Eigen::Index c = 0, cc = 0; c < n; ++c)
+        if (c != j) minor(r - 1, cc++) = A(r, c);
+    const Interval t = A(0, j) * det_enclosure(minor);
+    d = (j % 2 == 0) ? d + t : d - t;
+  }
+  return d;
+}
+
+CheckResult<Eigen::Dynamic> sample(const ConditionSpec& c, SamplingOptions opt) {
+  opt.accept = std::max(opt.accept, c.accept);
+  Box<Eigen::Dynamic> b{c.domain.lo, c.domain.hi};
+  return check_over_box<Eigen::Dynamic>(c.margin, b, opt);
+}
+
+namespace {
+
+struct Node {
+  Eigen::VectorXd lo, hi;
+  int depth = 0;
+  double key = 0.0;  // the parent's lower bound (the root: -inf)
+};
+// Shallowest first (the largest boxes: the proved volume grows fastest and
+// the queue stays short), then the lowest lower bound (the worst first).
+struct ByKey {
+  bool operator()(const Node& a, const Node& b) const {
+    if (a.depth != b.depth) return a.depth > b.depth;
+    return a.key > b.key;
+  }
+};
+
+double relative_volume(const Node& n, const DomainBox& d) {
+  double v = 1.0;
+  for (int k = 0; k < d.dims(); ++k) {
+    const double w = d.hi(k) - d.lo(k);
+    if (w > 0.0) v *= (n.hi(k) - n.lo(k)) / w;
+  }
+  return v;
+}
+
+/// The dimension to bisect: the widest relative to the domain's width.
+int split_dim(const Node& n, const DomainBox& d) {
+  int best = 0;
+  double bw = -1.0;
+  for (int k = 0; k < d.dims(); ++k) {
+    const double w = d.hi(k) - d.lo(k);
+    const double r = w > 0.0 ? (n.hi(k) - n.lo(k)) / w : 0.0;
+    if (r > bw) {
+      bw = r;
+      best = k;
+    }
+  }
+  return best;
+}
+
+BoxReport report_of(const Node& n, double lower, double upper) {
+  BoxReport b;
+  for (Eigen::Index k = 0; k < n.lo.size(); ++k) b.box.emplace_back(n.lo(k), n.hi(k));
+  b.lower = lower;
+  b.upper = upper;
+  return b;
+}
+
+/// The shared state of one branch and bound.
+struct Search {
+  const ConditionSpec& c;
+  const CertifyOptions& opt;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  std::mutex m;
+  std::condition_variable cv;
+  std::priority_queue<Node, std::vector<Node>, ByKey> queue;
+  int busy = 0;
+  bool stop = false;
+  bool budget_hit = false;
+  long boxes = 0;
+  int max_depth = 0;
+  std::vector<BoxReport> open;  // undecided leaves (depth limit) and, at the end, the queue
+
+  Search(const ConditionSpec& cs, const CertifyOptions& o) : c(cs), opt(o) {}
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  /// Run `visit(node) -> children` on the workers until the queue is empty or the budget ends.
+  template <class Visit>
+  void run(Visit&& visit) {
+    const int nthreads = std::max(1, opt.threads);
+    auto worker = [&] {
+      std::unique_lock<std::mutex> lk(m);
+      for (;;) {
+        cv.wait(lk, [&] { return stop || !queue.empty() || busy == 0; });
+        if (stop || (queue.empty() && busy == 0)) break;
+        Node n = queue.top();
+        queue.pop();
+        ++busy;
+        lk.unlock();
+        std::vector<Node> children = visit(n);
+        lk.lock();
+        --busy;
+        ++boxes;
+        max_depth = std::max(max_depth, n.depth);
+        for (auto& ch : children) queue.push(std::move(ch));
+        if (!stop && (boxes >= opt.max_boxes || elapsed() > opt.seconds)) {
+          stop = true;
+          budget_hit = true;
+        }
+        cv.notify_all();
+      }
+      cv.notify_all();
+    };
+    std::vector<std::thread> pool;
+    for (int k = 1; k < nthreads; ++k) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    while (!queue.empty()) {
+      open.push_back(report_of(queue.top(), queue.top().key, NAN));
+      queue.pop();
+    }
+  }
+  std::vector<Node> split(const Node& n, double lower) {
+    const int k = split_dim(n, c.domain);
+    const double midk = 0.5 * n.lo(k) + 0.5 * n.hi(k);
+    Node a = n, b = n;
+    a.hi(k) = midk;
+    b.lo(k) = midk;
+    a.depth = b.depth = n.depth + 1;
+    a.key = b.key = lower;
+    return {std::move(a), std::move(b)};
+  }
+};
+
+Eigen::VectorXd midpoint(const Node& n) { return 0.5 * n.lo + 0.5 * n.hi; }
+IVec point(const Eigen::VectorXd& x) { return to_intervals(x, x); }
+
+std::vector<BoxReport> worst(std::vector<BoxReport> v, std::size_t k) {
+  std::sort(v.begin(), v.end(), [](const BoxReport& a, const BoxReport& b) { return a.lower < b.lower; });
+  if (v.size() > k) v.resize(k);
+  return v;
+}
+
+/// Two points of the (convex) domain with det certainly of opposite signs: a singular point lies between.
+bool det_sign_change(const ConditionSpec& c, CertifyResult& r) {
+  if (!c.det) return false;
+  const int n = c.domain.dims();
+  Eigen::VectorXd pos, neg;
+  for (long i = 0; i <= 2000 && (pos.size() == 0 || neg.size() == 0); ++i) {
+    Eigen::VectorXd z(n);
+    for (int d = 0; d < n; ++d)
+      z(d) = c.domain.lo(d) + (c.domain.hi(d) - c.domain.lo(d)) * (i == 0 ? 0.5 : detail::radical_inverse(i, detail::prime(d)));
+    const Interval dz = c.det(point(z));
+    if (dz.lo > 0.0 && pos.size() == 0) pos = z;
+    if (dz.hi < 0.0 && neg.size() == 0) neg = z;
+  }
+  if (pos.size() == 0 || neg.size() == 0) return false;
+  r.counterexample = pos;
+  r.counterexample2 = neg;
+  r.counterexample_margin = Interval(0.0);
+  r.how = "det Gamma is certainly > 0 at one point and certainly < 0 at another of the (convex) domain: by continuity "
+          "Gamma is singular at a point of the segment between them";
+  return true;
+}
+
+}  // namespace
+
+CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
+  CertifyResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto finish = [&](CertifyResult& res) {
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  };
+  if (c.kind == ConditionKind::Supremum) {
+    r.verdict = Certified::NotApplicable;
+    r.how = "a supremum is enclosed (certify_supremum), not proved";
+    return finish(r);
+  }
+  // 1. a quick sampled search: a counterexample found there is re-checked with intervals
+  SamplingOptions so;
+  so.grid_per_dim = 3;
+  so.max_grid = 729;
+  so.strict_grid_cap = true;
+  so.quasi_random = opt.sample_points;
+  so.refine_iters = 200;
+  const auto s = sample(c, so);
+  r.margin_upper = s.worst_margin;
+  if (std::isfinite(s.worst_margin) && s.worst_margin < 0.0) {
+    const Interval e = c.enclose(point(s.worst_point));
+    if (e.hi < 0.0) {
+      r.verdict = Certified::Refuted;
+      r.counterexample = s.worst_point;
+      r.counterexample_margin = e;
+      r.how = "the margin's interval enclosure at the point found by sampling is below 0";
+      return finish(r);
+    }
+  }
+  if (c.kind == ConditionKind::Nonsingular && det_sign_change(c, r)) {
+    r.verdict = Certified::Refuted;
+    r.margin_upper = 0.0;
+    return finish(r);
+  }
+  // 2. branch and bound
+  Search S(c, opt);
+  Node root{c.domain.lo, c.domain.hi, 0, -std::numeric_limits<double>::infinity()};
+  S.queue.push(root);
+  std::mutex rm;  // guards the results below
+  double proved_volume = 0.0, certified_lower = std::numeric_limits<double>::infinity();
+  double margin_upper = r.margin_upper;
+  bool refuted = false;
+  S.run([&](const Node& n) -> std::vector<Node> {
+    const Interval e = c.enclose(to_intervals(n.lo, n.hi));
+    if (std::isfinite(e.lo) && e.lo > c.accept) {
+      std::lock_guard<std::mutex> g(rm);
+      proved_volume += relative_volume(n, c.domain);
+      certified_lower = std::min(certified_lower, e.lo);
+      return {};
+    }
+    const Eigen::VectorXd x = midpoint(n);
+    const Interval pe = e.hi < 0.0 ? e : c.enclose(point(x));
+    if (pe.hi < 0.0) {
+      std::lock_guard<std::mutex> g(rm);
+      if (!refuted) {
+        refuted = true;
+        r.counterexample = x;
+        r.counterexample_margin = c.enclose(point(x));
+        r.how = "the margin's interval enclosure at a point of the domain is below 0";
+      }
+      std::lock_guard<std::mutex> g2(S.m);
+      S.stop = true;
+      return {};
+    }
+    {
+      std::lock_guard<std::mutex> g(rm);
+      const double mx = c.margin(x);
+      if (std::isfinite(mx)) margin_upper = std::isfinite(margin_upper) ? std::min(margin_upper, mx) : mx;
+    }
+    if (n.depth >= opt.max_depth) {
+      std::lock_guard<std::mutex> g(S.m);
+      S.open.push_back(report_of(n, e.lo, e.hi));
+      return {};
+    }
+    return S.split(n, e.lo);
+  });
+  r.boxes = S.boxes;
+  r.max_depth = S.max_depth;
+  r.proved_share = std::min(1.0, proved_volume);
+  r.certified_lower = std::isfinite(certified_lower) ? certified_lower : NAN;
+  r.margin_upper = margin_upper;
+  if (refuted) {
+    r.verdict = Certified::Refuted;
+  } else if (S.open.empty() && !S.budget_hit) {
+    r.verdict = Certified::Proved;
+    r.proved_share = 1.0;
+    r.how = fmt::format("every one of the boxes has an interval enclosure of the margin above {}", c.accept);
+  } else {
+    r.verdict = Certified::Undecided;
+    r.worst_boxes = worst(S.open, 5);
+    r.how = S.budget_hit ? "the budget ended with boxes left" : "boxes at the depth limit remain undecided";
+  }
+  return finish(r);
+}
+
+SupremumEnclosure certify_supremum(const ConditionSpec& c, const CertifyOptions& opt) {
+  // maximise f = -margin: prune boxes whose enclosure of f lies below the best point's
+  SupremumEnclosure out;
+  Search S(c, opt);
+  Node root{c.domain.lo, c.domain.hi, 0, -std::numeric_limits<double>::infinity()};
+  S.queue.push(root);
+  std::mutex rm;
+  double best = -std::numeric_limits<double>::infinity();  // a rigorous lower bound of sup f
+  S.run([&](const Node& n) -> std::vector<Node> {
+    const Interval f = -c.enclose(to_intervals(n.lo, n.hi));
+    const Interval fp = -c.enclose(point(midpoint(n)));
+    double b;
+    {
+      std::lock_guard<std::mutex> g(rm);
+      if (fp.lo > best) best = fp.lo;
+      b = best;
+    }
+    if (f.hi <= b) return {};  // nothing above the best here
+    const double tol = 1e-9 * std::max(1.0, std::fabs(b));
+    if (f.hi - b <= tol || n.depth >= opt.max_depth) {
+      std::lock_guard<std::mutex> g(S.m);
+      S.open.push_back(report_of(n, -f.hi, -f.lo));  // in margin terms
+      return {};
+    }
+    return S.split(n, -f.hi);  // key: the margin's lower bound = -(f's upper), lowest first = largest f first
+  });
+  double upper = best;
+  for (const auto& o : S.open) upper = std::max(upper, -o.lower);  // o.lower: margin lower = -f upper (or the parent's)
+  out.lower = best;
+  out.upper = upper;
+  out.complete = std::isfinite(upper);
+  return out;
+}
+
+}  // namespace smc::design

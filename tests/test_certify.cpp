@@ -1,0 +1,345 @@
+// The interval scalar (core/interval.hpp) against Arb's rigorous balls, and
+// the certifier (design/certify.hpp) on conditions with known answers.
+#include <arb.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "smc/core/interval.hpp"
+#include "smc/design/certify.hpp"
+#include "smc/model/cstr.hpp"
+
+using smc::Interval;
+namespace design = smc::design;
+
+namespace {
+
+/// Arb's enclosure of f(x) (x exact), rounded out to doubles.
+struct ArbOracle {
+  static constexpr slong prec = 128;
+  static Interval eval(double x, const std::function<void(arb_t, const arb_t)>& f) {
+    arb_t a, r;
+    arb_init(a);
+    arb_init(r);
+    arb_set_d(a, x);
+    f(r, a);
+    arf_t l, u;
+    arf_init(l);
+    arf_init(u);
+    arb_get_lbound_arf(l, r, prec);
+    arb_get_ubound_arf(u, r, prec);
+    const Interval out(arf_get_d(l, ARF_RND_FLOOR), arf_get_d(u, ARF_RND_CEIL));
+    arf_clear(l);
+    arf_clear(u);
+    arb_clear(a);
+    arb_clear(r);
+    return out;
+  }
+};
+
+struct Fn {
+  const char* name;
+  std::function<Interval(const Interval&)> ours;
+  std::function<void(arb_t, const arb_t)> arb;
+  double lo, hi;  // argument range of the test
+};
+
+std::vector<Fn> functions() {
+  constexpr slong p = ArbOracle::prec;
+  return {
+      {"sin", [](const Interval& x) { return sin(x); }, [](arb_t r, const arb_t a) { arb_sin(r, a, p); }, -20, 20},
+      {"cos", [](const Interval& x) { return cos(x); }, [](arb_t r, const arb_t a) { arb_cos(r, a, p); }, -20, 20},
+      {"tan", [](const Interval& x) { return tan(x); }, [](arb_t r, const arb_t a) { arb_tan(r, a, p); }, -1.5, 1.5},
+      {"atan", [](const Interval& x) { return atan(x); }, [](arb_t r, const arb_t a) { arb_atan(r, a, p); }, -50, 50},
+      {"tanh", [](const Interval& x) { return tanh(x); }, [](arb_t r, const arb_t a) { arb_tanh(r, a, p); }, -20, 20},
+      {"exp", [](const Interval& x) { return exp(x); }, [](arb_t r, const arb_t a) { arb_exp(r, a, p); }, -700, 700},
+      {"sqrt", [](const Interval& x) { return sqrt(x); }, [](arb_t r, const arb_t a) { arb_sqrt(r, a, p); }, 0, 1e6},
+      {"log", [](const Interval& x) { return log(x); }, [](arb_t r, const arb_t a) { arb_log(r, a, p); }, 1e-6, 1e6},
+      {"pow 1.5", [](const Interval& x) { return pow(x, 1.5); },
+       [](arb_t r, const arb_t a) {
+         arb_t e;
+         arb_init(e);
+         arb_set_d(e, 1.5);
+         arb_pow(r, a, e, p);
+         arb_clear(e);
+       },
+       0, 1e3},
+      {"abs", [](const Interval& x) { return abs(x); }, [](arb_t r, const arb_t a) { arb_abs(r, a); }, -5, 5},
+  };
+}
+
+bool contains(const Interval& outer, const Interval& inner) { return outer.lo <= inner.lo && inner.hi <= outer.hi; }
+
+}  // namespace
+
+// Every elementary function at 10^4 random points (10^5 over the set):
+// [x, x] is enclosed around Arb's rigorous value.
+TEST(Interval, PointEnclosuresContainArbsValue) {
+  std::mt19937_64 rng(20261218);
+  for (const Fn& f : functions()) {
+    std::uniform_real_distribution<double> U(f.lo, f.hi);
+    for (int k = 0; k < 10000; ++k) {
+      const double x = U(rng);
+      const Interval ours = f.ours(Interval(x));
+      const Interval exact = ArbOracle::eval(x, f.arb);
+      ASSERT_TRUE(contains(ours, exact)) << f.name << "(" << x << "): ours [" << ours.lo << ", " << ours.hi << "], Arb ["
+                                         << exact.lo << ", " << exact.hi << "]";
+      EXPECT_LE(ours.width(), 1e-12 * std::max(1.0, std::fabs(ours.mid()))) << f.name << " at " << x;
+    }
+  }
+}
+
+// Over random boxes, the enclosure holds Arb's value at every sampled point of the box.
+TEST(Interval, BoxEnclosuresContainArbsValuesInside) {
+  std::mt19937_64 rng(7);
+  for (const Fn& f : functions()) {
+    std::uniform_real_distribution<double> U(f.lo, f.hi);
+    for (int k = 0; k < 500; ++k) {
+      double a = U(rng), b = U(rng);
+      if (a > b) std::swap(a, b);
+      if (std::string(f.name) == "tan") b = std::min(b, a + 1.0);
+      const Interval X(a, b), Y = f.ours(X);
+      std::uniform_real_distribution<double> In(a, b);
+      for (int j = 0; j < 20; ++j) {
+        const double x = j == 0 ? a : (j == 1 ? b : In(rng));
+        ASSERT_TRUE(contains(Y, ArbOracle::eval(x, f.arb))) << f.name << " over [" << a << ", " << b << "] at " << x;
+      }
+    }
+  }
+}
+
+TEST(Interval, ExtremaInsideAreFound) {
+  const Interval s = sin(Interval(1.0, 2.0));  // pi/2 inside: the maximum 1
+  EXPECT_EQ(s.hi, 1.0);
+  EXPECT_NEAR(s.lo, std::sin(1.0), 1e-14);
+  const Interval c = cos(Interval(3.0, 3.3));  // pi inside: the minimum -1
+  EXPECT_EQ(c.lo, -1.0);
+  EXPECT_FALSE(tan(Interval(1.5, 1.6)).is_finite());  // a pole
+  const Interval q = square(Interval(-2.0, 1.0));
+  EXPECT_EQ(q.lo, 0.0);
+  EXPECT_GE(q.hi, 4.0);
+}
+
+TEST(Interval, Atan2CornersAndBranchCut) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(-3, 3);
+  for (int k = 0; k < 2000; ++k) {
+    double y0 = U(rng), y1 = U(rng), x0 = U(rng), x1 = U(rng);
+    if (y0 > y1) std::swap(y0, y1);
+    if (x0 > x1) std::swap(x0, x1);
+    const Interval r = atan2(Interval(y0, y1), Interval(x0, x1));
+    std::uniform_real_distribution<double> Y(y0, y1), X(x0, x1);
+    for (int j = 0; j < 20; ++j) {
+      const double y = Y(rng), x = X(rng);
+      const double v = std::atan2(y, x);
+      ASSERT_TRUE(r.lo <= v && v <= r.hi) << "atan2(" << y << ", " << x << ") = " << v << " not in [" << r.lo << ", " << r.hi << "]";
+    }
+  }
+}
+
+// Arithmetic is rounded outward: 0.1 + 0.2 encloses the exact sum of the two doubles.
+TEST(Interval, ArithmeticRoundsOutward) {
+  const Interval s = Interval(0.1) + Interval(0.2);
+  EXPECT_LT(s.lo, 0.1 + 0.2);
+  EXPECT_GT(s.hi, 0.1 + 0.2);
+  const Interval d = Interval(1.0) / Interval(-1.0, 1.0);  // 0 in the divisor
+  EXPECT_FALSE(d.is_finite());
+  const Interval p = Interval(-2.0, 3.0) * Interval(-1.0, 4.0);
+  EXPECT_LE(p.lo, -8.0);
+  EXPECT_GE(p.hi, 12.0);
+  const Interval nan_free = Interval(0.0) * Interval::entire();
+  EXPECT_FALSE(std::isnan(nan_free.lo) || std::isnan(nan_free.hi));
+}
+
+// A model templated on the scalar runs on Interval: the CSTR's tank equations
+// (exp of the Arrhenius terms) over random boxes enclose their values at
+// points inside (inclusion isotonicity: f(X) holds f([x, x]), which holds f(x)).
+TEST(Interval, CstrModelEnclosesItsValues) {
+  const smc::CstrCascade p;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int k = 0; k < 300; ++k) {
+    const int i = k % 3;
+    const double c0 = 0.1 + 3.5 * U(rng), t0 = 380 + 80 * U(rng), wc = 0.3 * U(rng), wt = 10 * U(rng);
+    const smc::Vec<Interval, 2> X(Interval(c0, c0 + wc), Interval(t0, t0 + wt));
+    const smc::Vec<Interval, 2> FX = p.Xi_ii<Interval>(i, smc::Vec<Interval, 2>(X(0) - p.Cs[i], X(1) - p.Ts[i]));
+    for (int j = 0; j < 10; ++j) {
+      const double c = c0 + wc * U(rng), t = t0 + wt * U(rng);
+      const smc::Vecd<2> fx = p.Xi_ii<double>(i, smc::Vecd<2>(c - p.Cs[i], t - p.Ts[i]));
+      const smc::Vec<Interval, 2> fp = p.Xi_ii<Interval>(i, smc::Vec<Interval, 2>(Interval(c) - p.Cs[i], Interval(t) - p.Ts[i]));
+      for (int r = 0; r < 2; ++r) {
+        ASSERT_TRUE(contains(FX(r), fp(r))) << "tank " << i << " row " << r;
+        EXPECT_TRUE(fp(r).lo - 1e-9 * std::fabs(fx(r)) <= fx(r) && fx(r) <= fp(r).hi + 1e-9 * std::fabs(fx(r)));
+      }
+    }
+  }
+}
+
+// ---- rigorous matrix tests ----
+TEST(IntervalMatrix, LambdaMinEnclosureIsValidAndTight) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> N(0, 1);
+  for (int k = 0; k < 200; ++k) {
+    const int n = 1 + k % 6;
+    Eigen::MatrixXd A(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) A(i, j) = N(rng);
+    const double lam = design::lambda_min_sym(A);
+    const Interval e = design::lambda_min_enclosure(design::detail::to_imat(A));
+    EXPECT_LE(e.lo, lam);
+    EXPECT_GE(e.hi, lam);
+    EXPECT_LT(e.hi - e.lo, 1e-6 * std::max(1.0, std::fabs(lam))) << "n = " << n;
+    // widening every entry by r lowers the lower bound by at most n r
+    design::IMat W(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) W(i, j) = Interval(A(i, j) - 0.01, A(i, j) + 0.01);
+    const Interval ew = design::lambda_min_enclosure(W);
+    EXPECT_LE(ew.lo, lam);
+    EXPECT_GE(ew.lo, lam - 0.01 * n - 1e-6);
+  }
+}
+
+TEST(IntervalMatrix, DeterminantEncloses) {
+  Eigen::Matrix3d A;
+  A << 2, 1, 0, 1, 3, 1, 0, 1, 4;
+  const Interval d = design::det_enclosure(design::detail::to_imat(A));
+  EXPECT_TRUE(d.contains(A.determinant()));
+  EXPECT_LT(d.width(), 1e-12);
+}
+
+// ---- the certifier on conditions with analytic answers ----
+namespace {
+design::DomainBox box2(double a, double b) {
+  design::DomainBox d;
+  d.names = {"x", "y"};
+  d.units = {"1", "1"};
+  d.lo = Eigen::Vector2d(a, a);
+  d.hi = Eigen::Vector2d(b, b);
+  return d;
+}
+design::CertifyOptions quick(double seconds = 10) {
+  design::CertifyOptions o;
+  o.seconds = seconds;
+  o.sample_points = 500;
+  return o;
+}
+}  // namespace
+
+// 1 - x^2 - y^2 > 0 holds on [-0.7, 0.7]^2 (corner 0.98 < 1) and fails on [-0.8, 0.8]^2 (1.28 > 1).
+TEST(Certify, DiscInequalityProvedAndRefuted) {
+  const auto g = [](const auto& z) { return 1.0 - z(0) * z(0) - z(1) * z(1); };
+  const auto in = design::inequality<2>({"disc", "(t)", "1 - x^2 - y^2 > 0", "1 - x^2 - y^2"}, box2(-0.7, 0.7), g);
+  const auto r = design::certify(in, quick());
+  EXPECT_EQ(r.verdict, design::Certified::Proved) << r.how;
+  EXPECT_GT(r.certified_lower, 0.0);
+  EXPECT_LE(r.certified_lower, 1.0 - 2 * 0.49 + 1e-12);  // the true minimum 0.02 is a bound from above
+  const auto out = design::inequality<2>({"disc", "(t)", "1 - x^2 - y^2 > 0", "1 - x^2 - y^2"}, box2(-0.8, 0.8), g);
+  const auto f = design::certify(out, quick());
+  ASSERT_EQ(f.verdict, design::Certified::Refuted);
+  EXPECT_LT(f.counterexample_margin.hi, 0.0);
+  EXPECT_LT(1.0 - f.counterexample.squaredNorm(), 0.0);  // really a counterexample
+}
+
+// [[2, sin x], [sin x, 2]] > 0 everywhere; [[1, 2 sin x], [2 sin x, 1]] fails where |sin x| > 1/2.
+TEST(Certify, PositiveDefiniteMatrixProvedAndRefuted) {
+  design::DomainBox d;
+  d.names = {"x"};
+  d.units = {"rad"};
+  d.lo = Eigen::VectorXd::Constant(1, -3.0);
+  d.hi = Eigen::VectorXd::Constant(1, 3.0);
+  const auto pd = design::positive_definite<1>({"pd", "(t)", "M > 0", "lambda_min"}, d, [](const auto& z) {
+    using S = typename std::decay_t<decltype(z)>::Scalar;
+    smc::Mat<S, 2, 2> M;
+    using std::sin;
+    M << S(2.0), sin(z(0)), sin(z(0)), S(2.0);
+    return M;
+  });
+  const auto r = design::certify(pd, quick());
+  EXPECT_EQ(r.verdict, design::Certified::Proved) << r.how;
+  EXPECT_GE(r.certified_lower, 0.99 - 1e-9);  // lambda_min = 2 - |sin x| >= 1
+  const auto bad = design::positive_definite<1>({"pd", "(t)", "M > 0", "lambda_min"}, d, [](const auto& z) {
+    using S = typename std::decay_t<decltype(z)>::Scalar;
+    smc::Mat<S, 2, 2> M;
+    using std::sin;
+    M << S(1.0), 2.0 * sin(z(0)), 2.0 * sin(z(0)), S(1.0);
+    return M;
+  });
+  const auto f = design::certify(bad, quick());
+  ASSERT_EQ(f.verdict, design::Certified::Refuted);
+  EXPECT_GT(std::fabs(std::sin(f.counterexample(0))), 0.5);
+}
+
+// diag(cos x, 1) is nonsingular on [0, 1.5] and singular at pi/2 in [0, 2]:
+// the det changes sign, which proves a singular point.
+TEST(Certify, NonsingularProvedAndRefutedBySignChange) {
+  const auto G = [](const auto& z) {
+    using S = typename std::decay_t<decltype(z)>::Scalar;
+    using std::cos;
+    smc::Mat<S, 2, 2> M;
+    M << cos(z(0)), S(0.0), S(0.0), S(1.0);
+    return M;
+  };
+  design::DomainBox d;
+  d.names = {"x"};
+  d.units = {"rad"};
+  d.lo = Eigen::VectorXd::Constant(1, 0.0);
+  d.hi = Eigen::VectorXd::Constant(1, 1.5);
+  EXPECT_EQ(design::certify(design::nonsingular<1>({"ns", "(t)", "G nonsingular", "sigma_min"}, d, G), quick()).verdict,
+            design::Certified::Proved);
+  d.hi(0) = 2.0;
+  const auto r = design::certify(design::nonsingular<1>({"ns", "(t)", "G nonsingular", "sigma_min"}, d, G), quick());
+  ASSERT_EQ(r.verdict, design::Certified::Refuted) << r.how;
+  EXPECT_LT(std::min(r.counterexample(0), r.counterexample2(0)), smc::kPi / 2);
+  EXPECT_GT(std::max(r.counterexample(0), r.counterexample2(0)), smc::kPi / 2);
+}
+
+// A margin that is 0 at a point of the domain cannot be proved by bisection:
+// the certifier stays within its budget and says undecided, with the share proved.
+TEST(Certify, BudgetIsRespectedAndUndecidedReportsTheShare) {
+  const auto g = [](const auto& z) { return z(0) * z(0) + z(1) * z(1); };  // 0 at the origin
+  design::CertifyOptions o = quick();
+  o.max_boxes = 5000;
+  const auto r = design::certify(design::inequality<2>({"q", "(t)", "x^2 + y^2 > 0", "x^2 + y^2"}, box2(-1, 1), g), o);
+  EXPECT_EQ(r.verdict, design::Certified::Undecided);
+  EXPECT_LE(r.boxes, o.max_boxes + o.threads);  // each worker may finish the box it holds
+  EXPECT_GT(r.proved_share, 0.99);
+  EXPECT_LE(r.max_depth, o.max_depth);
+  ASSERT_FALSE(r.worst_boxes.empty());
+  EXPECT_TRUE(r.worst_boxes[0].box[0].first <= 0.0 && 0.0 <= r.worst_boxes[0].box[0].second);
+}
+
+TEST(Certify, SupremumEnclosesTheMaximum) {
+  design::DomainBox d;
+  d.names = {"x", "y"};
+  d.units = {"1", "1"};
+  d.lo = Eigen::Vector2d(0, -1);
+  d.hi = Eigen::Vector2d(3, 1);
+  using std::sin;
+  const auto s = design::supremum<2>({"sup", "(t)", "sup sin(x) (1 - y^2)", "-"}, d,
+                                     [](const auto& z) { return sin(z(0)) * (1.0 - z(1) * z(1)); });
+  const auto e = design::certify_supremum(s, quick());
+  EXPECT_TRUE(e.complete);
+  EXPECT_LE(e.lower, 1.0);
+  EXPECT_GE(e.upper, 1.0);
+  EXPECT_LT(e.upper - e.lower, 1e-6);
+}
+
+// The sampled and the certified verdicts agree where both decide.
+TEST(Certify, SampledAndCertifiedAgree) {
+  for (double b : {0.5, 0.69, 0.72, 0.9}) {
+    const auto c = design::inequality<2>({"disc", "(t)", "", ""}, box2(-b, b),
+                                         [](const auto& z) { return 1.0 - z(0) * z(0) - z(1) * z(1); });
+    design::SamplingOptions so;
+    const auto s = design::sample(c, so);
+    const auto r = design::certify(c, quick());
+    if (s.verdict == design::Verdict::Holds) {
+      EXPECT_EQ(r.verdict, design::Certified::Proved) << b;
+    }
+    if (s.verdict == design::Verdict::Fails) {
+      EXPECT_EQ(r.verdict, design::Certified::Refuted) << b;
+    }
+  }
+}
