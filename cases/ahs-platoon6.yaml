@@ -21,6 +21,8 @@ vehicle:               # section 6.5.2
 spacing:               # (6.61)
   xi_d0: 1.0
   beta: 0.5
+domain:                # D_i of (6.72), where the design's conditions must hold (smc verify)
+  x2_max: 20.0         # m/s, |x_i2| < x2_max: the speed within 20 m/s of v0
 design:                # sliding-mode poles of A_i1; Q_i of (6.15)
   pole1: -1.0
   pole2: -10.0

@@ -36,6 +36,8 @@ struct PlatoonParams {
     v.number("vehicle.v0", vehicle.v0, "m/s", "leader speed v_0 = v_d", positive("(6.63)"));
     v.number("spacing.xi_d0", vehicle.xi_d0, "m", "standstill distance of (6.61)", nonnegative("(6.61)"));
     v.number("spacing.beta", vehicle.beta, "s", "headway time of (6.61)", nonnegative("(6.61)"));
+    v.number("domain.x2_max", vehicle.x2_max, "m/s", "D_i of (6.72): |x_i2| < x2_max, the speed within x2_max of v0",
+             positive("the domain (6.72) needs x2_max > 0"), Default::FromField);
     v.number("design.pole1", pole1, "1/s", "sliding-mode pole 1 (real)", neg);
     v.number("design.pole2", pole2, "1/s", "sliding-mode pole 2 (real)", neg);
     v.number("controller.eps", eps, "1", "boundary layer of sgn(z_i^b) in (6.28)",
@@ -143,7 +145,9 @@ VerifyReport verify_platoon(const Scenario& sc) {
     throw InputError(fmt::format("{}: smc verify searches a fixed 12-dimensional domain: it needs platoon.vehicles = 6, not {}",
                                  sc.source, pl.N));
   VerifyReport rep;
-  rep.domain = "(6.72) on the sliding surface: |z_i2| = |x_i2| < 20, z_i1 over one period [-pi, pi] (the bounds are periodic in it)";
+  rep.domain = fmt::format("(6.72) on the sliding surface: |z_i2| = |x_i2| < {:g} m/s (domain.x2_max), z_i1 over one period "
+                           "[-pi, pi] (the bounds are periodic in it)",
+                           pl.p.x2_max);
   const design::SamplingOptions opt = sampling_options(sc);
   rep.conditions.push_back(design::assumption61("Assumption 6.1", "(6.65)", D.A, D.B));
   design::claim(rep.conditions.back(), "holds (Assumption 6.1)", true);
@@ -170,49 +174,79 @@ VerifyReport verify_platoon(const Scenario& sc) {
   // linear in norms the Lyapunov terms outgrow): one period [-pi, pi] each.
   const design::Box<3> z_i = design::fill_unbounded(design::image(pl.T, design::box_of(pl.p.domain())),
                                                     Vecd<3>(Vecd<3>::Constant(-kPi)), Vecd<3>(Vecd<3>::Constant(kPi)));
-  // Theorem 6.1 over z^a = (z_i1, z_i2), i = 1..6 (z_i3 = 0 on S); Gamma~_ij by (6.19)
-  // from the model's own Xi_ii and the car ahead's Xi_i(i-1) (model/vehicle.hpp)
-  const auto t61 = design::theorem61_check(
-      Platoon{pl.p, 6}, std::vector<Matd<3, 3>>(6, pl.T), lyap,
-      design::stacked<2, 6>([&](int) { return design::Box<2>{z_i.lo.head<2>(), z_i.hi.head<2>()}; }),
-      [&](const Vecd<12>& za) {  // gamma_ij: the coefficient of ||z_j|| in the printed delta^a terms (target i, source j)
-        Eigen::MatrixXd g = Eigen::MatrixXd::Zero(6, 6);
-        for (std::size_t i = 0; i < 6; ++i)
-          pl.bounds.for_each_term_to(i, [&](const BoundTerm& t) {
-            if (t.b_part) return;
-            const Vecd<3> zj(za(2 * t.source), za(2 * t.source + 1), 0.0);
-            const double n = zj.norm();
-            g(t.target, t.source) += n > 0 ? t.eval(zj) / n : t.c;  // c f(z_j) for the ||z_j||-proportional shapes
-          });
-        return g;
-      },
-      opt);
   std::vector<std::string> names;
   for (int i = 1; i <= 6; ++i) {
     names.push_back(fmt::format("z{}1", i));
     names.push_back(fmt::format("z{}2", i));
   }
-  rep.conditions.push_back(make_report("Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain", t61,
-                                       names, "lambda_min((M + M^T)/2)", "holds in T(D_1 x ... x D_6) (section 6.5.2)", true,
-                                       "Gamma~ by the mean-value form (6.19); gamma_ij from the printed delta^a bounds (Lemma 6.1)"));
+  // Theorem 6.1 over z^a = (z_i1, z_i2), i = 1..6 (z_i3 = 0 on S); Gamma~_ij by (6.19)
+  // from the model's own Xi_ii and the car ahead's Xi_i(i-1) (model/vehicle.hpp)
+  const PlatoonBounds bounds = pl.bounds;
+  auto t61 = std::make_shared<design::ConditionSpec>(design::theorem61_condition<Platoon, 12>(
+      {"Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain", "lambda_min((M + M^T)/2)"},
+      design::domain_box(design::stacked<2, 6>([&](int) { return design::Box<2>{z_i.lo.head<2>(), z_i.hi.head<2>()}; }),
+                         names, {"m", "m/s"}),
+      Platoon{pl.p, 6}, std::vector<Matd<3, 3>>(6, pl.T), lyap, [bounds](const auto& za) {
+        // gamma_ij: the coefficient of ||z_j|| in the printed delta^a terms (target i, source j):
+        // c cos^2 or c sin^2 of a component of z_j (0 on S for z_j3)
+        using S = typename std::remove_cvref_t<decltype(za)>::Scalar;
+        Mat<S, 6, 6> g = Mat<S, 6, 6>::Zero();
+        for (std::size_t i = 0; i < 6; ++i)
+          bounds.for_each_term_to(i, [&](const BoundTerm& t) {
+            if (t.b_part) return;
+            using std::cos;
+            using std::sin;
+            const S zk = t.k1 < 2 ? S(za(2 * t.source + t.k1)) : S(0.0);
+            const S f = t.shape == BoundTerm::Shape::CosSqNorm ? S(square(cos(zk))) : S(square(sin(zk)));
+            g(t.target, t.source) += t.c * f;
+          });
+        return g;
+      }));
+  rep.conditions.push_back(design::evaluate(t61, opt, "holds in T(D_1 x ... x D_6) (section 6.5.2)", true,
+                                            "Gamma~ by the mean-value form (6.19); gamma_ij from the printed delta^a bounds "
+                                            "(Lemma 6.1)"));
   // Theorem 6.2 (6.29) over z = T x, x in D
-  const auto t62 = design::theorem62_check<3, 18>(
-      L.controller.laws,
-      [&](const Vecd<18>& zz) {
-        Vecd<3> z[6];
-        for (int i = 0; i < 6; ++i) z[i] = zz.segment<3>(3 * i);
-        double nu = 0.0;
-        for (std::size_t i = 0; i < 6; ++i) nu += pl.bounds.nu(i, z);  // model/vehicle.hpp
-        return nu;
-      },
-      design::stacked<3, 6>([&](int) { return z_i; }), opt);
-  names.clear();
+  std::vector<std::string> names3;
   for (int i = 1; i <= 6; ++i)
-    for (int k = 1; k <= 3; ++k) names.push_back(fmt::format("z{}{}", i, k));
-  rep.conditions.push_back(make_report("Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) (nu_2 of the printed delta_2^b)",
-                                       t62, names, "sum zeta - sum nu", "satisfied (\"(8.35)\" in the text means (6.29))", true,
-                                       "z_i1, z_i3 over one period: nu_2 depends on them through sin^2 only; it is linear in "
-                                       "||z_1||, ||z_3||, which the zeta_i outgrow"));
+    for (int k = 1; k <= 3; ++k) names3.push_back(fmt::format("z{}{}", i, k));
+  auto t62 = std::make_shared<design::ConditionSpec>(design::theorem62_condition<3, 18>(
+      {"Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) (nu_2 of the printed delta_2^b)", "sum zeta - sum nu"},
+      design::domain_box(design::stacked<3, 6>([&](int) { return z_i; }), names3, {"m", "m/s", "kN"}), L.controller.laws,
+      [bounds](const auto& zz) {
+        using S = typename std::remove_cvref_t<decltype(zz)>::Scalar;
+        Vec<S, 3> z[6];
+        for (int i = 0; i < 6; ++i) z[i] = zz.template segment<3>(3 * i);
+        S nu = S(0.0);
+        for (std::size_t i = 0; i < 6; ++i) nu += bounds.nu(i, z);  // model/vehicle.hpp
+        return nu;
+      }));
+  rep.conditions.push_back(design::evaluate(t62, opt, "satisfied (\"(8.35)\" in the text means (6.29))", true,
+                                            "z_i1, z_i3 over one period: nu_2 depends on them through sin^2 only; it is "
+                                            "linear in ||z_1||, ||z_3||, which the zeta_i outgrow"));
+  // The safety spacing (6.61) along the thesis's run: every gap at least the
+  // safe distance xi_d0 + beta v_i (the platoon's purpose; not a condition of
+  // Theorems 6.1-6.2, which only bound the error x_i1 = gap - safe distance)
+  {
+    const CaseRun run = run_scenario(sc);
+    const double mm = run.metrics.value("min_spacing_margin", NAN);
+    design::Condition c;
+    c.id = "Safety spacing (6.61) along the run";
+    c.equation = "(6.61)";
+    c.statement = "gap_i(t) >= xi_d0 + beta v_i(t) for every vehicle at every output row of the scenario's run";
+    c.verdict = std::isfinite(mm) ? (mm >= 0.0 ? design::Verdict::Holds : design::Verdict::Fails) : design::Verdict::Unknown;
+    c.margin = mm;
+    c.margin_meaning = "min over vehicles and time of gap - safe distance, m";
+    c.worst_point = {{"-", 0.0}};
+    c.evaluations = static_cast<long>(run.result.rows);
+    c.thesis_claim = "the platoon keeps a safe spacing (section 6.5.2, Fig. 6.6)";
+    c.claim_holds = true;
+    c.agrees = c.verdict == design::Verdict::Holds;
+    c.note = run.result.ok() ? "x_i1 = gap - safe distance starts negative for some cars (the initial errors of the "
+                               "scenario) and the sliding mode drives it to 0 from below"
+                             : run.result.message;
+    c.not_certifiable = "a number of the simulated run (its accuracy is the integrator's, sim.rtol/atol), not of a domain";
+    rep.conditions.push_back(c);
+  }
   return rep;
 }
 

@@ -102,7 +102,7 @@ TEST(Cstr, LeavingTheDomainStopsTheRunNamingTheBound) {
   EXPECT_NE(hot.result.message.find("|T_i - T_i^s| <= domain.dT_max (100 K by default)"), std::string::npos) << hot.result.message;
   const auto rich = run_scenario(load_case("cstr", {"initial.dCA1=2.2"}));  // C_A1 = 4.09 > 4
   EXPECT_EQ(rich.result.reason, sim::StopReason::LeftDomain);
-  EXPECT_NE(rich.result.message.find("0 <= C_Ai <= 4"), std::string::npos) << rich.result.message;
+  EXPECT_NE(rich.result.message.find("0 <= C_Ai <= domain.CA_max"), std::string::npos) << rich.result.message;
 }
 
 TEST(Rosenbrock4, SolvesAStiffEquationToItsTolerance) {

@@ -98,6 +98,30 @@ Interval lambda_min_enclosure(const IMat& A) {
       S(i, j) = Interval(0.5 * s.lo, 0.5 * s.hi);
       if (!S(i, j).is_finite()) return Interval::entire();
     }
+  // Every S' in S splits as S' = Z' + E': Z' its off-diagonal entries
+  // min(S'_ij, 0) (a Z-matrix, entrywise >= the Z-matrix L of the lower ends
+  // min(lo_ij, 0), lo_ii), E' the rest, 0 <= E'_ij <= max(hi_ij, 0). For
+  // symmetric Z-matrices Z' >= L entrywise implies lambda_min(Z') >=
+  // lambda_min(L) (L - mu I a singular M-matrix, Z' - mu I a Z-matrix above
+  // it, hence an M-matrix, hence positive semidefinite: Berman and Plemmons,
+  // Nonnegative Matrices in the Mathematical Sciences, ch. 6), so
+  //   lambda_min(S') >= lambda_min(L) - ||E||,
+  // which for the M of Theorems 6.1, 7.1, 8.1 (off-diagonals <= 0, E = 0)
+  // bounds a whole box without the radius of the midpoint test below.
+  Eigen::MatrixXd Lz(n, n);
+  double e_norm = 0.0;  // ||E||_2 <= max row sum of max(hi_ij, 0), rounded up
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double row = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (i == j) {
+        Lz(i, i) = S(i, i).lo;
+      } else {
+        Lz(i, j) = std::min(S(i, j).lo, 0.0);
+        row = up(row + std::max(S(i, j).hi, 0.0));
+      }
+    }
+    e_norm = std::max(e_norm, row);
+  }
   // midpoint Mc (symmetric, doubles) and radius R with S in [Mc - R, Mc + R]
   Eigen::MatrixXd Mc(n, n), R(n, n);
   for (Eigen::Index i = 0; i < n; ++i)
@@ -118,20 +142,29 @@ Interval lambda_min_enclosure(const IMat& A) {
   const double lam = es.eigenvalues()(0);
   // lower: lambda_min(Mc) > s when Mc - s I is proved positive definite;
   // then lambda_min(S') >= s - ||R||_2 for every S' in S (Weyl)
+  /// lambda_min(C) > s_eff for a symmetric point matrix C with (rough) lambda_min lam, or -inf.
+  const auto certified_lambda_min = [](const Eigen::MatrixXd& C, double lam0) {
+    const double scale = std::max(1.0, C.cwiseAbs().maxCoeff());
+    for (double rel : {1e-12, 1e-9, 1e-6, 1e-3}) {
+      const double s = lam0 - rel * scale;
+      Eigen::MatrixXd B = C;
+      for (Eigen::Index i = 0; i < C.rows(); ++i) B(i, i) = C(i, i) - s;  // rounding: B is what is tested, see below
+      // the test proves B > 0; B(i,i) = fl(C_ii - s) may differ from C_ii - s,
+      // so s is replaced by the s' that B really subtracts, bounded below:
+      double s_eff = std::numeric_limits<double>::infinity();
+      for (Eigen::Index i = 0; i < C.rows(); ++i) s_eff = std::min(s_eff, (Interval(C(i, i)) - Interval(B(i, i))).lo);
+      if (cholesky_proves_pd(B)) return s_eff;  // C = B + diag(C_ii - B_ii) >= B + s_eff I > s_eff I
+    }
+    return -std::numeric_limits<double>::infinity();
+  };
   double lower = -std::numeric_limits<double>::infinity();
-  const double scale = std::max(1.0, Mc.cwiseAbs().maxCoeff());
-  for (double rel : {1e-12, 1e-9, 1e-6, 1e-3}) {
-    const double s = lam - rel * scale;
-    Eigen::MatrixXd B = Mc;
-    for (Eigen::Index i = 0; i < n; ++i) B(i, i) = Mc(i, i) - s;  // rounding: B is what is tested, see below
-    // the test proves B > 0; B(i,i) = fl(Mc_ii - s) may differ from Mc_ii - s,
-    // so s is replaced by the s' that B really subtracts, bounded below:
-    double s_eff = std::numeric_limits<double>::infinity();
-    for (Eigen::Index i = 0; i < n; ++i) s_eff = std::min(s_eff, (Interval(Mc(i, i)) - Interval(B(i, i))).lo);
-    if (cholesky_proves_pd(B)) {
-      // Mc = B + diag(Mc_ii - B_ii) >= B + s_eff I > s_eff I
-      lower = (Interval(s_eff) - Interval(rnorm)).lo;
-      break;
+  const double lm = certified_lambda_min(Mc, lam);
+  if (std::isfinite(lm)) lower = (Interval(lm) - Interval(rnorm)).lo;
+  {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> el(Lz, Eigen::EigenvaluesOnly);
+    if (el.info() == Eigen::Success) {
+      const double lz = certified_lambda_min(Lz, el.eigenvalues()(0));
+      if (std::isfinite(lz)) lower = std::max(lower, (Interval(lz) - Interval(e_norm)).lo);
     }
   }
   // upper: the Rayleigh quotient of the midpoint's eigenvector bounds lambda_min of every S'

@@ -100,15 +100,25 @@ inline constexpr double kPiLo = 3.141592653589793116;  // the double nearest pi,
 inline constexpr double kPiHi = 3.141592653589793560;  // the next double
 }  // namespace interval_detail
 
+namespace interval_detail {
+inline bool is_zero(const Interval& a) { return a.lo == 0.0 && a.hi == 0.0; }
+}  // namespace interval_detail
+// (adding or multiplying by an exact 0 is exact: no widening, so that the
+// structural zeros of a matrix stay 0)
 inline Interval operator+(const Interval& a, const Interval& b) {
+  if (interval_detail::is_zero(a)) return b;
+  if (interval_detail::is_zero(b)) return a;
   return interval_detail::outward(a.lo + b.lo, a.hi + b.hi);
 }
 inline Interval operator-(const Interval& a, const Interval& b) {
+  if (interval_detail::is_zero(b)) return a;
+  if (interval_detail::is_zero(a)) return {-b.hi, -b.lo};
   return interval_detail::outward(a.lo - b.hi, a.hi - b.lo);
 }
 inline Interval operator-(const Interval& a) { return {-a.hi, -a.lo}; }
 inline Interval operator+(const Interval& a) { return a; }
 inline Interval operator*(const Interval& a, const Interval& b) {
+  if ((interval_detail::is_zero(a) && b.is_finite()) || (interval_detail::is_zero(b) && a.is_finite())) return Interval(0.0);
   if (a.lo == a.hi && b.lo == b.hi) {  // a point: one product
     const double p = a.lo * b.lo;
     if (std::isnan(p)) return Interval::entire();
@@ -144,6 +154,8 @@ inline Interval min(const Interval& a, const Interval& b) { return {std::min(a.l
 inline Interval fmax(const Interval& a, const Interval& b) { return max(a, b); }
 inline Interval fmin(const Interval& a, const Interval& b) { return min(a, b); }
 
+/// x^2 for double, so that code generic in the scalar can say square(x).
+inline constexpr double square(double x) { return x * x; }
 /// x^2 (tighter than x * x when x straddles 0: never negative).
 inline Interval square(const Interval& a) {
   const Interval m = abs(a);

@@ -219,11 +219,24 @@ S matrix_norm(const Mat<S, R, C>& A) {
 /// dGamma/dz(s z) ds: by 5-point Gauss-Legendre in double (mean_value_jacobian),
 /// and on intervals enclosed by the Jacobian over the box hull(0, z) (the
 /// integrand's values all lie in it), by autodiff on Interval.
-template <int N, class F, class S>
+/// `degree`: the polynomial degree of f when known (else -1). For degree <= 4
+/// the integrand J(s z) is a polynomial of degree <= 3 in s and Simpson's rule
+/// (nodes 0, 1/2, 1; weights 1/6, 4/6, 1/6 enclosed) is exact: the enclosure
+/// is as tight as the Jacobian's. Otherwise 8 pieces [s_k, s_k+1] z, each
+/// enclosed by the Jacobian over it.
+template <int N, int Degree = -1, class F, class S>
 Mat<S, std::remove_cvref_t<decltype(std::declval<F>()(std::declval<Vecd<N>>()))>::RowsAtCompileTime, N> mean_value_matrix(
     F&& f, const Vec<S, N>& z) {
   if constexpr (std::is_same_v<S, double>) {
     return mean_value_jacobian<N>(f, z);
+  } else if constexpr (Degree >= 0 && Degree <= 4) {
+    using J = decltype(jacobian<N>(f, Vec<Interval, N>()));
+    const Interval sixth = Interval(1.0) / Interval(6.0);
+    const Vec<Interval, N> half = z * Interval(0.5);
+    const J j0 = jacobian<N>(f, Vec<Interval, N>(Vec<Interval, N>::Zero()));
+    const J jm = jacobian<N>(f, half);
+    const J j1 = jacobian<N>(f, z);
+    return J((j0 + jm * Interval(4.0) + j1) * sixth);
   } else {
     // int_0^1 J(s z) ds = sum_k int_{s_k}^{s_k+1} J(s z) ds, each piece in
     // (1/K) J([s_k, s_k+1] z): K pieces make the enclosure about K times
@@ -283,7 +296,8 @@ ConditionSpec theorem61_condition(ConditionInfo info, DomainBox domain, const Sy
             const Vec<A, NX> x = Tinv[static_cast<std::size_t>(j)].template cast<A>() * z;
             return Vec<A, NA>((T[static_cast<std::size_t>(i)].template cast<A>() * sys.Xi(i, j, x)).template head<NA>());
           };
-          const Mat<S, NA, NA> G = mean_value_matrix<NA>(on_surface, Vec<S, NA>(za.template segment<NA>(NA * j)));
+          const Mat<S, NA, NA> G = mean_value_matrix<NA, xi_polynomial_degree<Sys>()>(
+              on_surface, Vec<S, NA>(za.template segment<NA>(NA * j)));
           const Mat<S, NA, NA> Pi = P[static_cast<std::size_t>(i)].template cast<S>();
           varsigma = matrix_norm<S, NA, NA>(Mat<S, NA, NA>(Pi * G + G.transpose() * Pi));
         }

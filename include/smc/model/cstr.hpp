@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "smc/core/interval.hpp"  // square
 #include "smc/core/norms.hpp"  // safe_sqrt
 #include "smc/core/types.hpp"
 #include "smc/model/domain.hpp"
@@ -148,8 +149,8 @@ struct CstrBounds {
     using std::sin;
     Mat<S, 3, 3> g = Mat<S, 3, 3>::Zero();
     const S s11 = sin(za(0)), c31 = cos(za(2));
-    g.row(0).setConstant(5.0 * s11 * s11);
-    g(2, 2) = 2.0 * c31 * c31;
+    g.row(0).setConstant(S(5.0 * square(s11)));  // square: never below 0 on intervals
+    g(2, 2) = 2.0 * square(c31);
     return g;
   }
 };

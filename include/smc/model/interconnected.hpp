@@ -72,4 +72,16 @@ concept InterconnectedSystem = requires(const Sys& s, int i, int j, const Vecd<S
   s.domain(i);
 };
 
+/// The polynomial degree of a system's Xi_ij in x, when it declares one
+/// (`static constexpr int xi_polynomial_degree`), else -1 (not a polynomial,
+/// or not declared). The certifier encloses the mean-value matrix (6.19)
+/// exactly for a polynomial of low degree (design/decentralised_checks.hpp).
+template <class Sys>
+constexpr int xi_polynomial_degree() {
+  if constexpr (requires { Sys::xi_polynomial_degree; })
+    return Sys::xi_polynomial_degree;
+  else
+    return -1;
+}
+
 }  // namespace smc

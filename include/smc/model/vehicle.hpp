@@ -21,6 +21,7 @@ namespace smc {
 struct Vehicle {
   double m = 1300.0, Ap = 0.3, d = 100.0, kappa = 0.2, v0 = 20.0;
   double xi_d0 = 1.0, beta = 0.5;  // safe spacing xi_d0 + beta v (6.61)
+  double x2_max = 20.0;            // D_i of (6.72): |x_i2| < x2_max
 
   /// (3.95)-(3.97): d/dt (xi, v, f) given the speed of the vehicle ahead, the
   /// command u and a matched disturbance phi entering with it (B_i (u_i + phi_i) of (6.1)).
@@ -62,11 +63,12 @@ struct Vehicle {
   Vec<S, 3> Xi_prev(const Vec<S, 3>& x_prev) const {
     return Vec<S, 3>(-x_prev(1), S(0.0), S(0.0));
   }
-  /// D_i of (6.72): |x_i2| < 20 (the speed stays within 20 m/s of v0).
+  /// D_i of (6.72): |x_i2| < x2_max (20: the speed stays within 20 m/s of v0).
   BoxDomain<3, 1> domain() const {
     BoxDomain<3, 1> dm;
     dm.name = "(6.72)";
-    dm.bounds = {Bound{1, -20.0, 20.0, true, "(6.72) |x_i2| < 20", "(6.72)"}};
+    dm.bounds = {Bound{1, -x2_max, x2_max, true,
+                       x2_max == 20.0 ? "(6.72) |x_i2| < 20" : "(6.72) |x_i2| < domain.x2_max", "(6.72)"}};
     return dm;
   }
 };
@@ -76,6 +78,9 @@ struct Vehicle {
 /// vehicle ahead (Xi_i(i-1)); the first follows the leader, whose error is 0.
 struct Platoon {
   static constexpr int nx = 3, nu = 1;
+  /// Xi_ii is quadratic in x (q x_i2^2) and Xi_i(i-1) linear: a fact of the
+  /// code below that the certifier uses (Simpson's rule is then exact for (6.19)).
+  static constexpr int xi_polynomial_degree = 2;
   Vehicle vehicle{};
   int n = 6;
   int subsystems() const { return n; }
