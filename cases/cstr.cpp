@@ -90,6 +90,8 @@ VerifyReport verify_cstr(const Scenario& sc) {
     const design::MatrixXd A = p.a(i) * design::MatrixXd::Identity(2, 2);
     const design::MatrixXd B = (design::MatrixXd(2, 1) << 0.0, p.b(i)).finished();
     design::Condition c = design::assumption61(fmt::format("Assumption 6.1, tank {}", i + 1), "(6.37)-(6.39)", A, B);
+    design::attach(c, design::controllable_single_input(
+                          {c.id, c.equation, c.statement, "|det [B_i, A_i B_i]| (0: not controllable)"}, A, B));
     rep.conditions.push_back(design::claim(c, "assumed for the design (Assumption 6.1)", true,
                                            "A_i = a_i I: the concentration is not controllable from Q_i; the design survives "
                                            "because A_i1 = a_i < 0 is stable for any K (the sliding mode needs no placement)"));
@@ -98,6 +100,9 @@ VerifyReport verify_cstr(const Scenario& sc) {
     const design::MatrixXd A1 = (design::MatrixXd(1, 1) << p.a(i)).finished();  // A_i1 of (6.7): A_i = a_i I
     lyap.push_back(design::lyapunov615(A1, design::MatrixXd::Identity(1, 1)));
     design::Condition c = design::lyapunov615_condition(fmt::format("Lyapunov (6.15), tank {}", i + 1), lyap.back());
+    design::attach(c, design::hurwitz({c.id, c.equation, "A_i1 Hurwitz: (6.15) has a unique solution P_i > 0 for Q_i > 0",
+                                       "-a_i (Routh-Hurwitz; > 0: A_i1 Hurwitz)"},
+                                      A1));
     c.thesis_claim = fmt::format("P_{} = {} (printed)", i + 1, printed[i]);
     c.agrees = false;
     c.note = "the printed P_i are negative, which (6.15) with Q_i > 0 and a stable A_i1 excludes: a sign typo; magnitudes agree";

@@ -150,6 +150,10 @@ VerifyReport verify_platoon(const Scenario& sc) {
                            pl.p.x2_max);
   const design::SamplingOptions opt = sampling_options(sc);
   rep.conditions.push_back(design::assumption61("Assumption 6.1", "(6.65)", D.A, D.B));
+  design::attach(rep.conditions.back(),
+                 design::controllable_single_input({"Assumption 6.1", "(6.65)", "(A_i, B_i) controllable",
+                                                    "|det [B_i, A_i B_i, A_i^2 B_i]| (0: not controllable)"},
+                                                   D.A, D.B));
   design::claim(rep.conditions.back(), "holds (Assumption 6.1)", true);
   const design::MatrixXd A1 = D.Az.topLeftCorner(2, 2);
   std::vector<design::Lyapunov615> lyap;
@@ -159,6 +163,9 @@ VerifyReport verify_platoon(const Scenario& sc) {
     lyap.push_back(design::lyapunov615(A1, Q));
     const design::MatrixXd& Pm = lyap.back().P;
     design::Condition c = design::lyapunov615_condition(fmt::format("Lyapunov (6.15), car {}", i + 1), lyap.back());
+    design::attach(c, design::hurwitz({c.id, c.equation, "A_i1 Hurwitz: (6.15) has a unique solution P_i > 0 for Q_i > 0",
+                                       "min(-trace, det) of A_i1 (Routh-Hurwitz; > 0: Hurwitz)"},
+                                      A1));
     c.thesis_claim = fmt::format("printed P_{}(1,1) = {}", i + 1, printedP11[i]);
     c.agrees = std::abs(Pm(0, 0) - printedP11[i]) <= 0.01 * printedP11[i] + 0.001;
     if (!c.agrees) {

@@ -359,6 +359,9 @@ void print_verify_report(const cases::VerifyReport& rep) {
                   num(c.supremum.upper).c_str(), x.seconds);
     } else if (!c.spec) {
       std::printf("     certified: not certifiable: %s\n", x.how.c_str());
+    } else if (x.verdict == design::Certified::Proved && c.spec->domain.dims() == 0) {
+      std::printf("     certified: PROVED in intervals: %s > 0 (>= %s) in %.3f s\n", c.spec->margin_meaning.c_str(),
+                  num(x.certified_lower).c_str(), x.seconds);
     } else if (x.verdict == design::Certified::Proved) {
       std::printf("     certified: PROVED over %ld boxes (depth %d) in %.2f s; certified margin >= %s (sampled minimum %s)\n",
                   x.boxes, x.max_depth, x.seconds, num(x.certified_lower).c_str(), num(x.margin_upper).c_str());
@@ -370,9 +373,13 @@ void print_verify_report(const cases::VerifyReport& rep) {
       for (Eigen::Index q = 0; q < x.counterexample2.size(); ++q)
         p2 += fmt::format("{}{} = {:.10g}", q ? ", " : "", c.spec->domain.names[static_cast<std::size_t>(q)],
                           x.counterexample2(q));
-      if (p2.empty())
-        std::printf("     certified: REFUTED at %s: the margin there is in [%.6g, %.6g] (< 0 for certain); %.2f s\n",
-                    p.c_str(), x.counterexample_margin.lo, x.counterexample_margin.hi, x.seconds);
+      if (c.spec->domain.dims() == 0)
+        std::printf("     certified: REFUTED in intervals: %s is in [%.6g, %.6g]; %.3f s\n", c.spec->margin_meaning.c_str(),
+                    x.counterexample_margin.lo, x.counterexample_margin.hi, x.seconds);
+      else if (p2.empty())
+        std::printf("     certified: REFUTED at %s: the margin there is in [%.6g, %.6g] (%s for certain); %.2f s\n",
+                    p.c_str(), x.counterexample_margin.lo, x.counterexample_margin.hi, c.spec->strict ? "<= 0" : "< 0",
+                    x.seconds);
       else
         std::printf("     certified: REFUTED: %s (at %s and at %s); %.2f s\n", x.how.c_str(), p.c_str(), p2.c_str(),
                     x.seconds);

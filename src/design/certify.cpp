@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <queue>
+#include <stdexcept>
 #include <thread>
 
 #include <fmt/format.h>
@@ -200,6 +201,16 @@ Interval det_enclosure(const IMat& A) {
 
 CheckResult<Eigen::Dynamic> sample(const ConditionSpec& c, SamplingOptions opt) {
   opt.accept = std::max(opt.accept, c.accept);
+  if (c.domain.dims() == 0) {  // a fact: one evaluation
+    CheckResult<Eigen::Dynamic> r;
+    r.worst_point = Eigen::VectorXd(0);
+    r.evaluations = 1;
+    r.worst_margin = c.margin(r.worst_point);
+    if (!std::isfinite(r.worst_margin)) r.verdict = Verdict::Unknown;
+    else if (c.strict ? r.worst_margin > opt.accept : r.worst_margin >= opt.accept) r.verdict = Verdict::Holds;
+    else r.verdict = Verdict::Fails;
+    return r;
+  }
   Box<Eigen::Dynamic> b{c.domain.lo, c.domain.hi};
   return check_over_box<Eigen::Dynamic>(c.margin, b, opt);
 }
@@ -373,9 +384,9 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
   so.refine_iters = 200;
   const auto s = sample(c, so);
   r.margin_upper = s.worst_margin;
-  if (std::isfinite(s.worst_margin) && s.worst_margin < 0.0) {
+  if (std::isfinite(s.worst_margin) && (c.strict ? s.worst_margin <= 0.0 : s.worst_margin < 0.0)) {
     const Interval e = c.enclose(point(s.worst_point));
-    if (e.hi < 0.0) {
+    if (c.strict ? e.hi <= 0.0 : e.hi < 0.0) {
       r.verdict = Certified::Refuted;
       r.counterexample = s.worst_point;
       r.counterexample_margin = e;
@@ -398,21 +409,23 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
   bool refuted = false;
   S.run([&](const Node& n) -> std::vector<Node> {
     const Interval e = c.enclose(to_intervals(n.lo, n.hi));
-    if (std::isfinite(e.lo) && e.lo > c.accept) {
+    if (std::isfinite(e.lo) && (c.strict ? e.lo > c.accept : e.lo >= c.accept)) {
       std::lock_guard<std::mutex> g(rm);
       proved_volume += relative_volume(n, c.domain);
       certified_lower = std::min(certified_lower, e.lo);
       return {};
     }
+    const auto fails = [&](const Interval& v) { return c.strict ? v.hi <= 0.0 : v.hi < 0.0; };
     const Eigen::VectorXd x = midpoint(n);
-    const Interval pe = e.hi < 0.0 ? e : c.enclose(point(x));
-    if (pe.hi < 0.0) {
+    const Interval pe = fails(e) ? e : c.enclose(point(x));
+    if (fails(pe)) {
       std::lock_guard<std::mutex> g(rm);
       if (!refuted) {
         refuted = true;
         r.counterexample = x;
         r.counterexample_margin = c.enclose(point(x));
-        r.how = "the margin's interval enclosure at a point of the domain is below 0";
+        r.how = c.strict ? "the margin's interval enclosure at a point of the domain is <= 0"
+                         : "the margin's interval enclosure at a point of the domain is below 0";
       }
       std::lock_guard<std::mutex> g2(S.m);
       S.stop = true;
@@ -423,7 +436,7 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
       const double mx = c.margin(x);
       if (std::isfinite(mx)) margin_upper = std::isfinite(margin_upper) ? std::min(margin_upper, mx) : mx;
     }
-    if (n.depth >= opt.max_depth) {
+    if (n.depth >= opt.max_depth || c.domain.dims() == 0) {
       std::lock_guard<std::mutex> g(S.m);
       S.open.push_back(report_of(n, e.lo, e.hi));
       return {};
@@ -447,6 +460,64 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
     r.how = S.budget_hit ? "the budget ended with boxes left" : "boxes at the depth limit remain undecided";
   }
   return finish(r);
+}
+
+ConditionSpec hurwitz(ConditionInfo info, const Eigen::MatrixXd& A) {
+  const Eigen::Index n = A.rows();
+  if (n < 1 || n > 3 || A.cols() != n) throw std::invalid_argument("hurwitz: a square A of size 1 to 3");
+  const Eigen::MatrixXd Ad = A;
+  return fact(std::move(info), [Ad](const auto& zero) {
+    using S = std::remove_cvref_t<decltype(zero)>;
+    const auto a = [&](Eigen::Index i, Eigen::Index j) { return S(Ad(i, j)); };
+    const auto min = [](const S& x, const S& y) -> S {
+      if constexpr (std::is_same_v<S, double>)
+        return std::min(x, y);
+      else
+        return smc::min(x, y);
+    };
+    if (Ad.rows() == 1) return S(-a(0, 0));
+    if (Ad.rows() == 2) {
+      const S a1 = -(a(0, 0) + a(1, 1)), a2 = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
+      return S(min(a1, a2));
+    }
+    // 3x3: a1 = -trace, a2 = sum of principal 2x2 minors, a3 = -det
+    const S a1 = -(a(0, 0) + a(1, 1) + a(2, 2));
+    const S a2 = (a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0)) + (a(0, 0) * a(2, 2) - a(0, 2) * a(2, 0)) +
+                 (a(1, 1) * a(2, 2) - a(1, 2) * a(2, 1));
+    const S det = a(0, 0) * (a(1, 1) * a(2, 2) - a(1, 2) * a(2, 1)) - a(0, 1) * (a(1, 0) * a(2, 2) - a(1, 2) * a(2, 0)) +
+                  a(0, 2) * (a(1, 0) * a(2, 1) - a(1, 1) * a(2, 0));
+    const S a3 = -det;
+    return S(min(min(a1, a3), S(a1 * a2 - a3)));
+  });
+}
+
+ConditionSpec controllable_single_input(ConditionInfo info, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  const Eigen::Index n = A.rows();
+  if (B.cols() != 1 || B.rows() != n || n > 4) throw std::invalid_argument("controllable_single_input: n <= 4, one input");
+  const Eigen::MatrixXd Ad = A, Bd = B;
+  return fact(std::move(info), [Ad, Bd](const auto& zero) {
+    using S = std::remove_cvref_t<decltype(zero)>;
+    const Eigen::Index m = Ad.rows();
+    Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> C(m, m), As(m, m);
+    for (Eigen::Index i = 0; i < m; ++i)
+      for (Eigen::Index j = 0; j < m; ++j) As(i, j) = S(Ad(i, j));
+    Eigen::Matrix<S, Eigen::Dynamic, 1> v(m);
+    for (Eigen::Index i = 0; i < m; ++i) v(i) = S(Bd(i, 0));
+    for (Eigen::Index k = 0; k < m; ++k) {
+      C.col(k) = v;
+      Eigen::Matrix<S, Eigen::Dynamic, 1> w(m);  // A v by hand: Eigen's dynamic product needs == on S
+      for (Eigen::Index i = 0; i < m; ++i) {
+        S acc = S(0.0);
+        for (Eigen::Index j = 0; j < m; ++j) acc += As(i, j) * v(j);
+        w(i) = acc;
+      }
+      v = w;
+    }
+    if constexpr (std::is_same_v<S, double>)
+      return std::abs(C.determinant());
+    else
+      return abs(det_enclosure(C));
+  });
 }
 
 SupremumEnclosure certify_supremum(const ConditionSpec& c, const CertifyOptions& opt) {

@@ -67,7 +67,8 @@ struct ConditionSpec {
   ConditionKind kind = ConditionKind::Inequality;
   std::string margin_meaning;
   DomainBox domain;
-  double accept = 0.0;  // the condition holds where margin > accept (strict when 0)
+  double accept = 0.0;  // the condition holds where margin > accept (>= when not strict)
+  bool strict = true;   // holds iff margin > accept; refuted where margin <= 0 for certain (else: < 0)
   std::function<double(const Eigen::VectorXd&)> margin;
   std::function<Interval(const IVec&)> enclose;
   /// Nonsingularity: an enclosure of det Gamma at a point (a sign change
@@ -123,7 +124,8 @@ Interval det_enclosure(const IMat& A);
 // ---- factories: a generic lambda instantiated on double and on Interval ----
 struct ConditionInfo {
   std::string id, equation, statement, margin_meaning;
-  double accept = 0.0;
+  double accept = 0.0;  // sampled: holds where margin >= accept; certified: proved where the enclosure is above it
+  bool strict = true;   // the condition is margin > 0 (refuted by margin <= 0); false: margin >= 0
 };
 
 namespace detail {
@@ -138,6 +140,7 @@ inline ConditionSpec base(ConditionInfo info, ConditionKind kind, DomainBox doma
   c.statement = std::move(info.statement);
   c.margin_meaning = std::move(info.margin_meaning);
   c.accept = info.accept;
+  c.strict = info.strict;
   c.kind = kind;
   c.domain = std::move(domain);
   return c;
@@ -181,7 +184,13 @@ ConditionSpec nonsingular(ConditionInfo info, DomainBox domain, M m) {
   };
   c.enclose = [m](const IVec& z) {
     const IMat G = detail::to_imat(m(detail::fixed<N>(z)));
-    const IMat GtG = G.transpose() * G;
+    IMat GtG(G.cols(), G.cols());  // by hand: Eigen's dynamic product needs == on the scalar
+    for (Eigen::Index i = 0; i < G.cols(); ++i)
+      for (Eigen::Index j = 0; j < G.cols(); ++j) {
+        Interval acc = 0.0;
+        for (Eigen::Index k = 0; k < G.rows(); ++k) acc += G(k, i) * G(k, j);
+        GtG(i, j) = acc;
+      }
     const Interval l = lambda_min_enclosure(GtG);
     return Interval(l.lo > 0.0 ? interval_detail::down(std::sqrt(l.lo)) : 0.0,
                     l.hi > 0.0 ? interval_detail::up(std::sqrt(l.hi)) : 0.0);
@@ -200,6 +209,26 @@ ConditionSpec supremum(ConditionInfo info, DomainBox domain, F f) {
   c.enclose = [f](const IVec& z) { return -Interval(f(detail::fixed<N>(z))); };
   return c;
 }
+
+/// A fact without a domain (a property of constant matrices, say): the
+/// domain has no coordinates, and `g(zero)` is the margin, zero being 0.0 or
+/// Interval(0) (it only selects the scalar).
+template <class G>
+ConditionSpec fact(ConditionInfo info, G g) {
+  ConditionSpec c = detail::base(std::move(info), ConditionKind::Inequality, DomainBox{{}, {}, Eigen::VectorXd(0), Eigen::VectorXd(0)});
+  c.margin = [g](const Eigen::VectorXd&) { return static_cast<double>(g(0.0)); };
+  c.enclose = [g](const IVec&) { return Interval(g(Interval(0.0))); };
+  return c;
+}
+
+/// Hurwitz stability of a constant A (n <= 3) by Routh-Hurwitz on its
+/// characteristic polynomial s^n + a1 s^(n-1) + ... + an, in intervals:
+/// margin min(a1, ..., an, a1 a2 - a3) (> 0 iff Hurwitz). With Q > 0 it
+/// proves that A^T P + P A = -Q has a unique solution P > 0 (Lyapunov).
+ConditionSpec hurwitz(ConditionInfo info, const Eigen::MatrixXd& A);
+/// (A, B) controllable, one input: |det [B, AB, ..., A^(n-1) B]| > 0, in
+/// intervals (an A = a I gives an exact 0: refuted for certain).
+ConditionSpec controllable_single_input(ConditionInfo info, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
 
 /// The supremum's enclosure [lower, upper] after `certify` on a Supremum condition.
 struct SupremumEnclosure {

@@ -36,6 +36,13 @@ struct Condition {
   bool in_thesis() const { return !thesis_claim.empty(); }
 };
 
+/// Give a condition computed otherwise (a fact of linear algebra, say) the
+/// declared form the certifier proves or refutes.
+inline Condition& attach(Condition& c, ConditionSpec spec) {
+  c.spec = std::make_shared<const ConditionSpec>(std::move(spec));
+  return c;
+}
+
 /// The sampled verdict of a declared condition, as a report: the claim of the
 /// thesis (empty: not in the thesis) and whether it says the condition holds.
 inline Condition evaluate(std::shared_ptr<const ConditionSpec> spec, SamplingOptions opt, std::string claim,
