@@ -130,38 +130,46 @@ VerifyReport verify_ch4(const Scenario& sc) {
   design::Box<3> box{Vecd<3>(-1, -1, -kPi), Vecd<3>(1, 1, kPi)};
   design::SamplingOptions opt = sampling_options(sc);
   const std::vector<std::string> names = {"x_e", "y_e", "theta_e"};
-  {  // Lambda = J G nonsingular in Omega
+  const design::DomainBox dom = design::domain_box(box, names, {"m", "m", "rad"});
+  {  // Lambda = J G nonsingular in Omega (4.8), shrunk by 0.01: Omega is open and Lambda singular on its boundary
+    design::ConditionSpec spec = design::nonsingular<3>(
+        {"Lambda of (4.14)", "(4.14), (4.8)", "Lambda = J_n G invertible in Omega (shrunk by 0.01: margin of (4.8) > 0.01)",
+         "smallest singular value of Lambda", 1e-8},
+        dom, [sigma, sys](const auto& x) {
+          using S = typename std::remove_cvref_t<decltype(x)>::Scalar;
+          const Mat<S, 2, 3> J = jacobian<3>([&](const auto& xa) { return sigma(xa); }, x);
+          return Mat<S, 2, 2>(J * sys.G(0.0, x));
+        });
+    design::restrict_to<3>(spec, [c1, s](const auto& x) {  // (4.8) margin - 0.01
+      using S = typename std::remove_cvref_t<decltype(x)>::Scalar;
+      const S b = c1 * (1.0 + square(x(1)));
+      return S((s > 0.0 ? S(x(0) + b) : S(b - x(0))) - 0.01);
+    });
     design::SamplingOptions o = opt;
-    o.accept = 1e-8;
     o.reject = 1e-14;
-    const auto res = design::check_over_box<3>(
-        [&](const Vecd<3>& x) {
-          // Omega is open and Lambda is singular on its boundary: check Omega shrunk by 0.01
-          if (!(wmr_ch4_domain(x, c1, s).margin > 0.01)) return 1e300;
-          const auto J = jacobian<3>([&](const auto& xa) { return sigma(xa); }, x);
-          return smallest_singular_value<2>(Matd<2, 2>(J * sys.G(0.0, x)));
-        },
-        box, o);
-    rep.conditions.push_back(make_report("Lambda of (4.14)", "(4.14), (4.8)", "Lambda = J_n G invertible in Omega (shrunk by 0.01: margin of (4.8) > 0.01)",
-                                         res, names, "smallest singular value of Lambda",
-                                         "holds: Lambda is invertible for q_e in Omega", true,
-                                         "sigma_min -> 0 on the boundary x_e = -c1 (1 + y_e^2) of Omega"));
+    rep.conditions.push_back(design::evaluate(std::make_shared<design::ConditionSpec>(std::move(spec)), o,
+                                              "holds: Lambda is invertible for q_e in Omega", true,
+                                              "sigma_min -> 0 on the boundary x_e = -c1 (1 + y_e^2) of Omega"));
   }
-  {  // (4.13): the sliding motion (4.11) decreases V = y_e^2/2
+  {  // (4.13): the sliding motion (4.11) decreases V = y_e^2/2: -V'/y_e^2 = (|v_r|/c1) sinc(u) atan(y_e)/y_e,
+     // u = s atan(y_e)/c1 (> 0 where sinc(u) > 0: |u| < pi), with its limit |v_r|/c1 at y_e = 0
+    design::DomainBox d1;
+    d1.names = {"y_e"};
+    d1.units = {"m"};
+    d1.lo = Eigen::VectorXd::Constant(1, -5.0);
+    d1.hi = Eigen::VectorXd::Constant(1, 5.0);
+    auto spec = std::make_shared<design::ConditionSpec>(design::inequality<1>(
+        {"Sliding motion (4.11)", "(4.13)", "V' = v_r sin(-atan(y_e)/c1) y_e < 0 for y_e != 0", "-V'/y_e^2"}, d1,
+        [vr, s, c1](const auto& y) {
+          using S = typename std::remove_cvref_t<decltype(y)>::Scalar;
+          using std::atan;
+          const S u = S(s * atan(y(0))) / c1;
+          return S(sinc(u) * atanc(y(0)) * (s * vr / c1));
+        }));
     design::SamplingOptions o = opt;
-    o.accept = 0.0;
     o.reject = -1e-12;
-    design::Box<1> b1{Vecd<1>(-5.0), Vecd<1>(5.0)};
-    const auto res = design::check_over_box<1>(
-        [&](const Vecd<1>& y) {
-          if (std::abs(y(0)) < 1e-9) return 1e300;
-          const double dV = y(0) * vr * std::sin(-s * std::atan(y(0)) / c1);  // (4.11)-(4.13) corrected
-          return -dV / (y(0) * y(0));
-        },
-        b1, o);
-    rep.conditions.push_back(make_report("Sliding motion (4.11)", "(4.13)", "V' = v_r sin(-atan(y_e)/c1) y_e < 0 for y_e != 0",
-                                         res, {"y_e"}, "-V'/y_e^2", "holds: V' negative definite", true,
-                                         "the printed (4.13) has a sign slip (errata)"));
+    rep.conditions.push_back(design::evaluate(spec, o, "holds: V' negative definite", true,
+                                              "the printed (4.13) has a sign slip (errata)"));
   }
   {  // classical regular form of (4.7)
     design::SamplingOptions o = opt;
@@ -174,6 +182,11 @@ VerifyReport verify_ch4(const Scenario& sc) {
         "-sigma_3/sigma_1 of [g1 g2 [g1,g2]] (0 = involutive)",
         "not involutive: no global diffeomorphism to the regular form (chapter 5 introduction)", false,
         "[g1, g2] = (0, 1, 0) is never in span{g1, g2}"));
+    design::attach(rep.conditions.back(),
+                   design::involutivity_condition({"Classical regular form (4.7)", "(3.48)-(3.52)",
+                                                   "span{g1, g2} of G in (4.7) involutive",
+                                                   "-|det [g1 g2 [g1, g2]]| (0 = involutive)"},
+                                                  dom, sys, 0.0));
   }
   return rep;
 }

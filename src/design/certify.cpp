@@ -212,6 +212,11 @@ CheckResult<Eigen::Dynamic> sample(const ConditionSpec& c, SamplingOptions opt) 
     return r;
   }
   Box<Eigen::Dynamic> b{c.domain.lo, c.domain.hi};
+  if (c.region) {  // outside the region: no constraint on the margin
+    const auto& h = c.region;
+    const auto& m = c.margin;
+    return check_over_box<Eigen::Dynamic>([&](const Eigen::VectorXd& z) { return h(z) > 0.0 ? m(z) : 1e300; }, b, opt);
+  }
   return check_over_box<Eigen::Dynamic>(c.margin, b, opt);
 }
 
@@ -339,26 +344,33 @@ std::vector<BoxReport> worst(std::vector<BoxReport> v, std::size_t k) {
   return v;
 }
 
-/// Two points of the (convex) domain with det certainly of opposite signs: a singular point lies between.
+/// Two points with det certainly of opposite signs, joined by a segment inside
+/// the region (the box is convex; with a region, the two points' bounding box
+/// must lie in it for certain): a singular point lies between.
 bool det_sign_change(const ConditionSpec& c, CertifyResult& r) {
   if (!c.det) return false;
   const int n = c.domain.dims();
-  Eigen::VectorXd pos, neg;
-  for (long i = 0; i <= 2000 && (pos.size() == 0 || neg.size() == 0); ++i) {
+  std::vector<Eigen::VectorXd> pos, neg;
+  for (long i = 0; i <= 4000 && (pos.size() < 40 || neg.size() < 40); ++i) {
     Eigen::VectorXd z(n);
     for (int d = 0; d < n; ++d)
       z(d) = c.domain.lo(d) + (c.domain.hi(d) - c.domain.lo(d)) * (i == 0 ? 0.5 : detail::radical_inverse(i, detail::prime(d)));
+    if (c.region_enclose && !(c.region_enclose(point(z)).lo > 0.0)) continue;
     const Interval dz = c.det(point(z));
-    if (dz.lo > 0.0 && pos.size() == 0) pos = z;
-    if (dz.hi < 0.0 && neg.size() == 0) neg = z;
+    if (dz.lo > 0.0 && pos.size() < 40) pos.push_back(z);
+    if (dz.hi < 0.0 && neg.size() < 40) neg.push_back(z);
   }
-  if (pos.size() == 0 || neg.size() == 0) return false;
-  r.counterexample = pos;
-  r.counterexample2 = neg;
-  r.counterexample_margin = Interval(0.0);
-  r.how = "det Gamma is certainly > 0 at one point and certainly < 0 at another of the (convex) domain: by continuity "
-          "Gamma is singular at a point of the segment between them";
-  return true;
+  for (const auto& a : pos)
+    for (const auto& b : neg) {
+      if (c.region_enclose && !(c.region_enclose(to_intervals(a.cwiseMin(b), a.cwiseMax(b))).lo > 0.0)) continue;
+      r.counterexample = a;
+      r.counterexample2 = b;
+      r.counterexample_margin = Interval(0.0);
+      r.how = "det Gamma is certainly > 0 at one point and certainly < 0 at another, joined by a segment inside the "
+              "domain: by continuity Gamma is singular at a point of the segment";
+      return true;
+    }
+  return false;
 }
 
 }  // namespace
@@ -386,7 +398,8 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
   r.margin_upper = s.worst_margin;
   if (std::isfinite(s.worst_margin) && (c.strict ? s.worst_margin <= 0.0 : s.worst_margin < 0.0)) {
     const Interval e = c.enclose(point(s.worst_point));
-    if (c.strict ? e.hi <= 0.0 : e.hi < 0.0) {
+    const bool in = !c.region_enclose || c.region_enclose(point(s.worst_point)).lo > 0.0;
+    if (in && (c.strict ? e.hi <= 0.0 : e.hi < 0.0)) {
       r.verdict = Certified::Refuted;
       r.counterexample = s.worst_point;
       r.counterexample_margin = e;
@@ -408,7 +421,18 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
   double margin_upper = r.margin_upper;
   bool refuted = false;
   S.run([&](const Node& n) -> std::vector<Node> {
-    const Interval e = c.enclose(to_intervals(n.lo, n.hi));
+    const IVec box = to_intervals(n.lo, n.hi);
+    bool inside = true;  // the whole box in the region
+    if (c.region_enclose) {
+      const Interval h = c.region_enclose(box);
+      if (h.hi <= 0.0) {  // outside for certain: nothing to prove here
+        std::lock_guard<std::mutex> g(rm);
+        proved_volume += relative_volume(n, c.domain);
+        return {};
+      }
+      inside = h.lo > 0.0;
+    }
+    const Interval e = c.enclose(box);
     if (std::isfinite(e.lo) && (c.strict ? e.lo > c.accept : e.lo >= c.accept)) {
       std::lock_guard<std::mutex> g(rm);
       proved_volume += relative_volume(n, c.domain);
@@ -417,8 +441,9 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
     }
     const auto fails = [&](const Interval& v) { return c.strict ? v.hi <= 0.0 : v.hi < 0.0; };
     const Eigen::VectorXd x = midpoint(n);
-    const Interval pe = fails(e) ? e : c.enclose(point(x));
-    if (fails(pe)) {
+    const bool x_inside = inside || !c.region_enclose || c.region_enclose(point(x)).lo > 0.0;
+    const Interval pe = fails(e) && inside ? e : c.enclose(point(x));
+    if (x_inside && fails(pe)) {
       std::lock_guard<std::mutex> g(rm);
       if (!refuted) {
         refuted = true;
@@ -431,7 +456,7 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
       S.stop = true;
       return {};
     }
-    {
+    if (x_inside) {
       std::lock_guard<std::mutex> g(rm);
       const double mx = c.margin(x);
       if (std::isfinite(mx)) margin_upper = std::isfinite(margin_upper) ? std::min(margin_upper, mx) : mx;

@@ -262,6 +262,30 @@ inline Interval pow(const Interval& x, const Interval& p) {
   return exp(p * log(x));  // x > 0
 }
 
+/// sin(u)/u (1 at 0) and atan(y)/y (1 at 0), on double and on intervals
+/// (both even; sinc decreasing in |u| on [0, pi], atan(y)/y decreasing in |y|).
+inline double sinc(double u) { return u == 0.0 ? 1.0 : std::sin(u) / u; }
+inline double atanc(double y) { return y == 0.0 ? 1.0 : std::atan(y) / y; }
+namespace interval_detail {
+inline Interval abs_range(const Interval& a) { return abs(a); }
+template <class F>
+Interval even_decreasing(const Interval& a, F at_point) {
+  const Interval m = abs_range(a);
+  const Interval lo_end = m.hi == 0.0 ? Interval(1.0) : at_point(m.hi), hi_end = m.lo == 0.0 ? Interval(1.0) : at_point(m.lo);
+  return {lo_end.lo, hi_end.hi};
+}
+}  // namespace interval_detail
+inline Interval sinc(const Interval& u) {
+  if (!u.is_finite() || abs(u).hi > interval_detail::kPiLo) return {-0.2173, 1.0};  // min of sinc: -0.21723 at 4.4934
+  return interval_detail::clamp(
+      interval_detail::even_decreasing(u, [](double x) { return sin(Interval(x)) / Interval(x); }), -0.2173, 1.0);
+}
+inline Interval atanc(const Interval& y) {
+  if (!y.is_finite()) return {0.0, 1.0};
+  return interval_detail::clamp(
+      interval_detail::even_decreasing(y, [](double x) { return atan(Interval(x)) / Interval(x); }), 0.0, 1.0);
+}
+
 /// ||A||_2 enclosed: exact formulas for a vector and for 2 rows or columns
 /// (the largest eigenvalue of the 2x2 Gram matrix), else [largest column
 /// norm, Frobenius norm]. (No value_of_scalar for Interval on purpose: code

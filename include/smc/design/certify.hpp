@@ -57,6 +57,18 @@ struct DomainBox {
   std::string describe() const;
 };
 
+/// A DomainBox from a search box and its coordinate names (one unit for all, or one each).
+template <int N>
+DomainBox domain_box(const Box<N>& b, std::vector<std::string> names, std::vector<std::string> units) {
+  DomainBox d;
+  d.lo = b.lo;
+  d.hi = b.hi;
+  d.names = std::move(names);
+  if (units.size() == 1) units.resize(static_cast<std::size_t>(N), units[0]);
+  d.units = std::move(units);
+  return d;
+}
+
 /// A box [lo, hi] as an interval vector.
 IVec to_intervals(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
 
@@ -71,6 +83,11 @@ struct ConditionSpec {
   bool strict = true;   // holds iff margin > accept; refuted where margin <= 0 for certain (else: < 0)
   std::function<double(const Eigen::VectorXd&)> margin;
   std::function<Interval(const IVec&)> enclose;
+  /// Where the condition is asked, inside the box: h(z) > 0 (e.g. an open
+  /// domain shrunk by a distance, a surface's neighbourhood); none: the box.
+  /// A box where h <= 0 for certain is outside: it needs no proof.
+  std::function<double(const Eigen::VectorXd&)> region;
+  std::function<Interval(const IVec&)> region_enclose;
   /// Nonsingularity: an enclosure of det Gamma at a point (a sign change
   /// between two points of the connected domain proves a singular point).
   std::function<Interval(const IVec&)> det;
@@ -94,7 +111,7 @@ struct CertifyResult {
   Certified verdict = Certified::NotRun;
   long boxes = 0;           // enclosures evaluated
   int max_depth = 0;        // deepest bisection reached
-  double proved_share = 0;  // share of the domain's volume proved
+  double proved_share = 0;  // share of the domain's volume proved (boxes outside the region included)
   double certified_lower = NAN;  // smallest enclosure lower bound over the proved boxes
   double margin_upper = NAN;     // smallest margin found at a point (an upper bound of the minimum)
   Eigen::VectorXd counterexample;  // refuted: the point (or the first of two points for a det sign change)
@@ -192,8 +209,19 @@ ConditionSpec nonsingular(ConditionInfo info, DomainBox domain, M m) {
         GtG(i, j) = acc;
       }
     const Interval l = lambda_min_enclosure(GtG);
-    return Interval(l.lo > 0.0 ? interval_detail::down(std::sqrt(l.lo)) : 0.0,
-                    l.hi > 0.0 ? interval_detail::up(std::sqrt(l.hi)) : 0.0);
+    double lower = l.lo > 0.0 ? interval_detail::down(std::sqrt(l.lo)) : 0.0;
+    // square: sigma_min = |det| / (product of the others) >= |det| / ||G||_F^(n-1)
+    if (G.rows() == G.cols() && G.rows() <= 4) {
+      const Interval d = abs(det_enclosure(G));
+      Interval fro = 0.0;
+      for (Eigen::Index i = 0; i < G.rows(); ++i)
+        for (Eigen::Index j = 0; j < G.cols(); ++j) fro += square(G(i, j));
+      const Interval f = sqrt(fro);
+      Interval pw = 1.0;
+      for (Eigen::Index k = 1; k < G.rows(); ++k) pw *= Interval(f.hi);
+      if (d.lo > 0.0) lower = std::max(lower, (Interval(d.lo) / pw).lo);
+    }
+    return Interval(lower, l.hi > 0.0 ? interval_detail::up(std::sqrt(l.hi)) : 0.0);
   };
   c.det = [m](const IVec& z) { return det_enclosure(detail::to_imat(m(detail::fixed<N>(z)))); };
   return c;
@@ -229,6 +257,16 @@ ConditionSpec hurwitz(ConditionInfo info, const Eigen::MatrixXd& A);
 /// (A, B) controllable, one input: |det [B, AB, ..., A^(n-1) B]| > 0, in
 /// intervals (an A = a I gives an exact 0: refuted for certain).
 ConditionSpec controllable_single_input(ConditionInfo info, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+
+/// Restrict a condition to the part of its box where h(z) > 0 (h generic in
+/// the scalar): the sampled search skips points outside, the certifier boxes
+/// outside for certain.
+template <int N, class H>
+ConditionSpec& restrict_to(ConditionSpec& c, H h) {
+  c.region = [h](const Eigen::VectorXd& z) { return static_cast<double>(h(detail::fixed<N>(z))); };
+  c.region_enclose = [h](const IVec& z) { return Interval(h(detail::fixed<N>(z))); };
+  return c;
+}
 
 /// The supremum's enclosure [lower, upper] after `certify` on a Supremum condition.
 struct SupremumEnclosure {

@@ -326,16 +326,4 @@ ConditionSpec theorem62_condition(ConditionInfo info, DomainBox domain, const La
   });
 }
 
-/// A DomainBox from a search box and its coordinate names (one unit for all, or one each).
-template <int N>
-DomainBox domain_box(const Box<N>& b, std::vector<std::string> names, std::vector<std::string> units) {
-  DomainBox d;
-  d.lo = b.lo;
-  d.hi = b.hi;
-  d.names = std::move(names);
-  if (units.size() == 1) units.resize(static_cast<std::size_t>(N), units[0]);
-  d.units = std::move(units);
-  return d;
-}
-
 }  // namespace smc::design

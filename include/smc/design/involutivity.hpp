@@ -9,7 +9,9 @@
 #include <Eigen/SVD>
 
 #include "smc/core/autodiff.hpp"
+#include "smc/core/interval_ad.hpp"
 #include "smc/core/types.hpp"
+#include "smc/design/certify.hpp"
 
 namespace smc::design {
 
@@ -50,6 +52,32 @@ InvolutivityAtPoint<Model::nx, Model::nu> involutivity(const Model& model, doubl
   const auto sg = svg.singularValues();
   r.g_rank_min = sg(0) > 0 ? sg(NU - 1) / sg(0) : 0.0;
   return r;
+}
+
+/// Involutivity of span{g1, g2} for a model with 3 states and 2 inputs, as a
+/// condition declared once: margin -|det [g1 g2 [g1, g2]]| (0 where the
+/// bracket lies in the span; a point where |det| > 0 for certain refutes it).
+template <class Model>
+ConditionSpec involutivity_condition(ConditionInfo info, DomainBox domain, const Model& model, double t) {
+  static_assert(Model::nx == 3 && Model::nu == 2, "involutivity_condition: 3 states, 2 inputs");
+  info.strict = false;  // involutive iff the margin is >= 0, i.e. = 0
+  return inequality<3>(std::move(info), std::move(domain), [model, t](const auto& x) {
+    using S = typename std::remove_cvref_t<decltype(x)>::Scalar;
+    const Mat<S, 3, 2> G = model.G(t, x);
+    Mat<S, 3, 3> Dg[2];
+    for (int j = 0; j < 2; ++j)
+      Dg[j] = jacobian<3>(
+          [&](const auto& xa) {
+            using T = typename std::remove_cvref_t<decltype(xa)>::Scalar;
+            return Vec<T, 3>(model.G(t, xa).col(j));
+          },
+          x);
+    const Vec<S, 3> br = Dg[1] * G.col(0) - Dg[0] * G.col(1);  // [g1, g2]
+    const Vec<S, 3> a = G.col(0), b = G.col(1);
+    const S det = a(0) * (b(1) * br(2) - b(2) * br(1)) - a(1) * (b(0) * br(2) - b(2) * br(0)) + a(2) * (b(0) * br(1) - b(1) * br(0));
+    using std::abs;
+    return S(-abs(det));
+  });
 }
 
 }  // namespace smc::design
