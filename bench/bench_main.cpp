@@ -57,6 +57,27 @@ static void BM_Verify(benchmark::State& st, const char* name) {
 }
 BENCHMARK_CAPTURE(BM_Verify, wmr_ch5_lemniscate_uncertain, "wmr-ch5-lemniscate-uncertain")->Unit(benchmark::kMillisecond);
 
+// Time to certify each case's conditions (smc verify --certify): the
+// sampled search plus the branch and bound on intervals, on two threads.
+static void BM_Certify(benchmark::State& st, const char* name) {
+  const auto sc = smc::cases::load_case(name, {});
+  for (auto _ : st) {
+    auto rep = smc::cases::verify_scenario(sc);
+    smc::cases::certify_report(rep, 60.0, 2);
+    benchmark::DoNotOptimize(rep.conditions.size());
+  }
+}
+BENCHMARK_CAPTURE(BM_Certify, wmr_ch4_circle, "wmr-ch4-circle")->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_Certify, wmr_ch5_lemniscate_uncertain, "wmr-ch5-lemniscate-uncertain")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_Certify, dc_motor_ch5_constant, "dc-motor-ch5-constant")->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_Certify, cstr, "cstr")->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_Certify, ahs_platoon6, "ahs-platoon6")->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_Certify, grf_interconnected3, "grf-interconnected3")->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_Certify, ch8_platoon3, "ch8-platoon3")->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_Certify, cart_pole, "cart-pole")->Unit(benchmark::kMillisecond)->Iterations(1);
+
 static void BM_CaseRun(benchmark::State& st, const char* name) {
   const cases::Scenario sc = cases::load_case(name, {});
   for (auto _ : st) {

@@ -8,6 +8,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "registry.hpp"
+#include "smc/design/certify.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/control/pi_speed.hpp"
 #include "smc/model/dc_motor_ch5.hpp"
@@ -142,6 +143,9 @@ VerifyReport verify_motor(const Scenario& sc) {
   c1.agrees = c1.verdict == design::Verdict::Holds;
   c1.note = fmt::format("printed K_t = {} N m/A and K_e = {} V s/rad differ; in SI they are equal (errata)",
                         mo.Kt, mo.Ke);
+  design::attach(c1, design::hurwitz({c1.id, c1.equation, c1.statement,
+                                      "min(-trace, det) of A (Routh-Hurwitz; > 0: open-loop stable)"},
+                                     mo.A()));
   rep.conditions.push_back(c1);
   // sampled closed loop: ZOH-discretised motor + the PI of control/pi_speed.hpp
   Matd<3, 3> M = Matd<3, 3>::Zero();
@@ -168,6 +172,8 @@ VerifyReport verify_motor(const Scenario& sc) {
   c2.margin_meaning = "1 - spectral radius of the closed-loop map";
   c2.thesis_claim = "tracking performance as expected (Fig. 5.8; gains not printed)";
   c2.agrees = c2.verdict == design::Verdict::Holds;
+  c2.not_certifiable = "the ZOH map exp(A Ts) is computed in floating point (an interval matrix exponential is not "
+                       "implemented yet)";
   rep.conditions.push_back(c2);
   return rep;
 }

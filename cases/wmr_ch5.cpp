@@ -8,6 +8,7 @@
 
 #include "registry.hpp"
 #include "smc/design/grf_checks.hpp"
+#include "smc/design/certify.hpp"
 #include "smc/design/involutivity.hpp"
 #include "smc/model/curves.hpp"
 #include "switching_from.hpp"
@@ -199,6 +200,11 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
     design::Condition c = design::lemma51_condition<3, 2>(
         sg.K(), [&](const auto& x) { return sg.phi(x); },
         design::Box<3>{Vecd<3>(-X1, -X21, -X22), Vecd<3>(X1, X21, X22)}, opt, xx);
+    design::attach(c, design::lemma51<3, 2>({c.id, c.equation, c.statement, "min_i (k_i - sum_j sup|d phi_i/d x2_j|)"},
+                                            design::domain_box(design::Box<3>{Vecd<3>(-X1, -X21, -X22),
+                                                                              Vecd<3>(X1, X21, X22)},
+                                                               xx, {"m", "m", "rad"}),
+                                            sg.K(), [sg](const auto& x) { return sg.phi(x); }));
     rep.conditions.push_back(design::claim(
         c, "the design k1 = k2 = 1 is used with Lemma 5.1 (section 5.5.2; (5.45) itself asks k2 > 1)", true,
         "sufficient condition only: sigma = 0 gives x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2)) explicitly, so g exists "
@@ -222,6 +228,22 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
     };
     design::Condition t51 = design::theorem51_condition(w, 1e-3, P.r_max, opt);
     t51.statement = "w(r) > 0 on [1e-3, r_max], w of (5.55)";
+    design::DomainBox dr;
+    dr.names = {"r"};
+    dr.units = {"1"};
+    dr.lo = Eigen::VectorXd::Constant(1, 1e-3);
+    dr.hi = Eigen::VectorXd::Constant(1, P.r_max);
+    // w = s (V_m - sqrt(alpha) s) r, s = sin(r / (k2 sqrt(c + r^2))): the factored form, tight on intervals
+    design::attach(t51, design::inequality<1>({"Theorem 5.1", "(5.25)", "w(r) > 0 on [1e-3, r_max], w of (5.55)",
+                                               "w(r)", 1e-300},
+                                              dr, [k2, c, Vm, alpha](const auto& rv) {
+                                                using S = typename std::remove_cvref_t<decltype(rv)>::Scalar;
+                                                using std::sin;
+                                                using std::sqrt;
+                                                const S r = rv(0);
+                                                const S s = sin(S(r / (k2 * sqrt(S(c + square(r))))));
+                                                return S(s * (Vm - std::sqrt(alpha) * s) * r);
+                                              }));
     rep.conditions.push_back(design::claim(t51, "holds: w of (5.55) is positive definite", true));
   }
   // The two non-strict inequalities on S share their domain (t, x1) and tolerance;
@@ -264,6 +286,12 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
     design::Condition c = design::involutivity_condition<3>(
         model_at, design::Box<4>{Vecd<4>(0.0, -X1, -X21, -X22), Vecd<4>(T, X1, X21, X22)}, opt, txx);
     c.id = "Classical regular form (5.36)";
+    design::attach(c, design::involutivity_condition(
+                          {c.id, c.equation, "span{g1, g2} of G involutive at t = 0 (one t refutes it)",
+                           "-|det [g1 g2 [g1, g2]]| (0 = involutive)"},
+                          design::domain_box(design::Box<3>{Vecd<3>(-X1, -X21, -X22), Vecd<3>(X1, X21, X22)}, xx,
+                                             {"m", "m", "rad"}),
+                          model_at(0.0), 0.0));
     rep.conditions.push_back(design::claim(
         c, "not involutive: the classical regular form does not exist (chapter 5 introduction)", false,
         "[g1, g2] = (1, 0, 0) is never in span{g1, g2}: no classical regular form, hence the generalised one"));

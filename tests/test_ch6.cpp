@@ -291,6 +291,48 @@ TEST(VerifyCh6, PlatoonFindingsAndTheTransposedLyapunovEquation) {
   EXPECT_EQ(condition(bad, "Theorem 6.1").verdict, design::Verdict::Fails);
 }
 
+// The certifier on the chapter-6 designs: Theorem 6.1 proved over the CSTR's
+// D and over the platoon's 12-dimensional domain; the CSTR's Assumption 6.1
+// refuted for certain (A_i = a_i I); the domain as data: a far larger C_A range
+// refutes Theorem 6.1 with a checked counterexample; a smaller Q_1 refutes it
+// for the platoon. The spacing (6.61) fails along the thesis's run by 0.411 m.
+TEST(CertifyCh6, TheoremsProvedOrRefutedWithEvidence) {
+  VerifyReport rep = verify_scenario(load_case("cstr", {}));
+  certify_report(rep, 30.0, 2);
+  EXPECT_EQ(condition(rep, "Theorem 6.1").certified.verdict, design::Certified::Proved);
+  EXPECT_EQ(condition(rep, "Theorem 6.2").certified.verdict, design::Certified::Proved);
+  EXPECT_EQ(condition(rep, "Assumption 6.1, tank 1").certified.verdict, design::Certified::Refuted);
+  EXPECT_EQ(condition(rep, "Lyapunov (6.15), tank 2").certified.verdict, design::Certified::Proved);
+  const auto& t61 = condition(rep, "Theorem 6.1");
+  EXPECT_GT(t61.certified.certified_lower, 0.0);
+  EXPECT_LE(t61.certified.certified_lower, t61.margin);  // a lower bound of the minimum the search found
+  VerifyReport wide = verify_scenario(load_case("cstr", {"domain.CA_max=200"}));
+  EXPECT_EQ(condition(wide, "Theorem 6.1").verdict, design::Verdict::Fails);
+  certify_report(wide, 30.0, 2);
+  const auto& w = condition(wide, "Theorem 6.1").certified;
+  ASSERT_EQ(w.verdict, design::Certified::Refuted);
+  EXPECT_LE(w.counterexample_margin.hi, 0.0);
+  // the counterexample is in the domain and really fails
+  const auto& spec = *condition(wide, "Theorem 6.1").spec;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GE(w.counterexample(k), spec.domain.lo(k));
+    EXPECT_LE(w.counterexample(k), spec.domain.hi(k));
+  }
+  EXPECT_LT(spec.margin(w.counterexample), 0.0);
+
+  VerifyReport pl = verify_scenario(load_case("ahs-platoon6", {}));
+  const auto& sp = condition(pl, "Safety spacing (6.61) along the run");
+  EXPECT_EQ(sp.verdict, design::Verdict::Fails);
+  EXPECT_NEAR(sp.margin, -0.411, 0.001);
+  certify_report(pl, 30.0, 2);
+  EXPECT_EQ(condition(pl, "Theorem 6.1").certified.verdict, design::Certified::Proved);
+  EXPECT_EQ(condition(pl, "Assumption 6.1").certified.verdict, design::Certified::Proved);
+  EXPECT_EQ(sp.certified.verdict, design::Certified::NotApplicable);
+  VerifyReport bad = verify_scenario(load_case("ahs-platoon6", {"design.Q1=1"}));
+  certify_report(bad, 30.0, 2);
+  EXPECT_EQ(condition(bad, "Theorem 6.1").certified.verdict, design::Certified::Refuted);
+}
+
 // The model's bounds (model/cstr.hpp, model/vehicle.hpp): the parts the laws
 // take, sum_j mu_ij(z_j) by source plus the coupling nu_i, cover the
 // mismatched b-part bounds of (6.27) that the realisation stays inside.

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -105,6 +106,43 @@ TEST(Cli, AFailedRunExitsWithOneAndLeavesNoMetrics) {
   EXPECT_FALSE(f["in_domain"].get<bool>());
 }
 
+// smc verify --certify: verdicts proved / refuted with their evidence in the
+// report and the JSON; the platoon's spacing (6.61) fails along the run.
+TEST(Cli, VerifyCertifyProvesAndRefutesAndThePlatoonSpacingFails) {
+  const fs::path out = tmpdir("certify");
+  fs::create_directories(out);
+  auto r = smc("verify ahs-platoon6 --json " + (out / "p.json").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("Safety spacing (6.61) along the run"), std::string::npos) << r.out;
+  nlohmann::json j;
+  std::ifstream(out / "p.json") >> j;
+  bool spacing = false;
+  for (const auto& c : j["conditions"])
+    if (c["id"] == "Safety spacing (6.61) along the run") {
+      spacing = true;
+      EXPECT_EQ(c["verdict"], "fails");
+      EXPECT_NEAR(c["margin"].get<double>(), -0.411, 0.001);
+    }
+  EXPECT_TRUE(spacing);
+  r = smc("verify wmr-ch4-circle --certify --budget 60 --json " + (out / "c.json").string());
+  EXPECT_EQ(r.code, 1) << r.out;  // the classical regular form does not exist
+  EXPECT_NE(r.out.find("PROVED"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("REFUTED"), std::string::npos) << r.out;
+  std::ifstream(out / "c.json") >> j;
+  EXPECT_TRUE(j["certified"].get<bool>());
+  std::map<std::string, std::string> v;
+  for (const auto& c : j["conditions"]) v[c["id"]] = c["certified"]["verdict"];
+  EXPECT_EQ(v["Lambda of (4.14)"], "proved");
+  EXPECT_EQ(v["Sliding motion (4.11)"], "proved");
+  EXPECT_EQ(v["Classical regular form (4.7)"], "refuted");
+  for (const auto& c : j["conditions"]) {
+    if (c["certified"]["verdict"] != "refuted") continue;
+    EXPECT_LE(c["certified"]["counterexample_margin"][1].get<double>(), 0.0) << c.dump();  // certain
+  }
+  r = smc("verify cstr --certify --budget 0 --json " + (out / "b.json").string());
+  EXPECT_EQ(r.code, 2) << r.out;  // --budget must be positive
+}
+
 TEST(Cli, VerifyPrintsEachConditionAndWritesJson) {
   const fs::path out = tmpdir("verify");
   fs::create_directories(out);
@@ -112,7 +150,7 @@ TEST(Cli, VerifyPrintsEachConditionAndWritesJson) {
   auto r = smc("verify wmr-ch5-corner-uncertain --json " + js.string());
   EXPECT_EQ(r.code, 1) << r.out;  // Lemma 5.1's (5.18) fails for the thesis's k2 = 1
   for (const char* s : {"Definition 5.1", "(5.11)", "Lemma 5.1", "(5.18)", "Assumption 5.2", "Theorem 5.1", "(5.25)",
-                        "worst point", "DISAGREE", "Classical regular form"})
+                        "smallest margin at", "DISAGREE", "Classical regular form"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
   nlohmann::json j;
   std::ifstream(js) >> j;

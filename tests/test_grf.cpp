@@ -261,6 +261,25 @@ TEST(Verify, ThesisDesignFindings) {
   EXPECT_EQ(ok.find("Lemma 5.1")->verdict, design::Verdict::Holds);
 }
 
+// (5.18) certified: the enclosure of sup |d phi_2/d x21| holds the analytic
+// 1/(3 sqrt(3 c)) = 1.9245, so k2 = 1 is refuted and k2 = 3 proved; w of
+// (5.55) positive on [1e-3, r_max]; no classical regular form.
+TEST(Verify, CertifiedChapter5Findings) {
+  VerifyReport rep = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {}));
+  certify_report(rep, 30.0, 2);
+  const auto* l = rep.find("Lemma 5.1");
+  ASSERT_NE(l, nullptr);
+  EXPECT_EQ(l->certified.verdict, design::Certified::Refuted);
+  const double exact = 1.0 - 1.0 / (3.0 * std::sqrt(3.0 * 0.01));
+  EXPECT_LE(l->certified.counterexample_margin.lo, exact);
+  EXPECT_GE(l->certified.counterexample_margin.hi, exact);
+  EXPECT_EQ(rep.find("Theorem 5.1")->certified.verdict, design::Certified::Proved);
+  EXPECT_EQ(rep.find("Classical regular form (5.36)")->certified.verdict, design::Certified::Refuted);
+  VerifyReport ok = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"controller.k2=3"}));
+  certify_report(ok, 30.0, 2);
+  EXPECT_EQ(ok.find("Lemma 5.1")->certified.verdict, design::Certified::Proved);
+}
+
 TEST(Verify, FlagsABrokenDesignWithTheWorstPoint) {
   // k2 = 0.9 < 1: det Gamma_G = k1 (k2 + x21 (c + x21^2)/(c + x1^2 + x21^2)^{3/2}) vanishes inside |x21| <= 1
   const VerifyReport rep = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"controller.k2=0.9"}));

@@ -359,6 +359,10 @@ void print_verify_report(const cases::VerifyReport& rep) {
                   num(c.supremum.upper).c_str(), x.seconds);
     } else if (!c.spec) {
       std::printf("     certified: not certifiable: %s\n", x.how.c_str());
+    } else if (c.spec->custom && x.verdict != design::Certified::Undecided) {
+      std::printf("     certified: %s: margin in [%s, %s]; %s (%.2f s)\n",
+                  x.verdict == design::Certified::Proved ? "PROVED" : "REFUTED", num(x.counterexample_margin.lo).c_str(),
+                  num(x.counterexample_margin.hi).c_str(), x.how.c_str(), x.seconds);
     } else if (x.verdict == design::Certified::Proved && c.spec->domain.dims() == 0) {
       std::printf("     certified: PROVED in intervals: %s > 0 (>= %s) in %.3f s\n", c.spec->margin_meaning.c_str(),
                   num(x.certified_lower).c_str(), x.seconds);

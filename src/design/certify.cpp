@@ -382,6 +382,10 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
   };
+  if (c.custom) {
+    r = c.custom(opt);
+    return finish(r);
+  }
   if (c.kind == ConditionKind::Supremum) {
     r.verdict = Certified::NotApplicable;
     r.how = "a supremum is enclosed (certify_supremum), not proved";

@@ -31,8 +31,11 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <fmt/format.h>
 
+#include "smc/core/autodiff.hpp"
 #include "smc/core/interval.hpp"
+#include "smc/core/interval_ad.hpp"
 #include "smc/core/types.hpp"
 #include "smc/design/domain_check.hpp"
 
@@ -72,6 +75,41 @@ DomainBox domain_box(const Box<N>& b, std::vector<std::string> names, std::vecto
 /// A box [lo, hi] as an interval vector.
 IVec to_intervals(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi);
 
+// ---- the certifier ----
+struct CertifyOptions {
+  double seconds = 30.0;   // wall-clock budget
+  long max_boxes = 2000000;
+  int max_depth = 60;      // bisections of one box
+  int threads = 2;         // workers (the branch and bound is shared)
+  long sample_points = 4000;  // quick sampled search first (finds a counterexample fast)
+};
+
+struct BoxReport {
+  std::vector<std::pair<double, double>> box;
+  double lower = 0.0, upper = 0.0;  // the enclosure of the margin on it
+};
+
+/// The supremum's enclosure [lower, upper] after `certify` on a Supremum condition.
+struct SupremumEnclosure {
+  double lower = NAN, upper = NAN;
+  bool complete = false;  // every box accounted for (upper is a bound over the whole domain)
+};
+
+struct CertifyResult {
+  Certified verdict = Certified::NotRun;
+  long boxes = 0;           // enclosures evaluated
+  int max_depth = 0;        // deepest bisection reached
+  double proved_share = 0;  // share of the domain's volume proved (boxes outside the region included)
+  double certified_lower = NAN;  // smallest enclosure lower bound over the proved boxes
+  double margin_upper = NAN;     // smallest margin found at a point (an upper bound of the minimum)
+  Eigen::VectorXd counterexample;  // refuted: the point (or the first of two points for a det sign change)
+  Eigen::VectorXd counterexample2;
+  Interval counterexample_margin;  // the margin's enclosure there (hi < 0: certain)
+  std::vector<BoxReport> worst_boxes;  // undecided: the remaining boxes with the lowest lower bounds
+  double seconds = 0.0;
+  std::string how;  // one line: what decided it
+};
+
 /// A condition, declared once. `margin` at a point (double), `enclose` over a
 /// box (rigorous). Made by the factories below.
 struct ConditionSpec {
@@ -88,38 +126,12 @@ struct ConditionSpec {
   /// A box where h <= 0 for certain is outside: it needs no proof.
   std::function<double(const Eigen::VectorXd&)> region;
   std::function<Interval(const IVec&)> region_enclose;
+  /// A condition that is not "margin(z) > 0 at every z" (one on suprema, say:
+  /// (5.18)) certifies itself: certify() calls this instead.
+  std::function<CertifyResult(const CertifyOptions&)> custom;
   /// Nonsingularity: an enclosure of det Gamma at a point (a sign change
   /// between two points of the connected domain proves a singular point).
   std::function<Interval(const IVec&)> det;
-};
-
-// ---- the certifier ----
-struct CertifyOptions {
-  double seconds = 30.0;   // wall-clock budget
-  long max_boxes = 2000000;
-  int max_depth = 60;      // bisections of one box
-  int threads = 2;         // workers (the branch and bound is shared)
-  long sample_points = 4000;  // quick sampled search first (finds a counterexample fast)
-};
-
-struct BoxReport {
-  std::vector<std::pair<double, double>> box;
-  double lower = 0.0, upper = 0.0;  // the enclosure of the margin on it
-};
-
-struct CertifyResult {
-  Certified verdict = Certified::NotRun;
-  long boxes = 0;           // enclosures evaluated
-  int max_depth = 0;        // deepest bisection reached
-  double proved_share = 0;  // share of the domain's volume proved (boxes outside the region included)
-  double certified_lower = NAN;  // smallest enclosure lower bound over the proved boxes
-  double margin_upper = NAN;     // smallest margin found at a point (an upper bound of the minimum)
-  Eigen::VectorXd counterexample;  // refuted: the point (or the first of two points for a det sign change)
-  Eigen::VectorXd counterexample2;
-  Interval counterexample_margin;  // the margin's enclosure there (hi < 0: certain)
-  std::vector<BoxReport> worst_boxes;  // undecided: the remaining boxes with the lowest lower bounds
-  double seconds = 0.0;
-  std::string how;  // one line: what decided it
 };
 
 /// Branch and bound of `c` over its domain.
@@ -268,11 +280,60 @@ ConditionSpec& restrict_to(ConditionSpec& c, H h) {
   return c;
 }
 
-/// The supremum's enclosure [lower, upper] after `certify` on a Supremum condition.
-struct SupremumEnclosure {
-  double lower = NAN, upper = NAN;
-  bool complete = false;  // every box accounted for (upper is a bound over the whole domain)
-};
-SupremumEnclosure certify_supremum(const ConditionSpec& c, const CertifyOptions& opt = {});
+SupremumEnclosure certify_supremum(const ConditionSpec& c, const CertifyOptions& opt);
+
+/// Lemma 5.1's (5.18): k_i - sum_j sup_x |d phi_i/d x2_j| > 0 for every row
+/// i, phi generic in the scalar, R^NX -> R^NU, over the domain. Sampled: the
+/// sups from the search (lower bounds: a negative margin is certain); certified
+/// by enclosing each sup (certify_supremum): proved when k_i exceeds the sum of
+/// the upper ends, refuted when the sum of the lower ends reaches k_i.
+template <int NX, int NU, class Phi>
+ConditionSpec lemma51(ConditionInfo info, DomainBox domain, const Vecd<NU>& K, Phi phi) {
+  ConditionSpec c = detail::base(std::move(info), ConditionKind::Inequality, domain);
+  std::vector<ConditionSpec> sups;  // sup |d phi_i / d x2_j|, row-major
+  for (int i = 0; i < NU; ++i)
+    for (int j = 0; j < NU; ++j)
+      sups.push_back(supremum<NX>({fmt::format("sup |d phi_{}/d x2_{}|", i + 1, j + 1), "", "", ""}, domain,
+                                  [phi, i, j](const auto& x) {
+                                    using std::abs;
+                                    const auto J = jacobian<NX>([&](const auto& xa) { return phi(xa); }, x);
+                                    return abs(J(i, NX - NU + j));
+                                  }));
+  c.margin = [](const Eigen::VectorXd&) { return NAN; };  // not pointwise: see `custom`
+  c.enclose = [](const IVec&) { return Interval::entire(); };
+  c.custom = [sups, K](const CertifyOptions& opt) {
+    CertifyResult r;
+    CertifyOptions o = opt;
+    o.seconds = opt.seconds / static_cast<double>(sups.size());
+    double worst_hi = INFINITY, worst_lo = INFINITY;  // min_i of k_i - sum upper, k_i - sum lower
+    std::string rows;
+    for (int i = 0; i < NU; ++i) {
+      double up = 0.0, lo = 0.0;
+      for (int j = 0; j < NU; ++j) {
+        const SupremumEnclosure e = certify_supremum(sups[static_cast<std::size_t>(i * NU + j)], o);
+        up = interval_detail::up(up + e.upper);
+        lo = interval_detail::down(lo + e.lower);
+        rows += fmt::format("{}sup|d phi_{}/d x2_{}| in [{:.6g}, {:.6g}]", rows.empty() ? "" : ", ", i + 1, j + 1, e.lower,
+                            e.upper);
+      }
+      worst_hi = std::min(worst_hi, (Interval(K(i)) - Interval(up)).lo);
+      worst_lo = std::min(worst_lo, (Interval(K(i)) - Interval(lo)).hi);
+    }
+    r.certified_lower = worst_hi;
+    r.margin_upper = worst_lo;
+    r.counterexample_margin = Interval(worst_hi, worst_lo);
+    if (worst_hi > 0.0) {
+      r.verdict = Certified::Proved;
+      r.proved_share = 1.0;
+    } else if (worst_lo <= 0.0) {
+      r.verdict = Certified::Refuted;
+    } else {
+      r.verdict = Certified::Undecided;
+    }
+    r.how = "suprema enclosed by branch and bound: " + rows;
+    return r;
+  };
+  return c;
+}
 
 }  // namespace smc::design
