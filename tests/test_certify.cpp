@@ -296,19 +296,28 @@ TEST(Certify, NonsingularProvedAndRefutedBySignChange) {
   EXPECT_GT(std::max(r.counterexample(0), r.counterexample2(0)), smc::kPi / 2);
 }
 
-// A margin that is 0 at a point of the domain cannot be proved by bisection:
-// the certifier stays within its budget and says undecided, with the share proved.
+// (x - y)^2 + 1e-6 > 0 everywhere, but its natural enclosure x^2 - 2xy + y^2
+// loses about 2 w |x| on a box of width w across the diagonal: 5 000 boxes do
+// not prove it. The certifier stays within its budget and says undecided, with
+// the share proved and the open boxes (on the diagonal). And x^2 + y^2 > 0
+// fails at the origin: refuted there, not left undecided.
 TEST(Certify, BudgetIsRespectedAndUndecidedReportsTheShare) {
-  const auto g = [](const auto& z) { return z(0) * z(0) + z(1) * z(1); };  // 0 at the origin
+  const auto g = [](const auto& z) { return z(0) * z(0) - 2.0 * z(0) * z(1) + z(1) * z(1) + 1e-6; };
   design::CertifyOptions o = quick();
   o.max_boxes = 5000;
-  const auto r = design::certify(design::inequality<2>({"q", "(t)", "x^2 + y^2 > 0", "x^2 + y^2"}, box2(-1, 1), g), o);
-  EXPECT_EQ(r.verdict, design::Certified::Undecided);
+  const auto r = design::certify(design::inequality<2>({"q", "(t)", "(x - y)^2 + 1e-6 > 0", "g"}, box2(-1, 1), g), o);
+  EXPECT_EQ(r.verdict, design::Certified::Undecided) << r.how;
   EXPECT_LE(r.boxes, o.max_boxes + o.threads);  // each worker may finish the box it holds
-  EXPECT_GT(r.proved_share, 0.99);
+  EXPECT_GT(r.proved_share, 0.3);
+  EXPECT_LT(r.proved_share, 1.0);
   EXPECT_LE(r.max_depth, o.max_depth);
   ASSERT_FALSE(r.worst_boxes.empty());
-  EXPECT_TRUE(r.worst_boxes[0].box[0].first <= 0.0 && 0.0 <= r.worst_boxes[0].box[0].second);
+  for (const auto& b : r.worst_boxes)  // every open box meets the diagonal x = y
+    EXPECT_TRUE(b.box[0].first <= b.box[1].second && b.box[1].first <= b.box[0].second);
+  const auto q = [](const auto& z) { return z(0) * z(0) + z(1) * z(1); };
+  const auto f = design::certify(design::inequality<2>({"q", "(t)", "x^2 + y^2 > 0", "x^2 + y^2"}, box2(-1, 1), q), o);
+  ASSERT_EQ(f.verdict, design::Certified::Refuted);
+  EXPECT_EQ(f.counterexample.norm(), 0.0);
 }
 
 TEST(Certify, SupremumEnclosesTheMaximum) {

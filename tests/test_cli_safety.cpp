@@ -220,8 +220,9 @@ TEST(Reports, VerifyTableHasOneRowPerConditionAndNoNegativeZero) {
   fs::create_directories(d);
   const auto r = smc("verify wmr-ch5-lemniscate-uncertain --json " + (d / "v.json").string());
   EXPECT_EQ(r.code, 1) << r.out;  // (5.18) fails for the thesis's k2 = 1
-  for (const char* h : {"condition", "equation", "verdict", "margin", "agrees", "thesis says", "worst point"})
+  for (const char* h : {"condition", "equation", "verdict", "margin", "agrees", "thesis", "smallest margin at", "notes:"})
     EXPECT_NE(r.out.find(h), std::string::npos) << h;
+  EXPECT_EQ(r.out.find("..."), std::string::npos) << r.out;  // nothing truncated: long text goes to the notes
   EXPECT_EQ(r.out.find(" -0 "), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("margin -0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("conditions hold"), std::string::npos) << r.out;
