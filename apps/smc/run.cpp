@@ -339,7 +339,7 @@ void print_verify_report(const cases::VerifyReport& rep) {
   for (const auto& c : rep.conditions) {
     ++k;
     std::printf("%3d  %s %s: %s\n", k, c.id.c_str(), c.equation.c_str(), c.statement.c_str());
-    std::printf("     margin %s: %s\n", num(c.margin).c_str(), c.margin_meaning.c_str());
+    std::printf("     margin = %s: %s\n", num(c.margin).c_str(), c.margin_meaning.c_str());
     if (!c.worst_point.empty() && !(c.worst_point.size() == 1 && c.worst_point[0].first == "-")) {
       std::string wp;
       for (std::size_t q = 0; q < c.worst_point.size(); ++q)
