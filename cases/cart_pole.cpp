@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "registry.hpp"
+#include "smc/design/certify.hpp"
 #include "smc/model/domain.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
@@ -243,15 +244,23 @@ VerifyReport verify(const Scenario& sc) {
     const auto res = design::check_definition_5_1<4, 1>(
         model_at, d.ctl.sigma, design::Box<4>{Vecd<4>(0, x1lo(0), x1lo(1), x1lo(2)), Vecd<4>(1, x1hi(0), x1hi(1), x1hi(2))}, opt);
     rep.conditions.push_back(make_report("Definition 5.1", "(5.11)", "G1(t, x) = 0 on S: the generalised regular form",
-                                         res, {"t", "p", "theta", "w"}, "-||G1|| on S (holds at 0)",
-                                         "(not in the thesis: G1 = 0 by the choice of w)", true));
+                                         res, {"t", "p", "theta", "w"}, "-||G1|| on S (holds at 0)", "", true,
+                                         "G1 = 0 by the choice of w (not a condition of the thesis: cart-pole is not in it)"));
   }
   {
     const auto res = design::check_assumption_5_2<4, 1>(
         model_at, d.ctl.sigma, design::Box<5>{Vecd<5>(0, -pm, -th, -wm, -wm), Vecd<5>(1, pm, th, wm, wm)}, opt);
     rep.conditions.push_back(make_report("Assumption 5.2", "(5.12)", "Gamma_G = (d sigma/dx) G nonsingular", res,
                                          {"t", "p", "theta", "w", "v"}, "smallest singular value of Gamma_G",
-                                         "(not in the thesis)", true));
+                                         "", true));
+    // the cart-pole is time-invariant: a proof over x holds for every t
+    design::attach(rep.conditions.back(),
+                   design::assumption52_spec<4, 1>({"Assumption 5.2", "(5.12)", "Gamma_G = (d sigma/dx) G nonsingular",
+                                                    "smallest singular value of Gamma_G", 1e-8},
+                                                   design::domain_box(design::Box<4>{Vecd<4>(-pm, -th, -wm, -wm),
+                                                                                     Vecd<4>(pm, th, wm, wm)},
+                                                                      {"p", "theta", "w", "v"}, {"m", "rad", "m/s", "m/s"}),
+                                                   d.plant, d.ctl.sigma));
   }
   {
     // (5.28)-(5.32): with the worst Phi, Psi inside the bounds, sigma sigma' <= -eta |sigma|
@@ -276,7 +285,7 @@ VerifyReport verify(const Scenario& sc) {
         design::Box<5>{Vecd<5>(0, -pm, -th, -wm, -wm), Vecd<5>(1, pm, th, wm, wm)}, o);
     rep.conditions.push_back(make_report(
         "Reaching (5.32)", "(5.28)-(5.32)", "sigma^T sigma' <= -eta ||sigma|| for every Phi, Psi inside the bounds", res,
-        {"t", "p", "theta", "w", "v"}, "-(sigma sigma' + worst)/|sigma| - eta (ideal law)", "(not in the thesis)", true,
+        {"t", "p", "theta", "w", "v"}, "-(sigma sigma' + worst)/|sigma| - eta (ideal law)", "", true,
         "checked for the ideal (unit-vector) law; a boundary layer keeps it outside |sigma| <= eps"));
   }
   {
@@ -299,8 +308,26 @@ VerifyReport verify(const Scenario& sc) {
         design::Box<3>{x1lo, x1hi}, o);
     rep.conditions.push_back(make_report(
         "Sliding motion", "(5.25)-style", "V = x1^T P x1 decreases on S (A_cl^T P + P A_cl = -I, A_cl = A11 - A12 K)",
-        res, {"p", "theta", "w"}, "-V'/||x1||^2", "(not in the thesis)", true,
+        res, {"p", "theta", "w"}, "-V'/||x1||^2", "", true,
         fmt::format("outside ||x1|| < {}; the linear design does not promise the whole domain", rmin)));
+    design::ConditionSpec spec = design::inequality<3>(
+        {"Sliding motion", "(5.25)-style", "V = x1^T P x1 decreases on S outside ||x1|| < r_min", "-V'/||x1||^2", 1e-12},
+        design::domain_box(design::Box<3>{x1lo, x1hi}, {"p", "theta", "w"}, {"m", "rad", "m/s"}),
+        [plant = d.plant, K = Vecd<3>(d.ctl.sigma.K), P](const auto& x1) {
+          using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
+          const S v = -(K(0) * x1(0) + K(1) * x1(1) + K(2) * x1(2));
+          const Vec<S, 4> x(x1(0), x1(1), x1(2), v);
+          const Vec<S, 4> f = plant.F(0.0, x);
+          const Vec<S, 3> dx1 = f.template head<3>();
+          const Vec<S, 3> Pd = P.template cast<S>() * dx1;
+          const S n2 = square(x1(0)) + square(x1(1)) + square(x1(2));
+          return S(-2.0 * (x1(0) * Pd(0) + x1(1) * Pd(1) + x1(2) * Pd(2)) / n2);
+        });
+    design::restrict_to<3>(spec, [rmin](const auto& x1) {  // the ball ||x1|| < r_min is left out
+      using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
+      return S(square(x1(0)) + square(x1(1)) + square(x1(2)) - rmin * rmin);
+    });
+    design::attach(rep.conditions.back(), std::move(spec));
   }
   return rep;
 }

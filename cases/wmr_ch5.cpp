@@ -194,6 +194,28 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
         "Definition 5.1", "(5.11)", "G1(t, x) = 0 on S, at x = (x1, g(x1)) with g from Newton on sigma = 0", res, tx1,
         "-||G1|| on S (0 = holds)", "holds: on S, x21 = 0 so G1 = [0, -x21] = 0", true,
         res.non_finite ? "Newton failed at some points" : "Newton solved sigma(x1, x2) = 0 at every sampled x1"));
+    // certified on the surface in closed form: sigma = 0 iff x21 = 0 and x22 = -a(x1),
+    // a(x1) = x1/(k2 sqrt(c + x1^2)) ((5.45) with K = diag(k1, k2), k1 != 0); G does not depend on t
+    design::DomainBox d1;
+    d1.names = {"x1"};
+    d1.units = {"m"};
+    d1.lo = Eigen::VectorXd::Constant(1, -X1);
+    d1.hi = Eigen::VectorXd::Constant(1, X1);
+    const WmrGrfErrorSystem m0 = model_at(0.0);
+    const double k2 = sg.k2, cc = sg.c;
+    design::attach(rep.conditions.back(),
+                   design::inequality<1>({"Definition 5.1", "(5.11)",
+                                          "G1(x) = 0 on S, S in closed form: x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2))",
+                                          "-||G1|| on S (0 = holds)", 0.0, false},
+                                         d1, [m0, k2, cc](const auto& x1v) {
+                                           using S = typename std::remove_cvref_t<decltype(x1v)>::Scalar;
+                                           using std::sqrt;
+                                           const S x1 = x1v(0);
+                                           const Vec<S, 3> x(x1, S(0.0), S(-(x1 / (k2 * sqrt(S(cc + square(x1)))))));
+                                           const Mat<S, 3, 2> G = m0.G(0.0, x);
+                                           using std::abs;
+                                           return S(-(abs(G(0, 0)) + abs(G(0, 1))));  // G1 = first row; 0 iff ||G1|| = 0
+                                         }));
   }
   // Lemma 5.1 (5.18)
   {
@@ -217,6 +239,16 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
     rep.conditions.push_back(make_report(
         "Assumption 5.2", "(5.12)", "Gamma_G(t, x) = (d sigma/dx) G(t, x) nonsingular", res, txx,
         "smallest singular value of Gamma_G", "holds: (5.48) is nonsingular when k2 >= 1", true));
+    // G of (5.36) does not depend on t (nor on v_r, omega_r): a proof over x holds for every t
+    design::attach(rep.conditions.back(),
+                   design::assumption52_spec<3, 2>({"Assumption 5.2", "(5.12)",
+                                                    "Gamma_G(x) = (d sigma/dx) G(x) nonsingular (G of (5.36) is "
+                                                    "independent of t)",
+                                                    "smallest singular value of Gamma_G", 1e-8},
+                                                   design::domain_box(design::Box<3>{Vecd<3>(-X1, -X21, -X22),
+                                                                                     Vecd<3>(X1, X21, X22)},
+                                                                      xx, {"m", "m", "rad"}),
+                                                   model_at(0.0), sg));
   }
   // Theorem 5.1 (5.25) with w of (5.55), positive and nondecreasing
   {

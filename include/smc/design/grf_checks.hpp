@@ -16,6 +16,8 @@
 
 #include "smc/core/autodiff.hpp"
 #include "smc/core/norms.hpp"
+#include "smc/core/interval_ad.hpp"
+#include "smc/design/certify.hpp"
 #include "smc/design/condition.hpp"
 #include "smc/design/domain_check.hpp"
 #include "smc/design/involutivity.hpp"
@@ -121,6 +123,18 @@ CheckResult<1 + NX> check_assumption_5_2(const ModelAt& model_at, const Sigma& s
         return smallest_singular_value<NU>(GG);
       },
       box, opt);
+}
+
+/// Assumption 5.2 declared once, for a model whose G(t, x) does not depend
+/// on t (the caller says so: then a proof over x holds for every t):
+/// Gamma_G(x) = (d sigma/dx) G(x) nonsingular, sigma generic in the scalar.
+template <int NX, int NU, class Model, class Sigma>
+ConditionSpec assumption52_spec(ConditionInfo info, DomainBox domain, const Model& model, const Sigma& sigma) {
+  return nonsingular<NX>(std::move(info), std::move(domain), [model, sigma](const auto& x) {
+    using S = typename std::remove_cvref_t<decltype(x)>::Scalar;
+    const Mat<S, NU, NX> J = jacobian<NX>([&](const auto& xa) { return sigma(xa); }, x);
+    return Mat<S, NU, NU>(J * model.G(0.0, x));  // (5.12)
+  });
 }
 
 /// Theorem 5.1's (5.25): w(r) > 0 for r in [r_lo, r_hi].
