@@ -49,7 +49,7 @@ struct CstrZeta {
   template <class S>
   S operator()(double, const Vec<S, 2>& z) const {
     using std::sqrt;
-    return base + c * safe_sqrt(S(z(0) * z(0) + z(1) * z(1)));
+    return base + c * safe_sqrt(S(square(z(0)) + square(z(1))));
   }
 };
 using CstrLaw = DecentralisedSmc<2, 1, CstrKnown, CstrRho, CstrMu, CstrZeta>;

@@ -50,7 +50,7 @@ struct PlatoonZeta {
   template <class S>
   S operator()(double, const Vec<S, 3>& z) const {
     using std::sqrt;
-    return base + c * sqrt(z(0) * z(0) + z(1) * z(1) + z(2) * z(2));
+    return base + c * sqrt(square(z(0)) + square(z(1)) + square(z(2)));
   }
 };
 using PlatoonLaw = DecentralisedSmc<3, 1, PlatoonKnown, PlatoonRho, PlatoonMu, PlatoonZeta>;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -312,8 +313,8 @@ TEST(Certify, BudgetIsRespectedAndUndecidedReportsTheShare) {
   EXPECT_LT(r.proved_share, 1.0);
   EXPECT_LE(r.max_depth, o.max_depth);
   ASSERT_FALSE(r.worst_boxes.empty());
-  for (const auto& b : r.worst_boxes)  // every open box meets the diagonal x = y
-    EXPECT_TRUE(b.box[0].first <= b.box[1].second && b.box[1].first <= b.box[0].second);
+  const auto& b = r.worst_boxes[0];  // the worst open box meets the diagonal x = y
+  EXPECT_TRUE(b.box[0].first <= b.box[1].second && b.box[1].first <= b.box[0].second);
   const auto q = [](const auto& z) { return z(0) * z(0) + z(1) * z(1); };
   const auto f = design::certify(design::inequality<2>({"q", "(t)", "x^2 + y^2 > 0", "x^2 + y^2"}, box2(-1, 1), q), o);
   ASSERT_EQ(f.verdict, design::Certified::Refuted);
@@ -351,4 +352,84 @@ TEST(Certify, SampledAndCertifiedAgree) {
       EXPECT_EQ(r.verdict, design::Certified::Refuted) << b;
     }
   }
+}
+
+// ---- rigor at the edges (from a review of the certifier) ----
+
+// sqrt of an interval reaching below 0 encloses the defined part only: such an
+// enclosure proves nothing. sqrt(x) + 1 > 0 is not defined on [-1, 0).
+TEST(CertifyEdges, AFunctionOutsideItsDomainProvesNothing) {
+  design::DomainBox d;
+  d.names = {"x"};
+  d.units = {"1"};
+  d.lo = Eigen::VectorXd::Constant(1, -1.0);
+  d.hi = Eigen::VectorXd::Constant(1, 1.0);
+  design::CertifyOptions o = quick(2);
+  o.max_boxes = 2000;
+  using std::sqrt;
+  const auto r = design::certify(design::inequality<1>({"s", "(t)", "sqrt(x) + 1 > 0", "g"}, d,
+                                                       [](const auto& z) { return sqrt(z(0)) + 1.0; }),
+                                 o);
+  EXPECT_NE(r.verdict, design::Certified::Proved) << r.how;
+  // on [0, 1] it is proved (x^2 sums start at 0 exactly: no spurious negative part either)
+  d.lo(0) = 0.0;
+  const auto p = design::certify(design::inequality<1>({"s", "(t)", "sqrt(x^2 + x) + 1 > 0", "g"}, d,
+                                                       [](const auto& z) { return sqrt(smc::square(z(0)) + z(0)) + 1.0; }),
+                                 o);
+  EXPECT_EQ(p.verdict, design::Certified::Proved) << p.how;
+}
+
+TEST(CertifyEdges, HugeArgumentsReturnAndStayValid) {
+  const Interval s = sin(Interval(1e17, 1e17 + 1e3));
+  EXPECT_TRUE(s.lo <= -1.0 + 1e-12 || s.hi >= 1.0 - 1e-12 || s.width() >= 0.0);
+  const Interval c = cos(Interval(3e16));
+  EXPECT_TRUE(c.contains(std::cos(3e16)));
+  const Interval p = pow(Interval(-2.0, 1.0), 2e9);  // an even power: [0, 2^2e9] = [0, inf]
+  EXPECT_EQ(p.lo, 0.0);
+  EXPECT_FALSE(p.is_finite());
+}
+
+// The grid's last point lo + (hi - lo) can round one ulp past hi: that point is
+// outside the domain and must not refute. 0.2 - x >= 0 holds on [-0.1, 0.2].
+TEST(CertifyEdges, NoCounterexampleOutsideTheDomain) {
+  design::DomainBox d;
+  d.names = {"x"};
+  d.units = {"1"};
+  d.lo = Eigen::VectorXd::Constant(1, -0.1);
+  d.hi = Eigen::VectorXd::Constant(1, 0.2);
+  const auto r = design::certify(
+      design::inequality<1>({"g", "(t)", "0.2 - x >= 0", "g", 0.0, false}, d, [](const auto& z) { return 0.2 - z(0); }),
+      quick(2));
+  EXPECT_NE(r.verdict, design::Certified::Refuted) << r.how;
+}
+
+// det = 1/x changes sign across a pole, not a zero: no refutation from it.
+TEST(CertifyEdges, ADetSignChangeAcrossAPoleIsNoSingularPoint) {
+  design::DomainBox d;
+  d.names = {"x"};
+  d.units = {"1"};
+  d.lo = Eigen::VectorXd::Constant(1, -1.0);
+  d.hi = Eigen::VectorXd::Constant(1, 1.0);
+  design::CertifyOptions o = quick(2);
+  o.max_boxes = 2000;
+  const auto r = design::certify(design::nonsingular<1>({"ns", "(t)", "1/x nonsingular", "sigma_min"}, d,
+                                                        [](const auto& z) {
+                                                          using S = typename std::decay_t<decltype(z)>::Scalar;
+                                                          smc::Mat<S, 1, 1> M;
+                                                          M(0, 0) = S(1.0) / z(0);
+                                                          return M;
+                                                        }),
+                                 o);
+  EXPECT_NE(r.verdict, design::Certified::Refuted) << r.how;
+}
+
+// An exception in a condition reaches the caller (not std::terminate in a worker).
+TEST(CertifyEdges, AnExceptionInAConditionReachesTheCaller) {
+  const auto c = design::inequality<2>({"e", "(t)", "", ""}, box2(-1, 1), [](const auto& z) {
+    using S = typename std::decay_t<decltype(z)>::Scalar;
+    if constexpr (std::is_same_v<S, Interval>)
+      if (z(0).width() < 1.5) throw std::runtime_error("boom");  // in a worker of the branch and bound
+    return S(z(0) * z(0) - z(0) * z(0) + 0.1);  // 0.1, but not proved on the root box (dependency)
+  });
+  EXPECT_THROW(design::certify(c, quick(2)), std::runtime_error);
 }

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <exception>
 #include <mutex>
 #include <queue>
 #include <stdexcept>
@@ -96,7 +97,8 @@ Interval lambda_min_enclosure(const IMat& A) {
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = 0; j < n; ++j) {
       const Interval s = A(i, j) + A(j, i);
-      S(i, j) = Interval(0.5 * s.lo, 0.5 * s.hi);
+      S(i, j) = Interval(0.5 * s.lo, 0.5 * s.hi);  // halving is exact, except for subnormal results:
+      if (std::fabs(s.lo) < 1e-300 || std::fabs(s.hi) < 1e-300) S(i, j) = Interval(down(0.5 * s.lo), up(0.5 * s.hi));
       if (!S(i, j).is_finite()) return Interval::entire();
     }
   // Every S' in S splits as S' = Z' + E': Z' its off-diagonal entries
@@ -222,6 +224,20 @@ CheckResult<Eigen::Dynamic> sample(const ConditionSpec& c, SamplingOptions opt) 
 
 namespace {
 
+/// An enclosure of the margin, and whether some function in it met an
+/// argument outside its domain (then it proves and refutes nothing).
+struct Guarded {
+  Interval e;
+  bool defined = true;
+};
+Guarded guarded(const std::function<Interval(const IVec&)>& f, const IVec& box) {
+  interval_detail::g_outside_domain = false;
+  Guarded g{f(box), true};
+  g.defined = !interval_detail::g_outside_domain;
+  interval_detail::g_outside_domain = false;
+  return g;
+}
+
 struct Node {
   Eigen::VectorXd lo, hi;
   int depth = 0;
@@ -279,6 +295,7 @@ struct Search {
   int busy = 0;
   bool stop = false;
   bool budget_hit = false;
+  std::exception_ptr error;
   long boxes = 0;
   int max_depth = 0;
   std::vector<BoxReport> open;  // undecided leaves (depth limit) and, at the end, the queue
@@ -300,13 +317,24 @@ struct Search {
         queue.pop();
         ++busy;
         lk.unlock();
-        std::vector<Node> children = visit(n);
+        std::vector<Node> children;
+        try {
+          children = visit(n);
+        } catch (...) {  // kept for the caller: a thread must not end in an exception
+          lk.lock();
+          if (!error) error = std::current_exception();
+          stop = true;
+          --busy;
+          cv.notify_all();
+          break;
+        }
         lk.lock();
         --busy;
         ++boxes;
         max_depth = std::max(max_depth, n.depth);
         for (auto& ch : children) queue.push(std::move(ch));
-        if (!stop && (boxes >= opt.max_boxes || elapsed() > opt.seconds)) {
+        const bool finished = queue.empty() && busy == 0;
+        if (!stop && !finished && (boxes >= opt.max_boxes || elapsed() > opt.seconds)) {
           stop = true;
           budget_hit = true;
         }
@@ -318,6 +346,7 @@ struct Search {
     for (int k = 1; k < nthreads; ++k) pool.emplace_back(worker);
     worker();
     for (auto& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
     while (!queue.empty()) {
       open.push_back(report_of(queue.top(), queue.top().key, NAN));
       queue.pop();
@@ -356,13 +385,19 @@ bool det_sign_change(const ConditionSpec& c, CertifyResult& r) {
     for (int d = 0; d < n; ++d)
       z(d) = c.domain.lo(d) + (c.domain.hi(d) - c.domain.lo(d)) * (i == 0 ? 0.5 : detail::radical_inverse(i, detail::prime(d)));
     if (c.region_enclose && !(c.region_enclose(point(z)).lo > 0.0)) continue;
-    const Interval dz = c.det(point(z));
+    const Guarded gz = guarded(c.det, point(z));
+    if (!gz.defined) continue;
+    const Interval dz = gz.e;
     if (dz.lo > 0.0 && pos.size() < 40) pos.push_back(z);
     if (dz.hi < 0.0 && neg.size() < 40) neg.push_back(z);
   }
   for (const auto& a : pos)
     for (const auto& b : neg) {
-      if (c.region_enclose && !(c.region_enclose(to_intervals(a.cwiseMin(b), a.cwiseMax(b))).lo > 0.0)) continue;
+      const IVec hullbox = to_intervals(a.cwiseMin(b), a.cwiseMax(b));
+      if (c.region_enclose && !(c.region_enclose(hullbox).lo > 0.0)) continue;
+      // det continuous on the segment: its enclosure over the segment's box finite and defined (no pole)
+      const Guarded dh = guarded(c.det, hullbox);
+      if (!dh.defined || !dh.e.is_finite()) continue;
       r.counterexample = a;
       r.counterexample2 = b;
       r.counterexample_margin = Interval(0.0);
@@ -386,6 +421,11 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
     r = c.custom(opt);
     return finish(r);
   }
+  if (c.accept < 0.0) {  // "margin > accept" would not be the condition "margin > 0"
+    r.verdict = Certified::NotApplicable;
+    r.how = "accept < 0: a proof of margin > accept is not a proof of the condition";
+    return finish(r);
+  }
   if (c.kind == ConditionKind::Supremum) {
     r.verdict = Certified::NotApplicable;
     r.how = "a supremum is enclosed (certify_supremum), not proved";
@@ -401,11 +441,14 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
   const auto s = sample(c, so);
   r.margin_upper = s.worst_margin;
   if (std::isfinite(s.worst_margin) && (c.strict ? s.worst_margin <= 0.0 : s.worst_margin < 0.0)) {
-    const Interval e = c.enclose(point(s.worst_point));
-    const bool in = !c.region_enclose || c.region_enclose(point(s.worst_point)).lo > 0.0;
-    if (in && (c.strict ? e.hi <= 0.0 : e.hi < 0.0)) {
+    // the grid's last point lo + (hi - lo) may round past hi: clamp into the box
+    const Eigen::VectorXd x = s.worst_point.cwiseMax(c.domain.lo).cwiseMin(c.domain.hi);
+    const Guarded ge = guarded(c.enclose, point(x));
+    const Interval e = ge.e;
+    const bool in = !c.region_enclose || c.region_enclose(point(x)).lo > 0.0;
+    if (in && ge.defined && (c.strict ? e.hi <= 0.0 : e.hi < 0.0)) {
       r.verdict = Certified::Refuted;
-      r.counterexample = s.worst_point;
+      r.counterexample = x;
       r.counterexample_margin = e;
       r.how = "the margin's interval enclosure at the point found by sampling is below 0";
       return finish(r);
@@ -436,8 +479,9 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
       }
       inside = h.lo > 0.0;
     }
-    const Interval e = c.enclose(box);
-    if (std::isfinite(e.lo) && (c.strict ? e.lo > c.accept : e.lo >= c.accept)) {
+    const Guarded ge = guarded(c.enclose, box);
+    const Interval e = ge.e;
+    if (ge.defined && std::isfinite(e.lo) && (c.strict ? e.lo > c.accept : e.lo >= c.accept)) {
       std::lock_guard<std::mutex> g(rm);
       proved_volume += relative_volume(n, c.domain);
       certified_lower = std::min(certified_lower, e.lo);
@@ -446,13 +490,15 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
     const auto fails = [&](const Interval& v) { return c.strict ? v.hi <= 0.0 : v.hi < 0.0; };
     const Eigen::VectorXd x = midpoint(n);
     const bool x_inside = inside || !c.region_enclose || c.region_enclose(point(x)).lo > 0.0;
-    const Interval pe = fails(e) && inside ? e : c.enclose(point(x));
-    if (x_inside && fails(pe)) {
+    // the box's own enclosure refutes when it is below 0 everywhere (the midpoint is then a point where it fails)
+    const Guarded gp = ge.defined && fails(e) && inside ? ge : guarded(c.enclose, point(x));
+    const Interval pe = gp.e;
+    if (x_inside && gp.defined && fails(pe)) {
       std::lock_guard<std::mutex> g(rm);
       if (!refuted) {
         refuted = true;
         r.counterexample = x;
-        r.counterexample_margin = c.enclose(point(x));
+        r.counterexample_margin = pe;
         r.how = c.strict ? "the margin's interval enclosure at a point of the domain is <= 0"
                          : "the margin's interval enclosure at a point of the domain is below 0";
       }
@@ -558,12 +604,18 @@ SupremumEnclosure certify_supremum(const ConditionSpec& c, const CertifyOptions&
   std::mutex rm;
   double best = -std::numeric_limits<double>::infinity();  // a rigorous lower bound of sup f
   S.run([&](const Node& n) -> std::vector<Node> {
-    const Interval f = -c.enclose(to_intervals(n.lo, n.hi));
-    const Interval fp = -c.enclose(point(midpoint(n)));
+    const IVec box = to_intervals(n.lo, n.hi);
+    if (c.region_enclose && c.region_enclose(box).hi <= 0.0) return {};  // outside the region
+    const Guarded gf = guarded(c.enclose, box);
+    const Interval f = gf.defined ? -gf.e : Interval::entire();
+    const Eigen::VectorXd x = midpoint(n);
+    const Guarded gp = guarded(c.enclose, point(x));
+    const bool x_in = !c.region_enclose || c.region_enclose(point(x)).lo > 0.0;
+    const Interval fp = -gp.e;
     double b;
     {
       std::lock_guard<std::mutex> g(rm);
-      if (fp.lo > best) best = fp.lo;
+      if (x_in && gp.defined && fp.lo > best) best = fp.lo;  // a value attained in the region: a lower bound of sup
       b = best;
     }
     if (f.hi <= b) return {};  // nothing above the best here

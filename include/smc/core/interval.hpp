@@ -47,6 +47,8 @@
 
 #include <Eigen/Core>
 
+#include "smc/core/types.hpp"  // square on other scalars
+
 namespace smc {
 
 struct Interval {
@@ -74,6 +76,17 @@ struct Interval {
 };
 
 namespace interval_detail {
+/// Set when a function was applied to an interval reaching outside its
+/// domain (sqrt or log of an interval below 0, a real power of a negative
+/// base): the result encloses the function on the defined part only, so the
+/// certifier neither proves nor refutes with it (design/certify.cpp clears
+/// and reads it around every enclosure). One per thread: the branch and
+/// bound's workers evaluate in parallel.
+#if defined(__arm__) && !defined(__linux__)
+inline bool g_outside_domain = false;  // bare metal: one thread
+#else
+inline thread_local bool g_outside_domain = false;
+#endif
 /// Errors of the C library's transcendental functions that every result is
 /// widened by (glibc documents at most 1-2 ulps for those used here).
 inline constexpr int kLibmUlps = 4;
@@ -112,7 +125,11 @@ inline bool is_zero(const Interval& a) { return a.lo == 0.0 && a.hi == 0.0; }
 inline Interval operator+(const Interval& a, const Interval& b) {
   if (interval_detail::is_zero(a)) return b;
   if (interval_detail::is_zero(b)) return a;
-  return interval_detail::outward(a.lo + b.lo, a.hi + b.hi);
+  Interval r = interval_detail::outward(a.lo + b.lo, a.hi + b.hi);
+  // x + 0 is exact: a sum of intervals starting at 0 (squares) starts at 0
+  if (a.lo == 0.0 || b.lo == 0.0) r.lo = a.lo + b.lo;
+  if (a.hi == 0.0 || b.hi == 0.0) r.hi = a.hi + b.hi;
+  return r;
 }
 inline Interval operator-(const Interval& a, const Interval& b) {
   if (interval_detail::is_zero(b)) return a;
@@ -123,14 +140,18 @@ inline Interval operator-(const Interval& a) { return {-a.hi, -a.lo}; }
 inline Interval operator+(const Interval& a) { return a; }
 inline Interval operator*(const Interval& a, const Interval& b) {
   if ((interval_detail::is_zero(a) && b.is_finite()) || (interval_detail::is_zero(b) && a.is_finite())) return Interval(0.0);
-  if (a.lo == a.hi && b.lo == b.hi) {  // a point: one product
-    const double p = a.lo * b.lo;
-    if (std::isnan(p)) return Interval::entire();
-    return {interval_detail::down(p), interval_detail::up(p)};
+  const double p[4] = {a.lo * b.lo, a.lo * b.hi, a.hi * b.lo, a.hi * b.hi};
+  const double x[4] = {a.lo, a.lo, a.hi, a.hi}, y[4] = {b.lo, b.hi, b.lo, b.hi};
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int k = 0; k < 4; ++k) {
+    if (std::isnan(p[k])) return Interval::entire();  // 0 * inf
+    // a product by an exact 0 is exact; any other is rounded outward (an
+    // underflow to 0 included)
+    const bool exact = (x[k] == 0.0 || y[k] == 0.0) && std::isfinite(x[k]) && std::isfinite(y[k]);
+    lo = std::min(lo, exact ? p[k] : interval_detail::down(p[k]));
+    hi = std::max(hi, exact ? p[k] : interval_detail::up(p[k]));
   }
-  const double p1 = a.lo * b.lo, p2 = a.lo * b.hi, p3 = a.hi * b.lo, p4 = a.hi * b.hi;
-  if (std::isnan(p1) || std::isnan(p2) || std::isnan(p3) || std::isnan(p4)) return Interval::entire();
-  return interval_detail::outward(std::min(std::min(p1, p2), std::min(p3, p4)), std::max(std::max(p1, p2), std::max(p3, p4)));
+  return {lo, hi};
 }
 inline Interval operator/(const Interval& a, const Interval& b) {
   if (b.lo <= 0.0 && b.hi >= 0.0) return Interval::entire();  // the divisor may be 0
@@ -158,8 +179,6 @@ inline Interval min(const Interval& a, const Interval& b) { return {std::min(a.l
 inline Interval fmax(const Interval& a, const Interval& b) { return max(a, b); }
 inline Interval fmin(const Interval& a, const Interval& b) { return min(a, b); }
 
-/// x^2 for double, so that code generic in the scalar can say square(x).
-inline constexpr double square(double x) { return x * x; }
 /// x^2 (tighter than x * x when x straddles 0: never negative).
 inline Interval square(const Interval& a) {
   const Interval m = abs(a);
@@ -169,6 +188,7 @@ inline Interval square(const Interval& a) {
 inline Interval sqrt(const Interval& a) {
   // the real square root on the part of a that is >= 0 (a reaching below 0
   // comes from widening, e.g. x^2 + y^2 near 0); correctly rounded, so one ulp
+  if (a.lo < 0.0) interval_detail::g_outside_domain = true;
   if (a.hi < 0.0) return Interval::entire();
   const double l = a.lo <= 0.0 ? 0.0 : interval_detail::down(std::sqrt(a.lo));
   return {std::max(0.0, l), interval_detail::up(std::sqrt(a.hi))};
@@ -179,6 +199,7 @@ inline Interval exp(const Interval& a) {
   return r;
 }
 inline Interval log(const Interval& a) {
+  if (a.lo <= 0.0) interval_detail::g_outside_domain = true;
   if (a.hi <= 0.0) return Interval::entire();
   const double l = a.lo <= 0.0 ? -std::numeric_limits<double>::infinity() : std::log(a.lo);
   return interval_detail::libm(l, std::log(a.hi));
@@ -209,7 +230,8 @@ inline Interval sin_cos(const Interval& a, bool cosine) {
   // extremes: sin at pi/2 + k pi (+1 for even k), cos at k pi (+1 for even k)
   double kmin, kmax;
   critical_range(a.lo, a.hi, cosine ? 0.0 : 0.5, kmin, kmax);
-  for (double k = kmin; k <= kmax && k <= kmin + 3.0; k += 1.0) {
+  if (!(kmax - kmin < 2.0)) return {-1.0, 1.0};  // both parities (or k beyond 2^53, where k + 1 == k)
+  for (double k = kmin; k <= kmax; k += 1.0) {
     if (is_even(k)) r.hi = 1.0;
     else r.lo = -1.0;
   }
@@ -240,12 +262,11 @@ inline Interval atan2(const Interval& y, const Interval& x) {
 }
 /// x^p for x >= 0 (any real p), or an integer p (any sign of x).
 inline Interval pow(const Interval& x, double p) {
-  if (p == std::floor(p) && std::fabs(p) < 1e9) {
-    const long n = static_cast<long>(p);
-    if (n == 0) return Interval(1.0);
-    if (n == 2) return square(x);
-    if (n < 0) return Interval(1.0) / pow(x, -p);
-    if (n % 2 == 0) {
+  if (p == std::floor(p) && std::isfinite(p)) {  // an integer power: any sign of x
+    if (p == 0.0) return Interval(1.0);
+    if (p == 2.0) return square(x);
+    if (p < 0.0) return Interval(1.0) / pow(x, -p);
+    if (std::fmod(p, 2.0) == 0.0) {
       const Interval m = abs(x);
       Interval r = interval_detail::libm(std::pow(m.lo, p), std::pow(m.hi, p));
       r.lo = std::max(r.lo, 0.0);
@@ -253,6 +274,7 @@ inline Interval pow(const Interval& x, double p) {
     }
     return interval_detail::libm(std::pow(x.lo, p), std::pow(x.hi, p));  // odd: increasing
   }
+  if (x.lo < 0.0) interval_detail::g_outside_domain = true;
   if (x.hi < 0.0) return Interval::entire();
   const double l = std::max(x.lo, 0.0);
   const double a = std::pow(l, p), b = std::pow(x.hi, p);
@@ -262,7 +284,10 @@ inline Interval pow(const Interval& x, double p) {
 }
 inline Interval pow(const Interval& x, const Interval& p) {
   if (p.lo == p.hi) return pow(x, p.lo);
-  if (x.lo <= 0.0) return Interval::entire();
+  if (x.lo <= 0.0) {
+    interval_detail::g_outside_domain = true;
+    return Interval::entire();
+  }
   return exp(p * log(x));  // x > 0
 }
 
@@ -302,8 +327,8 @@ Interval spectral_norm(const Eigen::Matrix<Interval, R, C>& A) {
     return sqrt(s);
   } else if constexpr (R == 2 || C == 2) {
     Interval g00 = 0.0, g01 = 0.0, g11 = 0.0;  // the 2x2 Gram matrix
-    const int n = R == 2 ? C : R;
-    for (int k = 0; k < n; ++k) {
+    const Eigen::Index n = R == 2 ? A.cols() : A.rows();
+    for (Eigen::Index k = 0; k < n; ++k) {
       const Interval a = R == 2 ? A(0, k) : A(k, 0), b = R == 2 ? A(1, k) : A(k, 1);
       g00 += square(a);
       g11 += square(b);
@@ -340,6 +365,13 @@ struct NumTraits<smc::Interval> : GenericNumTraits<double> {
   static inline smc::Interval lowest() { return NumTraits<double>::lowest(); }
   static inline int digits10() { return NumTraits<double>::digits10(); }
 };
+namespace internal {
+/// |x|^2 as square(x) (never below 0): what norm() and squaredNorm() use.
+template <>
+struct abs2_impl<smc::Interval> {
+  static smc::Interval run(const smc::Interval& x) { return smc::square(x); }
+};
+}  // namespace internal
 template <typename BinaryOp>
 struct ScalarBinaryOpTraits<smc::Interval, double, BinaryOp> {
   using ReturnType = smc::Interval;

@@ -44,4 +44,12 @@ using real_t = typename real_of<T>::type;
 
 inline constexpr double kPi = 3.14159265358979323846;
 
+/// x * x, on any scalar. Model code writes square(x) for a square so that on
+/// the interval scalar (core/interval.hpp, its own overload) the result is
+/// never below 0; on double, float and autodiff it is the same x * x.
+template <class T>
+constexpr T square(const T& x) {
+  return x * x;
+}
+
 }  // namespace smc

@@ -74,7 +74,7 @@ inline Condition assumption61(std::string id, std::string equation, const Matrix
 
 /// The solution of (6.15) for one subsystem, with what Theorem 6.1 needs of it.
 struct Lyapunov615 {
-  MatrixXd P, Q;
+  MatrixXd A, P, Q;  // A = A_i1
   double residual = 0.0;      // ||A^T P + P A + Q|| / ||Q||
   double lambda_min_P = 0.0;  // P > 0 iff > 0
   double lambda_min_Q = 0.0;  // enters M of (6.25)
@@ -84,6 +84,7 @@ struct Lyapunov615 {
 
 inline Lyapunov615 lyapunov615(const MatrixXd& A1, const MatrixXd& Q) {
   Lyapunov615 r;
+  r.A = A1;
   r.Q = Q;
   r.P = lyap(A1, Q);
   r.residual = (A1.transpose() * r.P + r.P * A1 + Q).norm() / Q.norm();
@@ -276,13 +277,42 @@ ConditionSpec theorem61_condition(ConditionInfo info, DomainBox domain, const Sy
   for (const auto& Ti : T) Tinv.push_back(Ti.inverse());
   std::vector<Matd<NA, NA>> P;
   std::vector<double> normP, lminQ;
+  // On intervals, M is built with the P_i as computed and the Q'_i that they
+  // solve exactly, Q'_i = -(A_i1^T P_i + P_i A_i1) (enclosed), so that the
+  // proof does not lean on the floating-point solution's residual: lambda_min(Q'_i)
+  // from below and ||P_i|| from above, both in intervals.
+  std::vector<Interval> lminQ_i, normP_i;
   for (const auto& l : lyap) {
     P.push_back(l.P);
     normP.push_back(l.norm_P);
     lminQ.push_back(l.lambda_min_Q);
+    IMat Qp(NA, NA);
+    for (int r = 0; r < NA; ++r)
+      for (int c = 0; c < NA; ++c) {
+        Interval acc = 0.0;
+        for (int k = 0; k < NA; ++k) acc += Interval(l.A(k, r)) * Interval(l.P(k, c)) + Interval(l.P(r, k)) * Interval(l.A(k, c));
+        Qp(r, c) = -acc;
+      }
+    lminQ_i.push_back(Interval(lambda_min_enclosure(Qp).lo));
+    Mat<Interval, NA, NA> Pi;
+    for (int r = 0; r < NA; ++r)
+      for (int c = 0; c < NA; ++c) Pi(r, c) = l.P(r, c);
+    normP_i.push_back(Interval(spectral_norm(Pi).hi));
   }
-  auto M = [sys, T, Tinv, P, normP, lminQ, gamma](const auto& za) {
+  auto M = [sys, T, Tinv, P, normP, lminQ, lminQ_i, normP_i, gamma](const auto& za) {
     using S = typename std::remove_cvref_t<decltype(za)>::Scalar;
+    const auto norm_P = [&](int i) -> S {
+      if constexpr (std::is_same_v<S, double>)
+        return normP[static_cast<std::size_t>(i)];
+      else
+        return normP_i[static_cast<std::size_t>(i)];
+    };
+    const auto lambda_Q = [&](int i) -> S {
+      if constexpr (std::is_same_v<S, double>)
+        return lminQ[static_cast<std::size_t>(i)];
+      else
+        return lminQ_i[static_cast<std::size_t>(i)];
+    };
     const Mat<S, N, N> g = gamma(za);
     Mat<S, N, N> m;
     for (int i = 0; i < N; ++i) {
@@ -301,9 +331,9 @@ ConditionSpec theorem61_condition(ConditionInfo info, DomainBox domain, const Sy
           const Mat<S, NA, NA> Pi = P[static_cast<std::size_t>(i)].template cast<S>();
           varsigma = matrix_norm<S, NA, NA>(Mat<S, NA, NA>(Pi * G + G.transpose() * Pi));
         }
-        m(i, j) = -varsigma - 2.0 * normP[static_cast<std::size_t>(i)] * g(i, j);
+        m(i, j) = -varsigma - 2.0 * norm_P(i) * g(i, j);
       }
-      m(i, i) += lminQ[static_cast<std::size_t>(i)];
+      m(i, i) += lambda_Q(i);
     }
     return m;
   };

@@ -106,7 +106,7 @@ struct CstrBounds {
   /// ||z_i|| with a finite derivative at 0.
   template <class S>
   static S norm(const Vec<S, 2>& z) {
-    return safe_sqrt(S(z(0) * z(0) + z(1) * z(1)));
+    return safe_sqrt(S(square(z(0)) + square(z(1))));
   }
   /// k delta_i (a realisation at the fraction k of its bound multiplies first,
   /// so that k is applied in one place and the products keep their order).

@@ -66,7 +66,7 @@ struct WmrGrfSigma {
   Vec<T, 2> phi(const Vec<T, 3>& x) const {
     using std::sqrt;
     using R = real_t<T>;
-    return Vec<T, 2>(T(0.0), x(0) / sqrt(R(c) + x(0) * x(0) + x(1) * x(1)));
+    return Vec<T, 2>(T(0.0), x(0) / sqrt(R(c) + square(x(0)) + square(x(1))));
   }
   template <class T>
   Vec<T, 2> operator()(const Vec<T, 3>& x) const {
