@@ -14,28 +14,25 @@
 namespace {
 constexpr double kX0 = 0.3, kX1 = 0.31, kY0 = -1.2, kY1 = -1.19, kT0 = 430.0, kT1 = 431.0;
 
-void BM_Interval_Smc(benchmark::State& st) {
-  using smc::Interval;
-  const Interval x(kX0, kX1), y(kY0, kY1), T(kT0, kT1), C(1.8, 1.9);
-  for (auto _ : st) {
-    const Interval s = sin(x);
-    const Interval r = 5.0 * square(s) * sqrt(square(x) + square(y)) + 3.0e6 * exp(Interval(-6014.0) / T) * C;
-    benchmark::DoNotOptimize(r);
-  }
+/// The expression, on any interval type with sin, square, sqrt, exp.
+template <class I>
+I expression(const I& x, const I& y, const I& T, const I& C) {
+  return 5.0 * square(sin(x)) * sqrt(square(x) + square(y)) + 3.0e6 * exp(I(-6014.0) / T) * C;
 }
+
+template <class I>
+void run_expression(benchmark::State& st) {
+  const I x(kX0, kX1), y(kY0, kY1), T(kT0, kT1), C(1.8, 1.9);
+  for (auto _ : st) benchmark::DoNotOptimize(expression(x, y, T, C));
+}
+
+void BM_Interval_Smc(benchmark::State& st) { run_expression<smc::Interval>(st); }
 BENCHMARK(BM_Interval_Smc);
 
-void BM_Interval_Boost(benchmark::State& st) {
-  namespace bi = boost::numeric::interval_lib;
-  using I = boost::numeric::interval<double, bi::policies<bi::save_state<bi::rounded_transc_std<double>>,
-                                                          bi::checking_base<double>>>;
-  const I x(kX0, kX1), y(kY0, kY1), T(kT0, kT1), C(1.8, 1.9);
-  for (auto _ : st) {
-    const I s = sin(x);
-    const I r = 5.0 * square(s) * sqrt(square(x) + square(y)) + 3.0e6 * exp(I(-6014.0) / T) * C;
-    benchmark::DoNotOptimize(r);
-  }
-}
+namespace bi = boost::numeric::interval_lib;
+using BoostInterval =
+    boost::numeric::interval<double, bi::policies<bi::save_state<bi::rounded_transc_std<double>>, bi::checking_base<double>>>;
+void BM_Interval_Boost(benchmark::State& st) { run_expression<BoostInterval>(st); }
 BENCHMARK(BM_Interval_Boost);
 
 void BM_Interval_Arb(benchmark::State& st) {

@@ -221,6 +221,14 @@ design::DomainBox box2(double a, double b) {
   d.hi = Eigen::Vector2d(b, b);
   return d;
 }
+design::DomainBox box1(double a, double b, const char* unit = "1") {
+  design::DomainBox d;
+  d.names = {"x"};
+  d.units = {unit};
+  d.lo = Eigen::VectorXd::Constant(1, a);
+  d.hi = Eigen::VectorXd::Constant(1, b);
+  return d;
+}
 design::CertifyOptions quick(double seconds = 10) {
   design::CertifyOptions o;
   o.seconds = seconds;
@@ -246,11 +254,7 @@ TEST(Certify, DiscInequalityProvedAndRefuted) {
 
 // [[2, sin x], [sin x, 2]] > 0 everywhere; [[1, 2 sin x], [2 sin x, 1]] fails where |sin x| > 1/2.
 TEST(Certify, PositiveDefiniteMatrixProvedAndRefuted) {
-  design::DomainBox d;
-  d.names = {"x"};
-  d.units = {"rad"};
-  d.lo = Eigen::VectorXd::Constant(1, -3.0);
-  d.hi = Eigen::VectorXd::Constant(1, 3.0);
+  design::DomainBox d = box1(-3.0, 3.0, "rad");
   const auto pd = design::positive_definite<1>({"pd", "(t)", "M > 0", "lambda_min"}, d, [](const auto& z) {
     using S = typename std::decay_t<decltype(z)>::Scalar;
     smc::Mat<S, 2, 2> M;
@@ -283,11 +287,7 @@ TEST(Certify, NonsingularProvedAndRefutedBySignChange) {
     M << cos(z(0)), S(0.0), S(0.0), S(1.0);
     return M;
   };
-  design::DomainBox d;
-  d.names = {"x"};
-  d.units = {"rad"};
-  d.lo = Eigen::VectorXd::Constant(1, 0.0);
-  d.hi = Eigen::VectorXd::Constant(1, 1.5);
+  design::DomainBox d = box1(0.0, 1.5, "rad");
   EXPECT_EQ(design::certify(design::nonsingular<1>({"ns", "(t)", "G nonsingular", "sigma_min"}, d, G), quick()).verdict,
             design::Certified::Proved);
   d.hi(0) = 2.0;
@@ -359,11 +359,7 @@ TEST(Certify, SampledAndCertifiedAgree) {
 // sqrt of an interval reaching below 0 encloses the defined part only: such an
 // enclosure proves nothing. sqrt(x) + 1 > 0 is not defined on [-1, 0).
 TEST(CertifyEdges, AFunctionOutsideItsDomainProvesNothing) {
-  design::DomainBox d;
-  d.names = {"x"};
-  d.units = {"1"};
-  d.lo = Eigen::VectorXd::Constant(1, -1.0);
-  d.hi = Eigen::VectorXd::Constant(1, 1.0);
+  design::DomainBox d = box1(-1.0, 1.0, "1");
   design::CertifyOptions o = quick(2);
   o.max_boxes = 2000;
   using std::sqrt;
@@ -380,8 +376,9 @@ TEST(CertifyEdges, AFunctionOutsideItsDomainProvesNothing) {
 }
 
 TEST(CertifyEdges, HugeArgumentsReturnAndStayValid) {
-  const Interval s = sin(Interval(1e17, 1e17 + 1e3));
-  EXPECT_TRUE(s.lo <= -1.0 + 1e-12 || s.hi >= 1.0 - 1e-12 || s.width() >= 0.0);
+  const Interval s = sin(Interval(1e17, 1e17 + 1e3));  // returns (it looped forever before), and spans many periods
+  EXPECT_EQ(s.lo, -1.0);
+  EXPECT_EQ(s.hi, 1.0);
   const Interval c = cos(Interval(3e16));
   EXPECT_TRUE(c.contains(std::cos(3e16)));
   const Interval p = pow(Interval(-2.0, 1.0), 2e9);  // an even power: [0, 2^2e9] = [0, inf]
@@ -392,11 +389,7 @@ TEST(CertifyEdges, HugeArgumentsReturnAndStayValid) {
 // The grid's last point lo + (hi - lo) can round one ulp past hi: that point is
 // outside the domain and must not refute. 0.2 - x >= 0 holds on [-0.1, 0.2].
 TEST(CertifyEdges, NoCounterexampleOutsideTheDomain) {
-  design::DomainBox d;
-  d.names = {"x"};
-  d.units = {"1"};
-  d.lo = Eigen::VectorXd::Constant(1, -0.1);
-  d.hi = Eigen::VectorXd::Constant(1, 0.2);
+  design::DomainBox d = box1(-0.1, 0.2, "1");
   const auto r = design::certify(
       design::inequality<1>({"g", "(t)", "0.2 - x >= 0", "g", 0.0, false}, d, [](const auto& z) { return 0.2 - z(0); }),
       quick(2));
@@ -405,11 +398,7 @@ TEST(CertifyEdges, NoCounterexampleOutsideTheDomain) {
 
 // det = 1/x changes sign across a pole, not a zero: no refutation from it.
 TEST(CertifyEdges, ADetSignChangeAcrossAPoleIsNoSingularPoint) {
-  design::DomainBox d;
-  d.names = {"x"};
-  d.units = {"1"};
-  d.lo = Eigen::VectorXd::Constant(1, -1.0);
-  d.hi = Eigen::VectorXd::Constant(1, 1.0);
+  design::DomainBox d = box1(-1.0, 1.0, "1");
   design::CertifyOptions o = quick(2);
   o.max_boxes = 2000;
   const auto r = design::certify(design::nonsingular<1>({"ns", "(t)", "1/x nonsingular", "sigma_min"}, d,
