@@ -238,42 +238,30 @@ VerifyReport verify(const Scenario& sc) {
   const double th = par.verify_theta_max, pm = par.verify_p_max, wm = par.verify_w_max;
   const double rmin = par.verify_r_min;
   const design::SamplingOptions opt = sampling_options(sc);
-  auto model_at = [&](double) { return d.plant; };
   VerifyReport rep;
   rep.domain = fmt::format("|p| < {}, |theta| < {}, |w| < {} (and |v| < {} off the surface)", pm, th, wm, wm);
   const Vecd<3> x1lo(-pm, -th, -wm), x1hi(pm, th, wm);
-  {
-    // Definition 5.1 (5.11): G1 = 0 on S, S: x2 = v = -K x1 (x1 = (p, theta, w))
-    const CartPole model = d.plant;
+  {  // Definition 5.1 (5.11): G1 = 0 on S, S: x2 = v = -K x1 (x1 = (p, theta, w)); the cart-pole is time-invariant
     const Vecd<3> K = d.ctl.sigma.K;
     rep.conditions.push_back(design::evaluate(
-        std::make_shared<design::ConditionSpec>(design::inequality<3>(
-            {"Definition 5.1", "(5.11)", "G1(t, x) = 0 on S: the generalised regular form", "-||G1||^2 on S (holds at 0)",
-             0.0, false},
-            design::domain_box(design::Box<3>{x1lo, x1hi}, {"p", "theta", "w"}, {"m", "rad", "m/s"}),
-            [model, K](const auto& x1) {
-              using S = std::remove_cvref_t<decltype(x1(0))>;
-              const Vec<S, 4> x(x1(0), x1(1), x1(2), -(K(0) * x1(0) + K(1) * x1(1) + K(2) * x1(2)));
-              const Mat<S, 4, 1> G = model.G(0.0, x);  // time-invariant
-              return -(square(G(0, 0)) + square(G(1, 0)) + square(G(2, 0)));
+        design::shared_spec(design::definition51_spec<4, 1>(
+            {"Definition 5.1", "(5.11)", "G1(x) = 0 on S: the generalised regular form", "-sum |G1 entries| on S (0 = holds)"},
+            design::domain_box(design::Box<3>{x1lo, x1hi}, {"p", "theta", "w"}, {"m", "rad", "m/s"}), d.plant,
+            [K](const auto& x1) {
+              using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
+              return Vec<S, 1>(S(-(K(0) * x1(0) + K(1) * x1(1) + K(2) * x1(2))));
             })),
         opt, "", true, "G1 = 0 by the choice of w (not a condition of the thesis: cart-pole is not in it)"));
   }
-  {
-    const auto res = design::check_assumption_5_2<4, 1>(
-        model_at, d.ctl.sigma, design::Box<5>{Vecd<5>(0, -pm, -th, -wm, -wm), Vecd<5>(1, pm, th, wm, wm)}, opt);
-    rep.conditions.push_back(make_report("Assumption 5.2", "(5.12)", "Gamma_G = (d sigma/dx) G nonsingular", res,
-                                         {"t", "p", "theta", "w", "v"}, "smallest singular value of Gamma_G",
-                                         "", true));
-    // the cart-pole is time-invariant: a proof over x holds for every t
-    design::attach(rep.conditions.back(),
-                   design::assumption52_spec<4, 1>({"Assumption 5.2", "(5.12)", "Gamma_G = (d sigma/dx) G nonsingular",
-                                                    "smallest singular value of Gamma_G", 1e-8},
-                                                   design::domain_box(design::Box<4>{Vecd<4>(-pm, -th, -wm, -wm),
-                                                                                     Vecd<4>(pm, th, wm, wm)},
-                                                                      {"p", "theta", "w", "v"}, {"m", "rad", "m/s", "m/s"}),
-                                                   d.plant, d.ctl.sigma));
-  }
+  // the cart-pole is time-invariant: Assumption 5.2 over x holds for every t
+  rep.conditions.push_back(design::evaluate(
+      design::shared_spec(design::assumption52_spec<4, 1>(
+          {"Assumption 5.2", "(5.12)", "Gamma_G = (d sigma/dx) G nonsingular", "smallest singular value of Gamma_G",
+           1e-8},
+          design::domain_box(design::Box<4>{Vecd<4>(-pm, -th, -wm, -wm), Vecd<4>(pm, th, wm, wm)},
+                             {"p", "theta", "w", "v"}, {"m", "rad", "m/s", "m/s"}),
+          d.plant, d.ctl.sigma)),
+      opt, "", true));
   {
     // (5.28)-(5.32): with the worst Phi, Psi inside the bounds, sigma sigma' <= -eta |sigma|
     // for the ideal law (a boundary layer keeps it only outside |sigma| <= eps)
@@ -309,23 +297,6 @@ VerifyReport verify(const Scenario& sc) {
     // A_cl^T P + P A_cl = -I must decrease on the domain (outside a small ball)
     const Matd<3, 3> Acl = d.A11 - d.A12 * d.ctl.sigma.K.transpose();
     const Matd<3, 3> P = design::lyap(Acl, Matd<3, 3>::Identity());
-    design::SamplingOptions o = opt;
-    o.accept = 1e-12;
-    o.reject = 0.0;
-    const auto res = design::check_over_box<3>(
-        [&](const Vecd<3>& x1) {
-          if (x1.norm() < rmin) return 1.0;  // the ball is left out
-          const double v = -d.ctl.sigma.K.dot(x1);
-          const Vecd<4> x(x1(0), x1(1), x1(2), v);
-          const Vecd<4> f = d.plant.F(0.0, x);
-          const Vecd<3> dx1 = f.head<3>();
-          return -2.0 * x1.dot(P * dx1) / x1.squaredNorm();  // -V'/|x1|^2 > 0
-        },
-        design::Box<3>{x1lo, x1hi}, o);
-    rep.conditions.push_back(make_report(
-        "Sliding motion", "(5.25)-style", "V = x1^T P x1 decreases on S (A_cl^T P + P A_cl = -I, A_cl = A11 - A12 K)",
-        res, {"p", "theta", "w"}, "-V'/||x1||^2", "", true,
-        fmt::format("outside ||x1|| < {}; the linear design does not promise the whole domain", rmin)));
     design::ConditionSpec spec = design::inequality<3>(
         {"Sliding motion", "(5.25)-style", "V = x1^T P x1 decreases on S outside ||x1|| < r_min", "-V'/||x1||^2", 1e-12},
         design::domain_box(design::Box<3>{x1lo, x1hi}, {"p", "theta", "w"}, {"m", "rad", "m/s"}),
@@ -343,7 +314,11 @@ VerifyReport verify(const Scenario& sc) {
       using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
       return S(square(x1(0)) + square(x1(1)) + square(x1(2)) - rmin * rmin);
     });
-    design::attach(rep.conditions.back(), std::move(spec));
+    design::SamplingOptions o = opt;
+    o.reject = 0.0;
+    rep.conditions.push_back(design::evaluate(
+        design::shared_spec(std::move(spec)), o, "", true,
+        fmt::format("outside ||x1|| < {}; the linear design does not promise the whole domain", rmin)));
   }
   return rep;
 }

@@ -303,8 +303,6 @@ struct Ch7Checks {
   design::SamplingOptions opt;
 };
 
-using SpecPtr = std::shared_ptr<design::ConditionSpec>;
-SpecPtr shared(design::ConditionSpec c) { return std::make_shared<design::ConditionSpec>(std::move(c)); }
 
 /// The smallest of f(i, j) over the pairs, on any scalar (min of intervals
 /// encloses the min of the values).
@@ -323,7 +321,7 @@ S min_over_pairs(F&& f) {
 void check_77(const Ch7Checks& c, VerifyReport& rep) {
   const GrfSigma7 sig = c.sig;
   rep.conditions.push_back(design::evaluate(
-      shared(design::inequality<1>(
+      design::shared_spec(design::inequality<1>(
           {"(7.7)", "(7.7)", "M_phi M_phi^T <= beta_i I (phi_i of section 7.4, the same for i = 1, 2, 3)",
            "beta_i - lambda_max(M_phi M_phi^T)", 0.0, false},
           design::domain_box(design::Box<1>{Vecd<1>(-c.xm), Vecd<1>(c.xm)}, {"X_i1"}, {"1"}),
@@ -346,7 +344,7 @@ void check_assumption71(const Ch7Checks& c, int i, VerifyReport& rep) {
   design::SamplingOptions o = c.opt;
   o.reject = 1e-9;  // sampled: sigma_min below 1e-9 counts as singular
   const auto spec = [&](std::string id, std::string statement, double x2) {
-    return shared(design::nonsingular<3>(
+    return design::shared_spec(design::nonsingular<3>(
         {std::move(id), "(7.9)", std::move(statement), "smallest singular value of Gamma_i", 1e-9},
         design::domain_box(design::Box<3>{Vecd<3>(-c.xm, -x2, -c.xm), Vecd<3>(c.xm, x2, c.xm)}, names, {"1"}), gamma));
   };
@@ -369,7 +367,7 @@ void check_lemma71(const Ch7Checks& c, VerifyReport& rep) {
   const GrfSigma7 sig = c.sig;
   const auto dom = design::domain_box(design::Box<1>{Vecd<1>(-c.xm), Vecd<1>(c.xm)}, {"X_j1"}, {"1"});
   rep.conditions.push_back(design::evaluate(
-      shared(design::inequality<1>(
+      design::shared_spec(design::inequality<1>(
           {"Lemma 7.1", "(7.17)-(7.22)", "||H^s_ij|| <= Xi^a_ij(sqrt(1 + beta_j) ||X_j^a||) on S_j, every i, j",
            "min over i, j of (Xi^s_ij - Xi^a_ij on S_j)/|X_j1|", 0.0, false},
           dom,
@@ -378,7 +376,7 @@ void check_lemma71(const Ch7Checks& c, VerifyReport& rep) {
             return min_over_pairs<S>([&](int i, int j) { return sys.lemma71_gap(i, j, x(0), sig); });
           })),
       c.opt, "holds (with beta_j, errata)", true));
-  const auto printed = shared(design::inequality<1>(
+  const auto printed = design::shared_spec(design::inequality<1>(
       {"Section 7.4 gamma_ij", "(7.17), (7.25)", "the printed gamma_ij bound Xi^a_ij on S_j: Xi^a_ij <= gamma_ij |X_j1|",
        "min over i, j of gamma_ij - Xi^a_ij(X_j on S_j)/|X_j1|", 0.0, false},
       dom, [sys, sig](const auto& x) {
@@ -429,7 +427,7 @@ void check_theorem71(const Ch7Checks& c, VerifyReport& rep) {
         });
   };
   rep.conditions.push_back(design::evaluate(
-      shared(design::positive_definite<3>(
+      design::shared_spec(design::positive_definite<3>(
           {"Theorem 7.1", "Theorem 7.1", "W^T + W > 0 on the sliding surface, gamma_ij from the bounds (Lemma 7.1)",
            "lambda_min((W + W^T)/2)", 1e-12},
           design::domain_box(design::Box<3>{Vecd<3>::Constant(c.rmin), Vecd<3>::Constant(c.xm)},
@@ -451,7 +449,7 @@ void check_theorem71(const Ch7Checks& c, VerifyReport& rep) {
       return design::lambda_min_enclosure(design::detail::to_imat(Wp));  // (W + W^T)/2 inside
   };
   rep.conditions.push_back(design::evaluate(
-      shared(design::fact({"Theorem 7.1 (printed numbers)", "Theorem 7.1",
+      design::shared_spec(design::fact({"Theorem 7.1 (printed numbers)", "Theorem 7.1",
                            "W^T + W > 0 with the printed mu_i3, mu_i4 and gamma_ij", "lambda_min((W + W^T)/2)"},
                           printed)),
       c.opt, "W^T + W > 0 \"by direct computation\"", true,

@@ -382,8 +382,6 @@ struct Ch8Checks {
 design::Box<3> xa_box(const design::Box<5>& b) { return {b.lo.head<3>(), b.hi.head<3>()}; }
 design::Box<1> x4_box(const design::Box<5>& b) { return {Vecd<1>(b.lo(3)), Vecd<1>(b.hi(3))}; }
 
-using SpecPtr = std::shared_ptr<design::ConditionSpec>;
-SpecPtr shared(design::ConditionSpec c) { return std::make_shared<design::ConditionSpec>(std::move(c)); }
 
 /// lambda_max(M_phi M_phi^T) = ||M_phi||_2^2 at x_i^a, M_phi = d phi_i/d x_i^a
 /// by autodiff, on any scalar (double, Interval).
@@ -400,28 +398,22 @@ void check_818(const Ch8Checks& c, VerifyReport& rep) {
   const auto dom = design::domain_box(xa_box(c.Di), {"x_i1", "x_i2", "x_i3"}, {"m", "m", "rad"});
   for (int i = 0; i < kN; ++i) {
     const auto& bi = c.beta[static_cast<std::size_t>(i)];
-    const auto phi = [&](const auto& xa) { return c.sys.phi(i, xa); };
-    const auto res = design::check_over_box<3>(
-        [&](const Vecd<3>& xa) { return (bi.value - design::lambda_max_MMt<3>(phi, xa)) / bi.value; },
-        xa_box(c.Di), c.with(-1e-9, -1e-9));
-    rep.conditions.push_back(make_report(
-        fmt::format("(8.18) (i = {})", i + 1), "(8.18)",
-        fmt::format("M_phi M_phi^T <= beta_{} I over D_{}^a, beta_{} = {:.6g} computed (the supremum)", i + 1, i + 1,
-                    i + 1, bi.value),
-        res, {"x_i1", "x_i2", "x_i3"}, "(beta_i - lambda_max(M_phi M_phi^T)) / beta_i",
+    rep.conditions.push_back(design::evaluate(
+        design::shared_spec(design::supremum_bound<3>(
+            {fmt::format("(8.18) (i = {})", i + 1), "(8.18)",
+             fmt::format("M_phi M_phi^T <= beta_{} I over D_{}^a, beta_{} = {:.6g} computed (the supremum)", i + 1,
+                         i + 1, i + 1, bi.value),
+             "lambda_max(M_phi M_phi^T)"},
+            dom, bi.value, [sys, i](const auto& xa) { return lambda_max_MMt(sys, i, xa); })),
+        c.with(-1e-9, -1e-9),
         "M_phi M_phi^T <= beta_i I for a constant beta_i (the printed value: \"(8.18) printed beta_i\")", true,
         fmt::format("the supremum is attained at {}; sqrt(beta_{}) = {:.4g}: the printed {} is about ||M_phi||, "
                     "not its square. --certify encloses the supremum: the law's beta_i (a sampled maximum) is a "
                     "valid bound when it is at least the enclosure's upper end",
                     where3(bi.at), i + 1, std::sqrt(bi.value), kPrintedBeta[i])));
-    // the certifier's form: sup over D_i^a of lambda_max(M_phi M_phi^T), enclosed
-    design::attach(rep.conditions.back(),
-                   design::supremum<3>({rep.conditions.back().id, "(8.18)", "sup over D_i^a of lambda_max(M_phi M_phi^T)",
-                                        "lambda_max(M_phi M_phi^T)"},
-                                       dom, [sys, i](const auto& xa) { return lambda_max_MMt(sys, i, xa); }));
   }
   rep.conditions.push_back(design::evaluate(
-      shared(design::inequality<3>(
+      design::shared_spec(design::inequality<3>(
           {"(8.18) printed beta_i", "(8.18)", "the printed beta_i = 22.8, 22.84, 22.82 bound M_phi M_phi^T over D_i^a",
            "min_i printed beta_i - lambda_max(M_phi M_phi^T)", 0.0, false},
           dom,
@@ -449,7 +441,7 @@ void check_input_distribution(const Ch8Checks& c, int i, VerifyReport& rep) {
   const auto dom = design::domain_box(x4_box(c.Di), {"x_i4"}, {"m/s"});
   const double rho = c.sys.rho_bound[i];
   rep.conditions.push_back(design::evaluate(
-      shared(design::inequality<1>(
+      design::shared_spec(design::inequality<1>(
           {fmt::format("Assumption 8.1 (iii) (i = {})", i + 1), "(8.5)",
            fmt::format("||g~_{}|| <= rho_{} = {} over D_{} (m^ = {} m, k^ = {})", i + 1, i + 1, rho, i + 1,
                        c.P.mass_factor[i], c.P.k_hat),
@@ -462,7 +454,7 @@ void check_input_distribution(const Ch8Checks& c, int i, VerifyReport& rep) {
   // lambda_min((M + M^T)/2) with M = 2 A + alpha I
   const Matd<2, 2> g_inv = c.sys.g_inv(i);
   auto a82 = design::evaluate(
-      shared(design::positive_definite<1>(
+      design::shared_spec(design::positive_definite<1>(
           {fmt::format("Assumption 8.2 (i = {})", i + 1), "(8.6)",
            fmt::format("g~ g^-1 + (g~ g^-1)^T + alpha_{} I >= 0 over D_{}, alpha_{} = {} < 2/sqrt(n_i) = {:.4f}{}", i + 1,
                        i + 1, i + 1, alpha, limit, alpha < limit ? "" : " (violated)"),
@@ -590,7 +582,7 @@ void check_theorem81(const Ch8Checks& c, VerifyReport& rep) {
        "lambda_min((M + M^T)/2)", 1e-12},
       dom9, M_of(false));
   rep.conditions.push_back(design::evaluate(
-      shared(std::move(design::restrict_to<9>(t81, outside_ball9))), c.opt, "M^T + M > 0 \"by direct computation\"",
+      design::shared_spec(std::move(design::restrict_to<9>(t81, outside_ball9))), c.opt, "M^T + M > 0 \"by direct computation\"",
       true,
       fmt::format("m_ii = mu_i3^2 (the proof's quadratic form, as in Theorem 7.1) with mu_i3^2 = -V_i'/||x_i^a||^2 "
                   "from f_i^s (8.21); gamma_ij = delta^a_ij(x_j on S_j)/||x_j^a||; asked where every ||x_i^a|| > {}",
@@ -600,7 +592,7 @@ void check_theorem81(const Ch8Checks& c, VerifyReport& rep) {
        "M^T + M > 0 with the printed mu_i3 = K_i sqrt(c_i sin x_i3/x_i3), mu_i4 = K_i, gamma_21 (8.56), gamma_32 (8.57)",
        "lambda_min((M + M^T)/2), m_ii = mu_i3 as printed", 1e-12},
       dom9, M_of(true));
-  rep.conditions.push_back(design::evaluate(shared(std::move(design::restrict_to<9>(t81p, outside_ball9))), c.opt,
+  rep.conditions.push_back(design::evaluate(design::shared_spec(std::move(design::restrict_to<9>(t81p, outside_ball9))), c.opt,
                                             "M^T + M > 0", true));
   // the printed gamma_21, gamma_32 as bounds on S_1, S_2
   auto gam = design::inequality<3>(
@@ -610,7 +602,7 @@ void check_theorem81(const Ch8Checks& c, VerifyReport& rep) {
         using std::min;
         return min(printed_gamma(0, x) - gamma_on_surface(sys, 0, x), printed_gamma(1, x) - gamma_on_surface(sys, 1, x));
       });
-  rep.conditions.push_back(design::evaluate(shared(std::move(design::restrict_to<3>(gam, outside_ball3))), c.opt,
+  rep.conditions.push_back(design::evaluate(design::shared_spec(std::move(design::restrict_to<3>(gam, outside_ball3))), c.opt,
                                             "gamma_21, gamma_32 bound psi^s", true));
   // Assumption 8.3 (ii) with the printed varsigma_i3: V_i' <= -varsigma_i3^2
   for (int i = 0; i < kN; ++i) {
@@ -624,7 +616,7 @@ void check_theorem81(const Ch8Checks& c, VerifyReport& rep) {
           return K[i] * decay_rate(sys, i, x) - S(K[i]) * K[i] * kPrintedMu3Coeff[i] * sinc(x(2));
         });
     rep.conditions.push_back(design::evaluate(
-        shared(std::move(design::restrict_to<3>(a83, outside_ball3))), c.opt, "varsigma_i3 as printed", true,
+        design::shared_spec(std::move(design::restrict_to<3>(a83, outside_ball3))), c.opt, "varsigma_i3 as printed", true,
         "V_i' is linear in K_i and the printed varsigma_i3^2 quadratic: it holds only for K_i small enough"));
   }
 }
@@ -657,7 +649,7 @@ void check_theorem82(const Ch8Checks& c, VerifyReport& rep) {
   };
   const double lhs0 = lhs(Vecd<15>::Zero().eval()) + 0.3 * c.sys.v0;  // sum of the weighted zeta_i at x = 0
   rep.conditions.push_back(design::evaluate(
-      shared(design::inequality<15>({"Theorem 8.2", "(8.35)", "sum_i (1 - alpha_i sqrt(n_i)/2) zeta_i > sum_i nu_i over D_1 x D_2 x D_3",
+      design::shared_spec(design::inequality<15>({"Theorem 8.2", "(8.35)", "sum_i (1 - alpha_i sqrt(n_i)/2) zeta_i > sum_i nu_i over D_1 x D_2 x D_3",
                                      "sum_i (1 - alpha_i sqrt(n_i)/2) zeta_i - sum_i nu_i", 1e-12},
                                     design::domain_box(box, names, units), lhs)),
       c.opt, "zeta_1 = 1 + 1.44||x_1||, zeta_2 = 1 + 1.19||x_2||, zeta_3 = 1 guarantee (8.35)", true,

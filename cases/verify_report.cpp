@@ -7,9 +7,9 @@ namespace smc::cases {
 void certify_report(VerifyReport& r, double budget_seconds, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t left = 0;
-  for (const auto& c : r.conditions) left += c.spec ? 1 : 0;
+  for (const auto& c : r.conditions) left += c.spec && c.not_certifiable.empty() ? 1 : 0;
   for (auto& c : r.conditions) {
-    if (!c.spec) {
+    if (!c.spec || !c.not_certifiable.empty()) {  // declared for the sampled search only: the reason says why
       c.certified.verdict = design::Certified::NotApplicable;
       c.certified.how = c.not_certifiable.empty() ? "not declared as a condition over a domain" : c.not_certifiable;
       continue;
@@ -19,14 +19,6 @@ void certify_report(VerifyReport& r, double budget_seconds, int threads) {
     o.seconds = std::max(0.5, (budget_seconds - used) / static_cast<double>(left));
     o.threads = threads;
     --left;
-    if (c.spec->kind == design::ConditionKind::Supremum) {
-      const auto t1 = std::chrono::steady_clock::now();
-      c.supremum = design::certify_supremum(*c.spec, o);
-      c.certified.verdict = design::Certified::NotApplicable;
-      c.certified.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-      c.certified.how = "a supremum: enclosed, not proved";
-      continue;
-    }
     c.certified = design::certify(*c.spec, o);
   }
   r.certified = true;
@@ -88,7 +80,7 @@ nlohmann::json to_json(const VerifyReport& r) {
       k["how"] = x.how;
       k["seconds"] = x.seconds;
       if (c.spec && c.spec->kind == design::ConditionKind::Supremum) {
-        k["supremum"] = {{"lower", num_or_null(c.supremum.lower)}, {"upper", num_or_null(c.supremum.upper)}};
+        k["supremum"] = {{"lower", num_or_null(c.certified.supremum.lower)}, {"upper", num_or_null(c.certified.supremum.upper)}};
       } else if (c.spec) {
         k["boxes"] = x.boxes;
         k["max_depth"] = x.max_depth;

@@ -24,6 +24,11 @@ robot:
   x0: -0.2
   y0: -0.3
   theta0: 0.0
+verify:                # the domain searched by smc verify
+  xe_max: 1.0          # m, |x_e| <= xe_max (and inside Omega (4.8))
+  ye_max: 1.0          # m
+  thetae_max: pi       # rad
+  ye_max_sliding: 5.0  # m, the sliding motion (4.13) on |y_e| <= ye_max_sliding
 controller:
   c1: 0.6
   eta1: 1.2

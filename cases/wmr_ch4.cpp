@@ -20,9 +20,18 @@ struct WmrCh4Params {
   double x0 = 0, y0 = 0, theta0 = 0;
   double c1 = 0, eta1 = 0, eta2 = 0, delta1 = 0, delta2 = 0;
   std::string switching;
+  double xe_max = 1.0, ye_max = 1.0, thetae_max = kPi, ye_max_sliding = 5.0;  // smc verify's domain
   template <class V>
   void visit(V& v) {
     sim.visit(v);
+    v.number("verify.xe_max", xe_max, "m", "domain of smc verify: |x_e| <= xe_max (inside Omega (4.8))",
+             positive("a domain"), Default::FromField);
+    v.number("verify.ye_max", ye_max, "m", "domain of smc verify: |y_e| <= ye_max", positive("a domain"),
+             Default::FromField);
+    v.number("verify.thetae_max", thetae_max, "rad", "domain of smc verify: |theta_e| <= thetae_max",
+             positive("a domain"), Default::FromField);
+    v.number("verify.ye_max_sliding", ye_max_sliding, "m", "the sliding motion (4.13) is checked on |y_e| <= it",
+             positive("a domain"), Default::FromField);
     v.number("reference.x0", ref_x0, "m", "q_xr(0)");
     v.number("reference.y0", ref_y0, "m", "q_yr(0)");
     v.number("reference.theta0", ref_theta0, "rad", "theta_r(0)");
@@ -126,11 +135,12 @@ VerifyReport verify_ch4(const Scenario& sc) {
   const WmrCh4Sigma sigma{c1, s};
   const WmrErrorSystem sys{vr, wr};
   VerifyReport rep;
-  rep.domain = "|x_e| <= 1, |y_e| <= 1, |theta_e| <= pi, inside Omega (4.8); |y_e| <= 5 for (4.13)";
-  design::Box<3> box{Vecd<3>(-1, -1, -kPi), Vecd<3>(1, 1, kPi)};
+  rep.domain = fmt::format("|x_e| <= {:g}, |y_e| <= {:g}, |theta_e| <= {:.6g}, inside Omega (4.8); |y_e| <= {:g} for (4.13)",
+                           P.xe_max, P.ye_max, P.thetae_max, P.ye_max_sliding);
   design::SamplingOptions opt = sampling_options(sc);
-  const std::vector<std::string> names = {"x_e", "y_e", "theta_e"};
-  const design::DomainBox dom = design::domain_box(box, names, {"m", "m", "rad"});
+  const Vecd<3> hi(P.xe_max, P.ye_max, P.thetae_max);
+  const design::DomainBox dom =
+      design::domain_box(design::Box<3>{Vecd<3>(-hi), hi}, {"x_e", "y_e", "theta_e"}, {"m", "m", "rad"});
   {  // Lambda = J G nonsingular in Omega (4.8), shrunk by 0.01: Omega is open and Lambda singular on its boundary
     design::ConditionSpec spec = design::nonsingular<3>(
         {"Lambda of (4.14)", "(4.14), (4.8)", "Lambda = J_n G invertible in Omega (shrunk by 0.01: margin of (4.8) > 0.01)",
@@ -145,20 +155,15 @@ VerifyReport verify_ch4(const Scenario& sc) {
       const S b = c1 * (1.0 + square(x(1)));
       return S((s > 0.0 ? S(x(0) + b) : S(b - x(0))) - 0.01);
     });
-    design::SamplingOptions o = opt;
-    o.reject = 1e-14;
-    rep.conditions.push_back(design::evaluate(std::make_shared<design::ConditionSpec>(std::move(spec)), o,
+    rep.conditions.push_back(design::evaluate(design::shared_spec(std::move(spec)), opt,
                                               "holds: Lambda is invertible for q_e in Omega", true,
                                               "sigma_min -> 0 on the boundary x_e = -c1 (1 + y_e^2) of Omega"));
   }
   {  // (4.13): the sliding motion (4.11) decreases V = y_e^2/2: -V'/y_e^2 = (|v_r|/c1) sinc(u) atan(y_e)/y_e,
      // u = s atan(y_e)/c1 (> 0 where sinc(u) > 0: |u| < pi), with its limit |v_r|/c1 at y_e = 0
-    design::DomainBox d1;
-    d1.names = {"y_e"};
-    d1.units = {"m"};
-    d1.lo = Eigen::VectorXd::Constant(1, -5.0);
-    d1.hi = Eigen::VectorXd::Constant(1, 5.0);
-    auto spec = std::make_shared<design::ConditionSpec>(design::inequality<1>(
+    const design::DomainBox d1 = design::domain_box(design::Box<1>{Vecd<1>(-P.ye_max_sliding), Vecd<1>(P.ye_max_sliding)},
+                                                    {"y_e"}, {"m"});
+    auto spec = design::shared_spec(design::inequality<1>(
         {"Sliding motion (4.11)", "(4.13)", "V' = v_r sin(-atan(y_e)/c1) y_e < 0 for y_e != 0", "-V'/y_e^2"}, d1,
         [vr, s, c1](const auto& y) {
           using S = typename std::remove_cvref_t<decltype(y)>::Scalar;
@@ -171,23 +176,14 @@ VerifyReport verify_ch4(const Scenario& sc) {
     rep.conditions.push_back(design::evaluate(spec, o, "holds: V' negative definite", true,
                                               "the printed (4.13) has a sign slip (errata)"));
   }
-  {  // classical regular form of (4.7)
-    design::SamplingOptions o = opt;
-    o.accept = -1e-10;
-    o.reject = -1e-8;
-    const auto res = design::check_over_box<3>(
-        [&](const Vecd<3>& x) { return -design::involutivity(sys, 0.0, x).rank_gap; }, box, o);
-    rep.conditions.push_back(make_report(
-        "Classical regular form (4.7)", "(3.48)-(3.52)", "span{g1, g2} of G in (4.7) involutive", res, names,
-        "-sigma_3/sigma_1 of [g1 g2 [g1,g2]] (0 = involutive)",
-        "not involutive: no global diffeomorphism to the regular form (chapter 5 introduction)", false,
-        "[g1, g2] = (0, 1, 0) is never in span{g1, g2}"));
-    design::attach(rep.conditions.back(),
-                   design::involutivity_condition({"Classical regular form (4.7)", "(3.48)-(3.52)",
-                                                   "span{g1, g2} of G in (4.7) involutive",
-                                                   "-|det [g1 g2 [g1, g2]]| (0 = involutive)"},
-                                                  dom, sys, 0.0));
-  }
+  // classical regular form of (4.7)
+  rep.conditions.push_back(design::evaluate(
+      design::shared_spec(design::involutivity_condition({"Classical regular form (4.7)", "(3.48)-(3.52)",
+                                                          "span{g1, g2} of G in (4.7) involutive",
+                                                          "-|det [g1 g2 [g1, g2]]| (0 = involutive)"},
+                                                         dom, sys, 0.0)),
+      opt, "not involutive: no global diffeomorphism to the regular form (chapter 5 introduction)", false,
+      "[g1, g2] = (0, 1, 0) is never in span{g1, g2}"));
   return rep;
 }
 

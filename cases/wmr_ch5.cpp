@@ -184,156 +184,122 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
   };
   VerifyReport rep;
   rep.domain = fmt::format("t in [0, {}], |x1| <= {}, |x21| <= {}, |x22| <= {:.4g}", T, X1, X21, X22);
-  const std::vector<std::string> tx1 = {"t", "x1"}, txx = {"t", "x1", "x21", "x22"}, xx = {"x1", "x21", "x22"};
-
-  // Definition 5.1 (5.11)
-  {
-    design::Box<2> box{Vecd<2>(0.0, -X1), Vecd<2>(T, X1)};
-    const auto res = design::check_definition_5_1<3, 2>(model_at, sg, box, opt);
-    rep.conditions.push_back(make_report(
-        "Definition 5.1", "(5.11)", "G1(t, x) = 0 on S, at x = (x1, g(x1)) with g from Newton on sigma = 0", res, tx1,
-        "-||G1|| on S (0 = holds)", "holds: on S, x21 = 0 so G1 = [0, -x21] = 0", true,
-        res.non_finite ? "Newton failed at some points" : "Newton solved sigma(x1, x2) = 0 at every sampled x1"));
-    // certified on the surface in closed form: sigma = 0 iff x21 = 0 and x22 = -a(x1),
-    // a(x1) = x1/(k2 sqrt(c + x1^2)) ((5.45) with K = diag(k1, k2), k1 != 0); G does not depend on t
-    design::DomainBox d1;
-    d1.names = {"x1"};
-    d1.units = {"m"};
-    d1.lo = Eigen::VectorXd::Constant(1, -X1);
-    d1.hi = Eigen::VectorXd::Constant(1, X1);
-    const WmrGrfErrorSystem m0 = model_at(0.0);
-    const double k2 = sg.k2, cc = sg.c;
-    design::attach(rep.conditions.back(),
-                   design::inequality<1>({"Definition 5.1", "(5.11)",
-                                          "G1(x) = 0 on S, S in closed form: x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2))",
-                                          "-||G1|| on S (0 = holds)", 0.0, false},
-                                         d1, [m0, k2, cc](const auto& x1v) {
-                                           using S = typename std::remove_cvref_t<decltype(x1v)>::Scalar;
-                                           using std::sqrt;
-                                           const S x1 = x1v(0);
-                                           const Vec<S, 3> x(x1, S(0.0), S(-(x1 / (k2 * sqrt(S(cc + square(x1)))))));
-                                           const Mat<S, 3, 2> G = m0.G(0.0, x);
-                                           using std::abs;
-                                           return S(-(abs(G(0, 0)) + abs(G(0, 1))));  // G1 = first row; 0 iff ||G1|| = 0
-                                         }));
-  }
-  // Lemma 5.1 (5.18)
-  {
-    design::Condition c = design::lemma51_condition<3, 2>(
-        sg.K(), [&](const auto& x) { return sg.phi(x); },
-        design::Box<3>{Vecd<3>(-X1, -X21, -X22), Vecd<3>(X1, X21, X22)}, opt, xx);
-    design::attach(c, design::lemma51<3, 2>({c.id, c.equation, c.statement, "min_i (k_i - sum_j sup|d phi_i/d x2_j|)"},
-                                            design::domain_box(design::Box<3>{Vecd<3>(-X1, -X21, -X22),
-                                                                              Vecd<3>(X1, X21, X22)},
-                                                               xx, {"m", "m", "rad"}),
-                                            sg.K(), [sg](const auto& x) { return sg.phi(x); }));
-    rep.conditions.push_back(design::claim(
-        c, "the design k1 = k2 = 1 is used with Lemma 5.1 (section 5.5.2; (5.45) itself asks k2 > 1)", true,
-        "sufficient condition only: sigma = 0 gives x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2)) explicitly, so g exists "
-        "(see Definition 5.1's Newton solves) even where (5.18) fails"));
-  }
-  // Assumption 5.2
-  {
-    design::Box<4> box{Vecd<4>(0.0, -X1, -X21, -X22), Vecd<4>(T, X1, X21, X22)};
-    const auto res = design::check_assumption_5_2<3, 2>(model_at, sg, box, opt);
-    rep.conditions.push_back(make_report(
-        "Assumption 5.2", "(5.12)", "Gamma_G(t, x) = (d sigma/dx) G(t, x) nonsingular", res, txx,
-        "smallest singular value of Gamma_G", "holds: (5.48) is nonsingular when k2 >= 1", true));
-    // G of (5.36) does not depend on t (nor on v_r, omega_r): a proof over x holds for every t
-    design::attach(rep.conditions.back(),
-                   design::assumption52_spec<3, 2>({"Assumption 5.2", "(5.12)",
-                                                    "Gamma_G(x) = (d sigma/dx) G(x) nonsingular (G of (5.36) is "
-                                                    "independent of t)",
-                                                    "smallest singular value of Gamma_G", 1e-8},
-                                                   design::domain_box(design::Box<3>{Vecd<3>(-X1, -X21, -X22),
-                                                                                     Vecd<3>(X1, X21, X22)},
-                                                                      xx, {"m", "m", "rad"}),
-                                                   model_at(0.0), sg));
-  }
-  // Theorem 5.1 (5.25) with w of (5.55), positive and nondecreasing
-  {
-    const double k2 = sg.k2, c = sg.c;
-    auto arg = [&](double r) { return r / (k2 * std::sqrt(c + r * r)); };
-    auto w = [&](double r) {
-      const double s = std::sin(arg(r));
-      return (Vm * s - std::sqrt(alpha) * s * s) * r;  // (5.55)
-    };
-    design::Condition t51 = design::theorem51_condition(w, 1e-3, P.r_max, opt);
-    t51.statement = "w(r) > 0 on [1e-3, r_max], w of (5.55)";
-    design::DomainBox dr;
-    dr.names = {"r"};
-    dr.units = {"1"};
-    dr.lo = Eigen::VectorXd::Constant(1, 1e-3);
-    dr.hi = Eigen::VectorXd::Constant(1, P.r_max);
-    // w = s (V_m - sqrt(alpha) s) r, s = sin(r / (k2 sqrt(c + r^2))): the factored form, tight on intervals
-    design::attach(t51, design::inequality<1>({"Theorem 5.1", "(5.25)", "w(r) > 0 on [1e-3, r_max], w of (5.55)",
-                                               "w(r)", 1e-300},
-                                              dr, [k2, c, Vm, alpha](const auto& rv) {
-                                                using S = typename std::remove_cvref_t<decltype(rv)>::Scalar;
-                                                using std::sin;
-                                                using std::sqrt;
-                                                const S r = rv(0);
-                                                const S s = sin(S(r / (k2 * sqrt(S(c + square(r))))));
-                                                return S(s * (Vm - std::sqrt(alpha) * s) * r);
-                                              }));
-    rep.conditions.push_back(design::claim(t51, "holds: w of (5.55) is positive definite", true));
-  }
-  // The two non-strict inequalities on S share their domain (t, x1) and tolerance;
-  // on S, x22 = -a(x1) with a(x1) = x1/(k2 sqrt(c + x1^2)).
-  const design::Box<2> surface_box{Vecd<2>(0.0, -X1), Vecd<2>(T, X1)};
-  design::SamplingOptions nonstrict = opt;
+  // G of (5.36) does not depend on t (nor on v_r, omega_r): conditions on G hold for every t once proved over x
+  const WmrGrfErrorSystem m0 = model_at(0.0);
+  const design::DomainBox dx = design::domain_box(design::Box<3>{Vecd<3>(-X1, -X21, -X22), Vecd<3>(X1, X21, X22)},
+                                                  {"x1", "x21", "x22"}, {"m", "m", "rad"});
+  const design::DomainBox dx1 = design::domain_box(design::Box<1>{Vecd<1>(-X1), Vecd<1>(X1)}, {"x1"}, {"m"});
+  const design::DomainBox dtx1 =
+      design::domain_box(design::Box<2>{Vecd<2>(0.0, -X1), Vecd<2>(T, X1)}, {"t", "x1"}, {"s", "m"});
+  // S in closed form: sigma = 0 iff x21 = 0 and x22 = -a(x1), a(x1) = x1/(k2 sqrt(c + x1^2)) ((5.45), k1 != 0)
+  const double k2 = sg.k2, cc = sg.c;
+  const auto a_of = [k2, cc](const auto& x1) {
+    using S = std::remove_cvref_t<decltype(x1)>;
+    using std::sqrt;
+    return S(x1 / (k2 * sqrt(S(cc + square(x1)))));
+  };
+  const auto on_S = [a_of](const auto& x1v) {
+    using S = typename std::remove_cvref_t<decltype(x1v)>::Scalar;
+    return Vec<S, 2>(S(0.0), S(-a_of(x1v(0))));
+  };
+  using design::shared_spec;
+  design::SamplingOptions nonstrict = opt;  // the non-strict conditions: margin 0 where they hold with equality
   nonstrict.accept = -1e-12;
   nonstrict.reject = -1e-12;
-  auto a_of = [&](double x1) { return x1 / (sg.k2 * std::sqrt(sg.c + x1 * x1)); };
-  // Assumption 5.3 (5.22) with V = x1^2/2 and varsigma_3 of (5.51), using v_r(t) >= V_m
+
+  // Definition 5.1 (5.11) on S
+  rep.conditions.push_back(design::evaluate(
+      shared_spec(design::definition51_spec<3, 2>(
+          {"Definition 5.1", "(5.11)", "G1(x) = 0 on S, S in closed form: x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2))",
+           "-sum |G1 entries| on S (0 = holds)"},
+          dx1, m0, on_S)),
+      nonstrict, "holds: on S, x21 = 0 so G1 = [0, -x21] = 0", true));
+  // Lemma 5.1 (5.18)
+  rep.conditions.push_back(design::evaluate(
+      shared_spec(design::lemma51<3, 2>(
+          {"Lemma 5.1", "(5.18)",
+           "k_i >= eps + sum_j sup |d phi_i/d x2_j| (the Jacobian in x2 the proof (5.19)-(5.20) uses), eps -> 0+",
+           "min_i (k_i - sum_j sup|d phi_i/d x2_j|)"},
+          dx, sg.K(), [sg](const auto& x) { return sg.phi(x); })),
+      opt, "the design k1 = k2 = 1 is used with Lemma 5.1 (section 5.5.2; (5.45) itself asks k2 > 1)", true,
+      "sufficient condition only: sigma = 0 gives x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2)) explicitly, so g exists "
+      "(Definition 5.1's S) even where (5.18) fails"));
+  // Assumption 5.2
+  rep.conditions.push_back(design::evaluate(
+      shared_spec(design::assumption52_spec<3, 2>(
+          {"Assumption 5.2", "(5.12)", "Gamma_G(x) = (d sigma/dx) G(x) nonsingular (G of (5.36) is independent of t)",
+           "smallest singular value of Gamma_G", 1e-8},
+          dx, m0, sg)),
+      opt, "holds: (5.48) is nonsingular when k2 >= 1", true));
+  // Theorem 5.1 (5.25) with w of (5.55), positive and nondecreasing:
+  // w = s (V_m - sqrt(alpha) s) r, s = sin(a(r)): the factored form of (5.55), tight on intervals
   {
-    const auto res = design::check_on_surface<3, 2>(
-        sg, surface_box,
-        [&](double t, const Vecd<3>& x) {
-          const double F1s = model_at(t).F(t, x)(0);  // F1 on S (5.16)
-          const double s3 = Vm * std::sin(a_of(std::abs(x(0)))) * std::abs(x(0));
-          return -s3 - x(0) * F1s;  // (5.22): dV/dx1 F1s <= -varsigma_3
-        },
-        nonstrict);
-    rep.conditions.push_back(make_report("Assumption 5.3", "(5.22), (5.51)",
-                                         "dV/dx1 F1^s(t, x1) <= -varsigma_3(|x1|) on S, V = x1^2/2, v_r(t) of the curve",
-                                         res, tx1, "-varsigma_3 - dV/dx1 F1^s", "holds (5.51)", true));
-    rep.conditions.back().not_certifiable =
-        "it depends on t through the reference's v_r(t), which is computed in double only (the curves are not yet "
-        "written on the interval scalar)";
+    const design::DomainBox dr =
+        design::domain_box(design::Box<1>{Vecd<1>(1e-3), Vecd<1>(P.r_max)}, {"r"}, {"1"});
+    const auto w = [a_of, Vm, alpha](const auto& rv) {
+      using S = typename std::remove_cvref_t<decltype(rv)>::Scalar;
+      using std::sin;
+      const S s = sin(a_of(rv(0)));
+      return S(s * (Vm - std::sqrt(alpha) * s) * rv(0));
+    };
+    rep.conditions.push_back(design::evaluate(
+        shared_spec(design::theorem51_spec({"Theorem 5.1", "(5.25)", "w(r) > 0 on [1e-3, r_max], w of (5.55)", "w(r)"},
+                                           dr, w)),
+        opt, "holds: w of (5.55) is positive definite", true));
+    rep.conditions.push_back(design::evaluate(
+        shared_spec(design::theorem51_nondecreasing_spec(
+            {"Theorem 5.1, w nondecreasing", "(5.25)", "dw/dr >= 0 on [1e-3, r_max], w of (5.55)", "dw/dr"}, dr, w)),
+        nonstrict, "w of (5.55) is used as nondecreasing (class K) in Theorem 5.1", true));
   }
-  // (5.24): gamma bounds Psi1 on S, i.e. delta(t, x1, g(x1)) <= gamma(x1)
+  // Assumption 5.3 (5.22) with V = x1^2/2 and varsigma_3 of (5.51), v_r(t) of the curve: on S,
+  // F1^s = v_r(t) sin(x22) = -v_r(t) sin(a(x1)), so -varsigma_3 - x1 F1^s = -V_m sin(a(|x1|)) |x1| + x1 v_r sin(a(x1))
+  // = |x1| sin(a(|x1|)) (v_r(t) - V_m) (a is odd): the factored form, whose sign intervals can decide
+  rep.conditions.push_back(design::evaluate(
+      shared_spec(design::inequality<2>(
+          {"Assumption 5.3", "(5.22), (5.51)",
+           "dV/dx1 F1^s(t, x1) <= -varsigma_3(|x1|) on S, V = x1^2/2, v_r(t) of the curve",
+           "-varsigma_3 - dV/dx1 F1^s = |x1| sin(a(|x1|)) (v_r(t) - V_m)", 0.0, false},
+          dtx1,
+          [a_of, ref, Vm](const auto& z) {
+            using S = typename std::remove_cvref_t<decltype(z)>::Scalar;
+            using std::abs;
+            using std::sin;
+            const S ax = abs(z(1));
+            return S(ax * sin(a_of(ax)) * (ref.speed(z(0)) - Vm));
+          })),
+      nonstrict, "holds (5.51)", true));
+  // (5.24): gamma of (5.50) bounds delta on S
   {
-    const auto res = design::check_on_surface<3, 2>(
-        sg, surface_box,
-        [&](double t, const Vecd<3>& x) {
-          const double s = std::sin(a_of(x(0)));
-          const double gamma = std::sqrt(alpha) * s * s;  // (5.50)
-          return gamma - ctl.delta(model_at(t), t, x);
-        },
-        nonstrict);
-    rep.conditions.push_back(make_report("Bound (5.24)", "(5.24), (5.50)",
-                                         "delta(t, x)|_S <= gamma(x1): the mismatched bound on the surface",
-                                         res, tx1, "gamma - delta on S", "holds (5.50)", true));
-    rep.conditions.back().not_certifiable =
-        "delta depends on t through the reference (v_r(t), omega_r(t)), computed in double only (the curves are not "
-        "yet written on the interval scalar)";
+    const double sa = std::sqrt(alpha);
+    const WmrGrfDelta delta = ctl.delta;
+    design::Condition c = design::evaluate(
+        shared_spec(design::inequality<1>(
+            {"Bound (5.24)", "(5.24), (5.50)", "delta(x)|_S <= gamma(x1): the mismatched bound on the surface",
+             "gamma - delta on S", 0.0, false},
+            dx1,
+            [a_of, on_S, sa, delta, m0](const auto& x1v) {
+              using S = typename std::remove_cvref_t<decltype(x1v)>::Scalar;
+              using std::sin;
+              const Vec<S, 2> x2 = on_S(x1v);
+              const Vec<S, 3> x(x1v(0), x2(0), x2(1));
+              const S s = sin(a_of(x1v(0)));
+              return S(sa * s * s - delta(m0, 0.0, x));  // (5.50) minus (5.43)
+            })),
+        nonstrict, "holds (5.50)", true);
+    c.not_certifiable =
+        "an identity of the design, not a property of the domain: on S, x21 = 0, so delta of (5.43) is sqrt(alpha) "
+        "sin^2(a(x1)), which is gamma of (5.50); the margin is 0 up to rounding everywhere, and interval arithmetic "
+        "cannot prove a difference of two enclosures of the same number >= 0";
+    rep.conditions.push_back(std::move(c));
   }
   // Classical regular form, section 3.2.4
-  {
-    design::Condition c = design::involutivity_condition<3>(
-        model_at, design::Box<4>{Vecd<4>(0.0, -X1, -X21, -X22), Vecd<4>(T, X1, X21, X22)}, opt, txx);
-    c.id = "Classical regular form (5.36)";
-    design::attach(c, design::involutivity_condition(
-                          {c.id, c.equation, "span{g1, g2} of G involutive at t = 0 (one t refutes it)",
-                           "-|det [g1 g2 [g1, g2]]| (0 = involutive)"},
-                          design::domain_box(design::Box<3>{Vecd<3>(-X1, -X21, -X22), Vecd<3>(X1, X21, X22)}, xx,
-                                             {"m", "m", "rad"}),
-                          model_at(0.0), 0.0));
-    rep.conditions.push_back(design::claim(
-        c, "not involutive: the classical regular form does not exist (chapter 5 introduction)", false,
-        "[g1, g2] = (1, 0, 0) is never in span{g1, g2}: no classical regular form, hence the generalised one"));
-  }
+  rep.conditions.push_back(design::evaluate(
+      shared_spec(design::involutivity_condition({"Classical regular form (5.36)", "(3.48)-(3.52)",
+                                                  "span{g1, g2} of G involutive (G is independent of t)",
+                                                  "-|det [g1 g2 [g1, g2]]| (0 = involutive)"},
+                                                 dx, m0, 0.0)),
+      opt, "not involutive: the classical regular form does not exist (chapter 5 introduction)", false,
+      "[g1, g2] = (1, 0, 0) is never in span{g1, g2}: no classical regular form, hence the generalised one"));
   return rep;
 }
 

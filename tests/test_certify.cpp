@@ -169,6 +169,14 @@ TEST(Interval, ArithmeticRoundsOutward) {
   const Interval zq = Interval(0.0, 2.0) / Interval(3.0, 4.0);  // 0 / y = 0 exactly
   EXPECT_EQ(zq.lo, 0.0);
   EXPECT_GE(zq.hi, 2.0 / 3.0);
+  // odd functions keep the sign of their argument exactly: sin, atan, tanh of [0, b] start at 0
+  for (const Interval& r : {sin(Interval(0.0, 1.0)), atan(Interval(0.0, 1.0)), tanh(Interval(0.0, 1.0))}) {
+    EXPECT_EQ(r.lo, 0.0);
+    EXPECT_GT(r.hi, 0.7);
+  }
+  EXPECT_EQ(sin(Interval(-3.0, 0.0)).hi, 0.0);
+  EXPECT_EQ(sin(Interval(0.0)).lo, 0.0);
+  EXPECT_LT(sin(Interval(3.0, 3.5)).lo, 0.0);  // beyond pi the sine is negative: no clipping there
   const Interval o = Interval(1e308) + Interval(1e308);  // overflow: the upper end is +inf
   EXPECT_TRUE(std::isinf(o.hi));
   EXPECT_LE(o.lo, std::numeric_limits<double>::max());
@@ -386,20 +394,58 @@ TEST(Certify, BudgetIsRespectedAndUndecidedReportsTheShare) {
   EXPECT_EQ(f.counterexample.norm(), 0.0);
 }
 
-TEST(Certify, SupremumEnclosesTheMaximum) {
+namespace {
+// f = sin(x) (1 - y^2) on [0, 3] x [-1, 1]: its supremum is 1, at (pi/2, 0).
+design::DomainBox hump_domain() {
   design::DomainBox d;
   d.names = {"x", "y"};
   d.units = {"1", "1"};
   d.lo = Eigen::Vector2d(0, -1);
   d.hi = Eigen::Vector2d(3, 1);
+  return d;
+}
+const auto hump = [](const auto& z) {
   using std::sin;
-  const auto s = design::supremum<2>({"sup", "(t)", "sup sin(x) (1 - y^2)", "-"}, d,
-                                     [](const auto& z) { return sin(z(0)) * (1.0 - z(1) * z(1)); });
+  return sin(z(0)) * (1.0 - z(1) * z(1));
+};
+}  // namespace
+
+TEST(Certify, SupremumEnclosesTheMaximum) {
+  const auto s = design::supremum<2>({"sup", "(t)", "sup sin(x) (1 - y^2)", "-"}, hump_domain(), hump);
   const auto e = design::certify_supremum(s, quick());
   EXPECT_TRUE(e.complete);
   EXPECT_LE(e.lower, 1.0);
   EXPECT_GE(e.upper, 1.0);
   EXPECT_LT(e.upper - e.lower, 1e-6);
+}
+
+// A constant the design uses for a supremum (beta_i of (8.18)): sup f <= bound
+// is proved for a bound above the true supremum and refuted for one below it,
+// sampled and certified alike.
+TEST(Certify, ABoundOnASupremumIsProvedOrRefuted) {
+  const design::DomainBox d = hump_domain();
+  const auto f = hump;
+  const auto above = design::supremum_bound<2>({"sup", "(t)", "sup f <= 1.001", "f"}, d, 1.001, f);
+  const auto below = design::supremum_bound<2>({"sup", "(t)", "sup f <= 0.99", "f"}, d, 0.99, f);
+  design::SamplingOptions so;
+  so.accept = -1e-9;
+  so.reject = -1e-9;
+  const auto sa = design::sample(above, so);
+  EXPECT_EQ(sa.verdict, design::Verdict::Holds);
+  EXPECT_NEAR(sa.worst_margin, 0.001 / 1.001, 1e-9);  // (bound - sup) / bound
+  const auto sb = design::sample(below, so);
+  EXPECT_EQ(sb.verdict, design::Verdict::Fails);
+  EXPECT_NEAR(sb.worst_margin, -0.01 / 0.99, 1e-9);
+  const auto ca = design::certify(above, quick());
+  EXPECT_EQ(ca.verdict, design::Certified::Proved) << ca.how;
+  EXPECT_LE(ca.supremum.upper, 1.001);
+  EXPECT_GE(ca.supremum.upper, 1.0);
+  const auto cb = design::certify(below, quick());
+  EXPECT_EQ(cb.verdict, design::Certified::Refuted) << cb.how;
+  EXPECT_GT(cb.supremum.lower, 0.99);
+  // the bound exactly at the supremum (attained at x = pi/2, y = 0) cannot be decided
+  const auto at = design::supremum_bound<2>({"sup", "(t)", "sup f <= 1", "f"}, d, 1.0, f);
+  EXPECT_NE(design::certify(at, quick()).verdict, design::Certified::Refuted);
 }
 
 // The sampled and the certified verdicts agree where both decide.

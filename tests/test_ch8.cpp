@@ -222,7 +222,7 @@ TEST(Ch8Platoon3, CertifiedVerdicts) {
   EXPECT_EQ(cert("Theorem 8.2"), design::Certified::Refuted);
   EXPECT_EQ(cert("(8.42) along the run"), design::Certified::NotApplicable);
   certify_report(rep, 5.0, 2);  // the report path: the suprema enclosed, a reason for each run condition
-  EXPECT_TRUE(std::isfinite(rep.find("(8.18) (i = 2)")->supremum.upper));
+  EXPECT_TRUE(std::isfinite(rep.find("(8.18) (i = 2)")->certified.supremum.upper));
   EXPECT_EQ(rep.find("(8.42) along the run")->certified.verdict, design::Certified::NotApplicable);
   EXPECT_NE(rep.find("(8.42) along the run")->certified.how.find("simulated run"), std::string::npos);
 }

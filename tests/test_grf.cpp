@@ -9,6 +9,7 @@
 #include "registry.hpp"
 #include "wmr_ch5_loop.hpp"
 #include "smc/control/grf_smc.hpp"
+#include "smc/core/interval_ad.hpp"
 #include "smc/design/grf_checks.hpp"
 #include "smc/design/involutivity.hpp"
 #include "smc/model/curve_reference.hpp"
@@ -157,6 +158,69 @@ TEST(CurveReference, VelocitiesFromNestedAutodiffMatchTheCurve) {
   EXPECT_NEAR(CurveReference<ExperimentCurve>{}.at(0.0).p(1), 4.39e-5, 1e-7);
 }
 
+// v_r(t) on intervals (the certified Assumption 5.3): the enclosure over a
+// random interval of t holds the speed at points inside it, for the three
+// curves, with intervals across the corner's two breakpoints; on a point it
+// is the speed of the nested-autodiff reference.
+template <class Curve>
+void speed_encloses(const Curve& curve, double t0, double t1) {
+  const CurveReference<Curve> ref{curve};
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(t0, t1), w(0.0, 0.5);
+  for (int k = 0; k < 300; ++k) {
+    const double a = u(gen), b = a + w(gen);
+    const Interval e = ref.speed(Interval(a, b));
+    for (int q = 0; q <= 20; ++q) {
+      const double t = a + (b - a) * q / 20.0;
+      const double v = ref.at(t).v;
+      ASSERT_TRUE(e.lo <= v && v <= e.hi) << "t = " << t << " in [" << a << ", " << b << "]: v_r = " << v
+                                          << " outside [" << e.lo << ", " << e.hi << "]";
+    }
+    EXPECT_NEAR(ref.speed(a), ref.at(a).v, 1e-15 * (1.0 + ref.at(a).v));
+    // and the position over the interval holds the positions inside (a branch
+    // of the corner alone would not, across a breakpoint)
+    const Vec<Interval, 2> p = curve(Interval(a, b));
+    for (int q = 0; q <= 20; ++q) {
+      const Vecd<2> pt = curve(a + (b - a) * q / 20.0);
+      for (int i = 0; i < 2; ++i) ASSERT_TRUE(p(i).lo <= pt(i) && pt(i) <= p(i).hi) << "t in [" << a << ", " << b << "]";
+    }
+  }
+}
+TEST(CurveReference, SpeedEnclosuresOnIntervalsHoldTheSpeed) {
+  speed_encloses(LemniscateCurve{}, 0.0, 12.0);
+  speed_encloses(CornerCurve{}, 2.5, 5.0);  // the breakpoints 4 - beta = 3.19 and 4
+  speed_encloses(ExperimentCurve{}, 0.0, 40.0);
+  // an interval holding a breakpoint takes the hull of both branches: still tight
+  const CurveReference<CornerCurve> C{};
+  const Interval across = C.speed(Interval(3.9, 4.1));
+  EXPECT_LT(across.hi - across.lo, 0.2);
+}
+
+// The declared Assumption 5.3 of chapter 5 is the factored form
+// |x1| sin(a(|x1|)) (v_r(t) - V_m) of (5.22): at random (t, x1) it equals
+// -varsigma_3 - x1 F1^s computed from the model (5.36) on S, with v_r(t) of
+// the reference.
+TEST(GrfConditions, Assumption53DeclaredFormIsTheModelsMargin) {
+  const auto sc = load_case("wmr-ch5-corner-nominal", {});
+  const VerifyReport rep = verify_scenario(sc);
+  const ConditionReport* c = rep.find("Assumption 5.3");
+  ASSERT_NE(c, nullptr);
+  ASSERT_TRUE(c->spec);
+  const double Vm = sc.number("reference.V_m"), k2 = sc.number("controller.k2"), cc = sc.number("controller.c");
+  const CurveReference<CornerCurve> ref{CornerCurve{sc.number("reference.beta")}};
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> ut(0.0, sc.number("sim.T")), ux(-1.0, 1.0);
+  for (int k = 0; k < 500; ++k) {
+    const double t = ut(gen), x1 = ux(gen);
+    const CurvePoint cp = ref.at(t);
+    const double a = x1 / (k2 * std::sqrt(cc + x1 * x1));
+    const Vecd<3> x(x1, 0.0, -a);  // on S
+    const double F1s = WmrGrfErrorSystem{cp.v, cp.omega}.F(t, x)(0);
+    const double s3 = Vm * std::sin(std::abs(a)) * std::abs(x1);  // (5.51)
+    EXPECT_NEAR(c->spec->margin(Eigen::Vector2d(t, x1)), -s3 - x1 * F1s, 1e-13) << "t = " << t << ", x1 = " << x1;
+  }
+}
+
 TEST(CurveReference, ACurveThatStopsIsRejected) {
   const auto m = CurveReference<Stopping>{}.min_speed(0.0, 2.0, 1e-3);
   EXPECT_LT(m.v, 1e-9);
@@ -275,6 +339,23 @@ TEST(Verify, CertifiedChapter5Findings) {
   EXPECT_GE(l->certified.counterexample_margin.hi, exact);
   EXPECT_EQ(rep.find("Theorem 5.1")->certified.verdict, design::Certified::Proved);
   EXPECT_EQ(rep.find("Classical regular form (5.36)")->certified.verdict, design::Certified::Refuted);
+  EXPECT_EQ(rep.find("Bound (5.24)")->certified.verdict, design::Certified::NotApplicable);  // an identity
+  // Assumption 5.2 (det Gamma_G down to 0.005 near x1 = 0, x21 = -1) and
+  // Assumption 5.3 (v_r(t) >= V_m on the curve, enclosed) are proved; with a
+  // budget of boxes, not seconds (the proofs take about 11 000 and 10 000
+  // boxes when the most sensitive coordinate is bisected)
+  design::CertifyOptions boxes;
+  boxes.seconds = 600.0;
+  boxes.max_boxes = 400000;
+  for (const char* id : {"Assumption 5.2", "Assumption 5.3", "Theorem 5.1, w nondecreasing"}) {
+    const auto r = design::certify(*rep.find(id)->spec, boxes);
+    EXPECT_EQ(r.verdict, design::Certified::Proved) << id << ": " << r.how;
+  }
+  // bisecting the widest coordinate instead leaves Assumption 5.2 undecided within the same budget
+  design::CertifyOptions widest = boxes;
+  widest.sensitive_split = false;
+  widest.max_boxes = 50000;
+  EXPECT_EQ(design::certify(*rep.find("Assumption 5.2")->spec, widest).verdict, design::Certified::Undecided);
   VerifyReport ok = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"controller.k2=3"}));
   certify_report(ok, 30.0, 2);
   EXPECT_EQ(ok.find("Lemma 5.1")->certified.verdict, design::Certified::Proved);
@@ -288,10 +369,15 @@ TEST(Verify, FlagsABrokenDesignWithTheWorstPoint) {
   EXPECT_EQ(a52->verdict, design::Verdict::Fails);
   EXPECT_FALSE(rep.all_hold());
   // the reported worst point really makes Gamma_G singular
-  const Vecd<3> x(a52->worst_point[1].second, a52->worst_point[2].second, a52->worst_point[3].second);
+  ASSERT_EQ(a52->worst_point.size(), 3u);  // (x1, x21, x22): G of (5.36) does not depend on t
+  const Vecd<3> x(a52->worst_point[0].second, a52->worst_point[1].second, a52->worst_point[2].second);
   const WmrGrfSigma sg{1.0, 0.9, 0.01};
   const auto J = jacobian<3>([&](const auto& xa) { return sg(xa); }, x);
   EXPECT_LT(std::abs(Matd<2, 2>(J * WmrGrfErrorSystem{}.G(0.0, x)).determinant()), 1e-6);
+  // and the certifier refutes it: det Gamma_G changes sign between two points
+  VerifyReport cert = rep;
+  certify_report(cert, 10.0, 2);
+  EXPECT_EQ(cert.find("Assumption 5.2")->certified.verdict, design::Certified::Refuted);
 }
 
 TEST(Involutivity, RobotErrorSystemsAreNotInvolutiveButALinearSystemIs) {
@@ -385,6 +471,17 @@ TEST(UserSystem, GeneralisedRegularFormOutsideTheThesis) {
   const auto bad = design::check_definition_5_1<2, 1>(model_at, OtherSigma{}, design::Box<2>{Vecd<2>(0, -3), Vecd<2>(1, 3)}, opt);
   EXPECT_EQ(bad.verdict, design::Verdict::Fails);
   EXPECT_NEAR(std::abs(bad.worst_point(1)), 3.0, 1e-9);  // |G1| = |x1 + x2| = |x1| largest at the box edge
+  // the README's declared form: Assumption 5.2 certified over the whole box
+  const auto spec = design::assumption52_spec<2, 1>(
+      {"Assumption 5.2", "(5.12)", "Gamma_G nonsingular", "sigma_min", 1e-8},
+      design::domain_box(design::Box<2>{Vecd<2>(-3, -3), Vecd<2>(3, 3)}, {"x1", "x2"}, {"1"}), UserSystem{},
+      UserSigma{});
+  design::CertifyOptions co;
+  co.seconds = 600.0;
+  co.max_boxes = 200000;
+  const auto proof = design::certify(spec, co);
+  EXPECT_EQ(proof.verdict, design::Certified::Proved) << proof.how;
+  EXPECT_LE(proof.certified_lower, 0.75);  // a lower bound of min Gamma_G = 3/4
 }
 
 TEST(DcMotorCh5, SpeedLoopTracksAndItsDesignChecksHold) {
@@ -405,26 +502,83 @@ TEST(DcMotorCh5, SpeedLoopTracksAndItsDesignChecksHold) {
 
 TEST(GrfConditions, Theorem51NeedsWPositiveAndNondecreasing) {
   design::SamplingOptions opt;
-  const auto up = design::theorem51_condition([](double r) { return r; }, 1e-3, 2.0, opt);
-  EXPECT_EQ(up.verdict, design::Verdict::Holds);
-  EXPECT_NE(up.note.find("nondecreasing on the range: yes"), std::string::npos) << up.note;
+  const auto range = [](double hi) {
+    return design::domain_box(design::Box<1>{Vecd<1>(1e-3), Vecd<1>(hi)}, {"r"}, {"1"});
+  };
+  const auto pos = [&](double hi, auto w) {
+    return design::theorem51_spec({"Theorem 5.1", "(5.25)", "w > 0", "w(r)"}, range(hi), w);
+  };
+  const auto inc = [&](double hi, auto w) {
+    return design::theorem51_nondecreasing_spec({"Theorem 5.1, w nondecreasing", "(5.25)", "w' >= 0", "dw/dr"},
+                                                range(hi), w);
+  };
+  const auto id = [](const auto& r) { return r(0); };
+  const auto hump = [](const auto& r) {
+    using std::sin;
+    return sin(r(0));
+  };
+  const auto shifted = [](const auto& r) { return r(0) - 1.0; };
+  design::CertifyOptions co;
+  co.seconds = 5.0;
+  co.threads = 1;
+  // w = r: positive and increasing, sampled and proved
+  EXPECT_EQ(design::sample(pos(2.0, id), opt).verdict, design::Verdict::Holds);
+  EXPECT_EQ(design::certify(pos(2.0, id), co).verdict, design::Certified::Proved);
+  EXPECT_EQ(design::certify(inc(2.0, id), co).verdict, design::Certified::Proved);
   // sin r > 0 on [1e-3, 3] but decreases after pi/2: (5.25) asks a class-K-like w
-  const auto hump = design::theorem51_condition([](double r) { return std::sin(r); }, 1e-3, 3.0, opt);
-  EXPECT_EQ(hump.verdict, design::Verdict::Fails);
-  EXPECT_NE(hump.note.find("nondecreasing on the range: no"), std::string::npos) << hump.note;
-  const auto neg = design::theorem51_condition([](double r) { return r - 1.0; }, 1e-3, 2.0, opt);
-  EXPECT_EQ(neg.verdict, design::Verdict::Fails);
-  EXPECT_NEAR(neg.margin, 1e-3 - 1.0, 1e-9);
+  EXPECT_EQ(design::certify(pos(3.0, hump), co).verdict, design::Certified::Proved);
+  const auto d = design::sample(inc(3.0, hump), opt);
+  EXPECT_EQ(d.verdict, design::Verdict::Fails);
+  EXPECT_NEAR(d.worst_margin, std::cos(3.0), 1e-9);  // w' = cos r, smallest at r = 3
+  const auto dc = design::certify(inc(3.0, hump), co);
+  EXPECT_EQ(dc.verdict, design::Certified::Refuted);
+  EXPECT_GT(dc.counterexample(0), kPi / 2);
+  // w = r - 1 < 0 below r = 1
+  const auto n = design::sample(pos(2.0, shifted), opt);
+  EXPECT_EQ(n.verdict, design::Verdict::Fails);
+  EXPECT_NEAR(n.worst_margin, 1e-3 - 1.0, 1e-9);
+  EXPECT_EQ(design::certify(pos(2.0, shifted), co).verdict, design::Certified::Refuted);
 }
 
 TEST(GrfConditions, InvolutivityConditionSeparatesLinearFromUnicycleInputs) {
   design::SamplingOptions opt;
-  const design::Box<4> box{Vecd<4>(0, -1, -1, -3), Vecd<4>(1, 1, 1, 3)};
-  const auto uni = design::involutivity_condition<3>([](double) { return WmrGrfErrorSystem{0.25, 0.5}; }, box, opt,
-                                                     {"t", "x1", "x21", "x22"});
-  EXPECT_EQ(uni.verdict, design::Verdict::Fails);  // (5.36): [g1, g2] not in span{g1, g2}
-  EXPECT_LT(uni.margin, -0.1);
-  EXPECT_EQ(uni.worst_point.size(), 4u);
+  const auto dom = design::domain_box(design::Box<3>{Vecd<3>(-1, -1, -3), Vecd<3>(1, 1, 3)}, {"x1", "x21", "x22"},
+                                      {"m", "m", "rad"});
+  const auto spec = design::involutivity_condition({"involutive", "(3.48)", "span{g1, g2} involutive", "-|det|"}, dom,
+                                                   WmrGrfErrorSystem{0.25, 0.5}, 0.0);
+  const auto uni = design::sample(spec, opt);
+  EXPECT_EQ(uni.verdict, design::Verdict::Fails);  // (5.36): [g1, g2] = (1, 0, 0) not in span{g1, g2}
+  EXPECT_NEAR(uni.worst_margin, -1.0, 1e-12);      // det [g1 g2 [g1, g2]] = -1 everywhere
+  EXPECT_EQ(uni.worst_point.size(), 3);
+  design::CertifyOptions co;
+  co.seconds = 5.0;
+  co.threads = 1;
+  EXPECT_EQ(design::certify(spec, co).verdict, design::Certified::Refuted);
+}
+
+// Definition 5.1 declared on a surface in closed form: G1 of (5.36) is (0, -x21), zero on S (x21 = 0) and
+// not off it, so the same declaration on a shifted "surface" x21 = 0.1 is refuted.
+TEST(GrfConditions, Definition51OnAClosedFormSurfaceIsProvedAndAWrongSurfaceRefuted) {
+  const auto dom = design::domain_box(design::Box<1>{Vecd<1>(-1.0), Vecd<1>(1.0)}, {"x1"}, {"m"});
+  const WmrGrfErrorSystem m{0.25, 0.5};
+  const auto on_S = [](const auto& x1) {
+    using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
+    using std::sqrt;
+    return Vec<S, 2>(S(0.0), S(-x1(0) / sqrt(S(0.01 + square(x1(0))))));
+  };
+  const auto off_S = [](const auto& x1) {
+    using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
+    return Vec<S, 2>(S(0.1), S(x1(0)));
+  };
+  design::CertifyOptions co;
+  co.seconds = 5.0;
+  co.threads = 1;
+  const auto good = design::definition51_spec<3, 2>({"Definition 5.1", "(5.11)", "G1 = 0 on S", "-sum |G1|"}, dom, m, on_S);
+  EXPECT_EQ(design::sample(good, {}).verdict, design::Verdict::Holds);
+  EXPECT_EQ(design::certify(good, co).verdict, design::Certified::Proved);
+  const auto bad = design::definition51_spec<3, 2>({"Definition 5.1", "(5.11)", "G1 = 0 on S", "-sum |G1|"}, dom, m, off_S);
+  EXPECT_NEAR(design::sample(bad, {}).worst_margin, -0.1, 1e-12);
+  EXPECT_EQ(design::certify(bad, co).verdict, design::Certified::Refuted);
 }
 
 // ---- the stiff solver on the GRF loops: nested autodiff through (5.12)-(5.27) ----

@@ -12,7 +12,10 @@
 // margin (-1.70426 -> -1.70435) when its check left the ball ||x_j^a|| <=
 // r_min out instead of moving points inside it out to its sphere (the
 // declared condition is asked on the same set by the sampled search and the
-// certifier); the verdict is the same.
+// certifier); the verdict is the same. The chapter-5 verify lists gained
+// the row "Theorem 5.1, w nondecreasing" (a note of the Theorem 5.1 row
+// before) when every condition became a declared one: their verify lists
+// were rewritten from that build; the run rows and metrics are the old ones.
 #include <gtest/gtest.h>
 
 #include <cctype>

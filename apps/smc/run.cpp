@@ -332,7 +332,8 @@ void print_verify_report(const cases::VerifyReport& rep) {
       "  margin: the smallest found; > 0 where the condition holds, < 0 where it fails (each one's meaning below).\n"
       "  thesis: what the thesis claims of the condition; agrees: whether our verdict matches that claim.\n",
       cert ? "; certified: proved (on every point of the domain), refuted (a point where it certainly fails), undecided "
-             "(the budget ended), not certifiable (a number of a run or a fact of linear algebra)"
+             "(the budget ended), not certifiable (a number of a simulated run, or an identity that rounding hides: the "
+             "note says which)"
            : "");
   std::printf("\nnotes:\n");
   k = 0;
@@ -354,11 +355,18 @@ void print_verify_report(const cases::VerifyReport& rep) {
     if (!c.note.empty()) std::printf("     note: %s\n", c.note.c_str());
     if (!cert) continue;
     const design::CertifyResult& x = c.certified;
-    if (c.spec && c.spec->kind == design::ConditionKind::Supremum) {
-      std::printf("     certified: the supremum is in [%s, %s] (%.2f s)\n", num(c.supremum.lower).c_str(),
-                  num(c.supremum.upper).c_str(), x.seconds);
-    } else if (!c.spec) {
+    if (!c.spec || !c.not_certifiable.empty()) {
       std::printf("     certified: not certifiable: %s\n", x.how.c_str());
+    } else if (c.spec->kind == design::ConditionKind::Supremum) {
+      if (std::isfinite(c.spec->bound))
+        std::printf("     certified: %s: %s (%.2f s)\n",
+                    x.verdict == design::Certified::Proved
+                        ? "PROVED"
+                        : (x.verdict == design::Certified::Refuted ? "REFUTED" : "UNDECIDED"),
+                    x.how.c_str(), x.seconds);
+      else
+        std::printf("     certified: the supremum is in [%s, %s] (%.2f s)\n", num(x.supremum.lower).c_str(),
+                    num(x.supremum.upper).c_str(), x.seconds);
     } else if (c.spec->custom && x.verdict != design::Certified::Undecided) {
       std::printf("     certified: %s: margin in [%s, %s]; %s (%.2f s)\n",
                   x.verdict == design::Certified::Proved ? "PROVED" : "REFUTED", num(x.counterexample_margin.lo).c_str(),

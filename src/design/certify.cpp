@@ -259,7 +259,23 @@ Interval det_enclosure(const IMat& A) {
 }
 
 CheckResult<Eigen::Dynamic> sample(const ConditionSpec& c, SamplingOptions opt) {
-  opt.accept = std::max(opt.accept, c.accept);
+  if (c.custom_sample) return c.custom_sample(opt);
+  if (c.kind == ConditionKind::Supremum && std::isfinite(c.bound)) {  // sup f <= bound: (bound - f)/|bound| >= accept
+    const double b = c.bound, scale = std::max(std::fabs(c.bound), 1e-300);
+    ConditionSpec rel = c;
+    rel.kind = ConditionKind::Inequality;
+    rel.bound = NAN;
+    rel.accept = opt.accept;  // the relative tolerance is the caller's (a sampled maximum sits at 0)
+    rel.margin = [m = c.margin, b, scale](const Eigen::VectorXd& z) { return (b + m(z)) / scale; };  // margin = -f
+    return sample(rel, opt);
+  }
+  // the condition's own threshold (strictly positive, say) wins over a caller's tolerance;
+  // a threshold of 0 leaves the caller's (a non-strict condition sampled with accept -1e-12)
+  if (c.accept > 0.0) opt.accept = std::max(opt.accept, c.accept);
+  // sigma_min >= 0 always: a nonsingularity condition fails where it is 0 to
+  // rounding (the pattern search reaches a singular point to about 1e-13;
+  // the certifier decides it for certain, by a sign change of det)
+  if (c.kind == ConditionKind::Nonsingular) opt.reject = std::max(opt.reject, 1e-12);
   if (c.domain.dims() == 0) {  // a fact: one evaluation
     CheckResult<Eigen::Dynamic> r;
     r.worst_point = Eigen::VectorXd(0);
@@ -409,8 +425,32 @@ struct Search {
       queue.pop();
     }
   }
-  std::vector<Node> split(const Node& n, double lower) {
-    const int k = split_dim(n, c.domain);
+  /// Bisect `n` (whose margin's enclosure is `e`) in the dimension that
+  /// matters most: the one whose freezing at its midpoint raises the
+  /// enclosure's lower end most, which is what a proof needs, or, for a
+  /// supremum (`narrow`), narrows it most (a derivative-free sensitivity: a
+  /// coordinate the condition does not depend on is never split). The widest
+  /// relative to the domain when no freezing helps (or the enclosure is
+  /// unbounded). Measured on the cases: docs/verification.md.
+  std::vector<Node> split(const Node& n, double lower, const Interval& e, bool narrow = false) {
+    int k = split_dim(n, c.domain);
+    if (opt.sensitive_split && c.domain.dims() > 1 && std::isfinite(e.lo) && std::isfinite(e.hi)) {
+      const double W = e.hi - e.lo;
+      const IVec box = to_intervals(n.lo, n.hi);
+      double best = 1e-3 * W;  // a reduction below this is noise: keep the widest
+      for (int q = 0; q < c.domain.dims(); ++q) {
+        if (!(n.hi(q) > n.lo(q))) continue;
+        IVec b = box;
+        b(q) = Interval(0.5 * n.lo(q) + 0.5 * n.hi(q));
+        const Guarded g = guarded(c.enclose, b);
+        if (!g.defined || !std::isfinite(g.e.lo) || !std::isfinite(g.e.hi)) continue;
+        const double red = narrow ? W - (g.e.hi - g.e.lo) : g.e.lo - e.lo;
+        if (red > best) {
+          best = red;
+          k = q;
+        }
+      }
+    }
     const double midk = 0.5 * n.lo(k) + 0.5 * n.hi(k);
     Node a = n, b = n;
     a.hi(k) = midk;
@@ -484,8 +524,30 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
     return finish(r);
   }
   if (c.kind == ConditionKind::Supremum) {
-    r.verdict = Certified::NotApplicable;
-    r.how = "a supremum is enclosed (certify_supremum), not proved";
+    const SupremumEnclosure e = certify_supremum(c, opt);
+    r.supremum = e;
+    const double b = c.bound;
+    if (!std::isfinite(b)) {
+      r.verdict = Certified::NotApplicable;
+      r.how = "a supremum: enclosed, not proved";
+      return finish(r);
+    }
+    r.certified_lower = (Interval(b) - Interval(e.upper)).lo;  // bound - sup, enclosed
+    r.margin_upper = (Interval(b) - Interval(e.lower)).hi;
+    r.counterexample_margin = Interval(std::min(r.certified_lower, r.margin_upper), r.margin_upper);
+    if (e.complete && e.upper <= b) {  // sup f <= upper <= bound
+      r.verdict = Certified::Proved;
+      r.proved_share = 1.0;
+      r.how = fmt::format("the supremum's enclosure [{:.9g}, {:.9g}] is at most the bound {:.9g}", e.lower, e.upper, b);
+    } else if (e.lower > b) {  // a value attained (enclosed at a point) exceeds the bound
+      r.verdict = Certified::Refuted;
+      r.how = fmt::format("a value of at least {:.9g} is attained (enclosed at a point), above the bound {:.9g}; the "
+                          "supremum is in [{:.9g}, {:.9g}]",
+                          e.lower, b, e.lower, e.upper);
+    } else {
+      r.verdict = Certified::Undecided;
+      r.how = fmt::format("the bound {:.9g} is inside the supremum's enclosure [{:.9g}, {:.9g}]", b, e.lower, e.upper);
+    }
     return finish(r);
   }
   // 1. a quick sampled search: a counterexample found there is re-checked with intervals
@@ -573,7 +635,7 @@ CertifyResult certify(const ConditionSpec& c, const CertifyOptions& opt) {
       S.open.push_back(report_of(n, e.lo, e.hi));
       return {};
     }
-    return S.split(n, e.lo);
+    return S.split(n, e.lo, e);
   });
   r.boxes = S.boxes;
   r.max_depth = S.max_depth;
@@ -682,7 +744,7 @@ SupremumEnclosure certify_supremum(const ConditionSpec& c, const CertifyOptions&
       S.open.push_back(report_of(n, -f.hi, -f.lo));  // in margin terms
       return {};
     }
-    return S.split(n, -f.hi);  // key: the margin's lower bound = -(f's upper), lowest first = largest f first
+    return S.split(n, -f.hi, f, true);  // key: the margin's lower bound = -(f's upper), lowest first = largest f first
   });
   double upper = best;
   for (const auto& o : S.open) upper = std::max(upper, -o.lower);  // o.lower: margin lower = -f upper (or the parent's)

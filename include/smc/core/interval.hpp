@@ -232,12 +232,23 @@ inline Interval log(const Interval& a) {
   const double l = a.lo <= 0.0 ? -std::numeric_limits<double>::infinity() : std::log(a.lo);
   return interval_detail::libm(l, std::log(a.hi));
 }
+namespace interval_detail {
+/// An odd increasing f (f(0) = 0) keeps the sign of its argument exactly:
+/// widening by the error bound must not make f([0, b]) reach below 0.
+inline Interval keep_sign(Interval r, const Interval& a) {
+  if (a.lo >= 0.0) r.lo = std::max(r.lo, 0.0);
+  if (a.hi <= 0.0) r.hi = std::min(r.hi, 0.0);
+  return r;
+}
+}  // namespace interval_detail
 inline Interval tanh(const Interval& a) {
-  return interval_detail::clamp(interval_detail::libm(std::tanh(a.lo), std::tanh(a.hi)), -1.0, 1.0);
+  return interval_detail::keep_sign(
+      interval_detail::clamp(interval_detail::libm(std::tanh(a.lo), std::tanh(a.hi)), -1.0, 1.0), a);
 }
 inline Interval atan(const Interval& a) {
-  return interval_detail::clamp(interval_detail::libm(std::atan(a.lo), std::atan(a.hi)), -interval_detail::kPiHi / 2,
-                                interval_detail::kPiHi / 2);
+  return interval_detail::keep_sign(interval_detail::clamp(interval_detail::libm(std::atan(a.lo), std::atan(a.hi)),
+                                                           -interval_detail::kPiHi / 2, interval_detail::kPiHi / 2),
+                                    a);
 }
 
 namespace interval_detail {
@@ -263,6 +274,8 @@ inline Interval sin_cos(const Interval& a, bool cosine) {
     if (is_even(k)) r.hi = 1.0;
     else r.lo = -1.0;
   }
+  // sin >= 0 on [0, pi] and <= 0 on [-pi, 0], exactly: the widening must not cross 0 there
+  if (!cosine && a.lo >= -kPiLo && a.hi <= kPiLo) r = keep_sign(r, a);
   return clamp(r, -1.0, 1.0);
 }
 }  // namespace interval_detail

@@ -26,4 +26,14 @@ inline AutoDiffScalar<Matrix<smc::Interval, N, 1>> abs(const AutoDiffScalar<Matr
   const smc::Interval s = v.lo > 0.0 ? smc::Interval(1.0) : (v.hi < 0.0 ? smc::Interval(-1.0) : smc::Interval(-1.0, 1.0));
   return AutoDiffScalar<Matrix<smc::Interval, N, 1>>(smc::abs(v), x.derivatives() * s);
 }
+/// The hull of two autodiff values over intervals: of the values and of each
+/// derivative (a piecewise function's branches on an interval that holds the
+/// break: model/curves.hpp).
+template <int N>
+inline AutoDiffScalar<Matrix<smc::Interval, N, 1>> hull(const AutoDiffScalar<Matrix<smc::Interval, N, 1>>& a,
+                                                        const AutoDiffScalar<Matrix<smc::Interval, N, 1>>& b) {
+  Matrix<smc::Interval, N, 1> d = a.derivatives();
+  for (Index i = 0; i < d.size(); ++i) d(i) = smc::hull(a.derivatives()(i), b.derivatives()(i));
+  return AutoDiffScalar<Matrix<smc::Interval, N, 1>>(smc::hull(a.value(), b.value()), d);
+}
 }  // namespace Eigen

@@ -82,6 +82,10 @@ struct CertifyOptions {
   int max_depth = 60;      // bisections of one box
   int threads = 2;         // workers (the branch and bound is shared)
   long sample_points = 4000;  // quick sampled search first (finds a counterexample fast)
+  /// Bisect the most sensitive dimension (the one whose freezing narrows the
+  /// enclosure most; costs one enclosure per dimension a split) instead of
+  /// the widest relative to the domain.
+  bool sensitive_split = true;
 };
 
 struct BoxReport {
@@ -108,6 +112,7 @@ struct CertifyResult {
   std::vector<BoxReport> worst_boxes;  // undecided: the remaining boxes with the lowest lower bounds
   double seconds = 0.0;
   std::string how;  // one line: what decided it
+  SupremumEnclosure supremum;  // a Supremum condition: the enclosure of its supremum
 };
 
 /// A condition, declared once. `margin` at a point (double), `enclose` over a
@@ -127,8 +132,15 @@ struct ConditionSpec {
   std::function<double(const Eigen::VectorXd&)> region;
   std::function<Interval(const IVec&)> region_enclose;
   /// A condition that is not "margin(z) > 0 at every z" (one on suprema, say:
-  /// (5.18)) certifies itself: certify() calls this instead.
+  /// (5.18)) certifies itself: certify() calls this instead, and sample()
+  /// calls `custom_sample`.
   std::function<CertifyResult(const CertifyOptions&)> custom;
+  std::function<CheckResult<Eigen::Dynamic>(const SamplingOptions&)> custom_sample;
+  /// A supremum the design uses as a constant (beta_i of (8.18)): the
+  /// condition is sup f <= bound. Sampled: margin (bound - f)/|bound| >= accept;
+  /// certified: proved when the enclosure's upper end is at most `bound`,
+  /// refuted when its lower end (a value attained) exceeds it. NaN: no bound.
+  double bound = NAN;
   /// Nonsingularity: an enclosure of det Gamma at a point (a sign change
   /// between two points of the connected domain proves a singular point).
   std::function<Interval(const IVec&)> det;
@@ -258,6 +270,17 @@ ConditionSpec supremum(ConditionInfo info, DomainBox domain, F f) {
   return c;
 }
 
+/// sup_z f(z) <= bound, for a constant the design uses in place of the
+/// supremum (beta_i of (8.18)): the sampled search checks the bound at every
+/// sample (margin (bound - f)/|bound|, relative), the certifier encloses the
+/// supremum and compares (ConditionSpec::bound).
+template <int N, class F>
+ConditionSpec supremum_bound(ConditionInfo info, DomainBox domain, double bound, F f) {
+  ConditionSpec c = supremum<N>(std::move(info), std::move(domain), std::move(f));
+  c.bound = bound;
+  return c;
+}
+
 /// A fact without a domain (a property of constant matrices, say): the
 /// domain has no coordinates, and `g(zero)` is the margin, zero being 0.0 or
 /// Interval(0) (it only selects the scalar).
@@ -309,6 +332,39 @@ ConditionSpec lemma51(ConditionInfo info, DomainBox domain, const Vecd<NU>& K, P
                                   }));
   c.margin = [](const Eigen::VectorXd&) { return NAN; };  // not pointwise: see `custom`
   c.enclose = [](const IVec&) { return Interval::entire(); };
+  // sampled: each sup from the search is a lower bound of the true sup, so a
+  // negative margin is certain; the worst point is where the largest entry was found
+  c.custom_sample = [sups, K](const SamplingOptions& opt) {
+    CheckResult<Eigen::Dynamic> r;
+    r.worst_margin = INFINITY;
+    double largest = -1.0;
+    int worst_row = 0;
+    std::string sup = "[";
+    for (int i = 0; i < NU; ++i) {
+      double rowsum = 0.0;
+      sup += i ? ", [" : "[";
+      for (int j = 0; j < NU; ++j) {
+        const auto s = sample(sups[static_cast<std::size_t>(i * NU + j)], opt);
+        r.evaluations += s.evaluations;
+        const double v = -s.worst_margin;
+        rowsum += v;
+        sup += fmt::format("{}{:.4g}", j ? ", " : "", v);
+        if (v > largest) {
+          largest = v;
+          r.worst_point = s.worst_point;
+        }
+      }
+      sup += "]";
+      const double m = K(i) - rowsum;  // (5.18), eps -> 0+
+      if (m < r.worst_margin) {
+        r.worst_margin = m;
+        worst_row = i;
+      }
+    }
+    r.verdict = r.worst_margin > 0.0 ? Verdict::Holds : Verdict::Fails;
+    r.detail = fmt::format("worst row i = {}; sup = {}]", worst_row + 1, sup);
+    return r;
+  };
   c.custom = [sups, K](const CertifyOptions& opt) {
     CertifyResult r;
     CertifyOptions o = opt;

@@ -32,7 +32,6 @@ struct Condition {
   std::shared_ptr<const ConditionSpec> spec;
   std::string not_certifiable;  // why there is no spec (shown under --certify)
   CertifyResult certified;      // filled by --certify
-  SupremumEnclosure supremum;   // a Supremum condition after --certify
   bool in_thesis() const { return !thesis_claim.empty(); }
 };
 
@@ -41,6 +40,11 @@ struct Condition {
 inline Condition& attach(Condition& c, ConditionSpec spec) {
   c.spec = std::make_shared<const ConditionSpec>(std::move(spec));
   return c;
+}
+
+/// A declared condition, shared by its report and the certifier.
+inline std::shared_ptr<const ConditionSpec> shared_spec(ConditionSpec c) {
+  return std::make_shared<const ConditionSpec>(std::move(c));
 }
 
 /// The sampled verdict of a declared condition, as a report: the claim of the
@@ -55,7 +59,10 @@ inline Condition evaluate(std::shared_ptr<const ConditionSpec> spec, SamplingOpt
   c.verdict = res.verdict;
   c.margin = res.worst_margin;
   c.margin_meaning = spec->margin_meaning;
-  for (int i = 0; i < spec->domain.dims(); ++i)
+  if (spec->kind == ConditionKind::Supremum && std::isfinite(spec->bound))
+    c.margin_meaning = fmt::format("(bound - {}) / bound, bound = {:.6g}", spec->margin_meaning, spec->bound);
+  if (!res.detail.empty()) c.margin_meaning += "; " + res.detail;
+  for (int i = 0; i < spec->domain.dims() && i < res.worst_point.size(); ++i)
     c.worst_point.emplace_back(spec->domain.names[static_cast<std::size_t>(i)], res.worst_point(i));
   c.evaluations = res.evaluations;
   c.thesis_claim = std::move(claim);

@@ -58,6 +58,7 @@ struct CheckResult {
   Vecd<N> worst_point = Vecd<N>::Zero(N == Eigen::Dynamic ? 0 : N);
   long evaluations = 0;
   long non_finite = 0;  // samples where the margin was not finite
+  std::string detail;   // what a composite condition found (Lemma 5.1's sups), for the report
 };
 
 namespace detail {

@@ -1,11 +1,11 @@
-// The conditions of chapter 5, checked over a domain with check_over_box:
-//   Definition 5.1 (5.11): G1(t, x) = 0 on S, at points x = (x1, g(x1)) found by Newton;
-//   Lemma 5.1 (5.18): k_i >= eps + sum_j sup |d phi_i / d x2_j|;
-//   Assumption 5.2: Gamma_G(t, x) = (d sigma/dx) G nonsingular (smallest singular value);
-//   Theorem 5.1 (5.25): w(r) > 0 on a range of r;
-// and, as condition records for `smc verify` (a case adds the thesis's claim):
-//   lemma51_condition, theorem51_condition (w positive and nondecreasing),
-//   involutivity_condition (the classical regular form, (3.48)-(3.52)).
+// The conditions of chapter 5.
+// Declared once (design/certify.hpp: sampled and certified from the same code):
+//   definition51_spec   Definition 5.1 (5.11) on a surface known in closed form;
+//   assumption52_spec   Assumption 5.2 (5.12) for a time-invariant G;
+//   theorem51_spec, theorem51_nondecreasing_spec   (5.25): w > 0 and nondecreasing;
+//   lemma51 (certify.hpp), involutivity_condition (involutivity.hpp).
+// Sampled only, for systems these do not cover (a time-varying G, a surface
+// only Newton finds): check_on_surface, check_definition_5_1, check_assumption_5_2.
 #pragma once
 
 #include <cmath>
@@ -62,51 +62,6 @@ CheckResult<1 + NX - NU> check_definition_5_1(const ModelAt& model_at, const Sig
       opt);
 }
 
-/// Lemma 5.1's condition (5.18) with the Jacobian d phi/d x2 the proof uses.
-struct Lemma51Result {
-  double margin = 0.0;   // min_i (k_i - eps - sum_j sup|d phi_i/d x2_j|)
-  int worst_row = 0;
-  std::vector<std::vector<double>> sup;  // sup |d phi_i / d x2_j| found
-  Verdict verdict = Verdict::Unknown;
-  long evaluations = 0;
-};
-
-template <int NX, int NU, class Phi, int NB>
-Lemma51Result check_lemma_5_1(const Vecd<NU>& K, const Phi& phi, const Box<NB>& box, double eps,
-                              SamplingOptions opt, Vecd<NB>* worst_point = nullptr) {
-  static_assert(NB == NX, "the box is over x");
-  Lemma51Result r;
-  r.sup.assign(NU, std::vector<double>(NU, 0.0));
-  r.margin = INFINITY;
-  double worst_entry = -1.0;
-  for (int i = 0; i < NU; ++i) {
-    double rowsum = 0.0;
-    for (int j = 0; j < NU; ++j) {
-      const auto res = check_over_box<NX>(
-          [&](const Vecd<NX>& x) {
-            const auto J = jacobian<NX>([&](const auto& xa) { return phi(xa); }, x);
-            return -std::abs(J(i, NX - NU + j));
-          },
-          box, opt);
-      r.evaluations += res.evaluations;
-      r.sup[i][j] = -res.worst_margin;
-      rowsum += r.sup[i][j];
-      if (worst_point && r.sup[i][j] > worst_entry) {
-        worst_entry = r.sup[i][j];
-        *worst_point = res.worst_point;
-      }
-    }
-    const double m = K(i) - eps - rowsum;  // (5.18)
-    if (m < r.margin) {
-      r.margin = m;
-      r.worst_row = i;
-    }
-  }
-  // a sampled sup is a lower bound of the true sup: a negative margin is certain
-  r.verdict = r.margin < 0.0 ? Verdict::Fails : Verdict::Holds;
-  return r;
-}
-
 /// Assumption 5.2 over a box in (t, x): margin = smallest singular value of Gamma_G.
 template <int NX, int NU, class ModelAt, class Sigma>
 CheckResult<1 + NX> check_assumption_5_2(const ModelAt& model_at, const Sigma& sigma,
@@ -137,76 +92,52 @@ ConditionSpec assumption52_spec(ConditionInfo info, DomainBox domain, const Mode
   });
 }
 
-/// Theorem 5.1's (5.25): w(r) > 0 for r in [r_lo, r_hi].
+/// Definition 5.1 (5.11) declared once, for a time-invariant G and a surface
+/// S known in closed form: x = (x1, surface(x1)) with `surface` generic in
+/// the scalar. Margin -sum |G1 entries| on S (holds where it is 0).
+template <int NX, int NU, class Model, class Surface>
+ConditionSpec definition51_spec(ConditionInfo info, DomainBox domain_x1, const Model& model, Surface surface) {
+  constexpr int N1 = NX - NU;
+  info.strict = false;
+  return inequality<N1>(std::move(info), std::move(domain_x1), [model, surface](const auto& x1) {
+    using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
+    const Vec<S, NU> x2 = surface(x1);
+    Vec<S, NX> x;
+    x << x1, x2;
+    const Mat<S, NX, NU> G = model.G(0.0, x);  // (5.11): G1 = the first NX - NU rows
+    using std::abs;
+    S m = S(0.0);
+    for (int i = 0; i < N1; ++i)
+      for (int j = 0; j < NU; ++j) m = m + abs(G(i, j));
+    return S(-m);
+  });
+}
+
+/// Theorem 5.1 (5.25): w(r) > 0 on the range of r, w generic in the scalar.
 template <class W>
-CheckResult<1> check_theorem_5_1(const W& w, double r_lo, double r_hi, SamplingOptions opt) {
-  opt.accept = 1e-300;  // strictly positive
-  opt.reject = 0.0;
-  Box<1> box{Vecd<1>(r_lo), Vecd<1>(r_hi)};
-  return check_over_box<1>([&](const Vecd<1>& r) { return w(r(0)); }, box, opt);
+ConditionSpec theorem51_spec(ConditionInfo info, DomainBox range, W w) {
+  if (info.accept <= 0.0) info.accept = 1e-300;  // strictly positive
+  return inequality<1>(std::move(info), std::move(range), [w](const auto& rv) {
+    using S = typename std::remove_cvref_t<decltype(rv)>::Scalar;
+    return S(w(rv));
+  });
 }
 
-/// Lemma 5.1 (5.18) over a box in x (coordinates named by `names`), eps -> 0+.
-template <int NX, int NU, class Phi>
-Condition lemma51_condition(const Vecd<NU>& K, const Phi& phi, const Box<NX>& box, const SamplingOptions& opt,
-                            const std::vector<std::string>& names) {
-  Vecd<NX> wp = Vecd<NX>::Zero();
-  const Lemma51Result lr = check_lemma_5_1<NX, NU>(K, phi, box, 0.0, opt, &wp);
-  Condition c;
-  c.id = "Lemma 5.1";
-  c.equation = "(5.18)";
-  c.statement = "k_i >= eps + sum_j sup |d phi_i/d x2_j| (the Jacobian in x2 the proof (5.19)-(5.20) uses), eps -> 0+";
-  c.verdict = lr.margin > 0.0 ? Verdict::Holds : Verdict::Fails;
-  c.margin = lr.margin;
-  std::string sup = "[";
-  for (int i = 0; i < NU; ++i) {
-    sup += i ? ", [" : "[";
-    for (int j = 0; j < NU; ++j) sup += fmt::format("{}{:.4g}", j ? ", " : "", lr.sup[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]);
-    sup += "]";
-  }
-  sup += "]";
-  c.margin_meaning = fmt::format("min_i (k_i - sum_j sup|d phi_i/d x2_j|); worst row i = {}; sup = {}", lr.worst_row + 1, sup);
-  for (int i = 0; i < NX; ++i) c.worst_point.emplace_back(names[static_cast<std::size_t>(i)], wp(i));
-  c.evaluations = lr.evaluations;
-  return c;
-}
-
-/// Theorem 5.1 (5.25): w(r) > 0 on [r_lo, r_hi], and w nondecreasing there
-/// (checked on `steps` increments; a decrease makes the condition fail).
+/// Theorem 5.1 asks w nondecreasing too: dw/dr >= 0 on the range, by
+/// autodiff (on intervals: an enclosure of the derivative over the box).
 template <class W>
-Condition theorem51_condition(const W& w, double r_lo, double r_hi, const SamplingOptions& opt, int steps = 2000) {
-  const auto res = check_theorem_5_1(w, r_lo, r_hi, opt);
-  double worst_inc = INFINITY;
-  for (int i = 0; i < steps; ++i) {
-    const double r0 = r_lo + (r_hi - r_lo) * i / static_cast<double>(steps);
-    const double r1 = r_lo + (r_hi - r_lo) * (i + 1) / static_cast<double>(steps);
-    worst_inc = std::min(worst_inc, w(r1) - w(r0));
-  }
-  Condition c = make_report("Theorem 5.1", "(5.25)", fmt::format("w(r) > 0 on [{:g}, r_max]", r_lo), res, {"r"},
-                            "min w(r)", "", true,
-                            fmt::format("w nondecreasing on the range: {} (min increment {:.3g})",
-                                        worst_inc >= 0.0 ? "yes" : "no", worst_inc));
-  if (worst_inc < 0.0) c.verdict = Verdict::Fails;
-  return c;
-}
-
-/// The classical regular form's condition (3.48)-(3.52): span{g_1, ..., g_m}
-/// of G involutive over a box in (t, x); margin -sigma_min/sigma_max of
-/// [G, brackets] (0 = involutive).
-template <int NX, class ModelAt>
-Condition involutivity_condition(const ModelAt& model_at, const Box<1 + NX>& box, SamplingOptions opt,
-                                 const std::vector<std::string>& names) {
-  opt.accept = -1e-10;
-  opt.reject = -1e-8;
-  const auto res = check_over_box<1 + NX>(
-      [&](const Vecd<1 + NX>& z) {
-        const Vecd<NX> x = z.template tail<NX>();
-        return -involutivity(model_at(z(0)), z(0), x).rank_gap;
-      },
-      box, opt);
-  return make_report("Classical regular form", "(3.48)-(3.52)",
-                     "span{g1, g2} of G involutive ([g1, g2] in span{g1, g2}), needed for the classical regular form",
-                     res, names, "-sigma_3/sigma_1 of [g1 g2 [g1,g2]] (0 = involutive)", "", true);
+ConditionSpec theorem51_nondecreasing_spec(ConditionInfo info, DomainBox range, W w) {
+  info.strict = false;
+  return inequality<1>(std::move(info), std::move(range), [w](const auto& rv) {
+    using S = typename std::remove_cvref_t<decltype(rv)>::Scalar;
+    const auto J = jacobian<1>(
+        [&](const auto& ra) {
+          using T = typename std::remove_cvref_t<decltype(ra)>::Scalar;
+          return Vec<T, 1>(w(ra));
+        },
+        rv);
+    return S(J(0, 0));
+  });
 }
 
 }  // namespace smc::design

@@ -48,6 +48,15 @@ struct CurveReference {
     cp.heading = std::atan2(cp.dp(1), cp.dp(0));
     return cp;
   }
+  /// v_r(t) = sqrt(x'^2 + y'^2) on any scalar: on an interval t, an
+  /// enclosure of the speed over it (first-order autodiff of the curve code;
+  /// a breakpoint inside t takes the hull of both branches).
+  template <class S>
+  S speed(const S& t) const {
+    const auto J = jacobian<1>([&](const auto& ta) { return curve(ta(0)); }, Vec<S, 1>(t));
+    using std::sqrt;
+    return sqrt(square(J(0, 0)) + square(J(1, 0)));
+  }
   double v(double t) const { return at(t).v; }
   double omega(double t) const { return at(t).omega; }
   /// Smallest v_r on [t0, t1]: the design of section 5.5.2 needs v_r >= V_m > 0.

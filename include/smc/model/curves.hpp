@@ -3,11 +3,43 @@
 
 #include <array>
 #include <cmath>
+#include <concepts>
 
 #include "smc/core/autodiff.hpp"
 #include "smc/core/types.hpp"
 
 namespace smc {
+
+namespace curve_detail {
+/// The range of a scalar's value: a point for double (and autodiff of it),
+/// [lo, hi] for an interval (any scalar with members lo, hi).
+inline std::array<double, 2> range(double v) { return {v, v}; }
+template <class V>
+  requires requires(const V& v) { v.lo; v.hi; }
+std::array<double, 2> range(const V& v) {
+  return {v.lo, v.hi};
+}
+template <class D>
+std::array<double, 2> range(const Eigen::AutoDiffScalar<D>& v) {
+  return range(v.value());
+}
+/// One branch of a piecewise curve: `below()` for t < bp, `above()` for
+/// t >= bp. An interval t holding bp gets the hull of both (each branch,
+/// evaluated on all of t, encloses its values on its own part of t): only
+/// interval scalars (with a `hull`) can hold bp, points never do.
+template <class T, class Below, class Above>
+T piecewise(const T& t, double bp, Below below, Above above) {
+  const std::array<double, 2> r = range(t);
+  if (r[0] >= bp) return above();
+  if (r[1] < bp) return below();
+  if constexpr (requires(const T& a) {
+                  { hull(a, a) } -> std::same_as<T>;
+                })
+    return hull(below(), above());
+  else
+    return above();  // unreachable: a point is on one side
+}
+}  // namespace curve_detail
 
 /// Lemniscate (5.57)-(5.58): x = sin(2 pi t / 6), y = sin(2 pi t / 3).
 struct LemniscateCurve {
@@ -26,28 +58,23 @@ struct CornerCurve {
   template <class T>
   Vec<T, 2> operator()(const T& t) const {
     using std::sqrt;
-    const double tv = value_of_deep(t);
     const double s16 = std::sqrt(16.0 + beta);
-    T x = T(0.0) * t;  // keeps the derivative structure of t
-    if (tv >= 4.0 - beta) {
-      const T a = t + (beta - 4.0);
-      x = (sqrt(a * a + beta) - std::sqrt(beta)) / s16;
-    }
-    T y = T(0.0) * t + (1.0 - std::sqrt(beta / (16.0 + beta)));
-    if (tv < 4.0) {
-      const T b = t - 4.0;
-      y = 1.0 - sqrt(b * b + beta) / s16;
-    }
+    const T x = curve_detail::piecewise(
+        t, 4.0 - beta, [&] { return T(T(0.0) * t); },  // T(0) * t keeps the derivative structure of t
+        [&] {
+          const T a = t + (beta - 4.0);
+          return T((sqrt(a * a + beta) - std::sqrt(beta)) / s16);
+        });
+    const T y = curve_detail::piecewise(
+        t, 4.0,
+        [&] {
+          const T b = t - 4.0;
+          return T(1.0 - sqrt(b * b + beta) / s16);
+        },
+        [&] { return T(T(0.0) * t + (1.0 - std::sqrt(beta / (16.0 + beta)))); });
     return Vec<T, 2>(x, y);
   }
   std::array<double, 2> breakpoints() const { return {4.0 - beta, 4.0}; }
-
- private:
-  static double value_of_deep(double v) { return v; }
-  template <class D>
-  static double value_of_deep(const Eigen::AutoDiffScalar<D>& v) {
-    return value_of_deep(v.value());
-  }
 };
 
 /// The experiment curve (5.64)-(5.65): x = 0.05 t, y = 0.16/((0.05 t - 0.5)^2 + 0.16) - 0.3902.
