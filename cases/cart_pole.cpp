@@ -297,7 +297,7 @@ VerifyReport verify(const Scenario& sc) {
     // A_cl^T P + P A_cl = -I must decrease on the domain (outside a small ball)
     const Matd<3, 3> Acl = d.A11 - d.A12 * d.ctl.sigma.K.transpose();
     const Matd<3, 3> P = design::lyap(Acl, Matd<3, 3>::Identity());
-    design::ConditionSpec spec = design::inequality<3>(
+    design::ConditionSpec spec = design::inequality_centred<3>(
         {"Sliding motion", "(5.25)-style", "V = x1^T P x1 decreases on S outside ||x1|| < r_min", "-V'/||x1||^2", 1e-12},
         design::domain_box(design::Box<3>{x1lo, x1hi}, {"p", "theta", "w"}, {"m", "rad", "m/s"}),
         [plant = d.plant, K = Vecd<3>(d.ctl.sigma.K), P](const auto& x1) {

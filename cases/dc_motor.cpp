@@ -8,7 +8,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "registry.hpp"
 #include "smc/design/certify.hpp"
@@ -150,81 +149,31 @@ VerifyReport verify_motor(const Scenario& sc) {
                                       "min(-trace, det) of A (Routh-Hurwitz; > 0: open-loop stable)"},
                                      mo.A()));
   rep.conditions.push_back(c1);
-  // sampled closed loop: ZOH-discretised motor + the PI of control/pi_speed.hpp
-  Matd<3, 3> M = Matd<3, 3>::Zero();
-  M.topLeftCorner<2, 2>() = mo.A() * Ts;
-  M.topRightCorner<2, 1>() = mo.B() * Ts;
-  const Matd<3, 3> E = M.exp();
-  const Matd<2, 2> Ad = E.topLeftCorner<2, 2>();
-  const Vecd<2> Bd = E.topRightCorner<2, 1>();
-  // z_k = (w_k, i_k, I_{k-1}); I_k = I_{k-1} + Ts e_k; u_k = Kp e_k + Ki I_k; e_k = -w_k (r = 0)
-  Matd<3, 3> C = Matd<3, 3>::Zero();
-  const Vecd<3> K(-(Kp + Ki * Ts), 0.0, Ki);  // u_k = K z_k
-  C.topLeftCorner<2, 2>() = Ad;
-  C.topRows<2>() += Bd * K.transpose();
-  C(2, 0) = -Ts;
-  C(2, 2) = 1.0;
-  Eigen::EigenSolver<Matd<3, 3>> cs(C);
-  const double rho = cs.eigenvalues().cwiseAbs().maxCoeff();
-  ConditionReport c2;
-  c2.id = "Sampled PI speed loop";
-  c2.equation = "(5.62) + PI at Ts";
-  c2.statement = fmt::format("the ZOH loop at Ts = {} s is Schur stable: max |lambda| < 1", Ts);
-  c2.verdict = rho < 1.0 ? design::Verdict::Holds : design::Verdict::Fails;
-  c2.margin = 1.0 - rho;
-  c2.margin_meaning = "1 - spectral radius of the closed-loop map";
-  c2.thesis_claim = "tracking performance as expected (Fig. 5.8; gains not printed)";
-  c2.agrees = c2.verdict == design::Verdict::Holds;
-  // Certified: P from the Stein equation C^T P C - P = -I (in double: any
-  // symmetric P serves), then Q = P - Phi^T P Phi > 0 for every Phi in an
-  // interval enclosure of the loop's map, built from exp([A B; 0 0] Ts)
-  // enclosed (design::expm_enclosure). With Q > 0 the inertia theorem of the
-  // Stein equation (Ostrowski-Schneider, discrete form) says that Phi has as
-  // many eigenvalues outside the unit circle as P has negative eigenvalues, and
-  // none on it: P > 0 proves max |lambda| < 1, a negative eigenvalue of P
-  // proves max |lambda| > 1. Where Q > 0 is not certain, nothing is decided.
-  Eigen::Matrix<double, 9, 9> kron;
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) kron.block<3, 3>(3 * a, 3 * b) = C(b, a) * C.transpose();
-  const Matd<3, 3> I3 = Matd<3, 3>::Identity();
-  const Eigen::Matrix<double, 9, 1> vecP =
-      (kron - Eigen::Matrix<double, 9, 9>::Identity()).fullPivLu().solve(-Eigen::Map<const Eigen::Matrix<double, 9, 1>>(I3.data()));
-  const Matd<3, 3> Ps0 = Eigen::Map<const Matd<3, 3>>(vecP.data());
-  const Matd<3, 3> Ps = 0.5 * (Ps0 + Ps0.transpose());
-  const Matd<2, 2> A = mo.A();
-  const Vecd<2> B = mo.B();
-  design::attach(c2, design::fact({c2.id, c2.equation, c2.statement,
-                                   "lambda_min(P), P of the Stein equation, where P - Phi^T P Phi > 0 (inertia theorem)"},
-                                  [=](const auto& zero) {
-                                    using S = std::remove_cvref_t<decltype(zero)>;
-                                    if constexpr (std::is_same_v<S, double>) {
-                                      const double lq = design::lambda_min_sym(Ps - C.transpose() * Ps * C);
-                                      return lq > 0.0 ? design::lambda_min_sym(Ps) : lq;
-                                    } else {
-                                      const Interval ts(Ts);
-                                      design::IMat Mi = design::IMat::Constant(3, 3, Interval(0.0));
-                                      for (int i = 0; i < 2; ++i) {
-                                        for (int j = 0; j < 2; ++j) Mi(i, j) = Interval(A(i, j)) * ts;
-                                        Mi(i, 2) = Interval(B(i)) * ts;
-                                      }
-                                      const design::IMat E = design::expm_enclosure(Mi);
-                                      const Interval k0 = -(Interval(Kp) + Interval(Ki) * ts), k2 = Interval(Ki);
-                                      design::IMat Phi = design::IMat::Constant(3, 3, Interval(0.0));
-                                      for (int i = 0; i < 2; ++i) {
-                                        Phi(i, 0) = E(i, 0) + E(i, 2) * k0;  // Ad + Bd K^T, K = (k0, 0, k2)
-                                        Phi(i, 1) = E(i, 1);
-                                        Phi(i, 2) = E(i, 2) * k2;
-                                      }
-                                      Phi(2, 0) = -ts;
-                                      Phi(2, 2) = Interval(1.0);
-                                      const design::IMat Pi = design::detail::to_imat(Ps);
-                                      const design::IMat Q = Pi - design::product(design::product(Phi.transpose(), Pi), Phi);
-                                      const Interval lq = design::lambda_min_enclosure(Q);
-                                      if (lq.lo > 0.0) return design::lambda_min_enclosure(Pi);  // inertia: its sign decides
-                                      return Interval(std::min(lq.lo, 0.0), std::numeric_limits<double>::infinity());
-                                    }
-                                  }));
-  rep.conditions.push_back(c2);
+  // sampled closed loop: ZOH-discretised motor + the PI of control/pi_speed.hpp;
+  // z_k = (w_k, i_k, I_{k-1}); I_k = I_{k-1} + Ts e_k; u_k = Kp e_k + Ki I_k; e_k = -w_k (r = 0),
+  // so z_{k+1} = Phi z_k with Phi = [A_d + B_d K^T; (-Ts, 0, 1)], K = (-(Kp + Ki Ts), 0, Ki),
+  // [A_d B_d] the top rows of E = exp([A B; 0 0] Ts)
+  rep.conditions.push_back(design::evaluate(
+      design::shared_spec(design::sampled_loop_stable(
+          {"Sampled PI speed loop", "(5.62) + PI at Ts",
+           fmt::format("the ZOH loop at Ts = {} s is Schur stable: max |lambda| < 1", Ts),
+           "1 - spectral radius of the closed-loop map"},
+          mo.A(), mo.B(), Ts,
+          [Kp, Ki, Ts](const auto& E) {
+            using S = typename std::remove_cvref_t<decltype(E)>::Scalar;
+            using M = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+            const S k0 = S(-(S(Kp) + S(Ki) * S(Ts))), k2 = S(Ki);
+            M Phi = M::Constant(3, 3, S(0.0));
+            for (int i = 0; i < 2; ++i) {
+              Phi(i, 0) = E(i, 0) + E(i, 2) * k0;
+              Phi(i, 1) = E(i, 1);
+              Phi(i, 2) = E(i, 2) * k2;
+            }
+            Phi(2, 0) = S(-Ts);
+            Phi(2, 2) = S(1.0);
+            return M(Phi);
+          })),
+      design::SamplingOptions{}, "tracking performance as expected (Fig. 5.8; gains not printed)", true));
   return rep;
 }
 

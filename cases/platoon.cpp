@@ -235,24 +235,15 @@ VerifyReport verify_platoon(const Scenario& sc) {
   // Theorems 6.1-6.2, which only bound the error x_i1 = gap - safe distance)
   {
     const CaseRun run = run_scenario(sc);
-    const double mm = run.metrics.value("min_spacing_margin", NAN);
-    design::Condition c;
-    c.id = "Safety spacing (6.61) along the run";
-    c.equation = "(6.61)";
-    c.statement = "gap_i(t) >= xi_d0 + beta v_i(t) for every vehicle at every output row of the scenario's run";
-    c.verdict = std::isfinite(mm) ? (mm >= 0.0 ? design::Verdict::Holds : design::Verdict::Fails) : design::Verdict::Unknown;
-    c.margin = mm;
-    c.margin_meaning = "min over vehicles and time of gap - safe distance, m";
-    c.worst_point = {{"-", 0.0}};
-    c.evaluations = static_cast<long>(run.result.rows);
-    c.thesis_claim = "the platoon keeps a safe spacing (section 6.5.2, Fig. 6.6)";
-    c.claim_holds = true;
-    c.agrees = c.verdict == design::Verdict::Holds;
-    c.note = run.result.ok() ? "x_i1 = gap - safe distance starts negative for some cars (the initial errors of the "
-                               "scenario) and the sliding mode drives it to 0 from below"
-                             : run.result.message;
-    c.not_certifiable = "a number of the simulated run (its accuracy is the integrator's, sim.rtol/atol), not of a domain";
-    rep.conditions.push_back(c);
+    rep.conditions.push_back(design::along_run(
+        {"Safety spacing (6.61) along the run", "(6.61)",
+         "gap_i(t) >= xi_d0 + beta v_i(t) for every vehicle at every output row of the scenario's run",
+         "min over vehicles and time of gap - safe distance, m"},
+        run.metrics.value("min_spacing_margin", NAN), static_cast<long>(run.result.rows),
+        "the platoon keeps a safe spacing (section 6.5.2, Fig. 6.6)", true,
+        run.result.ok() ? "x_i1 = gap - safe distance starts negative for some cars (the initial errors of the "
+                          "scenario) and the sliding mode drives it to 0 from below"
+                        : run.result.message));
   }
   return rep;
 }

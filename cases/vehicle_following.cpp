@@ -476,33 +476,24 @@ void check_along_run(const Scenario& sc, VerifyReport& rep) {
   const CaseRun run = run_case(sc, {}, L);
   const auto& m = run.metrics;
   const long rows = static_cast<long>(run.result.rows);
-  const auto one = [&](double margin, double tol = 0.0) {
-    design::CheckResult<1> r;
-    r.worst_margin = margin;
-    r.verdict = !std::isfinite(margin) ? design::Verdict::Unknown
-                : margin >= -tol       ? design::Verdict::Holds
-                                       : design::Verdict::Fails;
-    r.evaluations = rows;
-    return r;
-  };
-  rep.conditions.push_back(make_report("Assumption 8.2 along the run", "(8.6)",
-                                       "(8.6) at every output row of the run (i = 1, 2, 3)",
-                                       one(m.value("assumption82_margin_along_run", NAN)), {"-"}, "min lambda_min of (8.6)",
-                                       "(8.6) holds", true, run.result.ok() ? "" : run.result.message));
-  rep.conditions.push_back(make_report("Assumption 8.1 along the run", "(8.3)-(8.5)",
-                                       "the realisation psi^a, psi^b, g~ inside delta^a, delta^b, rho at every row",
-                                       one(-m.value("realisation_excess_over_bounds", NAN), 1e-12), {"-"},
-                                       "min of (bound - size)/(1 + bound)", "the bounds hold", true,
-                                       "||psi_i^a|| equals its bound sqrt(x_4^2 + (1 + a^2) Q^2): margin 0 up to rounding"));
-  rep.conditions.push_back(make_report(
-      "(8.42) along the run", "(8.42)",
-      "sum sigma_i^T sigma_i'/||sigma_i|| <= -sum (1 - alpha_i sqrt(n_i)/2) zeta_i + sum nu_i (ideal law, every row)",
-      one(-m.value("reaching_condition_margin", NAN)), {"-"}, "min of the right side - the left side",
-      "the proof's bound (8.42)", true,
+  rep.conditions.push_back(design::along_run(
+      {"Assumption 8.2 along the run", "(8.6)", "(8.6) at every output row of the run (i = 1, 2, 3)",
+       "min lambda_min of (8.6)"},
+      m.value("assumption82_margin_along_run", NAN), rows, "(8.6) holds", true,
+      run.result.ok() ? "" : run.result.message));
+  rep.conditions.push_back(design::along_run(
+      {"Assumption 8.1 along the run", "(8.3)-(8.5)",
+       "the realisation psi^a, psi^b, g~ inside delta^a, delta^b, rho at every row", "min of (bound - size)/(1 + bound)",
+       -1e-12},
+      -m.value("realisation_excess_over_bounds", NAN), rows, "the bounds hold", true,
+      "||psi_i^a|| equals its bound sqrt(x_4^2 + (1 + a^2) Q^2): margin 0 up to rounding"));
+  rep.conditions.push_back(design::along_run(
+      {"(8.42) along the run", "(8.42)",
+       "sum sigma_i^T sigma_i'/||sigma_i|| <= -sum (1 - alpha_i sqrt(n_i)/2) zeta_i + sum nu_i (ideal law, every row)",
+       "min of the right side - the left side"},
+      -m.value("reaching_condition_margin", NAN), rows, "the proof's bound (8.42)", true,
       fmt::format("(8.31) itself: max sum sigma_i^T sigma_i'/||sigma_i|| = {:.4g} along the run",
                   m.value("composite_reaching_max", NAN))));
-  for (std::size_t k = rep.conditions.size() - 3; k < rep.conditions.size(); ++k)
-    rep.conditions[k].not_certifiable = "a number of a simulated run (the integrator's tolerances), not of a domain";
 }
 
 double sinc(double x) { return x == 0.0 ? 1.0 : std::sin(x) / x; }

@@ -91,6 +91,11 @@ TEST(DcMotor, TheSampledLoopIsCertifiedStableAndAnUnstableGainIsRefuted) {
     ASSERT_NE(c, nullptr);
     EXPECT_EQ(c->certified.verdict, want) << kp << ": " << c->certified.how;
     EXPECT_EQ(c->verdict, want == design::Certified::Proved ? design::Verdict::Holds : design::Verdict::Fails) << kp;
+    // the certified enclosure of 1 - rho holds the double value (eigenvalues of the double map)
+    const Interval e = c->spec->enclose(design::IVec(0));
+    EXPECT_LE(e.lo, c->margin) << kp;
+    EXPECT_GE(e.hi, c->margin) << kp;
+    EXPECT_TRUE(want == design::Certified::Proved ? e.lo > 0.0 : e.hi < 0.0) << kp << ": [" << e.lo << ", " << e.hi << "]";
   }
 }
 
@@ -257,6 +262,14 @@ TEST(CartPole, VerifyHoldsOnItsDomainAndFindsWhereTheLinearDesignStops) {
   ASSERT_NE(big.find("Sliding motion"), nullptr);
   EXPECT_EQ(big.find("Sliding motion")->verdict, design::Verdict::Fails) << big.find("Sliding motion")->margin;
   EXPECT_EQ(big.find("Definition 5.1")->verdict, design::Verdict::Holds);
+  // certified: the sliding motion on the case's domain is proved with the centred form (about 225 000
+  // boxes; a budget of boxes, not seconds), and refuted on the larger box
+  design::CertifyOptions o;
+  o.seconds = 600.0;
+  o.max_boxes = 1000000;
+  const auto proof = design::certify(*rep.find("Sliding motion")->spec, o);
+  EXPECT_EQ(proof.verdict, design::Certified::Proved) << proof.how;
+  EXPECT_EQ(design::certify(*big.find("Sliding motion")->spec, o).verdict, design::Certified::Refuted);
 }
 
 TEST(CartPole, BadParametersNameTheKeyAndTheCondition) {

@@ -448,6 +448,50 @@ TEST(Certify, ABoundOnASupremumIsProvedOrRefuted) {
   EXPECT_NE(design::certify(at, quick()).verdict, design::Certified::Refuted);
 }
 
+// The centred form: g(x) = x^2 - 2x + 1.0001 on [0, 2] (minimum 1e-4 at x = 1).
+// The natural form overestimates by about 4w on a box of width w near the
+// minimum, the centred one by about w^2: it proves g > 0 in about 30 boxes,
+// where the natural form is still undecided after 1 000 (it needs 1 900). Its
+// enclosures hold the values inside random boxes (also with abs, whose
+// derivative is enclosed by [-1, 1] at 0).
+TEST(Certify, CentredFormTightensNearTheMinimum) {
+  const auto g = [](const auto& x) { return x(0) * x(0) - 2.0 * x(0) + 1.0001; };
+  design::DomainBox d;
+  d.names = {"x"};
+  d.units = {"1"};
+  d.lo = Eigen::VectorXd::Constant(1, 0.0);
+  d.hi = Eigen::VectorXd::Constant(1, 2.0);
+  design::CertifyOptions o;
+  o.seconds = 600.0;
+  o.max_boxes = 1000;
+  o.threads = 1;
+  const auto nat = design::certify(design::inequality<1>({"g", "(t)", "g > 0", "g"}, d, g), o);
+  EXPECT_EQ(nat.verdict, design::Certified::Undecided);  // it needs about 1 900 boxes
+  const auto cen = design::certify(design::inequality_centred<1>({"g", "(t)", "g > 0", "g"}, d, g), o);
+  ASSERT_EQ(cen.verdict, design::Certified::Proved) << cen.how;
+  EXPECT_LT(cen.boxes, 100);  // about 30
+  // containment over random boxes, for a function with abs and sin
+  const auto h = [](const auto& z) {
+    using T = typename std::remove_cvref_t<decltype(z)>::Scalar;
+    using std::abs;
+    using std::sin;
+    const T d = z(0) - 0.3;  // a plain scalar (abs of an autodiff expression is Eigen's, which compares)
+    return T(abs(d) * sin(z(1)) + z(0) * z(1));
+  };
+  const auto spec = design::inequality_centred<2>({"h", "(t)", "h", "h"}, box2(-2, 2), h);
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> u(-2.0, 2.0), w(0.0, 0.5);
+  for (int k = 0; k < 2000; ++k) {
+    const double a = u(gen), b = u(gen), wa = w(gen), wb = w(gen);
+    const Interval e = spec.enclose(design::to_intervals(Eigen::Vector2d(a, b), Eigen::Vector2d(a + wa, b + wb)));
+    for (int q = 0; q < 5; ++q) {
+      const Eigen::Vector2d z(a + wa * q / 4.0, b + wb * ((q * 3) % 5) / 4.0);
+      const double v = h(z);
+      ASSERT_TRUE(e.lo <= v && v <= e.hi) << z.transpose() << ": " << v << " outside [" << e.lo << ", " << e.hi << "]";
+    }
+  }
+}
+
 // The sampled and the certified verdicts agree where both decide.
 TEST(Certify, SampledAndCertifiedAgree) {
   for (double b : {0.5, 0.69, 0.72, 0.9}) {

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <unsupported/Eigen/MatrixFunctions>
 
 namespace smc::design {
 
@@ -193,6 +194,67 @@ IMat product(const IMat& A, const IMat& B) {
       C(i, j) = acc;
     }
   return C;
+}
+
+Eigen::MatrixXd zoh_map(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double Ts) {
+  const Eigen::Index n = A.rows(), m = B.cols();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = A * Ts;
+  M.topRightCorner(n, m) = B * Ts;
+  return M.exp();
+}
+
+IMat zoh_map_enclosure(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double Ts) {
+  const Eigen::Index n = A.rows(), m = B.cols();
+  IMat M = IMat::Constant(n + m, n + m, Interval(0.0));
+  const Interval ts(Ts);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) M(i, j) = Interval(A(i, j)) * ts;
+    for (Eigen::Index j = 0; j < m; ++j) M(i, n + j) = Interval(B(i, j)) * ts;
+  }
+  return expm_enclosure(M);
+}
+
+double schur_margin(const Eigen::MatrixXd& Phi) {
+  return 1.0 - Eigen::EigenSolver<Eigen::MatrixXd>(Phi).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+Eigen::MatrixXd stein_solution(const Eigen::MatrixXd& Phi) {
+  const Eigen::Index n = Phi.rows();
+  // vec(Phi^T P Phi) = (Phi^T kron Phi^T) vec(P)
+  Eigen::MatrixXd kron(n * n, n * n);
+  for (Eigen::Index a = 0; a < n; ++a)
+    for (Eigen::Index b = 0; b < n; ++b) kron.block(n * a, n * b, n, n) = Phi(b, a) * Phi.transpose();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  const Eigen::VectorXd vecP = (kron - Eigen::MatrixXd::Identity(n * n, n * n))
+                                   .fullPivLu()
+                                   .solve(-Eigen::Map<const Eigen::VectorXd>(I.data(), n * n));
+  const Eigen::MatrixXd P = Eigen::Map<const Eigen::MatrixXd>(vecP.data(), n, n);
+  return 0.5 * (P + P.transpose());
+}
+
+Interval schur_margin_enclosure(const IMat& Phi, const Eigen::MatrixXd& P) {
+  const IMat Pi = detail::to_imat(P);
+  const IMat Q = Pi - product(product(Phi.transpose(), Pi), Phi);
+  const Interval q = lambda_min_enclosure(Q);
+  if (!(q.lo > 0.0)) return Interval::entire();  // V does not decrease for certain: nothing decided
+  const Interval lp = lambda_min_enclosure(Pi);
+  const Interval ql(q.lo);
+  double nrm = 0.0;  // ||P||_inf from above: >= lambda_max(P) and >= |x^T P x|/|x|^2
+  for (Eigen::Index i = 0; i < Pi.rows(); ++i) {
+    Interval row = 0.0;
+    for (Eigen::Index j = 0; j < Pi.cols(); ++j) row += abs(Pi(i, j));
+    nrm = std::max(nrm, row.hi);
+  }
+  if (lp.lo > 0.0) {  // P > 0: rho^2 <= 1 - q/lambda_max(P)
+    const Interval r2 = Interval(1.0) - ql / Interval(nrm);
+    return Interval((Interval(1.0) - sqrt(Interval(std::max(0.0, r2.hi)))).lo, 1.0);
+  }
+  if (lp.hi < 0.0) {  // a negative eigenvalue: rho^2 >= 1 + q/||P||
+    const Interval r2 = Interval(1.0) + ql / Interval(nrm);
+    return Interval(-std::numeric_limits<double>::infinity(), (Interval(1.0) - sqrt(Interval(r2.lo))).hi);
+  }
+  return Interval::entire();
 }
 
 IMat expm_enclosure(const IMat& M) {

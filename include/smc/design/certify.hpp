@@ -212,6 +212,45 @@ ConditionSpec inequality(ConditionInfo info, DomainBox domain, G g) {
   return c;
 }
 
+namespace detail {
+/// The centred (mean-value) form of a scalar g over the box z: g(m) +
+/// sum_k dg/dz_k(z) (z_k - m_k), m the box's midpoint, the gradient enclosed
+/// by autodiff over intervals (for a Lipschitz g, abs's Clarke enclosure
+/// keeps it valid: Lebourg's mean-value theorem). Its overestimate shrinks
+/// with the square of the box's width, the natural form's only linearly.
+template <int N, class G>
+Interval centred_form(const G& g, const Vec<Interval, N>& z) {
+  Vec<Interval, N> m;
+  for (int k = 0; k < N; ++k) m(k) = Interval(z(k).mid());
+  Interval r = Interval(g(m));
+  const auto J = jacobian<N>(
+      [&](const auto& za) {
+        using T = typename std::remove_cvref_t<decltype(za)>::Scalar;
+        return Vec<T, 1>(g(za));
+      },
+      z);
+  for (int k = 0; k < N; ++k) r += J(0, k) * (z(k) - m(k));
+  return r;
+}
+}  // namespace detail
+
+/// g(z) > accept like `inequality`, enclosed on a box by the natural interval
+/// form intersected with the centred form (detail::centred_form): for a
+/// margin the natural form overestimates near its minimum. g must also run on
+/// autodiff over Interval (one level: g itself may not differentiate).
+template <int N, class G>
+ConditionSpec inequality_centred(ConditionInfo info, DomainBox domain, G g) {
+  ConditionSpec c = inequality<N>(std::move(info), std::move(domain), g);
+  c.enclose = [g](const IVec& z) {
+    const Vec<Interval, N> zb = detail::fixed<N>(z);
+    const Interval nat = Interval(g(zb));
+    const Interval cen = detail::centred_form<N>(g, zb);
+    if (!(cen.lo <= nat.hi && nat.lo <= cen.hi)) return nat;  // (disjoint only if one is not finite)
+    return intersect(nat, cen);
+  };
+  return c;
+}
+
 /// M(z) + M(z)^T > 0 over the domain; `m(const Vec<S, N>&)` -> a square matrix of S.
 /// The margin is lambda_min((M + M^T)/2).
 template <int N, class M>
@@ -300,6 +339,43 @@ ConditionSpec hurwitz(ConditionInfo info, const Eigen::MatrixXd& A);
 /// (A, B) controllable, one input: |det [B, AB, ..., A^(n-1) B]| > 0, in
 /// intervals (an A = a I gives an exact 0: refuted for certain).
 ConditionSpec controllable_single_input(ConditionInfo info, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+
+// ---- a sampled linear loop: a plant x' = A x + B u held by a zero-order hold ----
+/// E = exp([A B; 0 0] Ts) (Van Loan): its top rows are [A_d B_d].
+Eigen::MatrixXd zoh_map(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double Ts);
+/// An enclosure of the same E (expm_enclosure of the interval [A B; 0 0] Ts).
+IMat zoh_map_enclosure(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double Ts);
+/// 1 - rho(Phi), rho the spectral radius.
+double schur_margin(const Eigen::MatrixXd& Phi);
+/// An enclosure of 1 - rho(Phi) valid for every Phi in `Phi`, from the Stein
+/// equation's P (Phi_c^T P Phi_c - P = -I for the midpoint, in double: any
+/// symmetric P serves) and Q = P - Phi^T P Phi over the enclosure. With
+/// lambda_min(Q) >= q > 0 (else: the whole line), V = x^T P x along Phi says:
+/// P > 0 gives rho^2 <= 1 - q/lambda_max(P), so 1 - rho >= 1 - sqrt(1 -
+/// q/lambda_max(P)) > 0; P with a negative eigenvalue gives rho^2 >= 1 +
+/// q/||P||, so 1 - rho <= 1 - sqrt(1 + q/||P||) < 0 (the inertia theorem of
+/// the Stein equation: as many eigenvalues outside the unit circle as P has
+/// negative ones).
+Interval schur_margin_enclosure(const IMat& Phi, const Eigen::MatrixXd& P);
+/// P of the Stein equation Phi^T P Phi - P = -I (Kronecker solve, symmetrised).
+Eigen::MatrixXd stein_solution(const Eigen::MatrixXd& Phi);
+
+/// The sampled loop Schur stable, max |lambda(Phi)| < 1, declared once: `phi(E)`
+/// builds the closed-loop map from E = zoh_map(A, B, Ts) on any scalar (a
+/// matrix of double, or of Interval from zoh_map_enclosure). Margin 1 - rho.
+template <class Phi>
+ConditionSpec sampled_loop_stable(ConditionInfo info, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double Ts,
+                                  Phi phi) {
+  const Eigen::MatrixXd Phid = phi(zoh_map(A, B, Ts));
+  const Eigen::MatrixXd P = stein_solution(Phid);
+  return fact(std::move(info), [=](const auto& zero) {
+    using S = std::remove_cvref_t<decltype(zero)>;
+    if constexpr (std::is_same_v<S, double>)
+      return schur_margin(Phid);
+    else
+      return schur_margin_enclosure(phi(zoh_map_enclosure(A, B, Ts)), P);
+  });
+}
 
 /// Restrict a condition to the part of its box where h(z) > 0 (h generic in
 /// the scalar): the sampled search skips points outside, the certifier boxes

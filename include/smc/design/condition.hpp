@@ -73,6 +73,30 @@ inline Condition evaluate(std::shared_ptr<const ConditionSpec> spec, SamplingOpt
   return c;
 }
 
+/// A condition along a simulated run (the reaching condition, (8.42), the
+/// safety spacing (6.61)): its margin is a number of the run (`worst` over
+/// its `rows` output rows, at the integrator's tolerances), not of a domain,
+/// so the certifier does not apply. Holds where worst >= info.accept (a
+/// tolerance <= 0), unknown where it is not finite.
+inline Condition along_run(const ConditionInfo& info, double worst, long rows, std::string claim, bool claim_holds,
+                           std::string note = {}) {
+  Condition c;
+  c.id = info.id;
+  c.equation = info.equation;
+  c.statement = info.statement;
+  c.margin_meaning = info.margin_meaning;
+  c.margin = worst;
+  c.verdict = !std::isfinite(worst) ? Verdict::Unknown : (worst >= info.accept ? Verdict::Holds : Verdict::Fails);
+  c.worst_point = {{"-", 0.0}};
+  c.evaluations = rows;
+  c.thesis_claim = std::move(claim);
+  c.claim_holds = claim_holds;
+  c.agrees = (c.verdict == Verdict::Holds) == claim_holds;
+  c.note = std::move(note);
+  c.not_certifiable = "a number of the simulated run (its accuracy is the integrator's, sim.rtol/atol), not of a domain";
+  return c;
+}
+
 /// A condition from a check over a box with named coordinates.
 template <int N>
 Condition make_report(std::string id, std::string eq, std::string statement, const CheckResult<N>& res,
