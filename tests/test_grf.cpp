@@ -329,36 +329,36 @@ TEST(Verify, ThesisDesignFindings) {
 // 1/(3 sqrt(3 c)) = 1.9245, so k2 = 1 is refuted and k2 = 3 proved; w of
 // (5.55) positive on [1e-3, r_max]; no classical regular form.
 TEST(Verify, CertifiedChapter5Findings) {
-  VerifyReport rep = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {}));
-  certify_report(rep, 30.0, 2);
-  const auto* l = rep.find("Lemma 5.1");
-  ASSERT_NE(l, nullptr);
-  EXPECT_EQ(l->certified.verdict, design::Certified::Refuted);
-  const double exact = 1.0 - 1.0 / (3.0 * std::sqrt(3.0 * 0.01));
-  EXPECT_LE(l->certified.counterexample_margin.lo, exact);
-  EXPECT_GE(l->certified.counterexample_margin.hi, exact);
-  EXPECT_EQ(rep.find("Theorem 5.1")->certified.verdict, design::Certified::Proved);
-  EXPECT_EQ(rep.find("Classical regular form (5.36)")->certified.verdict, design::Certified::Refuted);
-  EXPECT_EQ(rep.find("Bound (5.24)")->certified.verdict, design::Certified::NotApplicable);  // an identity
-  // Assumption 5.2 (det Gamma_G down to 0.005 near x1 = 0, x21 = -1) and
-  // Assumption 5.3 (v_r(t) >= V_m on the curve, enclosed) are proved; with a
-  // budget of boxes, not seconds (the proofs take about 11 000 and 10 000
-  // boxes when the most sensitive coordinate is bisected)
+  const VerifyReport rep = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {}));
+  // with a budget of boxes, not seconds: a verdict must not depend on the machine's speed
   design::CertifyOptions boxes;
   boxes.seconds = 600.0;
   boxes.max_boxes = 400000;
+  const auto cert = [&](const VerifyReport& r, const char* id) { return design::certify(*r.find(id)->spec, boxes); };
+  design::CertifyOptions few = boxes;  // the sups of (5.18): 20 000 boxes each enclose them well enough to decide
+  few.max_boxes = 20000;
+  const auto l = design::certify(*rep.find("Lemma 5.1")->spec, few);
+  EXPECT_EQ(l.verdict, design::Certified::Refuted);
+  const double exact = 1.0 - 1.0 / (3.0 * std::sqrt(3.0 * 0.01));
+  EXPECT_LE(l.counterexample_margin.lo, exact);
+  EXPECT_GE(l.counterexample_margin.hi, exact);
+  EXPECT_EQ(cert(rep, "Theorem 5.1").verdict, design::Certified::Proved);
+  EXPECT_EQ(cert(rep, "Classical regular form (5.36)").verdict, design::Certified::Refuted);
+  EXPECT_FALSE(rep.find("Bound (5.24)")->not_certifiable.empty());  // an identity: the report says why
+  // Assumption 5.2 (det Gamma_G down to 0.005 near x1 = 0, x21 = -1) and
+  // Assumption 5.3 (v_r(t) >= V_m on the curve, enclosed) are proved when the
+  // most sensitive coordinate is bisected (about 265 000 and 300 boxes)
   for (const char* id : {"Assumption 5.2", "Assumption 5.3", "Theorem 5.1, w nondecreasing"}) {
-    const auto r = design::certify(*rep.find(id)->spec, boxes);
+    const auto r = cert(rep, id);
     EXPECT_EQ(r.verdict, design::Certified::Proved) << id << ": " << r.how;
   }
-  // bisecting the widest coordinate instead leaves Assumption 5.2 undecided within the same budget
+  // bisecting the widest coordinate instead leaves Assumption 5.2 undecided within a budget
   design::CertifyOptions widest = boxes;
   widest.sensitive_split = false;
   widest.max_boxes = 50000;
   EXPECT_EQ(design::certify(*rep.find("Assumption 5.2")->spec, widest).verdict, design::Certified::Undecided);
-  VerifyReport ok = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"controller.k2=3"}));
-  certify_report(ok, 30.0, 2);
-  EXPECT_EQ(ok.find("Lemma 5.1")->certified.verdict, design::Certified::Proved);
+  const VerifyReport ok = verify_scenario(load_case("wmr-ch5-lemniscate-uncertain", {"controller.k2=3"}));
+  EXPECT_EQ(design::certify(*ok.find("Lemma 5.1")->spec, few).verdict, design::Certified::Proved);
 }
 
 TEST(Verify, FlagsABrokenDesignWithTheWorstPoint) {
