@@ -491,9 +491,10 @@ struct Search {
   /// matters most: the one whose freezing at its midpoint raises the
   /// enclosure's lower end most, which is what a proof needs, or, for a
   /// supremum (`narrow`), narrows it most (a derivative-free sensitivity: a
-  /// coordinate the condition does not depend on is never split). The widest
-  /// relative to the domain when no freezing helps (or the enclosure is
-  /// unbounded). Measured on the cases: docs/verification.md.
+  /// coordinate the condition does not depend on is not chosen while another
+  /// helps). The widest relative to the domain when no freezing helps (or the
+  /// enclosure is unbounded). The extra enclosures are not counted in
+  /// `boxes`. Measured on the cases: docs/verification.md.
   std::vector<Node> split(const Node& n, double lower, const Interval& e, bool narrow = false) {
     int k = split_dim(n, c.domain);
     if (opt.sensitive_split && c.domain.dims() > 1 && std::isfinite(e.lo) && std::isfinite(e.hi)) {
@@ -809,7 +810,10 @@ SupremumEnclosure certify_supremum(const ConditionSpec& c, const CertifyOptions&
     return S.split(n, -f.hi, f, true);  // key: the margin's lower bound = -(f's upper), lowest first = largest f first
   });
   double upper = best;
-  for (const auto& o : S.open) upper = std::max(upper, -o.lower);  // o.lower: margin lower = -f upper (or the parent's)
+  for (const auto& o : S.open) {  // o.lower: margin lower = -f upper (or the parent's)
+    const double u = -o.lower;
+    upper = std::isnan(u) ? std::numeric_limits<double>::infinity() : std::max(upper, u);  // NaN: no bound there
+  }
   out.lower = best;
   out.upper = upper;
   out.complete = std::isfinite(upper);

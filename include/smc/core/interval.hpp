@@ -233,8 +233,9 @@ inline Interval log(const Interval& a) {
   return interval_detail::libm(l, std::log(a.hi));
 }
 namespace interval_detail {
-/// An odd increasing f (f(0) = 0) keeps the sign of its argument exactly:
-/// widening by the error bound must not make f([0, b]) reach below 0.
+/// An f with the sign of its argument (atan and tanh everywhere, sin on
+/// [-pi, pi]) keeps it exactly: widening by the error bound must not make
+/// f([0, b]) reach below 0.
 inline Interval keep_sign(Interval r, const Interval& a) {
   if (a.lo >= 0.0) r.lo = std::max(r.lo, 0.0);
   if (a.hi <= 0.0) r.hi = std::min(r.hi, 0.0);

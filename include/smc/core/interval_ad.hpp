@@ -32,6 +32,7 @@ inline AutoDiffScalar<Matrix<smc::Interval, N, 1>> abs(const AutoDiffScalar<Matr
 template <int N>
 inline AutoDiffScalar<Matrix<smc::Interval, N, 1>> hull(const AutoDiffScalar<Matrix<smc::Interval, N, 1>>& a,
                                                         const AutoDiffScalar<Matrix<smc::Interval, N, 1>>& b) {
+  static_assert(N != Dynamic, "hull: fixed-size derivatives (a constant's dynamic derivatives may be empty)");
   Matrix<smc::Interval, N, 1> d = a.derivatives();
   for (Index i = 0; i < d.size(); ++i) d(i) = smc::hull(a.derivatives()(i), b.derivatives()(i));
   return AutoDiffScalar<Matrix<smc::Interval, N, 1>>(smc::hull(a.value(), b.value()), d);

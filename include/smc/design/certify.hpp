@@ -221,7 +221,7 @@ namespace detail {
 template <int N, class G>
 Interval centred_form(const G& g, const Vec<Interval, N>& z) {
   Vec<Interval, N> m;
-  for (int k = 0; k < N; ++k) m(k) = Interval(z(k).mid());
+  for (int k = 0; k < N; ++k) m(k) = Interval(std::clamp(z(k).mid(), z(k).lo, z(k).hi));  // inside the box
   Interval r = Interval(g(m));
   const auto J = jacobian<N>(
       [&](const auto& za) {
@@ -422,6 +422,7 @@ ConditionSpec lemma51(ConditionInfo info, DomainBox domain, const Vecd<NU>& K, P
       for (int j = 0; j < NU; ++j) {
         const auto s = sample(sups[static_cast<std::size_t>(i * NU + j)], opt);
         r.evaluations += s.evaluations;
+        r.non_finite += s.non_finite;
         const double v = -s.worst_margin;
         rowsum += v;
         sup += fmt::format("{}{:.4g}", j ? ", " : "", v);
@@ -432,12 +433,17 @@ ConditionSpec lemma51(ConditionInfo info, DomainBox domain, const Vecd<NU>& K, P
       }
       sup += "]";
       const double m = K(i) - rowsum;  // (5.18), eps -> 0+
+      if (std::isnan(m)) ++r.non_finite;
       if (m < r.worst_margin) {
         r.worst_margin = m;
         worst_row = i;
       }
     }
-    r.verdict = r.worst_margin > 0.0 ? Verdict::Holds : Verdict::Fails;
+    // a sampled sup is a lower bound of the true one: a negative margin is certain; a sup
+    // that was not finite somewhere decides nothing
+    const bool finite = std::isfinite(r.worst_margin) && r.non_finite == 0;
+    r.verdict = !finite ? (std::isfinite(r.worst_margin) && r.worst_margin <= 0.0 ? Verdict::Fails : Verdict::Unknown)
+                        : (r.worst_margin > 0.0 ? Verdict::Holds : Verdict::Fails);
     r.detail = fmt::format("worst row i = {}; sup = {}]", worst_row + 1, sup);
     return r;
   };

@@ -23,6 +23,16 @@ template <class D>
 std::array<double, 2> range(const Eigen::AutoDiffScalar<D>& v) {
   return range(v.value());
 }
+/// Whether a scalar is, or differentiates, an interval (its innermost scalar has lo, hi).
+template <class V>
+constexpr bool holds_interval() {
+  if constexpr (requires(const V& v) { v.lo; v.hi; })
+    return true;
+  else if constexpr (requires { typename V::DerType; })
+    return holds_interval<typename V::Scalar>();
+  else
+    return false;
+}
 /// One branch of a piecewise curve: `below()` for t < bp, `above()` for
 /// t >= bp. An interval t holding bp gets the hull of both (each branch,
 /// evaluated on all of t, encloses its values on its own part of t): only
@@ -36,8 +46,14 @@ T piecewise(const T& t, double bp, Below below, Above above) {
                   { hull(a, a) } -> std::same_as<T>;
                 })
     return hull(below(), above());
-  else
-    return above();  // unreachable: a point is on one side
+  else {
+    // a point is on one side; an interval scalar without a hull (nested autodiff over
+    // Interval, or core/interval_ad.hpp not included) must not drop a branch
+    static_assert(!holds_interval<T>(),
+                  "piecewise on an interval scalar needs hull(): include smc/core/interval_ad.hpp "
+                  "(autodiff over autodiff over Interval is not supported)");
+    return above();
+  }
 }
 }  // namespace curve_detail
 
@@ -63,13 +79,13 @@ struct CornerCurve {
         t, 4.0 - beta, [&] { return T(T(0.0) * t); },  // T(0) * t keeps the derivative structure of t
         [&] {
           const T a = t + (beta - 4.0);
-          return T((sqrt(a * a + beta) - std::sqrt(beta)) / s16);
+          return T((sqrt(square(a) + beta) - std::sqrt(beta)) / s16);
         });
     const T y = curve_detail::piecewise(
         t, 4.0,
         [&] {
           const T b = t - 4.0;
-          return T(1.0 - sqrt(b * b + beta) / s16);
+          return T(1.0 - sqrt(square(b) + beta) / s16);
         },
         [&] { return T(T(0.0) * t + (1.0 - std::sqrt(beta / (16.0 + beta)))); });
     return Vec<T, 2>(x, y);
@@ -82,7 +98,7 @@ struct ExperimentCurve {
   template <class T>
   Vec<T, 2> operator()(const T& t) const {
     const T a = 0.05 * t - 0.5;
-    return Vec<T, 2>(0.05 * t, 0.16 / (a * a + 0.16) - 0.3902);
+    return Vec<T, 2>(0.05 * t, 0.16 / (square(a) + 0.16) - 0.3902);
   }
   std::array<double, 0> breakpoints() const { return {}; }
 };
