@@ -185,6 +185,19 @@ Interval lambda_min_enclosure(const IMat& A) {
   return Interval(std::min(lower, q.hi), q.hi);
 }
 
+namespace {
+/// ||M||_inf from above (the largest row sum of |m_ij|, rounded up).
+double inf_norm_upper(const IMat& M) {
+  double norm = 0.0;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    Interval row = 0.0;
+    for (Eigen::Index j = 0; j < M.cols(); ++j) row += abs(M(i, j));
+    norm = std::max(norm, row.hi);
+  }
+  return norm;
+}
+}  // namespace
+
 IMat product(const IMat& A, const IMat& B) {
   IMat C(A.rows(), B.cols());
   for (Eigen::Index i = 0; i < A.rows(); ++i)
@@ -240,12 +253,7 @@ Interval schur_margin_enclosure(const IMat& Phi, const Eigen::MatrixXd& P) {
   if (!(q.lo > 0.0)) return Interval::entire();  // V does not decrease for certain: nothing decided
   const Interval lp = lambda_min_enclosure(Pi);
   const Interval ql(q.lo);
-  double nrm = 0.0;  // ||P||_inf from above: >= lambda_max(P) and >= |x^T P x|/|x|^2
-  for (Eigen::Index i = 0; i < Pi.rows(); ++i) {
-    Interval row = 0.0;
-    for (Eigen::Index j = 0; j < Pi.cols(); ++j) row += abs(Pi(i, j));
-    nrm = std::max(nrm, row.hi);
-  }
+  const double nrm = inf_norm_upper(Pi);  // >= lambda_max(P) and >= |x^T P x|/|x|^2
   if (lp.lo > 0.0) {  // P > 0: rho^2 <= 1 - q/lambda_max(P)
     const Interval r2 = Interval(1.0) - ql / Interval(nrm);
     return Interval((Interval(1.0) - sqrt(Interval(std::max(0.0, r2.hi)))).lo, 1.0);
@@ -259,13 +267,7 @@ Interval schur_margin_enclosure(const IMat& Phi, const Eigen::MatrixXd& P) {
 
 IMat expm_enclosure(const IMat& M) {
   const Eigen::Index n = M.rows();
-  // ||M||_inf, an upper bound
-  double norm = 0.0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    Interval row = 0.0;
-    for (Eigen::Index j = 0; j < n; ++j) row += abs(M(i, j));
-    norm = std::max(norm, row.hi);
-  }
+  double norm = inf_norm_upper(M);
   if (!std::isfinite(norm)) return IMat::Constant(n, n, Interval::entire());
   int s = 0;
   while (norm > 0.5 && s < 60) {  // scaling: ||M / 2^s|| <= 1/2 (halving is exact)

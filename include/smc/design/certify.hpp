@@ -272,14 +272,7 @@ ConditionSpec nonsingular(ConditionInfo info, DomainBox domain, M m) {
   };
   c.enclose = [m](const IVec& z) {
     const IMat G = detail::to_imat(m(detail::fixed<N>(z)));
-    IMat GtG(G.cols(), G.cols());  // by hand: Eigen's dynamic product needs == on the scalar
-    for (Eigen::Index i = 0; i < G.cols(); ++i)
-      for (Eigen::Index j = 0; j < G.cols(); ++j) {
-        Interval acc = 0.0;
-        for (Eigen::Index k = 0; k < G.rows(); ++k) acc += G(k, i) * G(k, j);
-        GtG(i, j) = acc;
-      }
-    const Interval l = lambda_min_enclosure(GtG);
+    const Interval l = lambda_min_enclosure(product(G.transpose(), G));
     double lower = l.lo > 0.0 ? interval_detail::down(std::sqrt(l.lo)) : 0.0;
     // square: sigma_min = |det| / (product of the others) >= |det| / ||G||_F^(n-1)
     if (G.rows() == G.cols() && G.rows() <= 4) {
