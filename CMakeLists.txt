@@ -55,7 +55,11 @@ function(smc_header_layer layer)  # smc_header_layer(model core): INTERFACE targ
   target_link_libraries(smc_${layer} INTERFACE ${ARGN})
   set_target_properties(smc_${layer} PROPERTIES EXPORT_NAME ${layer})
 endfunction()
+# smc/version.hpp (SMC_VERSION_STRING): generated, on the lowest layer
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/generated/include/smc/version.hpp @ONLY)
 smc_header_layer(core Eigen3::Eigen)   # core/, model/, control/ build for bare metal:
+target_include_directories(smc_core INTERFACE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>)
+target_compile_features(smc_core INTERFACE cxx_std_20)  # every user of the package compiles C++20
 # No SIMD in Eigen, for the whole toolkit: the Cortex-M3 has none, and
 # Eigen's vectorised products and reductions sum in another order than its
 # scalar ones, so the host's controller would differ from the firmware's in
@@ -143,8 +147,20 @@ file(GLOB SMC_CASE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cases/*.cpp)
 # small ones fill the end of the build.
 list(REVERSE SMC_CASE_SOURCES)
 add_library(smc_cases SHARED ${SMC_CASE_SOURCES} ${SMC_EMBEDDED})
-target_include_directories(smc_cases PUBLIC ${PROJECT_SOURCE_DIR}/cases)
-target_link_libraries(smc_cases PUBLIC smc_sim yaml-cpp)
+add_library(smc::cases ALIAS smc_cases)
+# Exported as smc::cases: the registry, parameter, scenario and verify headers
+# a plug-in includes as <smc/cases/registry.hpp> (installed in include/smc/cases;
+# in the build tree smc/cases is a link to cases/).
+set(SMC_CASES_PUBLIC_HEADERS registry.hpp params.hpp scenario.hpp verify_report.hpp switching_from.hpp)
+file(MAKE_DIRECTORY ${SMC_LAYER_ROOTS}/cases/smc)
+if(NOT EXISTS ${SMC_LAYER_ROOTS}/cases/smc/cases)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/cases ${SMC_LAYER_ROOTS}/cases/smc/cases SYMBOLIC)
+endif()
+target_include_directories(smc_cases PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cases>
+                                            $<BUILD_INTERFACE:${SMC_LAYER_ROOTS}/cases>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(smc_cases PROPERTIES EXPORT_NAME cases)
+target_link_libraries(smc_cases PUBLIC smc_sim yaml-cpp PRIVATE ${CMAKE_DL_LIBS})
 target_compile_options(smc_cases PRIVATE ${SMC_WARNINGS})
 add_dependencies(smc_cases smc_embed_cases)
 
@@ -173,7 +189,7 @@ if(SMC_BUILD_PYTHON)
   set(Python_EXECUTABLE ${SMC_PYTHON_EXECUTABLE})
   find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 2.10 REQUIRED CONFIG)
-  pybind11_add_module(smc_python MODULE python/smc_module.cpp)
+  pybind11_add_module(smc_python MODULE python/smc_module.cpp python/py_plant.cpp)
   set_target_properties(smc_python PROPERTIES OUTPUT_NAME smc LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
   target_link_libraries(smc_python PRIVATE smc_cases)
   target_compile_options(smc_python PRIVATE ${SMC_WARNINGS})
@@ -190,10 +206,21 @@ endif()
 # P/lib/cmake/smc/smcConfig.cmake: find_package(smc) gives smc::core,
 # smc::model, smc::control, smc::design and smc::sim (examples/).
 set_target_properties(smc PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-install(TARGETS smc_core smc_model smc_control smc_design smc_design_linear smc_sim EXPORT smcTargets
+install(TARGETS smc_core smc_model smc_control smc_design smc_design_linear smc_sim smc_cases EXPORT smcTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(TARGETS smc smc_cases RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS smc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/smc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_BINARY_DIR}/generated/include/smc/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/smc)
+list(TRANSFORM SMC_CASES_PUBLIC_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/cases/ OUTPUT_VARIABLE _case_hdrs)
+install(FILES ${_case_hdrs} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/smc/cases)
+# The plug-ins' directory searched by default (cases/plugins.cpp), and the
+# CMake helper smc_add_system with the plug-in's entry point.
+install(DIRECTORY DESTINATION ${CMAKE_INSTALL_LIBDIR}/smc/plugins)
+install(FILES cmake/smcPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smc)
+# Debug information in separate files (LIBDIR/.debug, BINDIR/.debug; gdb
+# finds them by the debug link): the installed binaries carry none.
+install(CODE "set(SMC_OBJCOPY \"${CMAKE_OBJCOPY}\")\nset(SMC_LIBDIR ${CMAKE_INSTALL_LIBDIR})\nset(SMC_BINDIR ${CMAKE_INSTALL_BINDIR})" ALL_COMPONENTS)
+install(SCRIPT cmake/split_debug.cmake ALL_COMPONENTS)
 install(EXPORT smcTargets NAMESPACE smc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/smc)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/smcConfig.cmake.in ${PROJECT_BINARY_DIR}/smcConfig.cmake

@@ -1,6 +1,8 @@
 #include "registry.hpp"
 
 #include <algorithm>
+#include <deque>
+#include <mutex>
 #include <cmath>
 #include <optional>
 #include <fstream>
@@ -14,26 +16,84 @@
 namespace smc::cases {
 
 namespace {
-/// The makers registered by the case files (a function-local static: the
-/// registrars run during static initialisation, in no particular order).
-std::vector<SystemDef (*)()>& makers() {
-  static std::vector<SystemDef (*)()> m;
-  return m;
+/// The makers registered by the case files and the plug-ins (function-local
+/// statics: the registrars run during static initialisation, in no
+/// particular order, and a plug-in's when it is loaded).
+struct Registry {
+  std::mutex m;
+  std::vector<SystemDef (*)()> makers;
+  std::size_t made = 0;         // makers[0, made) are in defs
+  std::deque<SystemDef> defs;   // a deque: a plug-in's systems append without moving the others
+  std::vector<std::string> origin;  // per def: "built-in" or the plug-in's file
+  std::string loading;          // the plug-in being loaded ("" at start-up)
+};
+Registry& registry() {
+  static Registry r;
+  return r;
 }
 }  // namespace
 
-SystemRegistrar::SystemRegistrar(SystemDef (*make)()) { makers().push_back(make); }
+SystemRegistrar::SystemRegistrar(SystemDef (*make)()) {
+  Registry& r = registry();
+  std::lock_guard lock(r.m);
+  r.makers.push_back(make);
+}
 
-const std::vector<SystemDef>& systems() {
-  static const std::vector<SystemDef> s = [] {
-    std::vector<SystemDef> v;
-    for (auto* make : makers()) v.push_back(make());
-    std::sort(v.begin(), v.end(), [](const SystemDef& a, const SystemDef& b) { return a.name < b.name; });
-    for (std::size_t i = 1; i < v.size(); ++i)
-      if (v[i].name == v[i - 1].name) throw std::logic_error("two systems registered as '" + v[i].name + "'");
-    return v;
-  }();
-  return s;
+namespace detail {
+std::size_t registered_makers() {
+  Registry& r = registry();
+  std::lock_guard lock(r.m);
+  return r.makers.size();
+}
+void drop_makers_from(std::size_t n) {
+  Registry& r = registry();
+  std::lock_guard lock(r.m);
+  if (r.made > n) throw std::logic_error("drop_makers_from: systems already made");
+  r.makers.resize(std::min(n, r.makers.size()));
+}
+std::vector<std::string> make_systems_from(std::size_t n, const std::string& origin) {
+  Registry& r = registry();
+  std::lock_guard lock(r.m);
+  std::vector<SystemDef> fresh;
+  for (std::size_t i = std::max(n, r.made); i < r.makers.size(); ++i) fresh.push_back(r.makers[i]());
+  std::sort(fresh.begin(), fresh.end(), [](const SystemDef& a, const SystemDef& b) { return a.name < b.name; });
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < fresh.size(); ++i) {
+    for (std::size_t j = 0; j < r.defs.size(); ++j)
+      if (r.defs[j].name == fresh[i].name)
+        throw InputError(fmt::format("plug-in {}: system '{}' is registered already (by {}); rename the plug-in's "
+                                     "system (SystemDef::name)",
+                                     origin, fresh[i].name,
+                                     r.origin[j] == "built-in" ? "smc itself" : "plug-in " + r.origin[j]));
+    if (i && fresh[i].name == fresh[i - 1].name)
+      throw InputError(fmt::format("{}: two systems registered as '{}'", origin, fresh[i].name));
+    names.push_back(fresh[i].name);
+  }
+  for (auto& d : fresh) {
+    r.defs.push_back(std::move(d));
+    r.origin.push_back(origin);
+  }
+  r.made = r.makers.size();
+  return names;
+}
+const std::string& origin_of(const std::string& system) {
+  static const std::string none;
+  Registry& r = registry();
+  for (std::size_t j = 0; j < r.defs.size(); ++j)
+    if (r.defs[j].name == system) return r.origin[j];
+  return none;
+}
+}  // namespace detail
+
+const std::deque<SystemDef>& systems() {
+  Registry& r = registry();
+  bool pending = false;
+  {
+    std::lock_guard lock(r.m);
+    pending = r.made < r.makers.size();
+  }
+  if (pending) detail::make_systems_from(0, "built-in");  // the case files, at first use
+  return r.defs;
 }
 
 const std::vector<CaseInfo>& builtin_cases() {
@@ -156,29 +216,31 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
   m["system"] = sc.system;
   m["parameters"] = sc.parameters_json();
   const std::vector<FigureSpec> declared = d->figures_for ? d->figures_for(sc) : d->figures;
-  if (!declared.empty()) {  // for the generic plotter
-    nlohmann::json figs = nlohmann::json::array();
-    for (const auto& f : declared) {
-      nlohmann::json panels = nlohmann::json::array();
-      for (const auto& p : f.panels) {
-        nlohmann::json panel = {{"x", p.x}, {"y", p.y}, {"xlabel", p.xlabel}, {"ylabel", p.ylabel}};
-        // the optional fields only when set: the plotter has defaults for them
-        if (!p.labels.empty()) panel["labels"] = p.labels;
-        if (!p.styles.empty()) panel["styles"] = p.styles;
-        if (!p.xs.empty()) panel["xs"] = p.xs;
-        if (p.equal_aspect) panel["equal_aspect"] = true;
-        if (p.start_markers) panel["start_markers"] = true;
-        for (const auto& l : p.lines)
-          panel["lines"].push_back({{"slope", l.slope}, {"intercept", l.intercept}, {"label", l.label}, {"style", l.style}});
-        panels.push_back(panel);
-      }
-      figs.push_back({{"file", f.file}, {"title", f.title}, {"panels", panels}});
-    }
-    m["figures"] = figs;
-  }
+  if (!declared.empty()) m["figures"] = figures_json(declared);  // for the generic plotter
   m["columns"] = column_table(d->columns, run.result.columns);
   run.metrics = std::move(m);
   return run;
+}
+
+nlohmann::json figures_json(const std::vector<FigureSpec>& figures) {
+  nlohmann::json figs = nlohmann::json::array();
+  for (const auto& f : figures) {
+    nlohmann::json panels = nlohmann::json::array();
+    for (const auto& p : f.panels) {
+      nlohmann::json panel = {{"x", p.x}, {"y", p.y}, {"xlabel", p.xlabel}, {"ylabel", p.ylabel}};
+      // the optional fields only when set: the plotter has defaults for them
+      if (!p.labels.empty()) panel["labels"] = p.labels;
+      if (!p.styles.empty()) panel["styles"] = p.styles;
+      if (!p.xs.empty()) panel["xs"] = p.xs;
+      if (p.equal_aspect) panel["equal_aspect"] = true;
+      if (p.start_markers) panel["start_markers"] = true;
+      for (const auto& l : p.lines)
+        panel["lines"].push_back({{"slope", l.slope}, {"intercept", l.intercept}, {"label", l.label}, {"style", l.style}});
+      panels.push_back(panel);
+    }
+    figs.push_back({{"file", f.file}, {"title", f.title}, {"panels", panels}});
+  }
+  return figs;
 }
 
 VerifyReport verify_scenario(const Scenario& sc) {

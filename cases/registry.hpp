@@ -2,6 +2,7 @@
 // built-in scenario files (cases/*.yaml, embedded in the binary at build time).
 #pragma once
 
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -17,6 +18,7 @@
 #include "smc/sim/output.hpp"
 #include "smc/sim/run_types.hpp"
 #include "smc/design/domain_check.hpp"
+#include "smc/version.hpp"
 
 namespace smc::cases {
 
@@ -117,7 +119,10 @@ const std::vector<CaseInfo>& builtin_cases_as_found();
 /// The plotting script (tools/plot_case.py, embedded at build time).
 const std::string& plot_script();
 
-const std::vector<SystemDef>& systems();
+/// Every registered system: the built-in ones, sorted by name, then those of
+/// each plug-in in the order they were loaded (a deque: loading a plug-in
+/// does not move the systems found before).
+const std::deque<SystemDef>& systems();
 const SystemDef* find_system(const std::string& name);
 const CaseInfo* find_case(const std::string& name);
 
@@ -160,6 +165,9 @@ void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const s
 /// Largest absolute value over the given columns.
 double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols);
 
+/// The "figures" of metrics.json: the declarations tools/plot_case.py draws.
+nlohmann::json figures_json(const std::vector<FigureSpec>& figures);
+
 /// The "columns" of metrics.json: {name, unit, meaning} per column of the run,
 /// in its order, from the system's ColumnDoc entries (the first that matches);
 /// a column no entry matches gets unit and meaning null.
@@ -170,13 +178,62 @@ std::optional<ColumnDoc> find_column_doc(const std::vector<ColumnDoc>& docs, con
 
 /// Self-registration: a system's .cpp file says
 ///   SMC_REGISTER_SYSTEM(my_system);   // SystemDef my_system();
-/// at namespace scope and nothing else needs editing (smc_cases is an object
-/// library, so the linker keeps every case file and its registrar).
+/// at namespace scope and nothing else needs editing (smc_cases is a shared
+/// library linked whole, so every case file's registrar runs; a plug-in's run
+/// when smc loads it).
 struct SystemRegistrar {
   explicit SystemRegistrar(SystemDef (*make)());
 };
 #define SMC_REGISTER_SYSTEM(make) \
   static const ::smc::cases::SystemRegistrar smc_system_registrar_##make { &make }
+
+// ---- plug-ins: a user's systems, built against the installed smc ----
+/// What a plug-in was built against, returned by its entry point
+/// smc_plugin_info() (written by smc_add_system, cmake/smcPlugin.cmake): the
+/// smc version of its headers and the sizes of the types it shares with the
+/// smc that loads it. A plug-in whose info differs is refused before any of
+/// its systems is made. The first member stays a version string in every
+/// release, so an older or newer plug-in is still named correctly.
+struct PluginInfo {
+  const char* smc_version;
+  std::size_t system_def_size, scenario_size, case_run_size, verify_report_size;
+};
+/// This build's PluginInfo (inline: in a plug-in it is compiled from the
+/// plug-in's headers, in smc from smc's).
+inline PluginInfo this_build_info() {
+  return {SMC_VERSION_STRING, sizeof(SystemDef), sizeof(Scenario), sizeof(CaseRun), sizeof(VerifyReport)};
+}
+#define SMC_PLUGIN_ENTRY()                                                                 \
+  extern "C" __attribute__((visibility("default"))) ::smc::cases::PluginInfo smc_plugin_info() { \
+    return ::smc::cases::this_build_info();                                                \
+  }
+
+/// Loads a plug-in (a shared object built by smc_add_system) and registers
+/// its systems; returns their names. Loading a file again does nothing.
+/// Throws InputError naming the file when it cannot be loaded, was built
+/// against another smc, has no systems, or registers a name that is taken.
+std::vector<std::string> load_plugin(const std::string& file);
+/// The directories searched for plug-ins, in order: those of the
+/// environment variable SMC_PLUGIN_PATH (separated by ':'), then
+/// LIBDIR/smc/plugins of this installation (beside libsmc_cases.so).
+std::vector<std::string> plugin_search_path();
+/// Loads every *.smc.so in plugin_search_path() (sorted by name in each
+/// directory). Throws InputError as load_plugin.
+void load_plugins_on_search_path();
+struct LoadedPlugin {
+  std::string file;
+  std::vector<std::string> systems;
+};
+const std::vector<LoadedPlugin>& loaded_plugins();
+/// "built-in", or the plug-in file a system came from.
+const std::string& system_origin(const std::string& system);
+
+namespace detail {  // the registry's bookkeeping for the plug-in loader
+std::size_t registered_makers();
+void drop_makers_from(std::size_t n);
+std::vector<std::string> make_systems_from(std::size_t n, const std::string& origin);
+const std::string& origin_of(const std::string& system);
+}  // namespace detail
 
 /// The case files in the order of the thesis: by the section number that
 /// starts their `thesis:` value ("5.5.2, (5.59)..."), then by name; files

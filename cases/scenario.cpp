@@ -283,8 +283,9 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source,
   if (!schema) {
     std::string known;
     for (const auto& s : known_systems) known += " " + s;
-    throw InputError(fmt::format("{}: unknown system '{}'; known systems:{}", flat["system"].where,
-                                 sc.system, known));
+    throw InputError(fmt::format("{}: unknown system '{}'; known systems:{}\n  (a system of your own comes from a "
+                                 "plug-in: smc --plugin NAME.smc.so, or its folder in SMC_PLUGIN_PATH)",
+                                 flat["system"].where, sc.system, known));
   }
   apply_overrides(flat, overrides, *schema, sc.system);
   for (const auto& [key, v] : flat) {

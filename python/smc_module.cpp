@@ -23,15 +23,13 @@
 #include "smc/design/linear.hpp"
 #include "smc/sim/output.hpp"
 #include "verify_report.hpp"
+#include "py_common.hpp"
 
-namespace py = pybind11;
 using namespace smc;
+using namespace smc::python;
 
 namespace {
 
-/// nlohmann::json -> Python objects (through Python's json module: exact
-/// for every value nlohmann writes, numbers included).
-py::object to_python(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
 /// Python overrides -> "key=value" strings as `smc run --set` takes them.
 /// A keyword's "__" stands for the key's "." (sim__T=5 is sim.T=5).
@@ -58,20 +56,6 @@ cases::Scenario load(const std::string& case_or_yaml, const std::vector<std::str
   if (case_or_yaml.find('\n') != std::string::npos) return cases::load_text(case_or_yaml, "<yaml text>", sets);
   return cases::load_case(case_or_yaml, sets);
 }
-
-/// What smc.run returns.
-struct Result {
-  std::string case_name, status, message;
-  bool ok = false;
-  std::vector<std::string> columns;
-  py::dict data;  // name -> 1-D float64 array
-  py::object metrics;
-  std::shared_ptr<const cases::CaseRun> run;  // for save()
-  py::array_t<double> column(const std::string& name) const {
-    if (!data.contains(name)) throw py::key_error("no column '" + name + "' (columns: see .columns)");
-    return data[py::str(name)].cast<py::array_t<double>>();
-  }
-};
 
 /// The figure script (tools/plot_case.py, embedded in the library), executed
 /// once per Python process: its imports (matplotlib, about half a second)
@@ -131,23 +115,7 @@ Result run(const std::string& case_or_yaml, const py::object& overrides, double 
   sc.limits.stop_requested = [] { return PyErr_CheckSignals() != 0; };
   cases::CaseRun cr = cases::run_scenario(sc);
   if (PyErr_Occurred()) throw py::error_already_set();
-  const sim::SimResult& r = cr.result;
-  Result out;
-  out.case_name = sc.case_name;
-  out.status = sim::to_string(r.reason);
-  out.message = r.message;
-  out.ok = r.ok();
-  out.columns = r.columns;
-  const std::size_t nc = r.columns.size();
-  for (std::size_t c = 0; c < nc; ++c) {
-    py::array_t<double> a(static_cast<py::ssize_t>(r.rows));
-    auto m = a.mutable_unchecked<1>();
-    for (std::size_t k = 0; k < r.rows; ++k) m(static_cast<py::ssize_t>(k)) = r.at(k, c);
-    out.data[py::str(r.columns[c])] = a;
-  }
-  out.metrics = to_python(cr.metrics);
-  out.run = std::make_shared<const cases::CaseRun>(std::move(cr));
-  return out;
+  return result_of(sc.case_name, std::move(cr));
 }
 
 py::object verify(const std::string& case_or_yaml, const py::object& overrides, const py::kwargs& kw) {
@@ -215,6 +183,45 @@ Returns out_dir.)")
       .def("__repr__", [](const Result& r) {
         return "<smc.Result " + r.case_name + ": " + r.status + ", " + std::to_string(r.columns.size()) + " columns>";
       });
+
+  m.attr("__version__") = SMC_VERSION_STRING;
+  bind_python_plants(m);
+  m.def("load_plugin", [](const std::string& file) { return cases::load_plugin(file); }, py::arg("file"),
+        R"(Load a plug-in (NAME.smc.so, built by smc_add_system against this smc) and return the names
+of the systems it registers; a scenario file whose system: is one of them then runs with
+smc.run, smc.verify and smc.params. Loading a file again does nothing. The plug-ins in the
+folders of SMC_PLUGIN_PATH are loaded when smc is imported.
+Raises smc.InputError when the file is not a plug-in of this smc version.)");
+  m.def("plugins", [] {
+    std::vector<py::dict> out;
+    for (const auto& p : cases::loaded_plugins()) {
+      py::dict d;
+      d["file"] = p.file;
+      d["systems"] = p.systems;
+      out.push_back(d);
+    }
+    return out;
+  }, "The plug-ins loaded: [{'file', 'systems'}].");
+  cases::load_plugins_on_search_path();  // SMC_PLUGIN_PATH and LIBDIR/smc/plugins, as the smc command does
+
+  m.def("params", [](const std::string& case_or_yaml, const py::object& overrides, const py::kwargs& kw) {
+    const cases::Scenario sc = load(case_or_yaml, override_strings(overrides, kw));
+    std::vector<py::dict> out;
+    for (const auto& p : cases::find_system(sc.system)->params) {
+      py::dict d;
+      d["key"] = p.key;
+      d["value"] = p.type == cases::ParamType::Number ? py::object(py::float_(sc.number(p.key)))
+                                                       : py::object(py::str(sc.text(p.key)));
+      d["unit"] = p.unit;
+      d["meaning"] = p.doc;
+      if (p.type == cases::ParamType::Choice) d["choices"] = p.choices;
+      out.push_back(d);
+    }
+    return out;
+  }, py::arg("case_or_yaml"), py::arg("overrides") = py::none(),
+        R"(Every key of a case (a name, a scenario FILE.yaml or YAML text) with its value in that
+scenario, unit and meaning, as `smc params` prints them: [{'key', 'value', 'unit', 'meaning'}]
+(and 'choices' for a key with a fixed set of values). Overrides as in smc.run.)");
 
   m.def("cases", [] {
     std::vector<py::dict> out;

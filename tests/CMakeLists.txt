@@ -91,6 +91,12 @@ if(SMC_TOOLCHAIN_TESTS)
                      --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-module)
     set_tests_properties(python_module PROPERTIES
                          ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SMC_BINARY=$<TARGET_FILE:smc>;SMC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+    # a plant given as Python functions under the library's GRF SMC (5.27)
+    add_test(NAME python_plant
+             COMMAND /usr/bin/python3 -m pytest -q -s -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_python_plant.py
+                     --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-plant)
+    set_tests_properties(python_plant PROPERTIES
+                         ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
   endif()
 
   add_test(NAME decentralised_compile_fail

@@ -1,4 +1,5 @@
 // The `smc` command: list the case studies, run one, verify one.
+//   smc [--plugin FILE.smc.so ...] COMMAND ...
 //   smc list
 //   smc run [CASE|FILE.yaml] [--set key=value ...] [--out DIR] [--force] [--no-figures] [--max-output BYTES]
 //   smc params [CASE|FILE.yaml] [--set key=value ...]
@@ -14,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "run.hpp"
+#include "smc/version.hpp"
 
 namespace {
 
@@ -25,7 +27,15 @@ int run_main(int argc, char** argv) {
       "Exit codes: 0 ok; 1 run failed / a condition fails or is undecided; 2 bad input; 3 I/O error; "
       "130 interrupted (smc run keeps the trajectory so far).");
 
-  auto* list = app.add_subcommand("list", "List the case studies with their thesis sections");
+  app.set_version_flag("--version", std::string("smc ") + SMC_VERSION_STRING);
+  // a user's systems (docs/adding-a-system.md): before or after the subcommand
+  std::vector<std::string> plugin_files;
+  app.add_option("--plugin", plugin_files,
+                 "load a plug-in (NAME.smc.so, built by smc_add_system) before the command; repeatable. The "
+                 "directories of SMC_PLUGIN_PATH and LIBDIR/smc/plugins are searched too")
+      ->allow_extra_args(false);
+  app.fallthrough();
+  auto* list = app.add_subcommand("list", "List the case studies with their thesis sections, and the plug-ins' systems");
 
   std::string target = smc::app::kDefaultCase;
   std::vector<std::string> sets;
@@ -98,6 +108,7 @@ int run_main(int argc, char** argv) {
     app.exit(e);
     return smc::app::kBadInput;
   }
+  if (const int rc = smc::app::load_plugins(plugin_files); rc != smc::app::kOk) return rc;
   if (*list) return smc::app::list_command();
   if (*run) {
     if (vehicles > 0) sets.push_back("platoon.vehicles=" + std::to_string(vehicles));

@@ -263,10 +263,28 @@ double parse_bytes(const std::string& text) {
   return std::isfinite(b) ? b : -1;
 }
 
+int load_plugins(const std::vector<std::string>& files) {
+  try {
+    cases::load_plugins_on_search_path();
+    for (const auto& f : files) cases::load_plugin(f);
+  } catch (const cases::InputError& e) {
+    std::fprintf(stderr, "smc: error: %s\n", e.what());
+    return kBadInput;
+  }
+  return kOk;
+}
+
 int list_command() {
   for (const auto& c : cases::builtin_cases()) {
     const cases::Scenario sc = cases::load_case(c.name, {});
     std::printf("%-26s %s  [thesis %s]\n", c.name.c_str(), sc.title.c_str(), sc.thesis.c_str());
+  }
+  for (const auto& p : cases::loaded_plugins()) {
+    std::printf("\nplug-in %s (run a scenario file whose system: is one of these):\n", p.file.c_str());
+    for (const auto& s : p.systems) {
+      const cases::SystemDef* d = cases::find_system(s);
+      std::printf("  system %-19s %zu keys%s\n", s.c_str(), d->params.size(), d->verify ? ", smc verify" : "");
+    }
   }
   return kOk;
 }

@@ -38,6 +38,9 @@ struct ExportOptions {
 int export_command(const std::string& case_or_file, const std::vector<std::string>& sets, const ExportOptions& opt);
 
 int list_command();
+/// Loads the plug-ins of the search path (SMC_PLUGIN_PATH, LIBDIR/smc/plugins)
+/// and the given files; kBadInput with a message when one is refused.
+int load_plugins(const std::vector<std::string>& files);
 /// `smc params CASE`: every key of the case with its value, unit and meaning (from the case's typed parameters).
 int params_command(const std::string& case_or_file, const std::vector<std::string>& sets);
 

@@ -20,6 +20,7 @@
 #include <boost/numeric/odeint/stepper/generation/make_dense_output.hpp>
 #include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
+#include <boost/numeric/odeint/util/odeint_error.hpp>
 
 #include "smc/sim/rosenbrock4.hpp"
 
@@ -366,7 +367,10 @@ class Run {
       std::pair<double, double> span;
       try {
         span = stepper.do_step(system);
-      } catch (const std::exception&) {  // odeint: step size adjustment failed
+      } catch (const boost::numeric::odeint::odeint_error&) {
+        // odeint: step size adjustment failed. Only odeint's own errors: an
+        // exception of the plant's (a Python plant's error, say) is the
+        // caller's, not a solver failure.
         fail(LoopStatus{StopReason::SolverFailure, "the step size could not be adjusted", 0.0}, stepper.current_time());
         return false;
       }

@@ -16,6 +16,7 @@
 
 #include <Eigen/Dense>
 #include <boost/numeric/odeint/stepper/rosenbrock4.hpp>
+#include <boost/numeric/odeint/util/odeint_error.hpp>
 
 namespace smc::sim {
 
@@ -43,7 +44,7 @@ class Rosenbrock4Dense {
     for (int tries = 0; tries < 500; ++tries) {
       if (try_step(sys)) return {t_old_, t_};
     }
-    throw std::runtime_error("rosenbrock4: step size adjustment failed");
+    throw boost::numeric::odeint::step_adjustment_error("rosenbrock4: step size adjustment failed");  // odeint's own type: a solver failure, not the plant's error
   }
 
   /// Dense output on [t_old, t_new] (odeint's rosenbrock4::calc_state).
