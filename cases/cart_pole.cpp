@@ -20,6 +20,7 @@
 
 #include "registry.hpp"
 #include "smc/design/certify.hpp"
+#include "smc/model/cart_pole.hpp"
 #include "smc/model/domain.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
@@ -32,48 +33,7 @@
 namespace smc::cases {
 namespace {
 
-struct CartPole {
-  static constexpr int nx = 4, nu = 1;
-  double l = 0.5, g = 9.81;
-  template <class T>
-  Vec<T, 4> F(double, const Vec<T, 4>& x) const {
-    using std::cos;
-    using std::sin;
-    const T th_dot = (x(2) - cos(x(1)) * x(3)) / l;
-    return Vec<T, 4>(x(3), th_dot, g * sin(x(1)) - sin(x(1)) * th_dot * x(3), T(0.0));
-  }
-  template <class T>
-  Mat<T, 4, 1> G(double, const Vec<T, 4>&) const {
-    Mat<T, 4, 1> G;
-    G << T(0.0), T(0.0), T(0.0), T(1.0);
-    return G;
-  }
-};
-
-struct CartPoleSigma {  // sigma = v + K x1 (5.9)
-  Vecd<3> K = Vecd<3>::Zero();
-  template <class T>
-  Vec<T, 1> operator()(const Vec<T, 4>& x) const {
-    return Vec<T, 1>(x(3) + K(0) * x(0) + K(1) * x(1) + K(2) * x(2));
-  }
-};
-struct CartPoleDelta {  // ||Psi|| <= delta (5.2): Psi = (0, 0, l Psi_w, 0)
-  double d1 = 0.0;
-  template <class S>
-  S operator()(const CartPole&, double, const Vec<S, 4>& x) const {
-    using std::abs;
-    using std::sin;
-    return d1 * abs(sin(x(1)));
-  }
-};
-struct CartPoleMu {  // ||Phi|| <= mu (5.3)
-  double m0 = 0.0, m1 = 0.0;
-  template <class S>
-  S operator()(const CartPole&, double, const Vec<S, 4>& x) const {
-    using std::abs;
-    return m0 + m1 * abs(x(3));
-  }
-};
+// the model, sigma (5.9) and the bounds (5.2)-(5.3): smc/model/cart_pole.hpp (the firmware runs them too)
 using CartPoleSmc = GrfSmc<CartPole, CartPoleSigma, CartPoleDelta, CartPoleMu>;
 
 /// Every key of a cart-pole scenario, with its unit and admissible values
@@ -215,10 +175,15 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   loop.plant = CartPolePlant{d.plant, d.ctl.delta, d.ctl.mu, d.uncertain, d.domain};
   loop.controller = CartPoleLaw{d.ctl, d.plant, P.eps};
   loop.sampled = cfg.mode == sim::Mode::Sampled;
+  if (loop.sampled && sc.limits.controller_tape) {  // for the firmware's replay (smc export)
+    loop.controller.tape = sim::grf_state_tape("cart-pole-grf", {"p", "theta", "w", "v"}, {"u"});
+    require_tape_fits(sc, cfg, loop.columns().size(), loop.controller.tape->width());
+  }
   const double th0 = P.theta0, v0 = P.v0;
   const CartPoleLoop::State x0 = {P.p0, th0, d.plant.l * P.theta_dot0 + std::cos(th0) * v0, v0};
   CaseRun r;
   r.result = sim::simulate(loop, x0, cfg);
+  r.tape = loop.controller.tape;
   const double sigma0 = std::abs(d.ctl.sigma(Vecd<4>(x0[0], x0[1], x0[2], x0[3]))(0));
   auto& m = r.metrics;
   m["K"] = {d.ctl.sigma.K(0), d.ctl.sigma.K(1), d.ctl.sigma.K(2)};
@@ -346,6 +311,17 @@ SystemDef cart_pole_system() {
   d.error_columns = {"p", "theta", "w", "v"};  // final_state_norm
   d.run = run;
   d.verify = verify;
+  d.firmware = FirmwareLaw{"cart_pole.hpp", [](const Scenario& sc) {  // firmware/laws/cart_pole.hpp reads these
+    const auto P = read_params<CartPoleParams>(sc);
+    const Design des = design_of(P);
+    std::string h = fw_number("l", P.l, "plant.l, m") + fw_number("g", P.g, "plant.g, m/s^2");
+    for (int i = 0; i < 3; ++i)
+      h += fw_number(fmt::format("K{}", i + 1), des.ctl.sigma.K(i), "sigma = v + K (p, theta, w) (5.9), placed");
+    h += fw_number("eta", P.eta, "controller.eta") + fw_number("eps", P.eps, "controller.eps") +
+         fw_switching(P.switching) + fw_number("mu0", P.mu0, "uncertainty.mu0") +
+         fw_number("mu1", P.mu1, "uncertainty.mu1") + fw_number("delta1", P.delta1, "uncertainty.delta1");
+    return h;
+  }};
   d.figures = {
       {"cart_pole_states.png", "pendulum on a cart under the GRF SMC (5.27)",
        {{{"p"}, "cart position p (m)"}, {{"theta"}, "angle theta (rad)"}, {{"u"}, "acceleration command u (m/s^2)"}}},

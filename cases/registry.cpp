@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "smc/design/linear.hpp"
+#include "switching_from.hpp"
 
 namespace smc::cases {
 
@@ -220,6 +221,15 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
   m["columns"] = column_table(d->columns, run.result.columns);
   run.metrics = std::move(m);
   return run;
+}
+
+std::string fw_number(const std::string& name, double v, const std::string& what) {
+  return fmt::format("inline constexpr double {} = {:.17g};  // {}\n", name, v, what);
+}
+
+std::string fw_switching(const std::string& choice) {
+  return fmt::format("inline constexpr smc::SwitchingKind kSwitching = {};  // controller.switching: {}\n",
+                     switching_enum_name(switching_kind(choice)), choice);
 }
 
 nlohmann::json figures_json(const std::vector<FigureSpec>& figures) {

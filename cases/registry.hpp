@@ -78,6 +78,29 @@ struct ColumnDoc {
   std::string meaning;
 };
 
+/// The firmware `smc export` writes for a system whose law is the GRF SMC
+/// (5.27) on its state (sim::GrfLaw): `header` (in the project's laws/
+/// folder, bare metal: core, model and control headers only) defines in
+/// namespace smc_case
+///   inline constexpr const char* kLaw;   // the tape's law name, <= 23 characters
+///   Model make_model();  Controller make_controller();   // from the constants below
+/// and the generic step firmware/laws/grf_state.hpp runs it: inputs (t, x),
+/// outputs (u, sigma), the tape sim::GrfLaw records in a sampled run.
+struct FirmwareLaw {
+  std::string header;
+  /// The constants of smc_case.hpp the header reads (fw_number, fw_switching):
+  /// the scenario's values with 17 significant digits, so the double build
+  /// computes what the host computed, bit for bit.
+  std::function<std::string(const Scenario&)> constants;
+  /// Files the project needs beyond smc's (a plug-in's law and model
+  /// headers, by smc_add_system(... FIRMWARE ...)): path in the project, text.
+  std::vector<std::pair<std::string, std::string>> files = {};
+};
+/// A constant of smc_case.hpp: `inline constexpr double name = v;  // what`.
+std::string fw_number(const std::string& name, double v, const std::string& what);
+/// `inline constexpr smc::SwitchingKind kSwitching = ...;` for a switching choice.
+std::string fw_switching(const std::string& choice);
+
 struct SystemDef {
   std::string name;
   std::vector<ParamSpec> params;
@@ -103,6 +126,8 @@ struct SystemDef {
   std::function<std::vector<FigureSpec>(const Scenario&)> figures_for;
   /// The design checks of `smc verify` (empty: the system has none yet).
   std::function<VerifyReport(const Scenario&)> verify;
+  /// The firmware of `smc export` (none: the law is not exported).
+  std::optional<FirmwareLaw> firmware;
 };
 
 struct CaseInfo {

@@ -15,4 +15,16 @@ inline SwitchingKind switching_kind(const std::string& s) {
   return SwitchingKind::Saturation;
 }
 
+/// The C++ name of a switching kind, for generated firmware sources.
+inline const char* switching_enum_name(SwitchingKind k) {
+  switch (k) {
+    case SwitchingKind::Sign: return "smc::SwitchingKind::Sign";
+    case SwitchingKind::UnitVector: return "smc::SwitchingKind::UnitVector";
+    case SwitchingKind::UnitVectorBoundaryLayer: return "smc::SwitchingKind::UnitVectorBoundaryLayer";
+    case SwitchingKind::ElementwiseBoundaryLayer: return "smc::SwitchingKind::ElementwiseBoundaryLayer";
+    case SwitchingKind::Saturation: return "smc::SwitchingKind::Saturation";
+  }
+  return "";
+}
+
 }  // namespace smc::cases

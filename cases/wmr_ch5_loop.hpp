@@ -116,7 +116,7 @@ struct WmrCh5Law : sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coo
   using Base = sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coordinates>;
   bool float_precision = false;
   bool sampled = false;  // sampled mode: the law runs as the firmware computes it, taped or not
-  std::shared_ptr<sim::ControllerTape> tape;
+  // the tape is GrfLaw's member, filled here with this law's inputs (make_tape)
 
   static std::shared_ptr<sim::ControllerTape> make_tape() {
     auto t = std::make_shared<sim::ControllerTape>();
@@ -158,9 +158,9 @@ struct WmrCh5Law : sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coo
     }
     const bool ok = r.status == ControlStatus::Ok;
     for (int k = 0; k < 2; ++k) u[k] = ok ? r.u(k) : 0.0;
-    if (tape) {
+    if (this->tape) {
       const double out[4] = {u[0], u[1], r.sigma(0), r.sigma(1)};
-      tape->push(in, out);
+      this->tape->push(in, out);
     }
     return sim::grf_status(r);
   }

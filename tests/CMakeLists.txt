@@ -124,4 +124,10 @@ if(SMC_TOOLCHAIN_TESTS)
                      ${CMAKE_CURRENT_BINARY_DIR}/firmware/${tag}_float ${name} float --rtol 1e-3 --atol 1e-3)
     set_tests_properties(firmware_${tag}_double firmware_${tag}_float PROPERTIES TIMEOUT 900 COST 200)
   endforeach()
+  # the generic GRF SMC on the state (firmware/laws/grf_state.hpp): double only,
+  # bit for bit (the plug-in's is replayed by install_package_example)
+  add_test(NAME firmware_cart_pole_double
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/cart_pole_double cart-pole double --exact)
+  set_tests_properties(firmware_cart_pole_double PROPERTIES TIMEOUT 900 COST 200)
 endif()

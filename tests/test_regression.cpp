@@ -16,6 +16,11 @@
 // the row "Theorem 5.1, w nondecreasing" (a note of the Theorem 5.1 row
 // before) when every condition became a declared one: their verify lists
 // were rewritten from that build; the run rows and metrics are the old ones.
+// cart-pole.json was rewritten when its model moved to smc/model/cart_pole.hpp
+// for the firmware and took smc::math::sin/cos (bit-identical on host and
+// Cortex-M3) instead of glibc's, which differ in the last bit: the
+// trajectory moved by up to 2e-10 (v, theta_dot; the solver's rtol is 1e-9),
+// 6 fewer right-hand sides of 17 221, the same verdicts.
 #include <gtest/gtest.h>
 
 #include <cctype>

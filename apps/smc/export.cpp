@@ -26,16 +26,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string switching_enum(const std::string& name) {
-  switch (cases::switching_kind(name)) {
-    case SwitchingKind::Sign: return "smc::SwitchingKind::Sign";
-    case SwitchingKind::UnitVector: return "smc::SwitchingKind::UnitVector";
-    case SwitchingKind::UnitVectorBoundaryLayer: return "smc::SwitchingKind::UnitVectorBoundaryLayer";
-    case SwitchingKind::ElementwiseBoundaryLayer: return "smc::SwitchingKind::ElementwiseBoundaryLayer";
-    case SwitchingKind::Saturation: return "smc::SwitchingKind::Saturation";
-  }
-  return "";
-}
+std::string switching_enum(const std::string& name) { return cases::switching_enum_name(cases::switching_kind(name)); }
 
 /// smc_case.hpp of a scenario: its law's parameters, then the law.
 std::string case_header(const cases::Scenario& sc) {
@@ -99,11 +90,20 @@ std::string case_header(const cases::Scenario& sc) {
                      "// supplies q_r, v_r, omega_r at every sample.\n",
                      sc.text("reference.curve"));
     law = "wmr_ch5_grf.hpp";
+  } else if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware) {
+    // the GRF SMC (5.27) on the state: the system's law header, then the generic step
+    h += d->firmware->constants(sc);
+    h += fmt::format("\n}}  // namespace smc_case\n\n#include \"laws/{}\"\n#include \"laws/grf_state.hpp\"\n",
+                     d->firmware->header);
+    return h;
   } else {
+    std::string exported;
+    for (const auto& s : cases::systems())
+      if (s.firmware) exported += ", " + s.name;
     throw cases::InputError(fmt::format(
-        "{}: system {}: smc export writes the firmware of systems wmr-ch4-hw (the 100 Hz step of section 4.4.1) "
-        "and wmr-ch5 (the GRF SMC (5.27)); this case's law is not exported yet",
-        sc.source, sc.system));
+        "{}: system {}: smc export writes the firmware of systems wmr-ch4-hw (the 100 Hz step of section 4.4.1), "
+        "wmr-ch5 (the GRF SMC (5.27)){}; this case's law is not exported yet",
+        sc.source, sc.system, exported));
   }
   h += fmt::format("\n}}  // namespace smc_case\n\n#include \"laws/{}\"\n", law);
   return h;
@@ -155,6 +155,8 @@ int export_command(const std::string& case_or_file, const std::vector<std::strin
   const fs::path tmp = parent / fmt::format(".{}.smc-export-{}", out.filename().string(), std::random_device{}());
   try {
     std::vector<std::pair<std::string, std::string>> files = firmware_files();
+    if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware)
+      for (const auto& f : d->firmware->files) files.push_back(f);  // a plug-in's law and model headers
     files.emplace_back("smc_case.hpp", header);
     files.emplace_back("README.md", project_readme(sc));
     for (const auto& [rel, text] : files) {
@@ -172,9 +174,11 @@ int export_command(const std::string& case_or_file, const std::vector<std::strin
     std::fprintf(stderr, "smc: error: writing %s: %s\n", out.string().c_str(), e.what());
     return kIoError;
   }
+  std::size_t nfiles = firmware_files().size() + 2;
+  if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware) nfiles += d->firmware->files.size();
   std::printf("wrote %s: firmware of %s (%zu files); build it with\n  cmake -S %s -B %s/build "
               "-DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake [-DSMC_PRECISION=float] && cmake --build %s/build\n",
-              out.string().c_str(), sc.case_name.c_str(), firmware_files().size() + 2, out.string().c_str(),
+              out.string().c_str(), sc.case_name.c_str(), nfiles, out.string().c_str(),
               out.string().c_str(), out.string().c_str());
   return kOk;
 }

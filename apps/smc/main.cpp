@@ -60,7 +60,7 @@ int run_main(int argc, char** argv) {
       ->capture_default_str();
   run->add_flag("--controller-tape", ro.controller_tape,
                 "write controller_tape.bin: what the sampled controller read and computed at every sample, for "
-                "replay on the firmware (docs/firmware.md; systems wmr-ch4-hw and wmr-ch5 in sampled mode)");
+                "replay on the firmware (docs/firmware.md; in sampled mode, the systems smc export writes firmware for)");
   run->add_option("--max-output", max_output, "refuse runs whose trajectory.csv (or state) would exceed this size, "
                                               "e.g. 1G, 500M, 2e9")
       ->capture_default_str();
@@ -93,7 +93,7 @@ int run_main(int argc, char** argv) {
   std::vector<std::string> esets;
   smc::app::ExportOptions eo;
   auto* exp = app.add_subcommand("export", "Write a firmware project of a case's law (docs/firmware.md)");
-  exp->add_option("case", etarget, "case name or scenario FILE.yaml (systems wmr-ch4-hw, wmr-ch5)")->capture_default_str();
+  exp->add_option("case", etarget, "case name or scenario FILE.yaml (systems wmr-ch4-hw, wmr-ch5, cart-pole, plug-ins that declare firmware)")->capture_default_str();
   exp->add_option("--set", esets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
   exp->add_option("--target", eo.target, "the target: cortex-m3")->capture_default_str();
   exp->add_option("--out", eo.out_dir, "a new or empty folder (default out/CASE-firmware)");

@@ -26,49 +26,20 @@
 #include <smc/sim/domain_exit.hpp>
 #include <smc/sim/feedback_loop.hpp>
 #include <smc/sim/grf_law.hpp>
+#include <smc_plugin_firmware.hpp>  // the FIRMWARE headers of CMakeLists.txt, for smc export
+
+#include "pendulum_model.hpp"
 
 namespace {
 
 using namespace smc;
 using namespace smc::cases;
 
-// ---- the model (5.1), on any scalar (double, autodiff, intervals) ----
-struct Pendulum {
-  static constexpr int nx = 2, nu = 1;
-  double g = 9.81, l = 0.5, m = 0.2, b0 = 0.3;
-  template <class T>
-  Vec<T, 2> F(double, const Vec<T, 2>& x) const {
-    using std::sin;
-    return Vec<T, 2>(x(1), -(g / l) * sin(x(0)) - b0 * x(1));
-  }
-  template <class T>
-  Mat<T, 2, 1> G(double, const Vec<T, 2>&) const {
-    Mat<T, 2, 1> G;
-    G << T(0.0), T(1.0 / (m * l * l));
-    return G;
-  }
-};
-struct Sigma {  // sigma = omega - pole theta (5.9)
-  double pole = -2.0;
-  template <class T>
-  Vec<T, 1> operator()(const Vec<T, 2>& x) const {
-    return Vec<T, 1>(x(1) - pole * x(0));
-  }
-};
-struct NoMismatch {  // ||Psi|| <= delta = 0 (5.2)
-  template <class S>
-  S operator()(const Pendulum&, double, const Vec<S, 2>&) const {
-    return S(0.0);
-  }
-};
-struct Mu {  // ||Phi|| <= mu = m l^2 (db |omega| + D) (5.3)
-  double db = 0.0, D = 0.0;
-  template <class S>
-  S operator()(const Pendulum& p, double, const Vec<S, 2>& x) const {
-    using std::abs;
-    return p.m * p.l * p.l * (db * abs(x(1)) + D);
-  }
-};
+// the model, sigma and bounds: pendulum_model.hpp (the firmware runs them too)
+using pendulum::Mu;
+using pendulum::NoMismatch;
+using pendulum::Pendulum;
+using pendulum::Sigma;
 using Smc = GrfSmc<Pendulum, Sigma, NoMismatch, Mu>;
 
 // ---- the parameters: every key once, with unit and check ----
@@ -167,8 +138,13 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
       Bound{1, -P.omega_max, P.omega_max, true, "(pendulum domain) |omega| < domain.omega_max", "domain.omega_max"}};
   loop.controller = Law{controller_of(P), loop.plant.model, P.eps};
   loop.sampled = cfg.mode == sim::Mode::Sampled;
+  if (loop.sampled && sc.limits.controller_tape) {  // smc run --controller-tape: for the firmware's replay
+    loop.controller.tape = sim::grf_state_tape("pendulum-grf", {"theta", "omega"}, {"u"});
+    require_tape_fits(sc, cfg, loop.columns().size(), loop.controller.tape->width());
+  }
   CaseRun r;
   r.result = sim::simulate(loop, Loop::State{P.theta0, P.omega0}, cfg);
+  r.tape = loop.controller.tape;
   const double sigma0 = std::abs(loop.controller.ctl.sigma(Vecd<2>(P.theta0, P.omega0))(0));
   r.metrics["sigma0_norm"] = sigma0;
   r.metrics["reaching_bound"] = sigma0 / P.eta;  // ||sigma(0)||/eta (5.32)
@@ -222,6 +198,14 @@ SystemDef pendulum_system() {
   d.error_columns = {"theta", "omega"};  // final_state_norm
   d.run = run;
   d.verify = verify;
+  // smc export: pendulum_law.hpp reads these constants (17 digits: the double firmware computes the host's bits)
+  d.firmware = FirmwareLaw{"pendulum_law.hpp", [](const Scenario& sc) {
+    const auto P = read_params<Params>(sc);
+    return fw_number("g", P.g, "plant.g") + fw_number("l", P.l, "plant.l") + fw_number("m", P.m, "plant.m") +
+           fw_number("b0", P.b0, "plant.b0") + fw_number("pole", P.pole, "design.pole") +
+           fw_number("eta", P.eta, "controller.eta") + fw_number("eps", P.eps, "controller.eps") +
+           fw_switching(P.switching) + fw_number("db", P.db, "uncertainty.db") + fw_number("D", P.D, "uncertainty.D");
+  }, smc_plugin_firmware_files()};
   d.figures_for = [](const Scenario& sc) {  // the phase plane's sliding line depends on design.pole
     const double pole = read_params<Params>(sc).pole;
     FigurePanel phase{{"omega"}, "rate $\\omega$ (rad/s)", "theta", "angle $\\theta$ (rad)"};

@@ -25,7 +25,7 @@ cmake -S "$src/examples/pendulum" -B "$work/example" -G Ninja -DCMAKE_PREFIX_PAT
   -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE="$type" -DCMAKE_CXX_FLAGS="$cxxflags" \
   -DCMAKE_MODULE_LINKER_FLAGS="$ldflags" > "$work/configure.log"
 # the example sees the installed headers only, never this source tree
-if grep -q -- "-I$src" "$work/example/build.ninja"; then
+if grep -Eq -- "-I$src/(include|cases|build/[^/ ]*/(layers|generated))" "$work/example/build.ninja"; then
   echo "FAIL: the example's build includes the source tree" >&2
   exit 1
 fi
@@ -53,6 +53,13 @@ grep -q "2 proved, 0 refuted, 0 undecided" "$work/verify.log"
 # the search path: SMC_PLUGIN_PATH, and LIBDIR/smc/plugins of the installation
 mkdir -p "$work/plugins"
 cp "$plugin" "$work/plugins/"
+# export: the firmware of the plug-in's law (its FIRMWARE headers), built with
+# arm-none-eabi-gcc and replayed in QEMU on a sampled host run's controller
+# tape: bit for bit in double
+SMC_PLUGIN_PATH=$work/plugins bash "$src/tests/firmware/replay.sh" "$P/bin/smc" "$src" "$work/firmware" "$yaml" \
+  double --exact > "$work/firmware.log" 2>&1 || { cat "$work/firmware.log"; exit 1; }
+grep -A4 "replayed" "$work/firmware.log"
+grep -q "^PASS" "$work/firmware.log"
 SMC_PLUGIN_PATH=$work/plugins "$P/bin/smc" list | grep -q "system pendulum"
 cp "$plugin" "$P/lib/smc/plugins/"
 "$P/bin/smc" params "$yaml" > /dev/null
@@ -121,4 +128,4 @@ except smc.InputError as e:
 print("python module:", smc.__file__, smc.__version__, smc.plugins())
 PY
 fi
-echo "PASS: installed package, out-of-tree plug-in run, verified and loaded from Python"
+echo "PASS: installed package, out-of-tree plug-in run, verified, exported and loaded from Python"

@@ -3,11 +3,15 @@
 // GrfSmc on its state directly.
 #pragma once
 
+#include <memory>
+#include <string>
 #include <type_traits>
+#include <vector>
 
 #include <Eigen/Core>
 
 #include "smc/control/grf_smc.hpp"
+#include "smc/sim/controller_tape.hpp"
 #include "smc/sim/simulate.hpp"
 
 namespace smc::sim {
@@ -55,14 +59,46 @@ struct GrfLaw {
   Vec<S, nx> x_of(const S* s) const {
     return coordinates(s);
   }
+  /// When set (a sampled run with --controller-tape): every sample's inputs
+  /// (t, x) and outputs (u, sigma), as firmware/laws/grf_state.hpp reads and
+  /// computes them, so the exported firmware can replay the run.
+  std::shared_ptr<ControllerTape> tape{};
+
   template <class S>
   LoopStatus control(double t, const S* s, S* u) const {
     const auto r = ctl.template compute<S>(model_at(t), t, x_of(s));  // (5.27)
     const bool ok = r.status == ControlStatus::Ok;
     for (int k = 0; k < nu; ++k) u[k] = ok ? r.u(k) : S(0.0);
+    if constexpr (std::is_same_v<S, double>) {
+      if (tape) {
+        double in[1 + nx], out[2 * nu];
+        in[0] = t;
+        const Vecd<nx> x = x_of(s);
+        for (int k = 0; k < nx; ++k) in[1 + k] = x(k);
+        for (int k = 0; k < nu; ++k) {
+          out[k] = u[k];
+          out[nu + k] = r.sigma(k);
+        }
+        tape->push(in, out);
+      }
+    }
     return grf_status(r);
   }
   bool reached(double, const double* s) const { return Vecd<nu>(ctl.sigma(x_of(s))).norm() <= reach_eps; }
 };
+
+/// The tape of a GrfLaw on the state: law name (<= 23 characters), the names
+/// of x and of u; sigma is named sigma or sigma1, sigma2, ...
+inline std::shared_ptr<ControllerTape> grf_state_tape(std::string law, std::vector<std::string> x,
+                                                      std::vector<std::string> u) {
+  auto tp = std::make_shared<ControllerTape>();
+  tp->law = std::move(law);
+  tp->inputs = {"t"};
+  for (auto& n : x) tp->inputs.push_back(std::move(n));
+  const std::size_t nu = u.size();
+  for (auto& n : u) tp->outputs.push_back(std::move(n));
+  for (std::size_t k = 0; k < nu; ++k) tp->outputs.push_back(nu == 1 ? "sigma" : "sigma" + std::to_string(k + 1));
+  return tp;
+}
 
 }  // namespace smc::sim
