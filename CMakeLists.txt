@@ -178,7 +178,7 @@ add_custom_command(
   COMMENT "Embedding the firmware project"
   VERBATIM)
 add_custom_target(smc_embed_firmware DEPENDS ${SMC_EMBEDDED_FW})  # (as smc_embed_cases: not after libsmc_cases.so)
-add_executable(smc apps/smc/main.cpp apps/smc/run.cpp apps/smc/export.cpp ${SMC_EMBEDDED_FW})
+add_executable(smc apps/smc/main.cpp apps/smc/run.cpp apps/smc/export.cpp apps/smc/compare.cpp ${SMC_EMBEDDED_FW})
 target_link_libraries(smc PRIVATE smc_cases CLI11::CLI11)
 add_dependencies(smc smc_embed_firmware)
 target_compile_options(smc PRIVATE ${SMC_WARNINGS})

@@ -191,7 +191,7 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   m["reaching_bound"] = sigma0 / d.ctl.eta(0);  // ||sigma(0)||/eta (5.32)
   m["in_domain"] = r.result.reason != sim::StopReason::LeftDomain;
   if (r.result.rows) {
-    m["max_abs_u"] = max_abs(r.result, {"u"});
+    add_max_abs_u(m, r.result, {"u"});
     m["max_abs_theta"] = max_abs(r.result, {"theta"});
   }
   return r;

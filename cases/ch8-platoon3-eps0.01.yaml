@@ -1,5 +1,5 @@
 # Three-car following, lateral and longitudinal, under the decentralised SMC
-# (8.33)-(8.34) with uncertain input distribution: spec/cases.md section 7,
+# (8.33)-(8.34) with uncertain input distribution: docs/cases.md, ch8-platoon3;
 # thesis section 8.5. The controller knows only g_i = diag(1/m_i, 1); the
 # plant has g^_i with the masses and the factor k^ below.
 case: ch8-platoon3-eps0.01
@@ -10,7 +10,7 @@ sim:                 # every other sim.* key has its default (dopri5, rtol 1e-9,
   T: 15.0
 road:
   v0: 30.0           # m/s, vehicle 0 straight ahead
-  ts: 0.35           # s, headway (not in the thesis: spec/errata.md)
+  ts: 0.35           # s, headway (not in the thesis: docs/cases.md, errata)
 design:
   k1: 1.0            # k_i1 of phi_i (8.54)
   k2: 1.0            # k_i2

@@ -1,4 +1,4 @@
-// Three-tank CSTR, decentralised SMC (6.28): spec/cases.md section 4, thesis 6.5.1.
+// Three-tank CSTR, decentralised SMC (6.28): docs/cases.md, cstr; thesis 6.5.1.
 #include <cmath>
 
 #include <fmt/format.h>
@@ -53,7 +53,7 @@ void build(const Scenario& sc, CstrLoop& L) {
   L.controller.eps = P.eps;
   L.plant.uncertain = P.uncertain;
   const Matd<2, 2> Tf = T, Tinv = T.inverse();
-  const CstrBounds bounds{Tinv};  // model/cstr.hpp, (6.46)-(6.47) and spec/cases.md section 4
+  const CstrBounds bounds{Tinv};  // model/cstr.hpp, (6.46)-(6.47) and docs/cases.md, cstr
   L.plant.bounds = bounds;
   const double zeta_base[3] = {250, 100, 100}, zeta_c[3] = {0.5, 0, 0};
   for (int i = 0; i < 3; ++i) {

@@ -1,4 +1,4 @@
-# Three-tank CSTR cascade with recycle, decentralised SMC (6.28): spec/cases.md section 4.
+# Three-tank CSTR cascade with recycle, decentralised SMC (6.28): docs/cases.md, cstr.
 case: cstr
 title: Three-tank CSTR with recycle, decentralised SMC (6.28), stiff solver
 thesis: "6.5.1, (3.89)-(3.94), (6.37)-(6.60), Tables 6.1-6.2; Figs. 6.1-6.2"

@@ -1,5 +1,5 @@
 // The three-tank CSTR cascade (model/cstr.hpp: (3.89)-(3.94), Table 6.1) under
-// the decentralised SMC (6.28): spec/cases.md section 4, thesis 6.5.1.
+// the decentralised SMC (6.28): docs/cases.md, cstr; thesis 6.5.1.
 // Time in hours; Q_i in kJ/h. The closed loop is written once, templated on
 // the scalar, so that the stiff solver gets its Jacobian by autodiff.
 #pragma once
@@ -55,7 +55,7 @@ struct CstrZeta {
 using CstrLaw = DecentralisedSmc<2, 1, CstrKnown, CstrRho, CstrMu, CstrZeta>;
 
 /// The plant part: the cascade (3.89)-(3.94) with the uncertainty realisation
-/// of spec/cases.md section 4 (matched phi_i in the heat input, mismatched
+/// of docs/cases.md, cstr (matched phi_i in the heat input, mismatched
 /// psi_i = T_i^{-1} delta_i), and its domain D of 6.5.1.
 struct CstrPlant {
   static constexpr int nx = 6;  // (C_A1, T_1, C_A2, T_2, C_A3, T_3)
@@ -78,7 +78,7 @@ struct CstrPlant {
     }
     S phi[3] = {S(0.0), S(0.0), S(0.0)};
     Vec<S, 2> psi[3] = {Vec<S, 2>::Zero(), Vec<S, 2>::Zero(), Vec<S, 2>::Zero()};
-    if (uncertain) {  // strictly inside the model's bounds (0.9), spec/cases.md section 4
+    if (uncertain) {  // strictly inside the model's bounds (0.9), docs/cases.md, cstr
       phi[0] = 0.9 * bounds.rho_x(0, x[0]) * sin(60.0 * t);
       phi[1] = 0.9 * bounds.rho_x(1, x[1]) * cos(85.0 * t);
       const Vec<S, 2> D1 = bounds.delta(0, t, z, 0.9), D2 = bounds.delta(1, t, z, 0.9), D3 = bounds.delta(2, t, z, 0.9);

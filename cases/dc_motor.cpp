@@ -116,7 +116,7 @@ CaseRun run_motor(const Scenario& sc, const Progress& progress) {
   }
   m["error_rms_after_1s"] = n ? std::sqrt(s2 / static_cast<double>(n)) : 0.0;
   m["error_max_after_1s"] = mx;
-  m["max_abs_u"] = r.rows ? max_abs(r, {"u_v"}) : 0.0;
+  add_max_abs_u(m, r, {"u_v"});
   m["final_state_norm"] = r.rows ? std::hypot(r.at(r.rows - 1, 1), r.at(r.rows - 1, 2)) : 0.0;
   m["motor_dc_gain_rad_per_s_per_V"] = 1.0 / P.motor.Ke;
   m["in_domain"] = true;

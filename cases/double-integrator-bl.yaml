@@ -1,4 +1,4 @@
-# Double integrator (3.12)-(3.13), SMC (3.14) with the boundary layer (3.45): spec/cases.md section 1.
+# Double integrator (3.12)-(3.13), SMC (3.14) with the boundary layer (3.45): docs/cases.md, double-integrator-*.
 case: double-integrator-bl
 title: Double integrator, boundary-layer SMC (3.45), continuous
 thesis: "3.2, (3.12)-(3.14), (3.45); Figs. 3.5-3.6"

@@ -1,4 +1,4 @@
-# Double integrator (3.12)-(3.13) with the ideal SMC (3.14): spec/cases.md section 1.
+# Double integrator (3.12)-(3.13) with the ideal SMC (3.14): docs/cases.md, double-integrator-*.
 case: double-integrator-ideal
 title: Double integrator, ideal sign SMC (3.14), sampled at 1e-4 s
 thesis: "3.2, (3.12)-(3.14), (3.44); Figs. 3.5-3.6"

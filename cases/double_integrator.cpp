@@ -1,4 +1,4 @@
-// Double integrator, (3.12)-(3.14), (3.44)-(3.45): spec/cases.md section 1.
+// Double integrator, (3.12)-(3.14), (3.44)-(3.45): docs/cases.md, double-integrator-*.
 #include <cmath>
 
 #include <fmt/format.h>
@@ -56,7 +56,7 @@ SystemDef double_integrator_system() {
     loop.sampled = cfg.mode == sim::Mode::Sampled;
     const bool smooth = c.ctl.law.kind != SwitchingKind::Sign &&
                         c.ctl.law.kind != SwitchingKind::UnitVector;
-    // reaching test (spec/cases.md section 1): |sigma| <= eps, eps = rho Ts for the ideal law
+    // reaching test (docs/cases.md, double-integrator-*): |sigma| <= eps, eps = rho Ts for the ideal law
     c.reach_eps = smooth ? c.ctl.law.eps(0) : c.ctl.rho * (loop.sampled ? cfg.Ts : cfg.h);
     const DoubleIntegratorLoop::State x0 = {P.x1_0, P.x2_0};
     CaseRun run;
@@ -78,7 +78,7 @@ SystemDef double_integrator_system() {
       const std::size_t last = r.rows - 1;
       m["final_state_norm"] = std::hypot(r.at(last, 1), r.at(last, 2));
     }
-    m["max_abs_u"] = r.rows ? max_abs(r, {"u"}) : 0.0;
+    add_max_abs_u(m, r, {"u"});
     m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
     return run;
   };

@@ -1,5 +1,5 @@
 # Three interconnected subsystems in the generalised regular form, decentralised
-# SMC (7.31): spec/cases.md section 6, thesis section 7.4.
+# SMC (7.31): docs/cases.md, grf-interconnected3; thesis section 7.4.
 case: grf-interconnected3
 title: Three interconnected GRF subsystems (7.40)-(7.45), decentralised SMC (7.31)
 thesis: "7.4, (7.40)-(7.45), (7.31); Figs. 7.1-7.2"
@@ -14,7 +14,7 @@ controller:
   epsilon: 0.5       # epsilon_j of (7.31)
   eps: 0.01          # element-wise boundary layer; reaching test max |sigma| <= eps
 uncertainty:
-  enabled: on        # H_ij, Phi_i at 0.9 of their bounds (spec/cases.md section 6)
+  enabled: on        # H_ij, Phi_i at 0.9 of their bounds (docs/cases.md, grf-interconnected3)
 initial:
   X11: 1.0
   X12: 0.5

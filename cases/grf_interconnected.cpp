@@ -1,6 +1,6 @@
 // Chapter 7: decentralised SMC of an interconnected system in the
 // generalised regular form, the example of section 7.4, (7.40)-(7.45):
-// spec/cases.md section 6. The plant and its bounds are
+// docs/cases.md, grf-interconnected3. The plant and its bounds are
 // model/grf_interconnected.hpp; the law of each subsystem is the library's
 // GRF SMC (control/grf_smc.hpp: Gamma_i = (d sigma_i/dX_i) G_i of (7.9) by
 // autodiff) with the terms of (7.31); each reads X_i only (LocalState).
@@ -48,7 +48,7 @@ struct Ch7Params {
     v.number("controller.epsilon", epsilon, "1", "epsilon_j of (7.31) and (7.34)", positive("(7.34) needs epsilon_j > 0"));
     v.number("controller.eps", eps, "1", "element-wise boundary layer of sgn(sigma_i); the reaching test max |sigma| <= eps",
              positive("the boundary layer (3.45) needs eps > 0"));
-    v.flag("uncertainty.enabled", uncertain, "realise H_ij and Phi_i inside their bounds (spec/cases.md section 6)");
+    v.flag("uncertainty.enabled", uncertain, "realise H_ij and Phi_i inside their bounds (docs/cases.md, grf-interconnected3)");
     for (int i = 0; i < kN; ++i)
       for (int k = 0; k < 3; ++k)
         v.number(fmt::format("initial.X{}{}", i + 1, k + 1), x0[i][k], "1", fmt::format("X_{}{}(0)", i + 1, k + 1));
@@ -89,7 +89,7 @@ struct Ch7Interconnection {
 };
 using Ch7Smc = GrfSmc<GrfSubsystem7, GrfSigma7, ZeroBound, Ch7Rho, Ch7Interconnection>;  // (7.31)
 
-/// The realisation of spec/cases.md section 6, inside the bounds (0.9 of each):
+/// The realisation of docs/cases.md, grf-interconnected3, inside the bounds (0.9 of each):
 ///   H^a_ij = 0.9 Xi^a_ij(X_j) sin(w_ij t + j - 1),  H^b_ij = 0.9 c^b_ij ||X_j|| (cos w_ij t, sin w_ij t),
 ///   Phi_i = 0.9 rho_i (cos(2t + i - 1), sin(2t + i - 1)),  w_ij = 1 + 0.5 (i - 1) + 0.3 (j - 1).
 struct Ch7Realisation {
@@ -255,7 +255,7 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   m["in_domain"] = r.result.reason != sim::StopReason::LeftDomain;
   const auto& res = r.result;
   if (res.rows) {
-    m["max_abs_u"] = max_abs(res, {"U11", "U12", "U21", "U22", "U31", "U32"});
+    add_max_abs_u(m, res, {"U11", "U12", "U21", "U22", "U31", "U32"});
     // the realisation stays inside its bounds along the run (Assumption 7.2)
     double worst = -INFINITY;
     for (std::size_t k = 0; k < res.rows; ++k) {

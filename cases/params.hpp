@@ -98,7 +98,7 @@ P read_params(const Scenario& sc) {
   return p;
 }
 
-/// The simulation keys every case has (spec/conventions.md "Simulation":
+/// The simulation keys every case has (docs/conventions.md, simulation:
 /// Dormand-Prince at rtol 1e-9 / atol 1e-12, a 1 ms output grid, the
 /// thesis's 100 Hz controller): a scenario file sets only those it changes.
 struct SimParams {

@@ -1,4 +1,4 @@
-// Highway platoon, decentralised SMC: spec/cases.md section 5, thesis 6.5.2.
+// Highway platoon, decentralised SMC: docs/cases.md, ahs-platoon6; thesis 6.5.2.
 #include <cmath>
 
 #include <Eigen/Eigenvalues>

@@ -85,7 +85,7 @@ PlatoonWork<S>& platoon_work(PlatoonWork<double>& mine, PlatoonWork<S>& local) {
 }
 
 /// The plant part: N vehicles (3.95)-(3.97), physical state (xi_i, v_i, f_i),
-/// with the realisation of spec/cases.md section 5 inside the model's bounds
+/// with the realisation of docs/cases.md, ahs-platoon6 inside the model's bounds
 /// (matched phi_i at the input, mismatched psi_i = T^{-1} delta_i), and the
 /// domain D_1 x ... x D_N of (6.72).
 struct PlatoonPlant {
@@ -212,7 +212,7 @@ class Scenario;
 /// The loop of a scenario (cases/platoon.cpp): the design (6.6)-(6.7) by
 /// place, the bounds, the laws; throws InputError for a design that fails.
 void build_platoon(const Scenario& sc, PlatoonLoop& L);
-/// The initial state of spec/cases.md section 5, cycled beyond six vehicles.
+/// The initial state of docs/cases.md, ahs-platoon6, cycled beyond six vehicles.
 PlatoonLoop::State platoon_initial_state(const PlatoonLoop& L);
 
 }  // namespace smc::cases

@@ -141,6 +141,8 @@ const CaseInfo* find_case(const std::string& name) {
 }
 
 Scenario load_case(const std::string& name_or_file, const std::vector<std::string>& overrides) {
+  // "--set sim.T 5": the 5 became the case; say how to write the override first
+  if (!find_case(name_or_file)) check_override_syntax(overrides, name_or_file);
   std::string text, source;
   const bool is_file = name_or_file.size() > 5 &&
                        (name_or_file.ends_with(".yaml") || name_or_file.ends_with(".yml"));
@@ -156,9 +158,13 @@ Scenario load_case(const std::string& name_or_file, const std::vector<std::strin
     source = name_or_file;
   } else {
     std::string known;
-    for (const auto& bc : builtin_cases()) known += "\n    " + bc.name;
-    throw InputError(fmt::format("unknown case '{}'; known cases:{}\n(or give a scenario file ending in .yaml)",
-                                 name_or_file, known));
+    std::vector<std::string> names;
+    for (const auto& bc : builtin_cases()) {
+      known += "\n    " + bc.name;
+      names.push_back(bc.name);
+    }
+    throw InputError(fmt::format("unknown case '{}'{}; known cases:{}\n(or give a scenario file ending in .yaml)",
+                                 name_or_file, did_you_mean(name_or_file, names), known));
   }
   return load_text(text, source, overrides);
 }
@@ -190,6 +196,47 @@ Scenario load_text(const std::string& text, const std::string& source, const std
   return sc;
 }
 
+nlohmann::json violations_of(const nlohmann::json& m, const sim::SimResult& r) {
+  nlohmann::json v = nlohmann::json::array();
+  const std::string tu = m.value("time_unit", std::string("s"));
+  // the safe spacing of a platoon ((6.61), (8.48)): the first time the margin is negative
+  if (const std::size_t c = r.column("min_spacing_margin"); c < r.columns.size()) {
+    const std::size_t ct = r.column("t");
+    for (std::size_t k = 0; k < r.rows; ++k)
+      if (r.at(k, c) < 0.0) {
+        const std::string eq = m.value("safe_distance", std::string("(6.61)"));
+        double worst = 0.0;
+        for (std::size_t j = 0; j < r.rows; ++j) worst = std::min(worst, r.at(j, c));
+        v.push_back({{"condition", "safe spacing " + eq},
+                     {"t", r.at(k, ct)},
+                     {"message", fmt::format("a gap is below the safe distance {} from t = {:.4g} {} on (min margin "
+                                             "{:.4g} m)",
+                                             eq, r.at(k, ct), tu, worst)}});
+        break;
+      }
+  }
+  // settling: ||x|| still above 2 % of ||x0|| at the end
+  if (m.contains("settling_time_2pct") && m["settling_time_2pct"].is_null())
+    v.push_back({{"condition", "settling (2 %)"},
+                 {"message", "NOT settled: ||x|| > 2% of ||x0|| at the end of the run"}});
+  // the reaching time promised by (5.32), ||sigma0||/eta
+  if (m.contains("reaching_bound") && m["reaching_bound"].is_number() && m.contains("reaching_time")) {
+    const double bound = m["reaching_bound"].get<double>();
+    const bool reached = m["reaching_time"].is_number();
+    const double tr = reached ? m["reaching_time"].get<double>() : NAN;
+    const double end = m.value("stop_time", 0.0);
+    if ((reached && tr > bound * (1.0 + 1e-9) + 1e-12) || (!reached && end > bound))
+      v.push_back({{"condition", "reaching time (5.32)"},
+                   {"message", reached ? fmt::format("reached the surface at t = {:.4g} {}, after ||sigma0||/eta = "
+                                                     "{:.4g} {}",
+                                                     tr, tu, bound, tu)
+                                       : fmt::format("the surface is not reached by t = {:.4g} {}, past "
+                                                     "||sigma0||/eta = {:.4g} {}",
+                                                     end, tu, bound, tu)}});
+  }
+  return v;
+}
+
 CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
   const SystemDef* d = find_system(sc.system);
   if (!d) throw InputError("unknown system " + sc.system);
@@ -216,9 +263,21 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
   }
   m["system"] = sc.system;
   m["parameters"] = sc.parameters_json();
+  for (const auto& p : d->params)
+    if (p.key == "sim.T") m["time_unit"] = p.unit;  // "h" for the CSTR
+  if (m.contains("max_abs_u_columns")) {  // the unit of max |u|: one, or "mixed" (v in m/s, omega in rad/s)
+    std::string unit;
+    for (const auto& [c, v] : m["max_abs_u_columns"].items()) {
+      const auto doc = find_column_doc(d->columns, c);
+      const std::string u = doc ? doc->unit : "";
+      unit = unit.empty() || unit == u ? u : "mixed";
+    }
+    m["max_abs_u_unit"] = unit;
+  }
   const std::vector<FigureSpec> declared = d->figures_for ? d->figures_for(sc) : d->figures;
   if (!declared.empty()) m["figures"] = figures_json(declared);  // for the generic plotter
   m["columns"] = column_table(d->columns, run.result.columns);
+  m["violations"] = violations_of(m, run.result);
   run.metrics = std::move(m);
   return run;
 }
@@ -387,7 +446,14 @@ void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const s
   m["settling_time_2pct"] = (settle && *settle >= t.back()) ? nlohmann::json(nullptr)
                             : settle ? nlohmann::json(*settle) : nlohmann::json(0.0);
   m["final_state_norm"] = xn.back();
-  m["max_abs_u"] = max_abs(r, u_cols);
+  add_max_abs_u(m, r, u_cols);
+}
+
+void add_max_abs_u(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols) {
+  m["max_abs_u"] = r.rows ? max_abs(r, u_cols) : 0.0;
+  nlohmann::json by = nlohmann::json::object();
+  for (const auto& c : u_cols) by[c] = r.rows ? max_abs(r, {c}) : 0.0;
+  m["max_abs_u_columns"] = by;
 }
 
 FigurePanel robot_xy_panel(const std::string& reference_label, const std::string& robot_label) {

@@ -161,6 +161,13 @@ Scenario load_text(const std::string& yaml, const std::string& source, const std
 /// Run a loaded scenario. Throws InputError for inconsistent parameters.
 CaseRun run_scenario(const Scenario& sc, const Progress& progress = {});
 
+/// The "violations" of metrics.json: the conditions a run's result must meet
+/// that it breaks, each {condition, message[, t]}: a platoon's safe spacing
+/// (a column min_spacing_margin below 0), settling within 2 % (metric
+/// settling_time_2pct null), the reaching time ||sigma0||/eta of (5.32).
+/// `smc run --strict` exits 1 when there is one.
+nlohmann::json violations_of(const nlohmann::json& metrics, const sim::SimResult& r);
+
 /// Run the design checks of a loaded scenario. Throws InputError if the
 /// system has no checks.
 VerifyReport verify_scenario(const Scenario& sc);
@@ -181,12 +188,15 @@ std::vector<std::string> switching_choices();
 /// The robot cases' x-y plane: the path q and the reference q_r (dashed),
 /// each against its own x, equal axes, both starts marked.
 FigurePanel robot_xy_panel(const std::string& reference_label, const std::string& robot_label);
-/// Position-error metrics of the robot cases (spec/conventions.md).
+/// Position-error metrics of the robot cases (docs/conventions.md).
 void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r);
 /// settling_time_2pct (last grid time with ||x|| > 0.02 ||x(0)||, from the
 /// column x_norm; null if that still holds at the end), final_state_norm,
-/// max_abs_u over the given control columns (spec/conventions.md).
+/// max_abs_u over the given control columns (docs/conventions.md).
 void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols);
+/// max_abs_u over the input columns, and max_abs_u_columns: per column (the
+/// summary line gives each its unit when they differ).
+void add_max_abs_u(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols);
 /// Largest absolute value over the given columns.
 double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols);
 

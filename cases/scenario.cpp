@@ -1,5 +1,7 @@
 #include "scenario.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <set>
 
@@ -219,6 +221,12 @@ const ParamSpec* spec_in(const std::vector<ParamSpec>& schema, const std::string
   return nullptr;
 }
 
+std::vector<std::string> keys_of(const std::vector<ParamSpec>& schema) {
+  std::vector<std::string> k;
+  for (const auto& p : schema) k.push_back(p.key);
+  return k;
+}
+
 /// --set key=value over the file's values; the key must be a parameter of the system.
 void apply_overrides(std::map<std::string, ScenarioValue>& flat, const std::vector<std::string>& overrides,
                      const std::vector<ParamSpec>& schema, const std::string& system) {
@@ -228,8 +236,8 @@ void apply_overrides(std::map<std::string, ScenarioValue>& flat, const std::vect
       throw InputError(fmt::format("--set {}: expected key=value", o));
     const std::string key = o.substr(0, eq);
     if (!spec_in(schema, key))
-      throw InputError(fmt::format("--set {}: unknown key '{}' for system '{}'; valid keys:{}", o,
-                                   key, system, join_keys(schema)));
+      throw InputError(fmt::format("--set {}: unknown key '{}' for system '{}'{}; valid keys:{}", o, key, system,
+                                   did_you_mean(key, keys_of(schema)), join_keys(schema)));
     flat[key] = ScenarioValue{o.substr(eq + 1), "--set " + o};
   }
 }
@@ -260,6 +268,45 @@ void validate(const ParamSpec& p, const ScenarioValue& v, Scenario& sc) {
 
 }  // namespace
 
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
+  auto distance = [](const std::string& a, const std::string& b) {  // Levenshtein, one row
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t diag = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diag = up;
+      }
+    }
+    return row[b.size()];
+  };
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const auto& c : candidates) {
+    const bool prefix = !c.empty() && !name.empty() && (c.starts_with(name) || name.starts_with(c)) &&
+                        std::min(c.size(), name.size()) >= 3;
+    const std::size_t d = distance(name, c);
+    if ((d <= std::max<std::size_t>(1, name.size() / 3) || prefix) && d < best_d) {
+      best = c;
+      best_d = d;
+    }
+  }
+  return best.empty() ? "" : fmt::format(" (did you mean '{}'?)", best);
+}
+
+void check_override_syntax(const std::vector<std::string>& overrides, const std::string& next) {
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq != std::string::npos && eq != 0) continue;
+    const std::string value = !next.empty() && parse_number(next) ? next : "VALUE";
+    throw InputError(fmt::format("--set {}: expected key=value as one word, e.g. --set {}={} (not --set {} {})", o,
+                                 eq == 0 ? "KEY" : o, value, eq == 0 ? "KEY" : o, value));
+  }
+}
+
 Scenario load_scenario(const std::string& yaml_text, const std::string& source,
                        const std::vector<std::string>& overrides,
                        const std::function<const std::vector<ParamSpec>*(const std::string&)>& schema_of,
@@ -283,16 +330,16 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source,
   if (!schema) {
     std::string known;
     for (const auto& s : known_systems) known += " " + s;
-    throw InputError(fmt::format("{}: unknown system '{}'; known systems:{}\n  (a system of your own comes from a "
+    throw InputError(fmt::format("{}: unknown system '{}'{}; known systems:{}\n  (a system of your own comes from a "
                                  "plug-in: smc --plugin NAME.smc.so, or its folder in SMC_PLUGIN_PATH)",
-                                 flat["system"].where, sc.system, known));
+                                 flat["system"].where, sc.system, did_you_mean(sc.system, known_systems), known));
   }
   apply_overrides(flat, overrides, *schema, sc.system);
   for (const auto& [key, v] : flat) {
     if (kMetaKeys.count(key)) continue;
     if (!spec_in(*schema, key))
-      throw InputError(fmt::format("{}: unknown key '{}' for system '{}'; valid keys:{}", v.where,
-                                   key, sc.system, join_keys(*schema)));
+      throw InputError(fmt::format("{}: unknown key '{}' for system '{}'{}; valid keys:{}", v.where, key,
+                                   sc.system, did_you_mean(key, keys_of(*schema)), join_keys(*schema)));
   }
   for (const auto& p : *schema) {
     auto it = flat.find(p.key);

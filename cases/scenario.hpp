@@ -22,6 +22,17 @@ struct InputError : std::runtime_error {
 enum class ParamType { Number, Choice };
 
 /// One parameter of a system: its key, doc, and its admissible values.
+/// " (did you mean 'x'?)" for the candidate closest to a mistyped name (by
+/// edit distance, at most a third of its length, or one name a prefix of the
+/// other), or "" when none is close. Hand-written: a few lines of
+/// Levenshtein distance, for which no Debian package is worth a dependency.
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates);
+
+/// Refuses an override that is not key=value ("--set sim.T 5" passes "sim.T"
+/// and leaves "5" as the case): the message shows the one-word form, with the
+/// value when `next` is what the shell split off.
+void check_override_syntax(const std::vector<std::string>& overrides, const std::string& next = "");
+
 struct ParamSpec {
   std::string key;
   ParamType type = ParamType::Number;

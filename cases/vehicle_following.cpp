@@ -1,6 +1,6 @@
 // Chapter 8: decentralised SMC under uncertainty in the input distribution,
 // the three-car following system of section 8.5, (8.43)-(8.54):
-// spec/cases.md section 7. The plant and its bounds are
+// docs/cases.md, ch8-platoon3. The plant and its bounds are
 // model/vehicle_following.hpp; the law of each car is the library's
 // (8.33)-(8.34) (control/input_distribution_smc.hpp: M_phi by autodiff),
 // knowing only the nominal g_i and reading x_i only (LocalState); beta_i of
@@ -76,7 +76,7 @@ struct Ch8Params {
     v.number("uncertainty.scale", scale, "1", "||psi_i^b|| = scale delta^b_i", [](double a) {
       return a >= 0 && a <= 1 ? std::string() : std::string("must be in [0, 1]: (8.4) bounds psi_i^b by delta^b_i");
     });
-    v.flag("uncertainty.enabled", uncertain, "actual g^_i and psi_i^b (spec/cases.md section 7); off: g^_i = g_i, psi^b = 0");
+    v.flag("uncertainty.enabled", uncertain, "actual g^_i and psi_i^b (docs/cases.md, ch8-platoon3); off: g^_i = g_i, psi^b = 0");
     for (int i = 0; i < kN; ++i)
       for (int k = 0; k < 5; ++k)
         v.number(fmt::format("initial.x{}{}", i + 1, k + 1), x0[i][k], k == 2 || k == 4 ? "rad" : k == 3 ? "m/s" : "m",
@@ -88,7 +88,7 @@ struct Ch8Params {
 
 using Ch8Smc = InputDistributionSmc<3, 2, VehicleFollowingCar, VehicleFollowingCarried, ConstantBound, AffineNormBound>;  // (8.33)-(8.34)
 
-/// The realisation of spec/cases.md section 7: the actual input matrix g^_i
+/// The realisation of docs/cases.md, ch8-platoon3: the actual input matrix g^_i
 /// (mass m^_i, factor k^) and psi_i^b = scale delta^b_i (cos(w_i t + i - 1), sin(w_i t + i - 1)).
 struct Ch8Realisation {
   Sys sys{};
@@ -425,7 +425,7 @@ void check_818(const Ch8Checks& c, VerifyReport& rep) {
             return m;
           })),
       c.opt, "M_phi M_phi^T <= beta_i I with the printed beta_i", true,
-      "the law uses the computed beta_i (spec/cases.md section 7)"));
+      "the law uses the computed beta_i (docs/cases.md, ch8-platoon3)"));
 }
 
 /// Assumption 8.1 (iii) (8.5) and Assumption 8.2 (8.6) over D_i: both depend on x_i4 only.

@@ -1,6 +1,6 @@
 # Robot tracking of a circle through the 100 Hz hardware loop of section 4.4.1:
 # SMC (4.14) -> wheel set-points (inverse of (4.3)) -> curvature-preserving limit ->
-# discrete PI (4.20) per wheel -> DC motors (4.19). spec/cases.md section 2.
+# discrete PI (4.20) per wheel -> DC motors (4.19). docs/cases.md, wmr-ch4-circle-hw.
 case: wmr-ch4-circle-hw
 title: Robot tracks a circle with DC motors and PI speed loops at 100 Hz
 thesis: "4.4.1, 4.5, (4.1)-(4.20), Tables 4.1-4.2; Figs. 4.11-4.13"

@@ -1,4 +1,4 @@
-# Robot tracking in the generalised regular form, chapter 5: spec/cases.md section 3.
+# Robot tracking in the generalised regular form, chapter 5: docs/cases.md, wmr-ch5-*.
 case: wmr-ch5-corner-uncertain
 title: Robot tracks a smoothed sharp corner, GRF SMC (5.56), with uncertainty
 thesis: "5.5.2, (5.59)-(5.60); Figs. 5.4-5.6, 5.12-5.14"
@@ -28,7 +28,7 @@ controller:            # (5.45), (5.56)
   alpha: 5.0e-5        # (5.43), alpha < V_m^2
   switching: boundary-layer   # sigma/(||sigma|| + eps) in (5.27)
   eps: 0.01
-uncertainty:           # spec/cases.md section 3
+uncertainty:           # docs/cases.md, wmr-ch5-*
   enabled: on
   psi1_gain: 0.9
   psi21_gain: 0.3

@@ -1,4 +1,4 @@
-# Robot tracking in the generalised regular form, chapter 5: spec/cases.md section 3.
+# Robot tracking in the generalised regular form, chapter 5: docs/cases.md, wmr-ch5-*.
 case: wmr-ch5-experiment-nominal
 title: Robot tracks the experiment curve (5.64)-(5.65), no uncertainty
 thesis: "5.5.5, (5.64)-(5.65); Figs. 5.9-5.11"
@@ -28,7 +28,7 @@ controller:            # (5.45), (5.56)
   alpha: 5.0e-5        # (5.43), alpha < V_m^2
   switching: boundary-layer   # sigma/(||sigma|| + eps) in (5.27)
   eps: 0.01
-uncertainty:           # spec/cases.md section 3
+uncertainty:           # docs/cases.md, wmr-ch5-*
   enabled: off
   psi1_gain: 0.9
   psi21_gain: 0.3

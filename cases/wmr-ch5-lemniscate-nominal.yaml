@@ -1,4 +1,4 @@
-# Robot tracking in the generalised regular form, chapter 5: spec/cases.md section 3.
+# Robot tracking in the generalised regular form, chapter 5: docs/cases.md, wmr-ch5-*.
 case: wmr-ch5-lemniscate-nominal
 title: Robot tracks a lemniscate, GRF SMC (5.56), no uncertainty
 thesis: "5.5.2, (5.33)-(5.58); Figs. 5.1-5.3"
@@ -28,7 +28,7 @@ controller:            # (5.45), (5.56)
   alpha: 5.0e-5        # (5.43), alpha < V_m^2
   switching: boundary-layer   # sigma/(||sigma|| + eps) in (5.27)
   eps: 0.01
-uncertainty:           # spec/cases.md section 3
+uncertainty:           # docs/cases.md, wmr-ch5-*
   enabled: off
   psi1_gain: 0.9
   psi21_gain: 0.3

@@ -1,4 +1,4 @@
-// Chapter 4 robot tracking, (4.1)-(4.20), Table 4.2: spec/cases.md section 2.
+// Chapter 4 robot tracking, (4.1)-(4.20), Table 4.2: docs/cases.md, wmr-ch4-circle.
 #include <cmath>
 
 #include <fmt/format.h>
@@ -122,7 +122,7 @@ void robot_metrics(CaseRun& run, const WmrCh4Common& c) {
                  te = r.at(last, r.column("thetae"));
     m["final_state_norm"] = std::sqrt(xe * xe + ye * ye + te * te);
   }
-  m["max_abs_u"] = r.rows ? max_abs(r, {"v", "omega"}) : 0.0;
+  add_max_abs_u(m, r, {"v", "omega"});
   m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
   m["reaching_test"] = fmt::format("|sigma1| <= {} and |sigma2| <= {}", c.delta(0), c.delta(1));
 }

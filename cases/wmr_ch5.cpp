@@ -1,5 +1,5 @@
 // Chapter 5 robot tracking in the generalised regular form, (5.33)-(5.56):
-// spec/cases.md section 3.
+// docs/cases.md, wmr-ch5-*.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -147,7 +147,7 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
     m["final_state_norm"] = std::sqrt(std::pow(r.at(last, r.column("x1")), 2) +
                                       std::pow(r.at(last, r.column("x21")), 2) +
                                       std::pow(r.at(last, r.column("x22")), 2));
-    m["max_abs_u"] = max_abs(r, {"v", "omega"});
+    add_max_abs_u(m, r, {"v", "omega"});
     // the realisation respects its bounds: |Psi1| <= delta, ||Phi|| <= mu
     double worst_psi = -INFINITY, worst_phi = -INFINITY;
     for (std::size_t i = 0; i < r.rows; ++i) {

@@ -22,7 +22,7 @@ namespace smc::cases {
 
 using WmrGrfController = GrfSmc<WmrGrfErrorSystem, WmrGrfSigma, WmrGrfDelta, WmrGrfMu>;
 
-/// The uncertainty realisation of spec/cases.md section 3, in x = T(q):
+/// The uncertainty realisation of docs/cases.md, wmr-ch5-*, in x = T(q):
 ///   Psi1 = a1 delta tanh(x1/0.05),  Psi21 = a2 mu sin(5t),
 ///   phi = a3 mu (sin 3t, cos 2t)/sqrt(2);  in q: psi = -T~(q)(Psi1, Psi21, 0).
 /// In the form (5.40)-(5.42) the matched part is Phi = phi - (Psi21, 0).

@@ -10,6 +10,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <regex>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -50,6 +51,22 @@ std::vector<std::string> override_strings(const py::object& overrides, const py:
     sets.push_back(key + "=" + value_text(v));
   }
   return sets;
+}
+
+/// A message of the smc command in Python's words: an override is named as
+/// the argument it came from, overrides['sim.T'] = -1, not --set sim.T=-1.
+std::string python_words(const std::string& msg) {
+  static const std::regex set(R"(--set ([^=\s:]+)=([^\s:]*))");
+  return std::regex_replace(msg, set, "overrides['$1'] = $2");
+}
+/// f(), with an InputError's message in Python's words.
+template <class F>
+auto in_python_words(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const cases::InputError& e) {
+    throw cases::InputError(python_words(e.what()));
+  }
 }
 
 cases::Scenario load(const std::string& case_or_yaml, const std::vector<std::string>& sets) {
@@ -106,8 +123,8 @@ std::string save(const Result& r, const std::string& out_dir, const std::vector<
   return out_dir;
 }
 
-Result run(const std::string& case_or_yaml, const py::object& overrides, double max_output_bytes,
-           const py::kwargs& kw) {
+Result run_impl(const std::string& case_or_yaml, const py::object& overrides, double max_output_bytes,
+                const py::kwargs& kw) {
   cases::Scenario sc = load(case_or_yaml, override_strings(overrides, kw));
   sc.limits.max_output_bytes = max_output_bytes;
   sc.limits.max_state_bytes = max_output_bytes;
@@ -118,9 +135,16 @@ Result run(const std::string& case_or_yaml, const py::object& overrides, double 
   return result_of(sc.case_name, std::move(cr));
 }
 
+Result run(const std::string& case_or_yaml, const py::object& overrides, double max_output_bytes,
+           const py::kwargs& kw) {
+  return in_python_words([&] { return run_impl(case_or_yaml, overrides, max_output_bytes, kw); });
+}
+
 py::object verify(const std::string& case_or_yaml, const py::object& overrides, const py::kwargs& kw) {
-  const cases::Scenario sc = load(case_or_yaml, override_strings(overrides, kw));
-  return to_python(cases::to_json(cases::verify_scenario(sc))["conditions"]);
+  return in_python_words([&] {
+    const cases::Scenario sc = load(case_or_yaml, override_strings(overrides, kw));
+    return to_python(cases::to_json(cases::verify_scenario(sc))["conditions"]);
+  });
 }
 
 std::vector<std::complex<double>> poles_of(const py::object& p) {
@@ -205,7 +229,7 @@ Raises smc.InputError when the file is not a plug-in of this smc version.)");
   cases::load_plugins_on_search_path();  // SMC_PLUGIN_PATH and LIBDIR/smc/plugins, as the smc command does
 
   m.def("params", [](const std::string& case_or_yaml, const py::object& overrides, const py::kwargs& kw) {
-    const cases::Scenario sc = load(case_or_yaml, override_strings(overrides, kw));
+    const cases::Scenario sc = in_python_words([&] { return load(case_or_yaml, override_strings(overrides, kw)); });
     std::vector<py::dict> out;
     for (const auto& p : cases::find_system(sc.system)->params) {
       py::dict d;
@@ -258,9 +282,15 @@ Returns the condition records: [{'id', 'equation', 'statement', 'verdict', 'marg
                           std::optional<double> alpha) { return design::place_varga(A, B, poles_of(p), alpha); },
         py::arg("A"), py::arg("B"), py::arg("poles"), py::arg("alpha") = py::none(),
         "As place, any multiplicity; with alpha only eigenvalues with Re >= alpha move (SB01BD).");
-  m.def("acker", [](const design::MatrixXd& A, const design::VectorXd& b, const py::object& p) {
-    return design::acker(A, b, poles_of(p));
-  }, py::arg("A"), py::arg("b"), py::arg("poles"), "Single-input pole placement by Ackermann's formula.");
+  m.def("acker", [](const design::MatrixXd& A, const py::object& b, const py::object& p) {
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(b);
+    if (!a || !(a.ndim() == 1 || (a.ndim() == 2 && a.shape(1) == 1)))
+      throw design::DesignError("acker: b must be one column, shape (n,) or (n, 1)");
+    const design::VectorXd bv = Eigen::Map<const design::VectorXd>(a.data(), a.shape(0));
+    return design::MatrixXd(design::acker(A, bv, poles_of(p)));  // 1 x n, as python-control's acker and place
+  }, py::arg("A"), py::arg("b"), py::arg("poles"),
+        "Single-input pole placement by Ackermann's formula: K of shape (1, n) with eig(A - b K) = poles, as "
+        "python-control's acker (b of shape (n,) or (n, 1)).");
   m.def("lyap", &design::lyap, py::arg("A"), py::arg("Q"),
         "P with A^T P + P A = -Q (the thesis's (2.4); python-control's lyap(A, Q) solves A X + X A^T + Q = 0: "
         "pass A.T to compare). SLICOT SB03MD.");
@@ -275,10 +305,19 @@ Returns the condition records: [{'id', 'equation', 'statement', 'verdict', 'marg
   }, py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R") = py::none(), py::arg("S") = py::none(),
         py::arg("stabilizing") = true,
         "(X, L, G) of A^T X + X A - (X B + S) R^-1 (B^T X + S^T) + Q = 0 (python-control's care; SLICOT SB02OD).");
-  m.def("lqr", [](const design::MatrixXd& A, const design::MatrixXd& B, const design::MatrixXd& Q,
-                  const design::MatrixXd& R, const std::optional<design::MatrixXd>& N) {
-    const auto s = design::lqr(A, B, Q, R, N.value_or(design::MatrixXd()));
+  m.def("lqr", [](const design::MatrixXd& A, const design::MatrixXd& B, const py::object& Qo, const py::object& Ro,
+                  const std::optional<design::MatrixXd>& N) {
+    // a scalar Q or R is that multiple of the identity (python-control takes a scalar R too)
+    auto weight = [](const py::object& o, Eigen::Index n) -> design::MatrixXd {
+      if (py::isinstance<py::float_>(o) || py::isinstance<py::int_>(o))
+        return o.cast<double>() * design::MatrixXd::Identity(n, n);
+      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(o);
+      if (a && a.ndim() == 0) return a.data()[0] * design::MatrixXd::Identity(n, n);
+      return o.cast<design::MatrixXd>();
+    };
+    const auto s = design::lqr(A, B, weight(Qo, A.rows()), weight(Ro, B.cols()), N.value_or(design::MatrixXd()));
     return py::make_tuple(s.K, s.S, s.E);
   }, py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"), py::arg("N") = py::none(),
-        "(K, S, E): u = -K x minimising the integral of x'Qx + u'Ru + 2x'Nu (python-control's lqr).");
+        "(K, S, E): u = -K x minimising the integral of x'Qx + u'Ru + 2x'Nu (python-control's lqr); Q and R "
+        "may be scalars (that multiple of the identity).");
 }

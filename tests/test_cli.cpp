@@ -211,8 +211,11 @@ TEST(Cli, EveryCaseDeclaresItsThesisFiguresAndTheGenericPlotterDrawsThem) {
     const auto r = smc("run " + name + " --set sim.T=2 --out " + out.string());
     ASSERT_EQ(r.code, 0) << name << ": " << r.out;
     std::size_t n = 0;
-    for (const auto& e : fs::directory_iterator(out / "figures")) n += e.path().extension() == ".png";
+    // sigma.png: the plotter's figure of the sliding functions, for a case whose figures draw none
+    for (const auto& e : fs::directory_iterator(out / "figures"))
+      n += e.path().extension() == ".png" && e.path().filename() != "sigma.png";
     EXPECT_EQ(n, files.size()) << name;
+    if (name.starts_with("wmr-ch5")) EXPECT_TRUE(fs::exists(out / "figures" / "sigma.png")) << name;
     for (const auto& f : files) {
       ASSERT_TRUE(fs::exists(out / "figures" / f)) << name << ": " << f;
       EXPECT_GT(fs::file_size(out / "figures" / f), 10000u) << name << ": " << f;
@@ -287,4 +290,91 @@ TEST(Cli, ExportAndControllerTapeRefuseWhatTheyCannotDo) {
   EXPECT_FALSE(fs::exists(base / "a"));
   EXPECT_FALSE(fs::exists(base / "b"));
   EXPECT_FALSE(fs::exists(base / "c" / "trajectory.csv"));
+}
+
+// ---- the rough edges a new user meets (issue: a user's own system) ----
+
+TEST(Cli, VersionAndSummaryInTheCasesUnits) {
+  const auto v = smc("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out.rfind("smc ", 0), 0u) << v.out;
+  const fs::path out = tmpdir("units");
+  // the CSTR's time is in hours; its inputs are heat rates
+  const auto c = smc("run cstr --no-figures --out " + (out / "cstr").string());
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_NE(c.out.find("reached the surface at t = 0.019 h;"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("settled (2%) at 0.021 h;"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("max |u| "), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("kJ/h"), std::string::npos) << c.out;
+  // inputs of different units (the robot's v and omega): each with its own
+  const auto w = smc("run wmr-ch5-lemniscate-nominal --set sim.T=2 --no-figures --out " + (out / "wmr").string());
+  ASSERT_EQ(w.code, 0) << w.out;
+  EXPECT_NE(w.out.find("|v| "), std::string::npos) << w.out;
+  EXPECT_NE(w.out.find(" m/s"), std::string::npos) << w.out;
+  EXPECT_NE(w.out.find(" rad/s"), std::string::npos) << w.out;
+  const auto m = nlohmann::json::parse(slurp(out / "cstr" / "metrics.json"));
+  EXPECT_EQ(m["time_unit"], "h");
+}
+
+TEST(Cli, AMistypedCaseOrKeyGetsASuggestion) {
+  const fs::path out = tmpdir("typo");
+  const std::string o = " --no-figures --out " + out.string();
+  const auto c = smc("run cstrr" + o);
+  EXPECT_EQ(c.code, 2);
+  EXPECT_NE(c.out.find("unknown case 'cstrr' (did you mean 'cstr'?)"), std::string::npos) << c.out;
+  const auto k = smc("run cart-pole --set controller.epsilon=0.1" + o);
+  EXPECT_EQ(k.code, 2);
+  EXPECT_NE(k.out.find("unknown key 'controller.epsilon' for system 'cart-pole' (did you mean 'controller.eps'?)"),
+            std::string::npos)
+      << k.out;
+  // --set KEY VALUE: the shell split it; the message shows key=value
+  const auto s = smc("run cart-pole --set sim.T 5" + o);
+  EXPECT_EQ(s.code, 2);
+  EXPECT_NE(s.out.find("--set sim.T: expected key=value as one word, e.g. --set sim.T=5"), std::string::npos) << s.out;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, StrictExitsOneWhenTheRunBreaksADeclaredCondition) {
+  const fs::path out = tmpdir("strict");
+  // the six-car platoon's spacing (6.61) goes negative (min margin -0.411 m)
+  const auto plain = smc("run ahs-platoon6 --no-figures --out " + (out / "plain").string());
+  EXPECT_EQ(plain.code, 0) << plain.out;
+  EXPECT_NE(plain.out.find("smc: warning: safe spacing"), std::string::npos) << plain.out;
+  const auto m = nlohmann::json::parse(slurp(out / "plain" / "metrics.json"));
+  ASSERT_EQ(m["violations"].size(), 1u) << m["violations"].dump();
+  EXPECT_EQ(m["violations"][0]["condition"], "safe spacing (6.61)");
+  EXPECT_GT(m["violations"][0]["t"].get<double>(), 0.0);
+  const auto strict = smc("run ahs-platoon6 --strict --no-figures --out " + (out / "strict").string());
+  EXPECT_EQ(strict.code, 1) << strict.out;
+  EXPECT_NE(strict.out.find("--strict: the run breaks 1 condition"), std::string::npos) << strict.out;
+  EXPECT_TRUE(fs::exists(out / "strict" / "metrics.json"));  // the run's files are kept
+  // ch8-platoon3 does not settle within 2 % by the end
+  const auto ch8 = smc("run ch8-platoon3 --strict --no-figures --out " + (out / "ch8").string());
+  EXPECT_EQ(ch8.code, 1) << ch8.out;
+  EXPECT_NE(ch8.out.find("NOT settled"), std::string::npos) << ch8.out;
+  // a case that meets its conditions: an empty list, exit 0
+  const auto ok = smc("run cart-pole --strict --no-figures --out " + (out / "ok").string());
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  EXPECT_TRUE(nlohmann::json::parse(slurp(out / "ok" / "metrics.json"))["violations"].empty());
+}
+
+TEST(Cli, CompareShowsTheParametersThatDifferAndOverlaysTheFigures) {
+  const fs::path out = tmpdir("compare");
+  ASSERT_EQ(smc("run cart-pole --out " + (out / "a").string()).code, 0);
+  ASSERT_EQ(smc("run cart-pole --set controller.eta=4 --no-figures --out " + (out / "b").string()).code, 0);
+  const auto c = smc("compare " + (out / "a").string() + " " + (out / "b").string() + " --out " +
+                     (out / "ab").string());
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_NE(c.out.find("controller.eta"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("reaching_time"), std::string::npos) << c.out;
+  const auto j = nlohmann::json::parse(slurp(out / "ab" / "compare.json"));
+  EXPECT_EQ(j["parameters_differ"]["controller.eta"][0], 2.0);
+  EXPECT_EQ(j["parameters_differ"]["controller.eta"][1], 4.0);
+  EXPECT_GT(j["metrics"]["reaching_time"][0].get<double>(), j["metrics"]["reaching_time"][1].get<double>());
+  EXPECT_TRUE(fs::exists(out / "ab" / "figures" / "cart_pole_states.png"));
+  // not a run folder: exit 2, nothing written
+  const auto bad = smc("compare " + out.string() + " " + (out / "b").string() + " --out " + (out / "x").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("not a folder smc run wrote"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(out / "x"));
 }

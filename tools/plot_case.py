@@ -2,6 +2,8 @@
 
 Usage: /usr/bin/python3 tools/plot_case.py RUN_DIR [--formats=png,pdf,svg] [--data=FILE.npy]
        (smc run calls it with --wait and hands it the rest on stdin)
+       /usr/bin/python3 tools/plot_case.py RUN_DIR --compare=RUN2 --out=DIR [--formats=...]
+       (smc compare: RUN_DIR's figures with RUN2's columns overlaid, dashed, into DIR/figures)
 
 Re-plots a run folder smc wrote: reads RUN_DIR/trajectory.csv (or, with
 --data, the .npy file smc run hands it) and RUN_DIR/metrics.json (or
@@ -112,15 +114,78 @@ def expand(panel, names):
     return out
 
 
-def draw_panel(ax, d, p, series, pixels):
+GREEK = ("sigma", "Sigma", "Phi", "phi", "Psi", "psi", "mu", "delta", "eta", "theta", "omega", "xi", "alpha",
+         "beta", "gamma", "lambda", "rho", "tau")
+
+
+def tex_label(label):
+    """A legend label that is a bare column name, in the TeX the axis labels
+    use: sigma1 -> $\\sigma_{1}$, x21 -> $x_{21}$, Phi -> $\\Phi$ (a label the
+    case wrote itself is kept)."""
+    import re
+    if "$" in label or " " in label:
+        return label
+    m = re.fullmatch(r"([A-Za-z]+?)_?(\d*)", label)
+    if not m:
+        return label
+    name, sub = m.groups()
+    if name in GREEK:
+        name = "\\" + name
+    elif len(name) > 1:
+        return label  # a word ("gap", "vr"): left as it is
+    return f"${name}_{{{sub}}}$" if sub else f"${name}$"
+
+
+def mark_events(ax, meta, x):
+    """The time a run breaks a declared condition (metrics.json
+    "violations"), marked on every time axis: where the safety is lost."""
+    if x != "t":
+        return
+    for v in meta.get("violations", []):
+        if isinstance(v.get("t"), (int, float)):
+            ax.axvline(v["t"], color="r", lw=1.0, ls=":", label=f"{v['condition']} broken")
+
+
+def reaching_inset(ax, d, p, series, meta):
+    """A sliding function's reaching phase, when it fills less than 6 % of
+    the time axis: an inset of [0, 4 t_r] (t_r the reaching time), so the
+    transient the theory bounds by ||sigma0||/eta is visible."""
+    tr = meta.get("reaching_time")
+    if p.get("no_inset") or p.get("x", "t") != "t" or not isinstance(tr, (int, float)) or tr <= 0 or "t" not in d:
+        return
+    if not any(col.lower().startswith("sigma") or "sigma" in col.lower() for _, col, _, _, _ in series):
+        return
+    t = d["t"]
+    if t[-1] <= 0 or tr > 0.06 * t[-1]:
+        return
+    hi = min(t[-1], 4.0 * tr)
+    ins = ax.inset_axes([0.55, 0.45, 0.42, 0.5])
+    k = t <= hi
+    for x, col, _, style, colour in series:
+        ins.plot(t[k], d[col][k], style, lw=0.8, **({"color": colour} if colour else {}))
+    ins.axvline(tr, color="0.4", lw=0.8, ls="--")
+    ins.set_title(f"reaching phase: t = {tr:.3g}", fontsize=8, y=1.0)
+    ins.tick_params(labelsize=7)
+    ins.grid(True)
+    return ins
+
+
+def draw_panel(ax, d, p, series, pixels, other=None, meta=None):
     """One panel: its series, then the optional start markers, straight
-    lines (y = slope x + intercept across the data's x range) and equal axes."""
+    lines (y = slope x + intercept across the data's x range) and equal axes.
+    other = (data, label, label of d): a second run's same columns, dashed in
+    the same colour (smc compare)."""
+    series = [(x, col, tex_label(label), style, colour) for x, col, label, style, colour in series]
     for x, col, label, style, colour in series:
         colour_kw = {"color": colour} if colour else {}  # else the style's own colour ("k--") or the cycle
         xs, ys = reduce_for_drawing(d[x], d[col], pixels)
-        line = ax.plot(xs, ys, style, lw=0.9, label=label, **colour_kw)[0]
+        line = ax.plot(xs, ys, style, lw=0.9, label=label if other is None else f"{label} ({other[2]})",
+                       **colour_kw)[0]
         if p.get("start_markers"):
             ax.plot(d[x][0], d[col][0], "o", color=line.get_color(), ms=5)
+        if other is not None and x in other[0] and col in other[0]:
+            xs2, ys2 = reduce_for_drawing(other[0][x], other[0][col], pixels)
+            ax.plot(xs2, ys2, "--", lw=1.1, color=line.get_color(), label=f"{label} ({other[1]})")
     for ln in p.get("lines", []):
         xs = np.concatenate([d[x] for x, _, _, _, _ in series])
         lo, hi = min(xs.min(), -0.1), max(xs.max(), 0.1)
@@ -128,19 +193,43 @@ def draw_panel(ax, d, p, series, pixels):
         ax.plot(gx, ln["slope"] * gx + ln["intercept"], ln.get("style", "k--"), lw=1, label=ln["label"])
     if p.get("equal_aspect"):
         ax.set_aspect("equal", "datalim")
-    ax.set_ylabel(p["ylabel"])
+    events, inset = 0, None
+    if meta is not None:
+        before = len(ax.lines)
+        mark_events(ax, meta, p.get("x", "t"))
+        events = len(ax.lines) - before
+        if other is None:
+            inset = reaching_inset(ax, d, p, series, meta)
+    ax.set_ylabel(p["ylabel"], fontsize=10)
+    ax.tick_params(labelsize=9)
     ax.grid(True)
-    if len(series) + len(p.get("lines", [])) > 1:
-        ax.legend(fontsize=7, ncol=3 if len(series) > 4 else 1)
+    if len(series) + len(p.get("lines", [])) + events > 1 or other is not None:
+        ax.legend(fontsize=8.5, ncol=3 if len(series) > 4 else 1, **({"loc": "lower left"} if inset else {}))
 
 
-def declared(d, meta, run_dir, formats=("png",)):
+def declared(d, meta, run_dir, formats=("png",), other=None):
     """The figures a case declares (SystemDef::figures, in metrics.json): no
     per-case code here. Each figure stacks panels of columns against one."""
     names = d.names
-    for fig_spec in meta["figures"]:
+    figures = list(meta["figures"])
+    # every case gets a figure of its sliding functions: when no declared
+    # panel draws a sigma column, one is added (sigma.png), with the
+    # reaching inset where the reaching phase is short
+    import re
+    sig = [n for n in names if re.fullmatch(r"sigma\d*", n)]
+    drawn = {y for f in figures for p in f["panels"] for y in p["y"]}
+    if sig and not any(y.startswith("sigma") for y in drawn) and "t" in names:
+        tu = meta.get("time_unit", "s")
+        panels = [{"x": "t", "y": sig, "xlabel": f"t ({tu})", "ylabel": "$\\sigma$ (units: metrics.json)"}]
+        tr = meta.get("reaching_time")
+        if isinstance(tr, (int, float)) and 0 < tr < 0.25 * d["t"][-1]:  # the reaching phase, on its own axis
+            panels.append(dict(panels[0], zoom_to=4.0 * tr, xlabel=f"t ({tu}), the reaching phase"))
+            panels[0]["no_inset"] = True
+        figures.append({"file": "sigma.png", "title": "sliding functions", "panels": panels})
+    for fig_spec in figures:
         panels = fig_spec["panels"]
-        share = len({p["x"] for p in panels}) == 1 and not any(p.get("xs") for p in panels)
+        share = (len({p["x"] for p in panels}) == 1 and not any(p.get("xs") for p in panels)
+                 and not any("zoom_to" in p for p in panels))
         xy = len(panels) == 1 and panels[0].get("equal_aspect")
         w, h = (6.5, 6) if xy else (7.5, 2.4 * len(panels) + 1.2)
         fig = Figure(figsize=(w, h))
@@ -159,7 +248,15 @@ def declared(d, meta, run_dir, formats=("png",)):
                 missing = missing or [c for c in p["y"] if c not in names] or p["y"]
                 print(f"plot_case.py: {fig_spec['file']}: no column {missing[0]!r} in trajectory.csv", file=sys.stderr)
                 return 1
-            draw_panel(ax, d, p, series, pixels)
+            if "zoom_to" in p:  # the reaching phase: the first 4 t_r only, the reaching time marked
+                k = d["t"] <= p["zoom_to"]
+                dz = Columns(names, [d[n][k] for n in names])
+                draw_panel(ax, dz, p, series, pixels, other, None)
+                ax.axvline(meta["reaching_time"], color="0.4", lw=0.8, ls="--",
+                           label=f"reached, t = {meta['reaching_time']:.3g}")
+                ax.legend(fontsize=8.5)
+            else:
+                draw_panel(ax, d, p, series, pixels, other, meta)
             if not share:
                 ax.set_xlabel(p["xlabel"])
         axes[-1, 0].set_xlabel(panels[-1]["xlabel"])
@@ -202,8 +299,13 @@ def main(argv):
             argv.append(line.rstrip("\n"))
         else:
             return 0
+    compare, out = None, None
     for a in argv:
-        if a.startswith("--formats="):
+        if a.startswith("--compare="):
+            compare = a.split("=", 1)[1]
+        elif a.startswith("--out="):
+            out = a.split("=", 1)[1]
+        elif a.startswith("--formats="):
             formats = [f for f in a.split("=", 1)[1].split(",") if f]
             bad = [f for f in formats if f not in FORMATS]
             if bad or not formats:
@@ -221,6 +323,15 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     d, meta = load(run_dir, data_file)
+    if compare is not None:  # smc compare: RUN_DIR's declared figures, RUN2 overlaid, into OUT/figures
+        d2, _ = load(compare)
+        names = (os.path.basename(os.path.normpath(run_dir)), os.path.basename(os.path.normpath(compare)))
+        if names[0] == names[1]:
+            names = (run_dir, compare)
+        if not meta.get("figures"):
+            print(f"plot_case.py: {run_dir}: the case declares no figures", file=sys.stderr)
+            return 1
+        return declared(d, meta, out or run_dir, formats, other=(d2, names[1], names[0]))
     if not meta.get("figures"):
         print(f"plot_case.py: {run_dir}: the case declares no figures (metrics.json has no 'figures')", file=sys.stderr)
         return 1

@@ -4,6 +4,8 @@
 //   smc run [CASE|FILE.yaml] [--set key=value ...] [--out DIR] [--force] [--no-figures] [--max-output BYTES]
 //   smc params [CASE|FILE.yaml] [--set key=value ...]
 //   smc verify [CASE|FILE.yaml] [--set key=value ...] [--json FILE] [--force]
+//   smc export [CASE|FILE.yaml] [--set key=value ...] --out DIR
+//   smc compare RUN1 RUN2 [--out DIR]
 // Exit codes: see run.hpp and the README. No exception leaves main: every
 // failure becomes a message and an exit code.
 #include <cstdio>
@@ -14,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "registry.hpp"
 #include "run.hpp"
 #include "smc/version.hpp"
 
@@ -48,6 +51,9 @@ int run_main(int argc, char** argv) {
   run->add_option("--out", ro.out_dir, "output folder (default out/CASE); see README for the rules");
   run->add_flag("--force", ro.force, "write into a non-empty folder smc did not create (replaces only smc's own file names)");
   run->add_flag("--no-figures", no_figures, "do not draw figures");
+  run->add_flag("--strict", ro.strict,
+                "exit 1 when the result breaks a condition the case declares (a platoon's safe spacing, settling "
+                "within 2 %, reaching within ||sigma0||/eta (5.32)); they are listed in metrics.json either way");
   run->add_option("--format", ro.formats,
                   "trajectory file formats, comma-separated: csv (trajectory.csv), mat (trajectory.mat for "
                   "MATLAB/Octave: one variable per column, metrics as a struct)")
@@ -98,11 +104,40 @@ int run_main(int argc, char** argv) {
   exp->add_option("--target", eo.target, "the target: cortex-m3")->capture_default_str();
   exp->add_option("--out", eo.out_dir, "a new or empty folder (default out/CASE-firmware)");
 
+  std::string crun1, crun2;
+  smc::app::CompareOptions co;
+  bool c_no_figures = false;
+  auto* cmp = app.add_subcommand("compare", "Two run folders side by side: the parameters that differ, every metric, "
+                                            "and the figures overlaid");
+  cmp->add_option("run1", crun1, "a folder smc run wrote")->required();
+  cmp->add_option("run2", crun2, "another one, overlaid dashed")->required();
+  cmp->add_option("--out", co.out_dir, "output folder (default out/compare-RUN1-RUN2)");
+  cmp->add_flag("--force", co.force, "write into a non-empty folder smc did not create");
+  cmp->add_flag("--no-figures", c_no_figures, "do not draw the overlaid figures");
+  cmp->add_option("--figures", co.figure_formats, "figure file formats, comma-separated: png, pdf, svg")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"png", "pdf", "svg"}))
+      ->capture_default_str();
+
+  // "--set sim.T 5": the shell split key=value; say how to write it before
+  // the parser reports the 5 as an unexpected argument
+  for (int i = 1; i + 1 < argc; ++i) {
+    const std::string a = argv[i], next = argv[i + 1];
+    if (a != "--set" || next.find('=') != std::string::npos) continue;
+    try {
+      smc::cases::check_override_syntax({next}, i + 2 < argc ? argv[i + 2] : "");
+    } catch (const smc::cases::InputError& e) {
+      std::fprintf(stderr, "smc: error: %s\n", e.what());
+      return smc::app::kBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
@@ -124,6 +159,10 @@ int run_main(int argc, char** argv) {
   if (*params) return smc::app::params_command(ptarget, psets);
   if (*verify) return smc::app::verify_command(vtarget, vsets, vo);
   if (*exp) return smc::app::export_command(etarget, esets, eo);
+  if (*cmp) {
+    co.figures = !c_no_figures;
+    return smc::app::compare_command(crun1, crun2, co);
+  }
   return smc::app::kBadInput;
 }
 

@@ -224,15 +224,19 @@ std::string num_of(const nlohmann::json& m, const char* key) {
 /// settling, safety margins, tracking errors, times.
 std::string summary(const cases::Scenario& sc, const sim::SimResult& r, const nlohmann::json& m, double total) {
   std::string s = fmt::format("{}: {}", sc.case_name, r.ok() ? "completed" : to_string(r.reason));
+  const std::string tu = m.value("time_unit", std::string("s"));  // the case's time: h for the CSTR
   if (m.contains("reaching_time")) {
-    s += m["reaching_time"].is_null() ? "; surface not reached"
-                                      : fmt::format("; reached the surface at t = {} s", num_of(m, "reaching_time"));
-    if (m.contains("reaching_bound")) s += fmt::format(" (bound ||sigma0||/eta = {} s)", num_of(m, "reaching_bound"));
+    s += m["reaching_time"].is_null()
+             ? "; surface not reached"
+             : fmt::format("; reached the surface at t = {} {}", num_of(m, "reaching_time"), tu);
+    if (m.contains("reaching_bound"))
+      s += fmt::format(" (bound ||sigma0||/eta = {} {})", num_of(m, "reaching_bound"), tu);
   }
   if (m.contains("final_state_norm")) s += fmt::format("; final ||x|| = {}", num_of(m, "final_state_norm"));
   if (m.contains("settling_time_2pct"))
-    s += m["settling_time_2pct"].is_null() ? "; NOT settled (||x|| > 2% of ||x0|| at the end)"
-                                           : fmt::format("; settled (2%) at {} s", num_of(m, "settling_time_2pct"));
+    s += m["settling_time_2pct"].is_null()
+             ? "; NOT settled (||x|| > 2% of ||x0|| at the end)"
+             : fmt::format("; settled (2%) at {} {}", num_of(m, "settling_time_2pct"), tu);
   if (m.contains("min_spacing_margin")) {
     const double mm = m["min_spacing_margin"].is_number() ? m["min_spacing_margin"].get<double>() : NAN;
     s += fmt::format("; min spacing margin {} m{}", num(mm), mm < 0 ? fmt::format(" (UNSAFE: below the safe distance {})", m.value("safe_distance", std::string("(6.61)"))) : "");
@@ -240,7 +244,20 @@ std::string summary(const cases::Scenario& sc, const sim::SimResult& r, const nl
   if (m.contains("pos_err_rms_after_2s"))
     s += fmt::format("; position error after 2 s rms {} max {}", num_of(m, "pos_err_rms_after_2s"),
                      num_of(m, "pos_err_max_after_2s"));
-  if (m.contains("max_abs_u")) s += fmt::format("; max |u| {}", num_of(m, "max_abs_u"));
+  if (m.contains("max_abs_u")) {
+    const std::string unit = m.value("max_abs_u_unit", std::string());
+    if (unit == "mixed" && m.contains("max_abs_u_columns")) {  // inputs of different units: each with its own
+      std::string each;
+      for (const auto& [c, v] : m["max_abs_u_columns"].items()) {
+        const auto doc = cases::find_column_doc(cases::find_system(sc.system)->columns, c);
+        each += fmt::format("{}|{}| {} {}", each.empty() ? "" : ", ", c, num(v.get<double>()), doc ? doc->unit : "");
+      }
+      s += "; max " + each;
+    } else {
+      s += fmt::format("; max |u| {}{}", num_of(m, "max_abs_u"),
+                       unit.empty() || unit == "1" ? "" : " " + unit);
+    }
+  }
   s += fmt::format("; simulated in {} s, {} s in all", num(r.wall_seconds), num(total));
   return s;
 }
@@ -568,6 +585,16 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
     std::fprintf(stderr, "smc: interrupted (%s) while drawing figures: the run's files are in %s, figures/ is not\n",
                  SignalGuard::name(), out_dir.c_str());
     return kInterrupted;
+  }
+  if (run.metrics.contains("violations") && !run.metrics["violations"].empty()) {
+    for (const auto& v : run.metrics["violations"])
+      std::fprintf(stderr, "smc: %s: %s: %s\n", opt.strict ? "error" : "warning",
+                   v["condition"].get<std::string>().c_str(), v["message"].get<std::string>().c_str());
+    if (opt.strict) {
+      std::fprintf(stderr, "smc: --strict: the run breaks %zu condition(s) (listed in metrics.json, \"violations\")\n",
+                   run.metrics["violations"].size());
+      return kFailed;
+    }
   }
   return kOk;
 }

@@ -22,6 +22,7 @@ struct RunOptions {
   std::string out_dir;        // empty: out/CASE
   bool figures = true;
   bool force = false;         // write into a folder smc did not create
+  bool strict = false;        // exit 1 when the result breaks a condition (metrics.json "violations")
   double max_output = 1e9;    // bytes (--max-output)
   bool controller_tape = false;  // write controller_tape.bin (--controller-tape)
   std::vector<std::string> formats = {"csv"};         // --format: csv, mat
@@ -38,6 +39,15 @@ struct ExportOptions {
 int export_command(const std::string& case_or_file, const std::vector<std::string>& sets, const ExportOptions& opt);
 
 int list_command();
+struct CompareOptions {
+  std::string out_dir;  // empty: out/compare-RUN1-RUN2
+  bool force = false;
+  bool figures = true;
+  std::vector<std::string> figure_formats{"png"};
+};
+/// Two run folders side by side: parameters that differ, metrics, the
+/// overlaid figures (compare.cpp).
+int compare_command(const std::string& run1, const std::string& run2, const CompareOptions& opt);
 /// Loads the plug-ins of the search path (SMC_PLUGIN_PATH, LIBDIR/smc/plugins)
 /// and the given files; kBadInput with a message when one is refused.
 int load_plugins(const std::vector<std::string>& files);

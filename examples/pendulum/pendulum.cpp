@@ -148,7 +148,7 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   const double sigma0 = std::abs(loop.controller.ctl.sigma(Vecd<2>(P.theta0, P.omega0))(0));
   r.metrics["sigma0_norm"] = sigma0;
   r.metrics["reaching_bound"] = sigma0 / P.eta;  // ||sigma(0)||/eta (5.32)
-  if (r.result.rows) r.metrics["max_abs_u"] = max_abs(r.result, {"u"});
+  add_max_abs_u(r.metrics, r.result, {"u"});
   return r;
 }
 

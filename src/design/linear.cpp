@@ -114,6 +114,10 @@ void require_square(const char* fn, const char* name, const MatrixXd& M, Eigen::
 MatrixXd place_scaled(const char* fn, const MatrixXd& A, const MatrixXd& B, const Poles& poles,
                       std::optional<double> alpha) {
   if (B.norm() == 0.0) detail::design_fail(fn, "(A, B) is not controllable (B = 0)");
+  {  // the pairing checked on the user's poles, so a message names them, not the scaled ones
+    VectorXd wr, wi;
+    conjugate_ordered(fn, poles, wr, wi);
+  }
   const double a = detail::scale_of(A), b0 = detail::scale_of(B);
   Poles ps;
   for (const auto& p : poles) ps.push_back(p / a);

@@ -94,7 +94,8 @@ def test_errors_carry_the_command_line_message(tmp_path):
     cli = subprocess.run([SMC, "run", "cstr", "--set", "sim.T=-1", "--out", str(tmp_path / "x")],
                          capture_output=True, text=True)
     assert cli.returncode == 2
-    assert str(e.value) in cli.stderr
+    # the command's message, with the override named as the Python argument it came from
+    assert str(e.value).replace("overrides['sim.T'] = -1", "--set sim.T=-1") in cli.stderr
     assert issubclass(smc.InputError, ValueError) and issubclass(smc.DesignError, ValueError)
     with pytest.raises(KeyError):
         smc.run("cstr", sim__T=0.01)["no_such_column"]
@@ -155,3 +156,39 @@ def test_acker_place_varga_lyap_lqr_care_ctrb_regular_form():
     np.testing.assert_allclose((T @ B3)[:2, 0], 0, atol=1e-14)
     with pytest.raises(smc.DesignError, match="Q must be symmetric"):
         smc.lyap(Ast, np.array([[1.0, 2.0], [0.0, 1.0]]))
+
+
+def test_version_params_and_python_words():
+    assert smc.__version__ == subprocess.run([SMC, "--version"], capture_output=True, text=True).stdout.split()[1]
+    keys = {p["key"]: p for p in smc.params("cart-pole", {"controller.eta": 3})}
+    assert keys["controller.eta"]["value"] == 3.0 and keys["controller.eta"]["unit"] == "m/s^2"
+    assert "boundary-layer" in keys["controller.switching"]["choices"]
+    # a bad override is named as the Python argument, not as --set
+    with pytest.raises(smc.InputError, match=r"overrides\['sim.T'\] = -1: sim.T = -1 must be > 0") as e:
+        smc.run("cart-pole", {"sim.T": -1})
+    assert "--set" not in str(e.value)
+    with pytest.raises(smc.InputError, match=r"did you mean 'controller.eps'"):
+        smc.run("cart-pole", controller__epsilon=0.1)
+    with pytest.raises(smc.InputError, match=r"unknown case 'cstrr' \(did you mean 'cstr'\?\)"):
+        smc.run("cstrr")
+
+
+def test_design_shapes_as_python_control():
+    A = np.array([[1.0, -2.0], [3.0, -4.0]])
+    b = np.array([[5.0], [7.0]])
+    # acker and place both return K of shape (m, n), as python-control does
+    Ka = smc.acker(A, b, [-3, -4])
+    Kp = smc.place(A, b, [-3, -4])
+    assert isinstance(Ka, np.ndarray) and Ka.shape == (1, 2) and Kp.shape == (1, 2)
+    np.testing.assert_allclose(Ka, Kp, rtol=1e-10)
+    np.testing.assert_allclose(smc.acker(A, b[:, 0], [-3, -4]), Ka)  # b as a 1-D array too
+    # lqr with a scalar R (and Q): that multiple of the identity
+    K1, S1, _ = smc.lqr(np.zeros((1, 1)), np.ones((1, 1)), 10.0, 2.0)
+    K2, S2, _ = smc.lqr(np.zeros((1, 1)), np.ones((1, 1)), np.array([[10.0]]), np.array([[2.0]]))
+    np.testing.assert_array_equal(K1, K2)
+    assert isinstance(K1, np.ndarray) and K1.shape == (1, 1)
+    # place names the user's poles, not the internally scaled ones
+    A3 = 100.0 * np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -2.0, -3.0]])
+    B3 = np.array([[0.0], [0.0], [1.0]])
+    with pytest.raises(smc.DesignError, match=r"-1\+2i has no conjugate"):
+        smc.place(A3, B3, [-1 + 2j, -3, -4])

@@ -80,7 +80,7 @@ def test_every_column_has_its_unit_and_meaning_in_json_and_mat(cstr_run):
 def test_every_figure_format_is_written(cstr_run):
     figs = sorted(os.listdir(cstr_run / "figures"))
     stems = {os.path.splitext(f)[0] for f in figs}
-    assert stems == {"fig6_1_states", "fig6_2_inputs"}
+    assert stems == {"fig6_1_states", "fig6_2_inputs", "sigma"}  # sigma: every case's sliding functions
     for s in stems:
         assert open(cstr_run / "figures" / f"{s}.png", "rb").read(8) == b"\x89PNG\r\n\x1a\n"
         assert open(cstr_run / "figures" / f"{s}.pdf", "rb").read(5) == b"%PDF-"
@@ -114,3 +114,29 @@ def test_unknown_formats_are_bad_input(tmp_path, args, message):
     assert p.returncode == 2
     assert message in p.stderr
     assert not out.exists()
+
+
+def test_figures_a_control_engineer_reads(tmp_path):
+    """The generic plotter: TeX legend labels for bare column names, every
+    case a figure of its sliding functions with the reaching phase on its own
+    axis, and the time a declared condition is broken marked."""
+    import sys
+    sys.path.insert(0, os.path.join(SRC, "tools"))
+    import plot_case
+    from matplotlib.figure import Figure
+    assert plot_case.tex_label("sigma1") == "$\\sigma_{1}$" and plot_case.tex_label("x21") == "$x_{21}$"
+    assert plot_case.tex_label("Phi") == "$\\Phi$" and plot_case.tex_label("gap 1") == "gap 1"
+    # the platoon breaks (6.61): the figure marks where
+    run("ahs-platoon6", "--set", "sim.T=2", "--out", str(tmp_path / "p"))
+    meta = json.load(open(tmp_path / "p" / "metrics.json"))
+    (v,) = [x for x in meta["violations"] if x["condition"] == "safe spacing (6.61)"]
+    assert 0 < v["t"] < 2
+    ax = Figure().subplots()
+    plot_case.mark_events(ax, meta, "t")
+    (line,) = [ln for ln in ax.lines if "(6.61)" in ln.get_label()]
+    assert line.get_xdata()[0] == v["t"]
+    # a case whose figures draw no sigma gets sigma.png: the run and the reaching phase
+    run("wmr-ch5-lemniscate-nominal", "--set", "sim.T=3", "--out", str(tmp_path / "w"))
+    assert (tmp_path / "w" / "figures" / "sigma.png").exists()
+    d, m = plot_case.load(str(tmp_path / "w"))
+    assert 0 < m["reaching_time"] < 0.25 * d["t"][-1]

@@ -1,5 +1,5 @@
 // Discrete PI speed controller for a wheel motor, (4.20) discretised as
-// fixed in spec/cases.md section 2:
+// fixed in docs/cases.md, wmr-ch4-circle-hw:
 //   e_k = w*_k - w_k,  I_k = I_{k-1} + Ts e_k,  u_k = sat(Kp e_k + Ki I_k, +-u_max)
 // Anti-windup by conditional integration: I is not updated when the output
 // with the updated integral would saturate and e_k pushes further into

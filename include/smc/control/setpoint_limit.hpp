@@ -1,4 +1,4 @@
-// Wheel-speed set-point limit (spec/cases.md section 2).
+// Wheel-speed set-point limit (docs/cases.md, wmr-ch4-circle-hw).
 //  - Scale: if max(|wR*|, |wL*|) exceeds the limit, scale both by the same
 //    factor, which keeps the commanded curvature omega/v.
 //  - Clip: clip each wheel separately (changes the curvature: the robot

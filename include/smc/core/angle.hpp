@@ -1,4 +1,4 @@
-// Angle helpers. Heading errors are wrapped to (-pi, pi] (spec/conventions.md).
+// Angle helpers. Heading errors are wrapped to (-pi, pi] (docs/conventions.md).
 #pragma once
 
 #include <cmath>

@@ -82,7 +82,7 @@ struct CstrCascade {  // Table 6.1
   }
 };
 
-/// The bounds of the cascade's uncertainty (spec/cases.md section 4; rho_i of
+/// The bounds of the cascade's uncertainty (docs/cases.md, cstr; rho_i of
 /// (6.46)-(6.47)) in z_i = T x_i, on any scalar, all of the form (t, z) -> S:
 ///   rho(i, t, z_i)      the matched bound a_i |x_i1| + b_i |x_i2| (rho_3 = 0)
 ///   delta(i, t, z, k)   k times the mismatched bound (delta_i^a, delta_i^b) of tank i

@@ -1,6 +1,6 @@
 // A vehicle of the highway platoon (3.95)-(3.97), section 6.5.2: gap to the
 // vehicle ahead xi, speed v, engine force f, engine command u:
-//   xi' = v - v_prev  (as printed; spec/cases.md section 5)            (3.95)
+//   xi' = v - v_prev  (as printed; docs/cases.md, ahs-platoon6)        (3.95)
 //   v'  = (-A_p v^2 - d + f) / m                                       (3.96)
 //   f'  = (-f + u) / kappa                                             (3.97)
 // its error coordinates (6.62)-(6.64) about the safe spacing (6.61) and the
@@ -158,7 +158,7 @@ inline constexpr BoundTerm kPrinted6Terms[] = {
 };
 
 /// The bounds of the platoon's uncertainty in z_i = T x_i (section 6.5.2,
-/// spec/cases.md section 5), on any scalar, all of the form (t, z) -> S:
+/// docs/cases.md, ahs-platoon6), on any scalar, all of the form (t, z) -> S:
 ///   rho_i(t, z_i)     the matched bound of (6.66)-(6.71): a_i |x_i1 + x_i2| + b_i |x_i3|
 ///   delta(i, part, z) the mismatched bound of vehicle i, a- or b-part: the
 ///                     superposition terms mu_ij(z_j) (6.27) plus, for the

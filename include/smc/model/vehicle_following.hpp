@@ -1,5 +1,5 @@
 // The three-car following system of section 8.5 with lateral and
-// longitudinal control, (8.43)-(8.54): spec/cases.md section 7.
+// longitudinal control, (8.43)-(8.54): docs/cases.md, ch8-platoon3.
 //
 // Vehicle i follows vehicle i - 1 (vehicle 0 drives straight at v0). Its
 // state, (8.49)-(8.51), with q^e of (8.44)-(8.45):
@@ -179,7 +179,7 @@ struct VehicleFollowingCar {
 };
 
 /// The interconnection terms of W_i (8.34) that car i's state carries
-/// (spec/cases.md section 7): sqrt(beta_{i+1}) delta^a_{i+1,i}(x_i) + sum_j eta_ji(x_i),
+/// (docs/cases.md, ch8-platoon3): sqrt(beta_{i+1}) delta^a_{i+1,i}(x_i) + sum_j eta_ji(x_i),
 /// the effect of x_i on its follower and on every delta^b_j.
 struct VehicleFollowingCarried {
   VehicleFollowing3 sys{};

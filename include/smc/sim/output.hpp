@@ -1,4 +1,4 @@
-// Output files of a run (spec/conventions.md): trajectory.csv, metrics.json,
+// Output files of a run (docs/conventions.md): trajectory.csv, metrics.json,
 // figures/. Written into a temporary sibling folder that is renamed onto the
 // final one only when everything is written: nothing half-written on failure.
 #pragma once

@@ -1,7 +1,7 @@
 // The reaching test of a decentralised case with an element-wise boundary
-// layer (spec/cases.md sections 6-7): max over subsystems i and components
-// k of |sigma_ik| <= eps, the first output-grid time it holds being the
-// case's reaching_time.
+// layer (docs/cases.md, grf-interconnected3 and ch8-platoon3): max over
+// subsystems i and components k of |sigma_ik| <= eps, the first output-grid
+// time it holds being the case's reaching_time.
 #pragma once
 
 #include "smc/core/types.hpp"

@@ -9,7 +9,7 @@
 //    between samples with the same solver, restarted at every sample.
 //
 // Grid points are interpolated from the solver's dense output: the solver's
-// own steps are not the output grid (spec/conventions.md). After every
+// own steps are not the output grid (docs/conventions.md). After every
 // accepted step the engine checks for a non-finite state and asks the loop
 // whether it is still valid (domain, singular matrices); on a failure the
 // first failing time is located by bisection on the dense output and the

@@ -1,7 +1,7 @@
 # expect: bad input
 #set sim.solver=rk4
 #set sim.h=1e-300
-# Robot tracking of a circle, chapter 4, kinematic SMC (4.14): spec/cases.md section 2, Table 4.2.
+# Robot tracking of a circle, chapter 4, kinematic SMC (4.14): docs/cases.md, wmr-ch4-circle; Table 4.2.
 case: wmr-ch4-circle
 title: Robot tracks a circle, kinematic SMC (4.14), continuous
 thesis: "4.3, 4.5, (4.1)-(4.18), Table 4.2; Figs. 4.11-4.13"

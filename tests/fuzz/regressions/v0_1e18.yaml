@@ -1,6 +1,6 @@
 # expect: bad input
 #set vehicle.v0=1e18
-# Six-car highway platoon with the printed bounds: spec/cases.md section 5.
+# Six-car highway platoon with the printed bounds: docs/cases.md, ahs-platoon6.
 case: ahs-platoon6
 title: Six-car highway platoon, decentralised SMC (6.28)
 thesis: "6.5.2, (3.95)-(3.97), (6.61)-(6.72); Figs. 6.3-6.7"

@@ -1,6 +1,6 @@
 # expect: verified
 # fuzzer finding: sim.T = 2070 made the V_m check (5.5.2) scan the curve every 1 ms, > 25 s under ASan; now at most 1e5 samples + golden-section refinement
-# Robnt tracking inÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿapter 5: spec/cases.md section 3.
+# Robnt tracking inÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿapter 5: docs/cases.md, wmr-ch5-*.
 case: wmrtain
 title: Robot tracks the experiment curve (5.64)-(5.65), with uncertainty
 thesis: "5.5.5, (5.64)-(5.65); Figs. 5.9-5.11"
@@ -30,7 +30,7 @@ controller:            # (5.45), (5.56)
   alpha: 5.0e-5        # (5.43), alpha < V_m^2
   switching: boundary-layer   # sigma/(||sigma|| + eps) in (5.27)
   eps: 0.01
-uncertainty:           # spec/xases.md section 3
+uncertainty:           # docs/cases.md, wmr-ch5-*
   enabled: on
   psi1_gain: 0.9
   psi21_gain: 0.3

@@ -1,0 +1,195 @@
+// `smc compare RUN1 RUN2 [--out DIR] [--force] [--no-figures]`: two run
+// folders side by side. The parameters that differ, every scalar metric of
+// either run with the difference, written to DIR/compare.json, and RUN1's
+// declared figures with RUN2's same columns overlaid (dashed) in
+// DIR/figures, drawn by the embedded tools/plot_case.py (--compare).
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "registry.hpp"
+#include "run.hpp"
+#include "smc/sim/output.hpp"
+
+extern char** environ;
+
+namespace smc::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunFolder {
+  fs::path dir;
+  nlohmann::json meta;
+  bool failed = false;
+};
+
+RunFolder read_run(const std::string& dir) {
+  RunFolder r{dir, {}, false};
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw cases::InputError(fmt::format("{}: not a folder (smc compare takes two folders smc run wrote)", dir));
+  fs::path meta = r.dir / "metrics.json";
+  if (!fs::exists(meta, ec)) {
+    meta = r.dir / "failure.json";
+    r.failed = true;
+  }
+  if (!fs::exists(meta, ec) || !fs::exists(r.dir / "trajectory.csv", ec))
+    throw cases::InputError(fmt::format("{}: no metrics.json (or failure.json) and trajectory.csv: not a folder smc "
+                                        "run wrote (with --format csv)",
+                                        dir));
+  std::ifstream f(meta);
+  try {
+    r.meta = nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw cases::InputError(fmt::format("{}: not valid JSON: {}", meta.string(), e.what()));
+  }
+  if (!r.meta.is_object()) throw cases::InputError(fmt::format("{}: not a JSON object", meta.string()));
+  return r;
+}
+
+std::string text_of(const nlohmann::json& v) {
+  if (v.is_null()) return "null";
+  if (v.is_number()) return fmt::format("{:.6g}", v.get<double>());
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+bool scalar(const nlohmann::json& v) { return v.is_number() || v.is_string() || v.is_boolean() || v.is_null(); }
+
+/// The figure script on RUN1 with RUN2 overlaid; 0 when drawn.
+int draw(const fs::path& staged, const RunFolder& a, const RunFolder& b, const std::vector<std::string>& formats) {
+  const fs::path script = staged / ".plot_case.py";
+  {
+    std::ofstream f(script);
+    f << cases::plot_script();
+  }
+  const char* py_env = std::getenv("SMC_PYTHON");
+  const std::string py = py_env && *py_env ? py_env : "/usr/bin/python3";
+  std::string fmts;
+  for (const auto& x : formats) fmts += (fmts.empty() ? "" : ",") + x;
+  std::vector<std::string> args = {py, script.string(), a.dir.string(), "--compare=" + b.dir.string(),
+                                   "--out=" + staged.string(), "--formats=" + fmts};
+  std::vector<char*> argv;
+  for (auto& s : args) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  int status = 1;
+  if (posix_spawn(&pid, py.c_str(), nullptr, nullptr, argv.data(), environ) == 0) {
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
+  std::error_code ec;
+  fs::remove(script, ec);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+}  // namespace
+
+int compare_command(const std::string& run1, const std::string& run2, const CompareOptions& opt) {
+  RunFolder a, b;
+  try {
+    a = read_run(run1);
+    b = read_run(run2);
+  } catch (const cases::InputError& e) {
+    std::fprintf(stderr, "smc: error: %s\n", e.what());
+    return kBadInput;
+  }
+  const std::string ca = a.meta.value("case", std::string("?")), cb = b.meta.value("case", std::string("?"));
+  std::printf("smc compare\n  1: %s  (case %s%s)\n  2: %s  (case %s%s)\n", run1.c_str(), ca.c_str(),
+              a.failed ? ", failed" : "", run2.c_str(), cb.c_str(), b.failed ? ", failed" : "");
+  nlohmann::json report = {{"run1", run1}, {"run2", run2}};
+
+  // the parameters that differ (a scenario's values: the reason the runs differ)
+  const nlohmann::json pa = a.meta.value("parameters", nlohmann::json::object());
+  const nlohmann::json pb = b.meta.value("parameters", nlohmann::json::object());
+  std::set<std::string> pkeys;
+  for (const auto& [k, v] : pa.items()) pkeys.insert(k);
+  for (const auto& [k, v] : pb.items()) pkeys.insert(k);
+  nlohmann::json pdiff = nlohmann::json::object();
+  std::size_t w = 6;
+  for (const auto& k : pkeys)
+    if (pa.value(k, nlohmann::json()) != pb.value(k, nlohmann::json())) w = std::max(w, k.size());
+  std::printf("\n  parameters that differ:\n");
+  for (const auto& k : pkeys) {
+    const nlohmann::json va = pa.value(k, nlohmann::json()), vb = pb.value(k, nlohmann::json());
+    if (va == vb) continue;
+    pdiff[k] = {va, vb};
+    std::printf("    %-*s  %-14s %s\n", static_cast<int>(w), k.c_str(), text_of(va).c_str(), text_of(vb).c_str());
+  }
+  if (pdiff.empty()) std::printf("    (none)\n");
+  report["parameters_differ"] = pdiff;
+
+  // every scalar metric of either run, side by side
+  std::set<std::string> keys;
+  for (const auto& [k, v] : a.meta.items())
+    if (scalar(v)) keys.insert(k);
+  for (const auto& [k, v] : b.meta.items())
+    if (scalar(v)) keys.insert(k);
+  for (const char* k : {"case", "system", "written_by"}) keys.erase(k);
+  w = 6;
+  for (const auto& k : keys) w = std::max(w, k.size());
+  std::printf("\n  %-*s  %-16s %-16s %s\n", static_cast<int>(w), "metric", "1", "2", "2 - 1");
+  nlohmann::json mt = nlohmann::json::object();
+  for (const auto& k : keys) {
+    const nlohmann::json va = a.meta.value(k, nlohmann::json()), vb = b.meta.value(k, nlohmann::json());
+    std::string diff;
+    if (va.is_number() && vb.is_number()) {
+      const double x = va.get<double>(), y = vb.get<double>();
+      diff = fmt::format("{:+.4g}", y - x);
+      if (x != 0.0 && std::isfinite(x)) diff += fmt::format(" ({:+.3g} %)", 100.0 * (y - x) / std::abs(x));
+    } else if (va != vb) {
+      diff = "differs";
+    }
+    mt[k] = {va, vb};
+    std::printf("  %-*s  %-16s %-16s %s\n", static_cast<int>(w), k.c_str(), text_of(va).c_str(), text_of(vb).c_str(),
+                diff.c_str());
+  }
+  report["metrics"] = mt;
+  const nlohmann::json va = a.meta.value("violations", nlohmann::json::array());
+  const nlohmann::json vb = b.meta.value("violations", nlohmann::json::array());
+  report["violations"] = {va, vb};
+  for (const auto& [n, v] : {std::pair{"1", &va}, std::pair{"2", &vb}})
+    for (const auto& x : *v)
+      std::printf("  run %s breaks %s: %s\n", n, text_of(x.value("condition", nlohmann::json())).c_str(),
+                  text_of(x.value("message", nlohmann::json())).c_str());
+
+  const fs::path out = opt.out_dir.empty()
+                           ? fs::path("out") / fmt::format("compare-{}-{}", a.dir.filename().string(),
+                                                           b.dir.filename().string())
+                           : fs::path(opt.out_dir);
+  bool drawn = false;
+  try {
+    sim::StagedDir staged(out, opt.force);
+    sim::write_json(staged.path() / "compare.json", report);
+    if (opt.figures && a.meta.contains("figures")) {
+      if (draw(staged.path(), a, b, opt.figure_formats) != 0)
+        std::fprintf(stderr, "smc: warning: the overlaid figures were not drawn (the reason is above)\n");
+      else
+        drawn = true;
+    }
+    staged.commit();
+  } catch (const sim::OutputRefused& e) {
+    std::fprintf(stderr, "smc: error: %s\n", e.what());
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "smc: error: writing %s: %s\n", out.string().c_str(), e.what());
+    return kIoError;
+  }
+  std::printf("\n  wrote %s/{compare.json%s}\n", out.string().c_str(), drawn ? ", figures/" : "");
+  return kOk;
+}
+
+}  // namespace smc::app
