@@ -151,26 +151,40 @@ struct CartPolePlant {
 };
 using CartPoleLaw = sim::GrfLaw<CartPoleSmc, CartPole>;  // (5.27), reaching test |sigma| <= eps
 
-struct CartPoleSignals {
-  std::vector<std::string> columns() const {
-    return {"t", "p", "theta", "w", "v", "theta_dot", "u", "sigma", "Phi", "Psi_w", "mu", "delta"};
-  }
-  void record(const CartPolePlant& pl, const CartPoleLaw& c, double t, const double* s, const double* u,
-              double* row) const {
-    const Vecd<4> x(s[0], s[1], s[2], s[3]);
-    const CartPolePlant::Realisation<> e = pl.realise(t, x);
-    const double vals[] = {t,    s[0], s[1], s[2],    s[3],    (s[2] - std::cos(s[1]) * s[3]) / pl.model.l,
-                           u[0], c.ctl.sigma(x)(0), e.Phi, e.Psi_w, e.mu, e.delta};
-    for (int i = 0; i < 12; ++i) row[i] = vals[i];
-  }
-};
-using CartPoleLoop = sim::FeedbackLoop<CartPolePlant, CartPoleLaw, CartPoleSignals>;
+/// Every column of trajectory.csv, declared once: name, unit, meaning and
+/// value (the loop records them, metrics.json documents them).
+using CartPoleRow = sim::SignalRow<CartPolePlant, CartPoleLaw>;
+const sim::SignalList<CartPolePlant, CartPoleLaw>& cart_pole_signals() {
+  static const sim::SignalList<CartPolePlant, CartPoleLaw> s = {
+      {"t", "s", "time", [](const CartPoleRow& r) { return r.t; }},
+      {"p", "m", "cart position p", [](const CartPoleRow& r) { return r.x[0]; }},
+      {"theta", "rad", "pendulum angle theta, 0 upright", [](const CartPoleRow& r) { return r.x[1]; }},
+      {"w", "m/s", "w = l theta' + cos(theta) v, the third state", [](const CartPoleRow& r) { return r.x[2]; }},
+      {"v", "m/s", "cart velocity v = p'", [](const CartPoleRow& r) { return r.x[3]; }},
+      {"theta_dot", "rad/s", "pendulum rate theta' = (w - cos(theta) v)/l",
+       [](const CartPoleRow& r) { return (r.x[2] - std::cos(r.x[1]) * r.x[3]) / r.plant.model.l; }},
+      {"u", "m/s^2", "acceleration command u of the SMC (5.27)", [](const CartPoleRow& r) { return r.u[0]; }},
+      {"sigma", "m/s", "sliding function sigma = v + K (p, theta, w) (5.9); K's entries carry 1/s, m/(s rad), 1",
+       [](const CartPoleRow& r) { return r.law.ctl.sigma(r.state<4>())(0); }},
+      {"Phi", "m/s^2", "matched uncertainty Phi: the drive's acceleration error",
+       [](const CartPoleRow& r) { return r.plant.realise(r.t, r.state<4>()).Phi; }},
+      {"Psi_w", "rad/s^2", "mismatched uncertainty Psi_w: disturbance torque per unit inertia",
+       [](const CartPoleRow& r) { return r.plant.realise(r.t, r.state<4>()).Psi_w; }},
+      {"mu", "m/s^2", "bound mu on |Phi| (5.3)",
+       [](const CartPoleRow& r) { return r.plant.realise(r.t, r.state<4>()).mu; }},
+      {"delta", "m/s^2", "bound delta on ||Psi|| = l |Psi_w| (5.2)",
+       [](const CartPoleRow& r) { return r.plant.realise(r.t, r.state<4>()).delta; }},
+  };
+  return s;
+}
+using CartPoleLoop = sim::FeedbackLoop<CartPolePlant, CartPoleLaw, sim::DeclaredSignals<CartPolePlant, CartPoleLaw>>;
 
 CaseRun run(const Scenario& sc, const Progress& progress) {
   sim::SimConfig cfg = sim_config(sc);
   cfg.progress = progress;
   const auto P = read_params<CartPoleParams>(sc);
   CartPoleLoop loop;
+  loop.signals.list = &cart_pole_signals();
   const Design d = design_of(P);
   loop.plant = CartPolePlant{d.plant, d.ctl.delta, d.ctl.mu, d.uncertain, d.domain};
   loop.controller = CartPoleLaw{d.ctl, d.plant, P.eps};
@@ -293,20 +307,8 @@ VerifyReport verify(const Scenario& sc) {
 SystemDef cart_pole_system() {
   SystemDef d;
   d.name = "cart-pole";
-  d.columns = {
-      {"t", "s", "time"},
-      {"p", "m", "cart position p"},
-      {"theta", "rad", "pendulum angle theta, 0 upright"},
-      {"w", "m/s", "w = l theta' + cos(theta) v, the third state"},
-      {"v", "m/s", "cart velocity v = p'"},
-      {"theta_dot", "rad/s", "pendulum rate theta' = (w - cos(theta) v)/l"},
-      {"u", "m/s^2", "acceleration command u of the SMC (5.27)"},
-      {"sigma", "m/s", "sliding function sigma = v + K (p, theta, w) (5.9); K's entries carry 1/s, m/(s rad), 1"},
-      {"Phi", "m/s^2", "matched uncertainty Phi: the drive's acceleration error"},
-      {"Psi_w", "rad/s^2", "mismatched uncertainty Psi_w: disturbance torque per unit inertia"},
-      {"mu", "m/s^2", "bound mu on |Phi| (5.3)"},
-      {"delta", "m/s^2", "bound delta on ||Psi|| = l |Psi_w| (5.2)"},
-  };
+  d.columns = columns_of(cart_pole_signals());
+
   d.params = schema_of<CartPoleParams>();
   d.error_columns = {"p", "theta", "w", "v"};  // final_state_norm
   d.run = run;
@@ -326,7 +328,10 @@ SystemDef cart_pole_system() {
       {"cart_pole_states.png", "pendulum on a cart under the GRF SMC (5.27)",
        {{{"p"}, "cart position p (m)"}, {{"theta"}, "angle theta (rad)"}, {{"u"}, "acceleration command u (m/s^2)"}}},
       {"cart_pole_sliding.png", "sliding variable and uncertainties",
-       {{{"sigma"}, "sigma (m/s)"}, {{"Phi", "mu"}, "Phi and its bound mu (m/s^2)"}}},
+       {{{"sigma"}, "$\\sigma$ (m/s)"},
+        {{"Phi", "mu"}, "$\\Phi$ and its bound $\\mu$ (m/s$^2$)", "t", "t (s)", {"$\\Phi$", "$\\mu$"}, {"-", "--"}}}},
+      {"cart_pole_phase.png", "the pendulum's phase portrait",
+       {{{"theta_dot"}, "$\\dot\\theta$ (rad/s)", "theta", "$\\theta$ (rad)", {"trajectory"}, {}, {}, false, true}}},
   };
   return d;
 }

@@ -26,6 +26,7 @@
 #include "smc/model/interconnected.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/grf_law.hpp"
 #include "smc/sim/reaching.hpp"
 
 namespace smc::cases {
@@ -153,10 +154,8 @@ struct Ch7Control {
       const auto r = laws[i].template compute<S>(models[i], t, xi.x());
       const bool ok = r.status == ControlStatus::Ok;
       for (std::size_t k = 0; k < 2; ++k) u[2 * i + k] = ok ? r.u(static_cast<Eigen::Index>(k)) : S(0.0);
-      if (st.ok() && r.status == ControlStatus::SingularLambda)
-        st = {sim::StopReason::SingularControl, "Gamma_i of (7.9) is singular (Assumption 7.1)", r.lambda_rcond};
-      else if (st.ok() && r.status == ControlStatus::NonFinite)
-        st = {sim::StopReason::NonFinite, "control (7.31) is not finite", 0.0};
+      if (st.ok())  // the first subsystem whose law fails names the stop
+        st = sim::control_status(r, "Gamma_i of (7.9) is singular (Assumption 7.1)", "control (7.31) is not finite");
     }
     return st;
   }
@@ -494,11 +493,12 @@ SystemDef grf_interconnected_system() {
   d.error_columns = {"X11", "X12", "X13", "X21", "X22", "X23", "X31", "X32", "X33"};  // final_state_norm
   d.run = run;
   d.verify = verify;
-  FigurePanel u{{"U{i}1", "U{i}2"}, "U_i (solid: 1st, dashed: 2nd input)"}, s{{"sigma{i}1", "sigma{i}2"}, "sigma_i"};
+  FigurePanel u{{"U{i}1", "U{i}2"}, "$U_i$ (solid: 1st, dashed: 2nd input)"},
+      s{{"sigma{i}1", "sigma{i}2"}, "$\\sigma_i$ (solid: 1st, dashed: 2nd row)"};
   u.styles = s.styles = {"-", "--"};  // one colour per subsystem i
   d.figures = {
       {"fig7_1_states.png", "Fig. 7.1: states of (7.40)-(7.45) under (7.31)",
-       {{{"X1{i}"}, "X_1"}, {{"X2{i}"}, "X_2"}, {{"X3{i}"}, "X_3"}}},
+       {{{"X1{i}"}, "$X_1$"}, {{"X2{i}"}, "$X_2$"}, {{"X3{i}"}, "$X_3$"}}},
       {"fig7_2_control_sliding.png", "Fig. 7.2: controls (7.31) and sliding functions (7.6)", {u, s}},
   };
   return d;

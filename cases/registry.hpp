@@ -17,6 +17,7 @@
 #include "smc/sim/controller_tape.hpp"
 #include "smc/sim/output.hpp"
 #include "smc/sim/run_types.hpp"
+#include "smc/sim/signals.hpp"
 #include "smc/design/domain_check.hpp"
 #include "smc/version.hpp"
 
@@ -100,6 +101,15 @@ struct FirmwareLaw {
 std::string fw_number(const std::string& name, double v, const std::string& what);
 /// `inline constexpr smc::SwitchingKind kSwitching = ...;` for a switching choice.
 std::string fw_switching(const std::string& choice);
+
+/// The column docs of a declared signal list (sim/signals.hpp): the
+/// SystemDef's `columns` from the same declarations the loop records.
+template <class Plant, class Controller>
+std::vector<ColumnDoc> columns_of(const sim::SignalList<Plant, Controller>& signals) {
+  std::vector<ColumnDoc> d;
+  for (const auto& s : signals) d.push_back({s.name, s.unit, s.meaning});
+  return d;
+}
 
 struct SystemDef {
   std::string name;

@@ -21,6 +21,7 @@
 #include "smc/model/unicycle.hpp"
 #include "smc/model/wmr_error.hpp"
 #include "smc/sim/controller_tape.hpp"
+#include "smc/sim/grf_law.hpp"
 #include "smc/sim/feedback_loop.hpp"
 
 namespace smc::cases {
@@ -54,13 +55,9 @@ struct WmrCh4Common {
     if (!d.inside) return {sim::StopReason::LeftDomain, d.inequality, d.margin};
     return {};
   }
-  template <class S>
-  static sim::LoopStatus control_status(const GrfControlResult<3, 2, S>& r) {
-    if (r.status == ControlStatus::SingularLambda)
-      return {sim::StopReason::SingularControl, "Lambda of (4.14) is singular", r.lambda_rcond};
-    if (r.status == ControlStatus::NonFinite)
-      return {sim::StopReason::NonFinite, "control (4.14) is not finite", 0.0};
-    return {};
+  template <class R>
+  static sim::LoopStatus control_status(const R& r) {  // (4.14)'s texts for sim::control_status
+    return sim::control_status(r, "Lambda of (4.14) is singular", "control (4.14) is not finite");
   }
   void fill_common(double t, const Vecd<3>& q, const Vecd<3>& qr, const Vecd<3>& qe,
                    const Vecd<2>& u, double* row) const {
@@ -193,11 +190,7 @@ struct WmrCh4Firmware : WmrCh4Common {
     }
     volts[0] = held.volts(0);
     volts[1] = held.volts(1);
-    if (held.status == ControlStatus::SingularLambda)
-      return {sim::StopReason::SingularControl, "Lambda of (4.14) is singular", held.lambda_rcond};
-    if (held.status == ControlStatus::NonFinite)
-      return {sim::StopReason::NonFinite, "control (4.14) is not finite", 0.0};
-    return {};
+    return control_status(held);
   }
   sim::LoopStatus check(double t, const double* x) const { return validity(t, qe_of(x)); }
   bool reached(double t, const double* x) const { return reached_at(t, qe_of(x)); }

@@ -243,7 +243,7 @@ TEST(CartPole, BoundaryLayerRunBalancesThePendulumAndReturnsTheCart) {
   EXPECT_LT(run.metrics["max_abs_theta"].get<double>(), 0.6);
   // the figures are declared by the case, for the generic plotter
   ASSERT_TRUE(run.metrics.contains("figures"));
-  EXPECT_EQ(run.metrics["figures"].size(), 2u);
+  EXPECT_EQ(run.metrics["figures"].size(), 3u);  // states, sliding, phase portrait
   // leaving the domain is a named event
   const CaseRun out = run_case("cart-pole", {"initial.theta=0.4", "initial.theta_dot=3"});  // falling too fast
   EXPECT_EQ(out.result.reason, sim::StopReason::LeftDomain) << out.result.message;

@@ -20,7 +20,10 @@
 // for the firmware and took smc::math::sin/cos (bit-identical on host and
 // Cortex-M3) instead of glibc's, which differ in the last bit: the
 // trajectory moved by up to 2e-10 (v, theta_dot; the solver's rtol is 1e-9),
-// 6 fewer right-hand sides of 17 221, the same verdicts.
+// 6 fewer right-hand sides of 17 221, the same verdicts. The stored
+// "figures" (the declarations for the plotter) of cart-pole.json and
+// grf-interconnected3.json were rewritten when their labels became TeX and
+// cart-pole gained its phase portrait; nothing else in them changed.
 #include <gtest/gtest.h>
 
 #include <cctype>

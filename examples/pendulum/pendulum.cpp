@@ -108,15 +108,24 @@ struct Plant {
 };
 using Law = sim::GrfLaw<Smc, Pendulum>;  // (5.27), reaching test |sigma| <= eps
 
-struct Signals {
-  std::vector<std::string> columns() const { return {"t", "theta", "omega", "u", "sigma", "Phi", "mu"}; }
-  void record(const Plant& pl, const Law& c, double t, const double* s, const double* u, double* row) const {
-    const Vecd<2> x(s[0], s[1]);
-    const double vals[] = {t, s[0], s[1], u[0], c.ctl.sigma(x)(0), pl.Phi(t, s[1]), c.ctl.mu(pl.model, t, x)};
-    for (int i = 0; i < 7; ++i) row[i] = vals[i];
-  }
-};
-using Loop = sim::FeedbackLoop<Plant, Law, Signals>;
+// every column of trajectory.csv, declared once: name, unit, meaning and value
+using Row = sim::SignalRow<Plant, Law>;
+const sim::SignalList<Plant, Law>& signals() {
+  static const sim::SignalList<Plant, Law> s = {
+      {"t", "s", "time", [](const Row& r) { return r.t; }},
+      {"theta", "rad", "pendulum angle theta", [](const Row& r) { return r.x[0]; }},
+      {"omega", "rad/s", "angular rate omega = theta'", [](const Row& r) { return r.x[1]; }},
+      {"u", "N m", "torque u of the SMC (5.27)", [](const Row& r) { return r.u[0]; }},
+      {"sigma", "rad/s", "sliding function sigma = omega - pole theta (5.9)",
+       [](const Row& r) { return r.law.ctl.sigma(r.state<2>())(0); }},
+      {"Phi", "N m", "matched uncertainty Phi = m l^2 ((b0 - b) omega + d)",
+       [](const Row& r) { return r.plant.Phi(r.t, r.x[1]); }},
+      {"mu", "N m", "bound mu on |Phi| (5.3)",
+       [](const Row& r) { return r.law.ctl.mu(r.plant.model, r.t, r.state<2>()); }},
+  };
+  return s;
+}
+using Loop = sim::FeedbackLoop<Plant, Law, sim::DeclaredSignals<Plant, Law>>;
 
 Pendulum model_of(const Params& P) { return Pendulum{P.g, P.l, P.m, P.b0}; }
 
@@ -129,6 +138,7 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   sim::SimConfig cfg = sim_config(sc);
   cfg.progress = progress;
   Loop loop;
+  loop.signals.list = &signals();
   loop.plant.model = model_of(P);
   loop.plant.b = P.b;
   loop.plant.D = P.D;
@@ -186,15 +196,8 @@ SystemDef pendulum_system() {
   SystemDef d;
   d.name = "pendulum";
   d.params = schema_of<Params>();
-  d.columns = {
-      {"t", "s", "time"},
-      {"theta", "rad", "pendulum angle theta"},
-      {"omega", "rad/s", "angular rate omega = theta'"},
-      {"u", "N m", "torque u of the SMC (5.27)"},
-      {"sigma", "rad/s", "sliding function sigma = omega - pole theta (5.9)"},
-      {"Phi", "N m", "matched uncertainty Phi = m l^2 ((b0 - b) omega + d)"},
-      {"mu", "N m", "bound mu on |Phi| (5.3)"},
-  };
+  d.columns = columns_of(signals());
+
   d.error_columns = {"theta", "omega"};  // final_state_norm
   d.run = run;
   d.verify = verify;

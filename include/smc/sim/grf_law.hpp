@@ -16,14 +16,23 @@
 
 namespace smc::sim {
 
+/// A law's status as the engine's stop reason, written once for every law
+/// that reports a ControlStatus and its rcond (GrfSmc's result, the ch4
+/// drive step): a singular input matrix, or a non-finite control. The texts
+/// (string literals: LoopStatus keeps the pointer) name the matrix and the
+/// law; the defaults are (5.27)'s.
+template <class R>
+LoopStatus control_status(const R& r, const char* singular = "Gamma_G of (5.12) is singular (Assumption 5.2)",
+                          const char* non_finite = "control (5.27) is not finite") {
+  if (r.status == ControlStatus::SingularLambda) return {StopReason::SingularControl, singular, r.lambda_rcond};
+  if (r.status == ControlStatus::NonFinite) return {StopReason::NonFinite, non_finite, 0.0};
+  return {};
+}
 /// (5.27)'s status as the engine's: a singular Gamma_G (Assumption 5.2), or a
 /// non-finite control.
 template <int NX, int NU, class S>
 LoopStatus grf_status(const GrfControlResult<NX, NU, S>& r) {
-  if (r.status == ControlStatus::SingularLambda)
-    return {StopReason::SingularControl, "Gamma_G of (5.12) is singular (Assumption 5.2)", r.lambda_rcond};
-  if (r.status == ControlStatus::NonFinite) return {StopReason::NonFinite, "control (5.27) is not finite", 0.0};
-  return {};
+  return control_status(r);
 }
 
 /// The loop's state is the law's x (the default coordinates), on any scalar.
