@@ -4,7 +4,8 @@
 // dlopen runs the plug-in's SMC_REGISTER_SYSTEM registrars, which only record
 // a function pointer; its systems are made (the SystemDef built) only after
 // its smc_plugin_info() matched this build's, so a plug-in of another smc is
-// refused before any of its code beyond that entry point runs.
+// refused before any of its systems is made (its static initialisers, the
+// registrars among them, do run inside dlopen).
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -27,15 +28,32 @@ std::vector<LoadedPlugin>& plugins() {
   static std::vector<LoadedPlugin> p;
   return p;
 }
+/// Files refused before, with the reason (loading one again repeats it: its
+/// handle stays open, so its registrars would not run a second time).
+std::vector<std::pair<std::string, std::string>>& refused() {
+  static std::vector<std::pair<std::string, std::string>> r;
+  return r;
+}
+/// Clears the registry's "loading" mark when load_plugin leaves, however.
+struct LoadingMark {
+  explicit LoadingMark(const std::string& f) { detail::set_loading(f); }
+  ~LoadingMark() { detail::set_loading(""); }
+  LoadingMark(const LoadingMark&) = delete;
+  LoadingMark& operator=(const LoadingMark&) = delete;
+};
 std::mutex& load_mutex() {
   static std::mutex m;
   return m;
 }
 std::string describe(const PluginInfo& i) {
-  return fmt::format("smc {} (SystemDef {} B, Scenario {} B, CaseRun {} B, VerifyReport {} B)", i.smc_version,
-                     i.system_def_size, i.scenario_size, i.case_run_size, i.verify_report_size);
+  return fmt::format("smc {} (SystemDef {} B, Scenario {} B, CaseRun {} B, VerifyReport {} B, SimConfig {} B, "
+                     "SimResult {} B)",
+                     i.smc_version, i.system_def_size, i.scenario_size, i.case_run_size, i.verify_report_size,
+                     i.sim_config_size, i.sim_result_size);
 }
 }  // namespace
+
+static std::vector<std::string> load_checked(const std::string& path);
 
 std::vector<std::string> load_plugin(const std::string& file) {
   std::lock_guard lock(load_mutex());
@@ -46,7 +64,19 @@ std::vector<std::string> load_plugin(const std::string& file) {
   const std::string path = fs::canonical(file, ec).string();
   for (const auto& p : plugins())
     if (p.file == path) return p.systems;
+  for (const auto& [f, why] : refused())
+    if (f == path) throw InputError(why);
   (void)systems();  // the built-in systems first: make_systems_from below makes only the plug-in's
+  try {
+    return load_checked(path);
+  } catch (const InputError& e) {
+    refused().emplace_back(path, e.what());
+    throw;
+  }
+}
+
+static std::vector<std::string> load_checked(const std::string& path) {
+  const LoadingMark mark(path);
   const std::size_t before = detail::registered_makers();
   void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!h) {
@@ -75,7 +105,8 @@ std::vector<std::string> load_plugin(const std::string& file) {
   const bool same_version = their_version == mine.smc_version;
   const bool same = same_version && theirs.system_def_size == mine.system_def_size &&
                     theirs.scenario_size == mine.scenario_size && theirs.case_run_size == mine.case_run_size &&
-                    theirs.verify_report_size == mine.verify_report_size;
+                    theirs.verify_report_size == mine.verify_report_size &&
+                    theirs.sim_config_size == mine.sim_config_size && theirs.sim_result_size == mine.sim_result_size;
   if (!same) {
     detail::drop_makers_from(before);
     dlclose(h);
@@ -119,7 +150,8 @@ std::vector<std::string> plugin_search_path() {
   return dirs;
 }
 
-void load_plugins_on_search_path() {
+std::vector<std::string> load_plugins_on_search_path() {
+  std::vector<std::string> warnings;
   for (const auto& dir : plugin_search_path()) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
@@ -127,8 +159,15 @@ void load_plugins_on_search_path() {
     for (const auto& e : fs::directory_iterator(dir, ec))
       if (e.is_regular_file(ec) && e.path().filename().string().ends_with(".smc.so")) files.push_back(e.path().string());
     std::sort(files.begin(), files.end());
-    for (const auto& f : files) load_plugin(f);
+    for (const auto& f : files) {
+      try {
+        load_plugin(f);
+      } catch (const InputError& e) {  // one stale plug-in must not stop every command
+        warnings.push_back(fmt::format("{} (skipped; found in {})", e.what(), dir));
+      }
+    }
   }
+  return warnings;
 }
 
 const std::vector<LoadedPlugin>& loaded_plugins() { return plugins(); }

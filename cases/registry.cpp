@@ -26,7 +26,7 @@ struct Registry {
   std::size_t made = 0;         // makers[0, made) are in defs
   std::deque<SystemDef> defs;   // a deque: a plug-in's systems append without moving the others
   std::vector<std::string> origin;  // per def: "built-in" or the plug-in's file
-  std::string loading;          // the plug-in being loaded ("" at start-up)
+  std::string loading;          // the plug-in being loaded ("" otherwise): its makers wait for the version check
 };
 Registry& registry() {
   static Registry r;
@@ -52,11 +52,33 @@ void drop_makers_from(std::size_t n) {
   if (r.made > n) throw std::logic_error("drop_makers_from: systems already made");
   r.makers.resize(std::min(n, r.makers.size()));
 }
-std::vector<std::string> make_systems_from(std::size_t n, const std::string& origin) {
+void set_loading(const std::string& file) {
   Registry& r = registry();
   std::lock_guard lock(r.m);
+  r.loading = file;
+}
+std::vector<std::string> make_systems_from(std::size_t n, const std::string& origin) {
+  Registry& r = registry();
+  std::vector<SystemDef (*)()> pending;
+  std::size_t first = 0;
+  {
+    std::lock_guard lock(r.m);
+    first = std::max(n, r.made);
+    for (std::size_t i = first; i < r.makers.size(); ++i) pending.push_back(r.makers[i]);
+  }
+  // the makers run outside the lock: one may look up another system
   std::vector<SystemDef> fresh;
-  for (std::size_t i = std::max(n, r.made); i < r.makers.size(); ++i) fresh.push_back(r.makers[i]());
+  for (auto* make : pending) {
+    try {
+      fresh.push_back(make());
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError(fmt::format("{}{}: making its systems failed: {}", origin == "built-in" ? "" : "plug-in ",
+                                   origin, e.what()));
+    }
+  }
+  std::lock_guard lock(r.m);
   std::sort(fresh.begin(), fresh.end(), [](const SystemDef& a, const SystemDef& b) { return a.name < b.name; });
   std::vector<std::string> names;
   for (std::size_t i = 0; i < fresh.size(); ++i) {
@@ -74,7 +96,7 @@ std::vector<std::string> make_systems_from(std::size_t n, const std::string& ori
     r.defs.push_back(std::move(d));
     r.origin.push_back(origin);
   }
-  r.made = r.makers.size();
+  r.made = first + pending.size();
   return names;
 }
 const std::string& origin_of(const std::string& system) {
@@ -93,7 +115,14 @@ const std::deque<SystemDef>& systems() {
     std::lock_guard lock(r.m);
     pending = r.made < r.makers.size();
   }
-  if (pending) detail::make_systems_from(0, "built-in");  // the case files, at first use
+  if (pending) {
+    bool loading = false;
+    {
+      std::lock_guard lock(r.m);
+      loading = !r.loading.empty();
+    }
+    if (!loading) detail::make_systems_from(0, "built-in");  // the case files, at first use
+  }
   return r.defs;
 }
 
@@ -339,6 +368,9 @@ sim::SimConfig sim_config(const Scenario& sc) {
   c.rtol = p.rtol;
   c.atol = p.atol;
   c.h = p.h;
+  if (const SystemDef* d = find_system(sc.system))  // the unit of t, for the engine's messages (h for the CSTR)
+    for (const auto& ps : d->params)
+      if (ps.key == "sim.T" && !ps.unit.empty()) c.time_unit = ps.unit.c_str();
   if (c.output_dt > c.T)
     throw InputError(fmt::format("{}: sim.output_dt = {} exceeds sim.T = {}",
                                  sc.values.at("sim.output_dt").where, c.output_dt, c.T));

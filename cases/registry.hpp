@@ -236,21 +236,27 @@ struct SystemRegistrar {
 /// What a plug-in was built against, returned by its entry point
 /// smc_plugin_info() (written by smc_add_system, cmake/smcPlugin.cmake): the
 /// smc version of its headers and the sizes of the types it shares with the
-/// smc that loads it. A plug-in whose info differs is refused before any of
+/// smc that loads it (the registry's, the scenario's, the engine's). A plug-in whose info differs is refused before any of
 /// its systems is made. The first member stays a version string in every
 /// release, so an older or newer plug-in is still named correctly.
 struct PluginInfo {
   const char* smc_version;
-  std::size_t system_def_size, scenario_size, case_run_size, verify_report_size;
+  std::size_t system_def_size, scenario_size, case_run_size, verify_report_size, sim_config_size, sim_result_size;
 };
 /// This build's PluginInfo (inline: in a plug-in it is compiled from the
 /// plug-in's headers, in smc from smc's).
 inline PluginInfo this_build_info() {
-  return {SMC_VERSION_STRING, sizeof(SystemDef), sizeof(Scenario), sizeof(CaseRun), sizeof(VerifyReport)};
+  return {SMC_VERSION_STRING, sizeof(SystemDef),        sizeof(Scenario),      sizeof(CaseRun),
+          sizeof(VerifyReport), sizeof(sim::SimConfig), sizeof(sim::SimResult)};
 }
-#define SMC_PLUGIN_ENTRY()                                                                 \
-  extern "C" __attribute__((visibility("default"))) ::smc::cases::PluginInfo smc_plugin_info() { \
-    return ::smc::cases::this_build_info();                                                \
+// The values are written out here, not taken from this_build_info(): an
+// inline function may be bound to smc's own exported copy at run time (no
+// inlining at -O0), which would report smc's sizes instead of the plug-in's.
+#define SMC_PLUGIN_ENTRY()                                                                              \
+  extern "C" __attribute__((visibility("default"))) ::smc::cases::PluginInfo smc_plugin_info() {        \
+    return {SMC_VERSION_STRING,          sizeof(::smc::cases::SystemDef),    sizeof(::smc::cases::Scenario),   \
+            sizeof(::smc::cases::CaseRun), sizeof(::smc::cases::VerifyReport), sizeof(::smc::sim::SimConfig), \
+            sizeof(::smc::sim::SimResult)};                                                                   \
   }
 
 /// Loads a plug-in (a shared object built by smc_add_system) and registers
@@ -263,8 +269,10 @@ std::vector<std::string> load_plugin(const std::string& file);
 /// LIBDIR/smc/plugins of this installation (beside libsmc_cases.so).
 std::vector<std::string> plugin_search_path();
 /// Loads every *.smc.so in plugin_search_path() (sorted by name in each
-/// directory). Throws InputError as load_plugin.
-void load_plugins_on_search_path();
+/// directory). A file that is refused does not stop the others: the returned
+/// messages say which and why (the caller warns; a scenario that needs its
+/// system then says it is unknown).
+std::vector<std::string> load_plugins_on_search_path();
 struct LoadedPlugin {
   std::string file;
   std::vector<std::string> systems;
@@ -277,6 +285,9 @@ namespace detail {  // the registry's bookkeeping for the plug-in loader
 std::size_t registered_makers();
 void drop_makers_from(std::size_t n);
 std::vector<std::string> make_systems_from(std::size_t n, const std::string& origin);
+/// While a plug-in is being loaded, systems() makes no pending maker (the
+/// plug-in's are made only after its version was checked).
+void set_loading(const std::string& file);
 const std::string& origin_of(const std::string& system);
 }  // namespace detail
 

@@ -14,6 +14,7 @@
 // and the bounds), which is what makes it slower than a C++ plant: 25-55
 // times on the cart-pole (bench/python_plant.py).
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -280,6 +281,26 @@ PyPlantDef make_plant(py::object f, py::object g, const py::object& states, cons
     throw cases::InputError("Plant: dxdt must be a function (t, x, u) or None");
   PyPlantDef d{std::move(f), std::move(g), std::move(dxdt), names_of(states, "x", "states"),
                names_of(inputs, "u", "inputs"), std::move(name)};
+  // the name makes figure file names: a plain word, so save() writes inside its folder
+  const bool plain = !d.name.empty() && d.name.size() <= 64 &&
+                     std::all_of(d.name.begin(), d.name.end(), [](char c) {
+                       return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+                     });
+  if (!plain)
+    throw cases::InputError(fmt::format("Plant: name = '{}': letters, digits, '_' and '-' only (it names the "
+                                        "figure files)",
+                                        d.name));
+  // every column once: t, the states, the inputs, sigma...
+  std::vector<std::string> cols{"t"};
+  cols.insert(cols.end(), d.states.begin(), d.states.end());
+  cols.insert(cols.end(), d.inputs.begin(), d.inputs.end());
+  for (auto& sname : sigma_names(d.nu())) cols.push_back(sname);
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    for (std::size_t j = i + 1; j < cols.size(); ++j)
+      if (cols[i] == cols[j])
+        throw cases::InputError(fmt::format("Plant: the name '{}' is used twice among t, states, inputs and the "
+                                            "sliding function's columns ({}): each column needs its own",
+                                            cols[i], fmt::join(cols, ", ")));
   return d;
 }
 
@@ -299,10 +320,15 @@ PyGrfDef make_grf(const Eigen::MatrixXd& C, const py::object& eta, py::object mu
   for (int i = 0; i < nu; ++i)
     if (!(d.eta(i) > 0.0))
       throw cases::InputError(fmt::format("GrfSmc: eta[{}] = {} must be > 0 (the reaching condition (5.32))", i, d.eta(i)));
-  for (auto [b, what] : {std::pair{&mu, "mu"}, std::pair{&delta, "delta"}})
+  for (auto [b, what] : {std::pair{&mu, "mu"}, std::pair{&delta, "delta"}}) {
+    const bool number = py::isinstance<py::float_>(*b) || py::isinstance<py::int_>(*b);
+    if (!PyCallable_Check(b->ptr()) && !number)
+      throw cases::InputError(fmt::format("GrfSmc: {} must be a number >= 0 or a function (t, x), not {}", what,
+                                          py::repr(*b).cast<std::string>()));
     if (!PyCallable_Check(b->ptr()) && !(b->cast<double>() >= 0.0))
       throw cases::InputError(fmt::format("GrfSmc: {} = {} must be >= 0 or a function (t, x) (a bound (5.2)-(5.3))",
                                           what, b->cast<double>()));
+  }
   d.mu = std::move(mu);
   d.delta = std::move(delta);
   const auto& ch = cases::switching_choices();

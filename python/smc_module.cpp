@@ -226,7 +226,9 @@ Raises smc.InputError when the file is not a plug-in of this smc version.)");
     }
     return out;
   }, "The plug-ins loaded: [{'file', 'systems'}].");
-  cases::load_plugins_on_search_path();  // SMC_PLUGIN_PATH and LIBDIR/smc/plugins, as the smc command does
+  // SMC_PLUGIN_PATH and LIBDIR/smc/plugins, as the smc command does; a refused file is a warning
+  for (const auto& w : cases::load_plugins_on_search_path())
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, ("smc: " + w).c_str(), 1) < 0) throw py::error_already_set();
 
   m.def("params", [](const std::string& case_or_yaml, const py::object& overrides, const py::kwargs& kw) {
     const cases::Scenario sc = in_python_words([&] { return load(case_or_yaml, override_strings(overrides, kw)); });

@@ -377,4 +377,15 @@ TEST(Cli, CompareShowsTheParametersThatDifferAndOverlaysTheFigures) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find("not a folder smc run wrote"), std::string::npos) << bad.out;
   EXPECT_FALSE(fs::exists(out / "x"));
+  // never into a run folder: RUN1's own files stay
+  const std::string before = slurp(out / "a" / "metrics.json");
+  const auto into = smc("compare " + (out / "a").string() + " " + (out / "b").string() + " --out " + (out / "a").string());
+  EXPECT_EQ(into.code, 2) << into.out;
+  EXPECT_NE(into.out.find("a run folder"), std::string::npos) << into.out;
+  EXPECT_EQ(slurp(out / "a" / "metrics.json"), before);
+  // a trailing slash still names the default folder after both runs
+  const auto slash = smc("compare " + (out / "a").string() + "/ " + (out / "b").string() + "/ --no-figures",
+                         "cd " + out.string() + " && ");
+  EXPECT_EQ(slash.code, 0) << slash.out;
+  EXPECT_TRUE(fs::exists(out / "out" / "compare-a-b" / "compare.json")) << slash.out;
 }

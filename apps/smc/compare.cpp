@@ -166,10 +166,30 @@ int compare_command(const std::string& run1, const std::string& run2, const Comp
       std::printf("  run %s breaks %s: %s\n", n, text_of(x.value("condition", nlohmann::json())).c_str(),
                   text_of(x.value("message", nlohmann::json())).c_str());
 
+  // a folder's name, also when it was typed with a trailing slash
+  auto name_of = [](const fs::path& d) {
+    fs::path n = d.lexically_normal();
+    if (n.filename().empty()) n = n.parent_path();
+    std::error_code ec;
+    if (n.filename().empty() || n.filename() == "." || n.filename() == "..") n = fs::absolute(d, ec).lexically_normal();
+    if (n.filename().empty()) n = n.parent_path();
+    return n.filename().string();
+  };
   const fs::path out = opt.out_dir.empty()
-                           ? fs::path("out") / fmt::format("compare-{}-{}", a.dir.filename().string(),
-                                                           b.dir.filename().string())
+                           ? fs::path("out") / fmt::format("compare-{}-{}", name_of(a.dir), name_of(b.dir))
                            : fs::path(opt.out_dir);
+  {  // never into a run folder: its trajectory and metrics would be replaced
+    std::error_code ec;
+    const bool is_run = fs::exists(out / "metrics.json", ec) || fs::exists(out / "failure.json", ec) ||
+                        fs::exists(out / "trajectory.csv", ec);
+    const bool same = fs::exists(out, ec) && (fs::equivalent(out, a.dir, ec) || fs::equivalent(out, b.dir, ec));
+    if (is_run || same) {
+      std::fprintf(stderr, "smc: error: --out %s: a run folder (it holds a run's trajectory and metrics, which smc "
+                           "compare would replace): choose another folder\n",
+                   out.string().c_str());
+      return kBadInput;
+    }
+  }
   bool drawn = false;
   try {
     sim::StagedDir staged(out, opt.force);

@@ -91,8 +91,30 @@ std::string case_header(const cases::Scenario& sc) {
                      sc.text("reference.curve"));
     law = "wmr_ch5_grf.hpp";
   } else if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware) {
-    // the GRF SMC (5.27) on the state: the system's law header, then the generic step
-    h += d->firmware->constants(sc);
+    // the GRF SMC (5.27) on the state: the system's law header, then the generic step.
+    // Its files stay inside laws/, replace none of smc's, and hold the header.
+    const auto& fw = *d->firmware;
+    bool header_found = false;
+    for (const auto& [rel, text] : firmware_files()) header_found = header_found || rel == "laws/" + fw.header;
+    for (const auto& [rel, text] : fw.files) {
+      const fs::path p(rel);
+      bool escapes = p.is_absolute() || !rel.starts_with("laws/");
+      for (const auto& part : p) escapes = escapes || part == "..";
+      bool taken = false;
+      for (const auto& [mine, t] : firmware_files()) taken = taken || mine == rel;
+      if (escapes || taken)
+        throw cases::InputError(fmt::format("system {} ({}): firmware file '{}' {}", sc.system,
+                                            cases::system_origin(sc.system), rel,
+                                            escapes ? "is not a relative path inside laws/"
+                                                    : "would replace one of smc's own firmware files: rename it"));
+      header_found = header_found || rel == "laws/" + fw.header;
+    }
+    if (!header_found)
+      throw cases::InputError(fmt::format(
+          "system {} ({}): its firmware law header laws/{} is not among its files; a plug-in lists it in "
+          "smc_add_system(... FIRMWARE {} ...) and passes smc_plugin_firmware_files() to FirmwareLaw",
+          sc.system, cases::system_origin(sc.system), fw.header, fw.header));
+    h += fw.constants(sc);
     h += fmt::format("\n}}  // namespace smc_case\n\n#include \"laws/{}\"\n#include \"laws/grf_state.hpp\"\n",
                      d->firmware->header);
     return h;
@@ -110,6 +132,11 @@ std::string case_header(const cases::Scenario& sc) {
 }
 
 std::string project_readme(const cases::Scenario& sc) {
+  // a plug-in's case runs from its scenario file, with the plug-in loaded
+  const std::string& origin = cases::system_origin(sc.system);
+  const std::string run_what = origin.empty() || origin == "built-in"
+                                   ? sc.case_name
+                                   : fmt::format("{} --plugin {}", sc.source, origin);
   return fmt::format(
       "# Firmware of {} (exported by `smc export`)\n\n"
       "The law of the case runs from the same headers as the host's simulation (`include/smc`),\n"
@@ -124,7 +151,7 @@ std::string project_readme(const cases::Scenario& sc) {
       "On a board, fill in `src/hooks_board.cpp` (what each hook must do is written there) and\n"
       "replace `cortex-m3/lm3s6965.ld` and the vector table of `cortex-m3/startup.cpp` by your\n"
       "chip's (an Arduino Due is a SAM3X8E: 512 KiB flash at 0x80000, 96 KiB SRAM at 0x20070000).\n",
-      sc.case_name, sc.case_name);
+      sc.case_name, run_what);
 }
 
 }  // namespace

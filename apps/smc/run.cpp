@@ -281,9 +281,9 @@ double parse_bytes(const std::string& text) {
 }
 
 int load_plugins(const std::vector<std::string>& files) {
+  for (const auto& w : cases::load_plugins_on_search_path()) std::fprintf(stderr, "smc: warning: %s\n", w.c_str());
   try {
-    cases::load_plugins_on_search_path();
-    for (const auto& f : files) cases::load_plugin(f);
+    for (const auto& f : files) cases::load_plugin(f);  // asked for by name: refused is an error
   } catch (const cases::InputError& e) {
     std::fprintf(stderr, "smc: error: %s\n", e.what());
     return kBadInput;
@@ -569,8 +569,9 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
   }
   const double total = seconds_since(t_start);
   if (interrupted) {
-    std::fprintf(stderr, "smc: interrupted (%s) at t = %.6f s of %s: the trajectory so far and failure.json are in %s\n",
-                 SignalGuard::name(), r.stop_time, sc.case_name.c_str(), out_dir.c_str());
+    std::fprintf(stderr, "smc: interrupted (%s) at t = %.6f %s of %s: the trajectory so far and failure.json are in %s\n",
+                 SignalGuard::name(), r.stop_time, run.metrics.value("time_unit", std::string("s")).c_str(),
+                 sc.case_name.c_str(), out_dir.c_str());
     return kInterrupted;
   }
   if (!r.ok()) {

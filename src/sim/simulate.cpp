@@ -171,9 +171,10 @@ class Run {
     res_.stop_time = t;
     char buf[400];
     if (st.reason == StopReason::LeftDomain || st.reason == StopReason::SingularControl)
-      std::snprintf(buf, sizeof buf, "%s at t = %.6f s: %s (margin %.3g)", to_string(st.reason), t, st.what, st.margin);
+      std::snprintf(buf, sizeof buf, "%s at t = %.6f %s: %s (margin %.3g)", to_string(st.reason), t, cfg_.time_unit,
+                    st.what, st.margin);
     else
-      std::snprintf(buf, sizeof buf, "%s at t = %.6f s: %s", to_string(st.reason), t, st.what);
+      std::snprintf(buf, sizeof buf, "%s at t = %.6f %s: %s", to_string(st.reason), t, cfg_.time_unit, st.what);
     res_.message = buf;
   }
 

@@ -75,14 +75,19 @@ grep -q -- "--plugin" "$work/none.log"
 test ! -e "$work/none"
 
 # a second plug-in registering a name that is taken is refused, naming both files
-# (a directory's plug-ins load in the order of their names: copy before pendulum)
+# (a directory's plug-ins load in the order of their names: copy before pendulum);
+# on the search path that is a warning: the other plug-ins and smc's own cases still run
 cp "$plugin" "$work/plugins/copy.smc.so"
-set +e
 SMC_PLUGIN_PATH=$work/plugins "$P/bin/smc" list > "$work/dup.log" 2>&1
+grep -q "smc: warning: plug-in .*plugins/pendulum.smc.so: system 'pendulum' is registered already (by plug-in .*copy.smc.so)" "$work/dup.log"
+grep -q "system pendulum" "$work/dup.log"
+# named with --plugin, the same refusal is an error (exit 2)
+set +e
+"$P/bin/smc" --plugin "$work/plugins/copy.smc.so" --plugin "$plugin" list > "$work/dup2.log" 2>&1
 rc=$?
 set -e
 test "$rc" = 2
-grep -q "plug-in .*plugins/pendulum.smc.so: system 'pendulum' is registered already (by plug-in .*copy.smc.so)" "$work/dup.log"
+grep -q "smc: error: plug-in .*: system 'pendulum' is registered already" "$work/dup2.log"
 rm "$work/plugins/copy.smc.so"
 
 # a plug-in built against another smc version is refused before its systems are made

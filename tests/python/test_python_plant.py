@@ -132,6 +132,12 @@ def test_bad_input_names_the_python_argument():
         smc.simulate(bad, law, [1.0, 0.0])
     with pytest.raises(smc.InputError, match=r"f must be a function"):
         smc.Plant(3.0, lambda t, x: x, states=2, inputs=1)
+    with pytest.raises(smc.InputError, match=r"name = '../x': letters, digits"):
+        smc.Plant(lambda t, x: x, lambda t, x: x, states=2, inputs=1, name="../x")
+    with pytest.raises(smc.InputError, match=r"the name 'sigma' is used twice"):
+        smc.Plant(lambda t, x: x, lambda t, x: x, states=["theta", "sigma"], inputs=1)
+    with pytest.raises(smc.InputError, match=r"mu must be a number >= 0 or a function"):
+        smc.GrfSmc([2.0, 1.0], mu="big")
 
 
 def test_a_python_error_in_the_plant_is_raised():

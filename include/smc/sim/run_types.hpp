@@ -47,6 +47,7 @@ struct SimConfig {
   double rtol = 1e-9;
   double atol = 1e-12;
   double h = 1e-3;         // step of the fixed-step solver; first trial step of Dopri5
+  const char* time_unit = "s";  // the unit of t in messages (h for the CSTR); a string that outlives the run
   std::vector<double> breakpoints;       // restart the solver here
   std::function<void(double)> progress;  // called with t after accepted steps
   /// Polled after every accepted step and sample; true stops the run with
