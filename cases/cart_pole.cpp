@@ -223,7 +223,7 @@ VerifyReport verify(const Scenario& sc) {
   {  // Definition 5.1 (5.11): G1 = 0 on S, S: x2 = v = -K x1 (x1 = (p, theta, w)); the cart-pole is time-invariant
     const Vecd<3> K = d.ctl.sigma.K;
     rep.conditions.push_back(design::evaluate(
-        design::shared_spec(design::definition51_spec<4, 1>(
+        design::shared_spec(design::regular_form_spec<4, 1>(
             {"Definition 5.1", "(5.11)", "G1(x) = 0 on S: the generalised regular form", "-sum |G1 entries| on S (0 = holds)"},
             design::domain_box(design::Box<3>{x1lo, x1hi}, {"p", "theta", "w"}, {"m", "rad", "m/s"}), d.plant,
             [K](const auto& x1) {
@@ -234,7 +234,7 @@ VerifyReport verify(const Scenario& sc) {
   }
   // the cart-pole is time-invariant: Assumption 5.2 over x holds for every t
   rep.conditions.push_back(design::evaluate(
-      design::shared_spec(design::assumption52_spec<4, 1>(
+      design::shared_spec(design::input_gain_nonsingular_spec<4, 1>(
           {"Assumption 5.2", "(5.12)", "Gamma_G = (d sigma/dx) G nonsingular", "smallest singular value of Gamma_G",
            1e-8},
           design::domain_box(design::Box<4>{Vecd<4>(-pm, -th, -wm, -wm), Vecd<4>(pm, th, wm, wm)},

@@ -84,12 +84,12 @@ VerifyReport verify_cstr(const Scenario& sc) {
   rep.domain = fmt::format("D of 6.5.1: C_Ai in [0, {:g}] kmol/m^3 (domain.CA_max), |T_i - T_i^s| <= {:g} K (domain.dT_max)",
                            p.C_max, p.dT_max);
   const design::SamplingOptions opt = sampling_options(sc);
-  std::vector<design::Lyapunov615> lyap;
+  std::vector<design::SlidingLyapunov> lyap;
   const double printed[3] = {-0.005, -0.0115, -0.0237};
   for (int i = 0; i < 3; ++i) {
     const design::MatrixXd A = p.a(i) * design::MatrixXd::Identity(2, 2);
     const design::MatrixXd B = (design::MatrixXd(2, 1) << 0.0, p.b(i)).finished();
-    design::Condition c = design::assumption61(fmt::format("Assumption 6.1, tank {}", i + 1), "(6.37)-(6.39)", A, B);
+    design::Condition c = design::controllability_condition(fmt::format("Assumption 6.1, tank {}", i + 1), "(6.37)-(6.39)", A, B);
     design::attach(c, design::controllable_single_input(
                           {c.id, c.equation, c.statement, "|det [B_i, A_i B_i]| (0: not controllable)"}, A, B));
     rep.conditions.push_back(design::claim(c, "assumed for the design (Assumption 6.1)", true,
@@ -98,8 +98,8 @@ VerifyReport verify_cstr(const Scenario& sc) {
   }
   for (int i = 0; i < 3; ++i) {
     const design::MatrixXd A1 = (design::MatrixXd(1, 1) << p.a(i)).finished();  // A_i1 of (6.7): A_i = a_i I
-    lyap.push_back(design::lyapunov615(A1, design::MatrixXd::Identity(1, 1)));
-    design::Condition c = design::lyapunov615_condition(fmt::format("Lyapunov (6.15), tank {}", i + 1), lyap.back());
+    lyap.push_back(design::sliding_lyapunov(A1, design::MatrixXd::Identity(1, 1)));
+    design::Condition c = design::sliding_lyapunov_condition(fmt::format("Lyapunov (6.15), tank {}", i + 1), lyap.back());
     design::attach(c, design::hurwitz({c.id, c.equation, "A_i1 Hurwitz: (6.15) has a unique solution P_i > 0 for Q_i > 0",
                                        "-a_i (Routh-Hurwitz; > 0: A_i1 Hurwitz)"},
                                       A1));
@@ -117,7 +117,7 @@ VerifyReport verify_cstr(const Scenario& sc) {
   double offset = 0.0;  // |Gamma^s_ii(0)|: Table 6.2 is rounded
   for (int i = 0; i < 3; ++i) offset = std::max(offset, std::abs(p.Xi_ii<double>(i, Vecd<2>::Zero())(0)));
   // the known Xi_ii and upstream inflows of the model (6.37)-(6.39), decomposed by (6.19)
-  auto t61 = std::make_shared<design::ConditionSpec>(design::theorem61_condition<CstrCascade, 3>(
+  auto t61 = std::make_shared<design::ConditionSpec>(design::interconnection_condition<CstrCascade, 3>(
       {"Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain (z^a = (z_11, z_21, z_31))",
        "lambda_min((M + M^T)/2)"},
       design::domain_box(za_box, {"z11", "z21", "z31"}, {"kmol/m^3"}), p, std::vector<Matd<2, 2>>(3, T), lyap,
@@ -130,7 +130,7 @@ VerifyReport verify_cstr(const Scenario& sc) {
   // Theorem 6.2 (6.29) over z = T x, x in D: nu_1 = 0.5 sin^2(z11)(||z2|| + ||z3||)
   const design::Box<6> z_box = design::require_bounded(
       design::stacked<2, 3>([&](int i) { return design::image(T, design::box_of(p.domain(i))); }), "Theorem 6.2");
-  auto t62 = std::make_shared<design::ConditionSpec>(design::theorem62_condition<2, 6>(
+  auto t62 = std::make_shared<design::ConditionSpec>(design::reaching_dominance_condition<2, 6>(
       {"Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) over D", "sum zeta - sum nu"},
       design::domain_box(z_box, {"z11", "z12", "z21", "z22", "z31", "z32"}, {"kmol/m^3", "K", "kmol/m^3", "K", "kmol/m^3", "K"}),
       L.controller.laws, [bounds](const auto& z) {

@@ -372,7 +372,7 @@ void check_lemma71(const Ch7Checks& c, VerifyReport& rep) {
           dom,
           [sys, sig](const auto& x) {
             using S = std::remove_cvref_t<decltype(x(0))>;
-            return min_over_pairs<S>([&](int i, int j) { return sys.lemma71_gap(i, j, x(0), sig); });
+            return min_over_pairs<S>([&](int i, int j) { return sys.surface_bound_gap(i, j, x(0), sig); });
           })),
       c.opt, "holds (with beta_j, errata)", true));
   const auto printed = design::shared_spec(design::inequality<1>(
@@ -412,7 +412,7 @@ void check_theorem71(const Ch7Checks& c, VerifyReport& rep) {
   const auto W = [sys, sig, beta](const auto& xi) {
     using S = std::remove_cvref_t<decltype(xi(0))>;
     const Eigen::Matrix<S, Eigen::Dynamic, 1> v = xi;
-    return design::theorem71_matrix(
+    return design::grf_interconnection_matrix(
         v,
         [&](int i, const S& x) {  // mu_i3 = sqrt(-F^s_i/X_i1), X_i on S_i, X_i1 > 0 in the box
           const S fs = sys.subsystem(i).F(0.0, Vec<S, 3>(x, S(0.0), -sig.phi2(x)))(0);
@@ -439,7 +439,7 @@ void check_theorem71(const Ch7Checks& c, VerifyReport& rep) {
   const auto printed = [](const auto& zero) {
     using S = std::remove_cvref_t<decltype(zero)>;
     const Eigen::Matrix<S, Eigen::Dynamic, 1> ones = Eigen::Matrix<S, Eigen::Dynamic, 1>::Constant(kN, S(1.0));
-    const auto Wp = design::theorem71_matrix(
+    const auto Wp = design::grf_interconnection_matrix(
         ones, [](int i, const S&) { return S(kPrintedMu3[i]); }, [](int, const S&) { return S(1.0); },
         [](int i, int j, const S&) { return S(kPrintedGamma[i][j]); }, true);
     if constexpr (std::is_same_v<S, double>)

@@ -149,20 +149,20 @@ VerifyReport verify_platoon(const Scenario& sc) {
                            "[-pi, pi] (the bounds are periodic in it)",
                            pl.p.x2_max);
   const design::SamplingOptions opt = sampling_options(sc);
-  rep.conditions.push_back(design::assumption61("Assumption 6.1", "(6.65)", D.A, D.B));
+  rep.conditions.push_back(design::controllability_condition("Assumption 6.1", "(6.65)", D.A, D.B));
   design::attach(rep.conditions.back(),
                  design::controllable_single_input({"Assumption 6.1", "(6.65)", "(A_i, B_i) controllable",
                                                     "|det [B_i, A_i B_i, A_i^2 B_i]| (0: not controllable)"},
                                                    D.A, D.B));
   design::claim(rep.conditions.back(), "holds (Assumption 6.1)", true);
   const design::MatrixXd A1 = D.Az.topLeftCorner(2, 2);
-  std::vector<design::Lyapunov615> lyap;
+  std::vector<design::SlidingLyapunov> lyap;
   const double printedP11[6] = {1577.27, 369.08, 36.28, 2.05, 0.079, 0.016};
   for (int i = 0; i < 6; ++i) {
     const design::MatrixXd Q = P.Q[i] * design::MatrixXd::Identity(2, 2);
-    lyap.push_back(design::lyapunov615(A1, Q));
+    lyap.push_back(design::sliding_lyapunov(A1, Q));
     const design::MatrixXd& Pm = lyap.back().P;
-    design::Condition c = design::lyapunov615_condition(fmt::format("Lyapunov (6.15), car {}", i + 1), lyap.back());
+    design::Condition c = design::sliding_lyapunov_condition(fmt::format("Lyapunov (6.15), car {}", i + 1), lyap.back());
     design::attach(c, design::hurwitz({c.id, c.equation, "A_i1 Hurwitz: (6.15) has a unique solution P_i > 0 for Q_i > 0",
                                        "min(-trace, det) of A_i1 (Routh-Hurwitz; > 0: Hurwitz)"},
                                       A1));
@@ -189,7 +189,7 @@ VerifyReport verify_platoon(const Scenario& sc) {
   // Theorem 6.1 over z^a = (z_i1, z_i2), i = 1..6 (z_i3 = 0 on S); Gamma~_ij by (6.19)
   // from the model's own Xi_ii and the car ahead's Xi_i(i-1) (model/vehicle.hpp)
   const PlatoonBounds bounds = pl.bounds;
-  auto t61 = std::make_shared<design::ConditionSpec>(design::theorem61_condition<Platoon, 12>(
+  auto t61 = std::make_shared<design::ConditionSpec>(design::interconnection_condition<Platoon, 12>(
       {"Theorem 6.1", "(6.25)", "M^T + M > 0 on the sliding surface over the domain", "lambda_min((M + M^T)/2)"},
       design::domain_box(design::stacked<2, 6>([&](int) { return design::Box<2>{z_i.lo.head<2>(), z_i.hi.head<2>()}; }),
                          names, {"m", "m/s"}),
@@ -216,7 +216,7 @@ VerifyReport verify_platoon(const Scenario& sc) {
   std::vector<std::string> names3;
   for (int i = 1; i <= 6; ++i)
     for (int k = 1; k <= 3; ++k) names3.push_back(fmt::format("z{}{}", i, k));
-  auto t62 = std::make_shared<design::ConditionSpec>(design::theorem62_condition<3, 18>(
+  auto t62 = std::make_shared<design::ConditionSpec>(design::reaching_dominance_condition<3, 18>(
       {"Theorem 6.2", "(6.29)", "sum_i zeta_i(z_i) > sum_i nu_i(z) (nu_2 of the printed delta_2^b)", "sum zeta - sum nu"},
       design::domain_box(design::stacked<3, 6>([&](int) { return z_i; }), names3, {"m", "m/s", "kN"}), L.controller.laws,
       [bounds](const auto& zz) {

@@ -262,7 +262,7 @@ double composite_reaching_margin(const Ch8Loop& L, const Ch8Control& ideal, doub
     const double n = s.norm();
     if (!(n > 1e-12)) return std::nan("");
     sum += s.dot(J * Eigen::Map<const X5>(dx.data() + 5 * i)) / n;
-    rest += design::theorem82_weight(w.alpha, w.n) * w.zeta(t, xi) - L.plant.sys.nu_bound(i, X);
+    rest += design::distribution_error_weight(w.alpha, w.n) * w.zeta(t, xi) - L.plant.sys.nu_bound(i, X);
   }
   if (composite) *composite = sum;
   return sum + rest;
@@ -292,7 +292,7 @@ void along_the_run(const Ch8Loop& L, const sim::SimResult& res, nlohmann::json& 
       over(L.plant.sys.psi_a(i, xi, prev).norm(), i > 0 ? L.plant.sys.delta_a_on_follower(i - 1, prev) : 0.0);  // (8.3)
       over(L.plant.real.psi_b(i, t, X).norm(), L.plant.sys.delta_b(i, X));                                       // (8.4)
       over(spectral_norm(gt), L.plant.sys.rho_bound[i]);                                                           // (8.5)
-      a82 = std::min(a82, design::assumption82_margin<2>(gt, L.plant.sys.g_inv(i), L.controller.laws[static_cast<std::size_t>(i)].alpha));
+      a82 = std::min(a82, design::distribution_error_margin<2>(gt, L.plant.sys.g_inv(i), L.controller.laws[static_cast<std::size_t>(i)].alpha));
     }
     double c = 0.0;
     const double v = composite_reaching_margin(L, ideal, t, x.data(), &c);
@@ -393,7 +393,7 @@ S lambda_max_MMt(const Sys& sys, int i, const Vec<S, 3>& xa) {
 
 /// (8.18): the computed beta_i, checked as a bound over D_i^a (the certifier
 /// encloses the supremum itself), and the printed beta_i.
-void check_818(const Ch8Checks& c, VerifyReport& rep) {
+void check_phi_jacobian_bound(const Ch8Checks& c, VerifyReport& rep) {
   const Sys sys = c.sys;
   const auto dom = design::domain_box(xa_box(c.Di), {"x_i1", "x_i2", "x_i3"}, {"m", "m", "rad"});
   for (int i = 0; i < kN; ++i) {
@@ -554,7 +554,7 @@ void check_theorem81(const Ch8Checks& c, VerifyReport& rep) {
       using std::sqrt;
       const auto xa = [&](int i) { return Vec<S, 3>(z.template segment<3>(3 * i)); };
       const Eigen::Matrix<S, Eigen::Dynamic, 1> ones = Eigen::Matrix<S, Eigen::Dynamic, 1>::Constant(kN, S(1.0));
-      return design::theorem71_matrix(
+      return design::grf_interconnection_matrix(
           ones,
           [&](int i, const S&) {
             if (!printed) return S(sqrt(max(S(0.0), S(K[i] * decay_rate(sys, i, xa(i))))));
@@ -634,7 +634,7 @@ void check_theorem82(const Ch8Checks& c, VerifyReport& rep) {
     S s = S(0.0);
     for (int i = 0; i < kN; ++i) {
       const auto& w = laws[static_cast<std::size_t>(i)];
-      s += design::theorem82_weight(w.alpha, w.n) * w.zeta(0.0, X[static_cast<std::size_t>(i)]) - sys.nu_bound(i, X);
+      s += design::distribution_error_weight(w.alpha, w.n) * w.zeta(0.0, X[static_cast<std::size_t>(i)]) - sys.nu_bound(i, X);
     }
     return s;
   };
@@ -658,7 +658,7 @@ VerifyReport verify(const Scenario& sc) {
   c.opt = sampling_options(sc);
   VerifyReport rep;
   rep.domain = "D_i of (8.53), its closure; on S_i (x_i^b = -phi_i(x_i^a)) for Theorem 8.1";
-  check_818(c, rep);
+  check_phi_jacobian_bound(c, rep);
   for (int i = 0; i < kN; ++i) check_input_distribution(c, i, rep);
   check_along_run(sc, rep);
   check_theorem81(c, rep);

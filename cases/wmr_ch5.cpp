@@ -209,14 +209,14 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
 
   // Definition 5.1 (5.11) on S
   rep.conditions.push_back(design::evaluate(
-      shared_spec(design::definition51_spec<3, 2>(
+      shared_spec(design::regular_form_spec<3, 2>(
           {"Definition 5.1", "(5.11)", "G1(x) = 0 on S, S in closed form: x21 = 0, x22 = -x1/(k2 sqrt(c + x1^2))",
            "-sum |G1 entries| on S (0 = holds)"},
           dx1, m0, on_S)),
       nonstrict, "holds: on S, x21 = 0 so G1 = [0, -x21] = 0", true));
   // Lemma 5.1 (5.18)
   rep.conditions.push_back(design::evaluate(
-      shared_spec(design::lemma51<3, 2>(
+      shared_spec(design::gain_dominates_slope<3, 2>(
           {"Lemma 5.1", "(5.18)",
            "k_i >= eps + sum_j sup |d phi_i/d x2_j| (the Jacobian in x2 the proof (5.19)-(5.20) uses), eps -> 0+",
            "min_i (k_i - sum_j sup|d phi_i/d x2_j|)"},
@@ -226,7 +226,7 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
       "(Definition 5.1's S) even where (5.18) fails"));
   // Assumption 5.2
   rep.conditions.push_back(design::evaluate(
-      shared_spec(design::assumption52_spec<3, 2>(
+      shared_spec(design::input_gain_nonsingular_spec<3, 2>(
           {"Assumption 5.2", "(5.12)", "Gamma_G(x) = (d sigma/dx) G(x) nonsingular (G of (5.36) is independent of t)",
            "smallest singular value of Gamma_G", 1e-8},
           dx, m0, sg)),
@@ -243,11 +243,11 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
       return S(s * (Vm - std::sqrt(alpha) * s) * rv(0));
     };
     rep.conditions.push_back(design::evaluate(
-        shared_spec(design::theorem51_spec({"Theorem 5.1", "(5.25)", "w(r) > 0 on [1e-3, r_max], w of (5.55)", "w(r)"},
+        shared_spec(design::reaching_weight_positive_spec({"Theorem 5.1", "(5.25)", "w(r) > 0 on [1e-3, r_max], w of (5.55)", "w(r)"},
                                            dr, w)),
         opt, "holds: w of (5.55) is positive definite", true));
     rep.conditions.push_back(design::evaluate(
-        shared_spec(design::theorem51_nondecreasing_spec(
+        shared_spec(design::reaching_weight_nondecreasing_spec(
             {"Theorem 5.1, w nondecreasing", "(5.25)", "dw/dr >= 0 on [1e-3, r_max], w of (5.55)", "dw/dr"}, dr, w)),
         nonstrict, "w of (5.55) is used as nondecreasing (class K) in Theorem 5.1", true));
   }

@@ -95,7 +95,7 @@ TEST(GrfInterconnected3, TheDeclaredClosedFormsAreTheModelsQuantities) {
       for (int j = 0; j < 3; ++j) {
         const double ratio = sys.xi_a(i, j, on_s) / std::abs(x);
         EXPECT_NEAR(sys.xi_a_on_surface_ratio(i, j, x, sig), ratio, 1e-12) << i << j << " " << x;
-        EXPECT_NEAR(sys.lemma71_gap(i, j, x, sig), sys.ca[i][j] * std::sqrt(1.0 + sig.beta) - ratio, 1e-12);
+        EXPECT_NEAR(sys.surface_bound_gap(i, j, x, sig), sys.ca[i][j] * std::sqrt(1.0 + sig.beta) - ratio, 1e-12);
       }
   }
 }

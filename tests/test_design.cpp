@@ -241,26 +241,26 @@ TEST(SearchBox, ImageOfTheDomainUnderTAndUnboundedCoordinates) {
 
 TEST(DecentralisedChecks, Assumption61AndTheLyapunovEquation615) {
   const MatrixXd A = (MatrixXd(2, 2) << 0, 1, -2, -3).finished(), B = (MatrixXd(2, 1) << 0, 1).finished();
-  const Condition ok = assumption61("A", "(t)", A, B);
+  const Condition ok = controllability_condition("A", "(t)", A, B);
   EXPECT_EQ(ok.verdict, Verdict::Holds);
   EXPECT_GT(ok.margin, 0.0);
-  const Condition bad = assumption61("A", "(t)", -2.0 * MatrixXd::Identity(2, 2), B);  // A = a I, one input
+  const Condition bad = controllability_condition("A", "(t)", -2.0 * MatrixXd::Identity(2, 2), B);  // A = a I, one input
   EXPECT_EQ(bad.verdict, Verdict::Fails);
   EXPECT_LT(bad.margin, 1e-12);
-  const Lyapunov615 l = lyapunov615(A, 3.0 * MatrixXd::Identity(2, 2));
+  const SlidingLyapunov l = sliding_lyapunov(A, 3.0 * MatrixXd::Identity(2, 2));
   EXPECT_TRUE(l.holds());
   EXPECT_LT((A.transpose() * l.P + l.P * A + 3.0 * MatrixXd::Identity(2, 2)).norm(), 1e-12);
   EXPECT_DOUBLE_EQ(l.lambda_min_Q, 3.0);
   EXPECT_NEAR(l.norm_P, Eigen::SelfAdjointEigenSolver<MatrixXd>(l.P).eigenvalues().maxCoeff(), 1e-12);
-  EXPECT_EQ(lyapunov615_condition("L", l).verdict, Verdict::Holds);
+  EXPECT_EQ(sliding_lyapunov_condition("L", l).verdict, Verdict::Holds);
   // an unstable A_i1: the solution of (6.15) is not positive definite
-  EXPECT_FALSE(lyapunov615(-A, MatrixXd::Identity(2, 2)).holds());
+  EXPECT_FALSE(sliding_lyapunov(-A, MatrixXd::Identity(2, 2)).holds());
 }
 
 TEST(DecentralisedChecks, Theorem61MatrixIsThePrintedM) {
   // two scalar subsystems: P_i = 1/(2 a_i) for A_i1 = -a_i, Q_i = 1
-  std::vector<Lyapunov615> ls = {lyapunov615(MatrixXd::Constant(1, 1, -1.0), MatrixXd::Identity(1, 1)),
-                                 lyapunov615(MatrixXd::Constant(1, 1, -2.0), MatrixXd::Identity(1, 1))};
+  std::vector<SlidingLyapunov> ls = {sliding_lyapunov(MatrixXd::Constant(1, 1, -1.0), MatrixXd::Identity(1, 1)),
+                                 sliding_lyapunov(MatrixXd::Constant(1, 1, -2.0), MatrixXd::Identity(1, 1))};
   const double p1 = 0.5, p2 = 0.25, g = 0.8, c = 0.3;
   EXPECT_NEAR(ls[0].P(0, 0), p1, 1e-14);
   const auto gt = [&](int i, int j, const auto&) {  // Gamma~_12 = g, Gamma~_22 = -c
@@ -272,19 +272,19 @@ TEST(DecentralisedChecks, Theorem61MatrixIsThePrintedM) {
     return G;
   };
   const smc::Vecd<2> za(0.5, 0.0);
-  const Eigen::MatrixXd M = theorem61_matrix<1, 2>(ls, za, gt, gam);
+  const Eigen::MatrixXd M = interconnection_matrix<1, 2>(ls, za, gt, gam);
   EXPECT_NEAR(M(0, 0), 1.0, 1e-14);                       // lambda_min(Q_1)
   EXPECT_NEAR(M(0, 1), -2.0 * p1 * g, 1e-14);             // -varsigma_12
   EXPECT_NEAR(M(1, 0), -2.0 * p2 * 0.5, 1e-14);           // -2 ||P_2|| gamma_21
   EXPECT_NEAR(M(1, 1), 1.0 - 2.0 * p2 * c, 1e-14);        // lambda_min(Q_2) - varsigma_22
   // over a box the margin shrinks where gamma_21 grows: |z_1| = 3 gives M^T + M indefinite
   const Box<2> small{smc::Vecd<2>(-0.5, -1.0), smc::Vecd<2>(0.5, 1.0)}, big{smc::Vecd<2>(-3.0, -1.0), smc::Vecd<2>(3.0, 1.0)};
-  EXPECT_EQ((theorem61_check<1, 2>(ls, small, gt, gam, SamplingOptions{}).verdict), Verdict::Holds);
-  const auto r = theorem61_check<1, 2>(ls, big, gt, gam, SamplingOptions{});
+  EXPECT_EQ((interconnection_check<1, 2>(ls, small, gt, gam, SamplingOptions{}).verdict), Verdict::Holds);
+  const auto r = interconnection_check<1, 2>(ls, big, gt, gam, SamplingOptions{});
   EXPECT_EQ(r.verdict, Verdict::Fails);
   EXPECT_NEAR(std::abs(r.worst_point(0)), 3.0, 1e-9);  // the witness is where the bound is largest
   const Box<3> b3{smc::Vecd<3>::Zero(), smc::Vecd<3>::Ones()};
-  EXPECT_THROW((theorem61_check<1, 3>(ls, b3, gt, gam, SamplingOptions{})), DesignError);  // 2 subsystems, 3 coordinates
+  EXPECT_THROW((interconnection_check<1, 3>(ls, b3, gt, gam, SamplingOptions{})), DesignError);  // 2 subsystems, 3 coordinates
 }
 
 TEST(DecentralisedChecks, Theorem62ComparesTheReachabilityFunctionsWithTheCoupling) {
@@ -296,8 +296,8 @@ TEST(DecentralisedChecks, Theorem62ComparesTheReachabilityFunctionsWithTheCoupli
   const auto nu = [](const smc::Vecd<2>& z) { return 1.5 * (std::abs(z(0)) + std::abs(z(1))); };  // outgrows zeta
   const Box<2> near{smc::Vecd<2>::Constant(-1.0), smc::Vecd<2>::Constant(1.0)};
   const Box<2> far{smc::Vecd<2>::Constant(-10.0), smc::Vecd<2>::Constant(10.0)};
-  EXPECT_EQ((theorem62_check<1, 2>(laws, nu, near, SamplingOptions{}).verdict), Verdict::Holds);  // 2 + |z| - 1.5 |z| >= 1
-  const auto r = theorem62_check<1, 2>(laws, nu, far, SamplingOptions{});
+  EXPECT_EQ((reaching_dominance_check<1, 2>(laws, nu, near, SamplingOptions{}).verdict), Verdict::Holds);  // 2 + |z| - 1.5 |z| >= 1
+  const auto r = reaching_dominance_check<1, 2>(laws, nu, far, SamplingOptions{});
   EXPECT_EQ(r.verdict, Verdict::Fails);
   EXPECT_NEAR(r.worst_margin, 2.0 - 0.5 * 20.0, 1e-9);  // at a corner
 }
@@ -325,16 +325,16 @@ TEST(DecentralisedChecks, Theorem61OfAnInterconnectedSystemDecomposesItsKnownTer
   static_assert(smc::InterconnectedSystem<smc::CstrCascade>);
   static_assert(smc::InterconnectedSystem<smc::Platoon>);
   const ToyInterconnected sys{};
-  const std::vector<Lyapunov615> ls(2, lyapunov615(MatrixXd::Constant(1, 1, -1.0), MatrixXd::Identity(1, 1)));  // P = 1/2
+  const std::vector<SlidingLyapunov> ls(2, sliding_lyapunov(MatrixXd::Constant(1, 1, -1.0), MatrixXd::Identity(1, 1)));  // P = 1/2
   const auto no_bound = [](const smc::Vecd<2>&) { return Eigen::MatrixXd::Zero(2, 2).eval(); };
   const std::vector<smc::Matd<2, 2>> T(2, smc::Matd<2, 2>::Identity());
   for (double z0 : {0.2, 0.7, -0.4}) {
     const Box<2> point{smc::Vecd<2>(z0, 0.1), smc::Vecd<2>(z0, 0.1)};
-    const auto r = theorem61_check(sys, T, ls, point, no_bound, SamplingOptions{});
+    const auto r = interconnection_check(sys, T, ls, point, no_bound, SamplingOptions{});
     // M = [[1 - |2 P z0|, -|2 P c|], [0, 1]]: Gamma~_00 = z0 by (6.19), Gamma~_01 = c
     Eigen::MatrixXd M(2, 2);
     M << 1.0 - std::abs(z0), -sys.c, 0.0, 1.0;
-    EXPECT_NEAR(r.worst_margin, theorem61_margin(M), 1e-12) << z0;
+    EXPECT_NEAR(r.worst_margin, symmetric_margin(M), 1e-12) << z0;
   }
   // a sliding transform mixes the coordinates: with T = [[1, 0], [k, 1]], x = T^{-1}(z^a, 0) = (z, -k z)
   // and [T Xi]^a = Xi^(1): the a-parts are unchanged for this Xi, so the margin is too
@@ -342,8 +342,8 @@ TEST(DecentralisedChecks, Theorem61OfAnInterconnectedSystemDecomposesItsKnownTer
   const Box<2> point{smc::Vecd<2>(0.7, 0.1), smc::Vecd<2>(0.7, 0.1)};
   Eigen::MatrixXd M(2, 2);
   M << 1.0 - 0.7, -sys.c, 0.0, 1.0;
-  EXPECT_NEAR(theorem61_check(sys, Tk, ls, point, no_bound, SamplingOptions{}).worst_margin, theorem61_margin(M), 1e-12);
-  EXPECT_THROW(theorem61_check(sys, std::vector<smc::Matd<2, 2>>(3, smc::Matd<2, 2>::Identity()), ls, point, no_bound,
+  EXPECT_NEAR(interconnection_check(sys, Tk, ls, point, no_bound, SamplingOptions{}).worst_margin, symmetric_margin(M), 1e-12);
+  EXPECT_THROW(interconnection_check(sys, std::vector<smc::Matd<2, 2>>(3, smc::Matd<2, 2>::Identity()), ls, point, no_bound,
                                SamplingOptions{}),
                DesignError);
 }

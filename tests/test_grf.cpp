@@ -461,18 +461,18 @@ TEST(UserSystem, GeneralisedRegularFormOutsideTheThesis) {
   // its design checks
   auto model_at = [](double) { return UserSystem{}; };
   design::SamplingOptions opt;
-  const auto d51 = design::check_definition_5_1<2, 1>(model_at, UserSigma{}, design::Box<2>{Vecd<2>(0, -3), Vecd<2>(1, 3)}, opt);
+  const auto d51 = design::check_regular_form<2, 1>(model_at, UserSigma{}, design::Box<2>{Vecd<2>(0, -3), Vecd<2>(1, 3)}, opt);
   EXPECT_EQ(d51.verdict, design::Verdict::Holds);
-  const auto a52 = design::check_assumption_5_2<2, 1>(model_at, UserSigma{},
+  const auto a52 = design::check_input_gain_nonsingular<2, 1>(model_at, UserSigma{},
                                                       design::Box<3>{Vecd<3>(0, -3, -3), Vecd<3>(1, 3, 3)}, opt);
   EXPECT_EQ(a52.verdict, design::Verdict::Holds);
   EXPECT_NEAR(a52.worst_margin, 0.75, 1e-6);  // Gamma_G = 1 + sigma + sigma^2 >= 3/4
   // but a sliding function for which G1 does not vanish on S is flagged
-  const auto bad = design::check_definition_5_1<2, 1>(model_at, OtherSigma{}, design::Box<2>{Vecd<2>(0, -3), Vecd<2>(1, 3)}, opt);
+  const auto bad = design::check_regular_form<2, 1>(model_at, OtherSigma{}, design::Box<2>{Vecd<2>(0, -3), Vecd<2>(1, 3)}, opt);
   EXPECT_EQ(bad.verdict, design::Verdict::Fails);
   EXPECT_NEAR(std::abs(bad.worst_point(1)), 3.0, 1e-9);  // |G1| = |x1 + x2| = |x1| largest at the box edge
   // the README's declared form: Assumption 5.2 certified over the whole box
-  const auto spec = design::assumption52_spec<2, 1>(
+  const auto spec = design::input_gain_nonsingular_spec<2, 1>(
       {"Assumption 5.2", "(5.12)", "Gamma_G nonsingular", "sigma_min", 1e-8},
       design::domain_box(design::Box<2>{Vecd<2>(-3, -3), Vecd<2>(3, 3)}, {"x1", "x2"}, {"1"}), UserSystem{},
       UserSigma{});
@@ -506,10 +506,10 @@ TEST(GrfConditions, Theorem51NeedsWPositiveAndNondecreasing) {
     return design::domain_box(design::Box<1>{Vecd<1>(1e-3), Vecd<1>(hi)}, {"r"}, {"1"});
   };
   const auto pos = [&](double hi, auto w) {
-    return design::theorem51_spec({"Theorem 5.1", "(5.25)", "w > 0", "w(r)"}, range(hi), w);
+    return design::reaching_weight_positive_spec({"Theorem 5.1", "(5.25)", "w > 0", "w(r)"}, range(hi), w);
   };
   const auto inc = [&](double hi, auto w) {
-    return design::theorem51_nondecreasing_spec({"Theorem 5.1, w nondecreasing", "(5.25)", "w' >= 0", "dw/dr"},
+    return design::reaching_weight_nondecreasing_spec({"Theorem 5.1, w nondecreasing", "(5.25)", "w' >= 0", "dw/dr"},
                                                 range(hi), w);
   };
   const auto id = [](const auto& r) { return r(0); };
@@ -573,10 +573,10 @@ TEST(GrfConditions, Definition51OnAClosedFormSurfaceIsProvedAndAWrongSurfaceRefu
   design::CertifyOptions co;
   co.seconds = 5.0;
   co.threads = 1;
-  const auto good = design::definition51_spec<3, 2>({"Definition 5.1", "(5.11)", "G1 = 0 on S", "-sum |G1|"}, dom, m, on_S);
+  const auto good = design::regular_form_spec<3, 2>({"Definition 5.1", "(5.11)", "G1 = 0 on S", "-sum |G1|"}, dom, m, on_S);
   EXPECT_EQ(design::sample(good, {}).verdict, design::Verdict::Holds);
   EXPECT_EQ(design::certify(good, co).verdict, design::Certified::Proved);
-  const auto bad = design::definition51_spec<3, 2>({"Definition 5.1", "(5.11)", "G1 = 0 on S", "-sum |G1|"}, dom, m, off_S);
+  const auto bad = design::regular_form_spec<3, 2>({"Definition 5.1", "(5.11)", "G1 = 0 on S", "-sum |G1|"}, dom, m, off_S);
   EXPECT_NEAR(design::sample(bad, {}).worst_margin, -0.1, 1e-12);
   EXPECT_EQ(design::certify(bad, co).verdict, design::Certified::Refuted);
 }

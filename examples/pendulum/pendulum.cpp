@@ -173,7 +173,7 @@ VerifyReport verify(const Scenario& sc) {
   rep.domain = fmt::format("|theta| < {} rad, |omega| < {} rad/s", th, om);
   const double pole = P.pole;
   rep.conditions.push_back(design::evaluate(  // G1 = 0 on S: omega = pole theta
-      design::shared_spec(design::definition51_spec<2, 1>(
+      design::shared_spec(design::regular_form_spec<2, 1>(
           {"Definition 5.1", "(5.11)", "G1(x) = 0 on S: the generalised regular form", "-|G1| on S (0 = holds)"},
           design::domain_box(design::Box<1>{Vecd<1>(-th), Vecd<1>(th)}, {"theta"}, {"rad"}), model,
           [pole](const auto& x1) {
@@ -182,7 +182,7 @@ VerifyReport verify(const Scenario& sc) {
           })),
       opt, "", true));
   rep.conditions.push_back(design::evaluate(  // Gamma_G = 1/(m l^2) nonsingular
-      design::shared_spec(design::assumption52_spec<2, 1>(
+      design::shared_spec(design::input_gain_nonsingular_spec<2, 1>(
           {"Assumption 5.2", "(5.12)", "Gamma_G = (d sigma/dx) G nonsingular", "smallest singular value of Gamma_G",
            1e-8},
           design::domain_box(design::Box<2>{Vecd<2>(-th, -om), Vecd<2>(th, om)}, {"theta", "omega"},

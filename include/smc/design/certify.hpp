@@ -388,7 +388,7 @@ SupremumEnclosure certify_supremum(const ConditionSpec& c, const CertifyOptions&
 /// by enclosing each sup (certify_supremum): proved when k_i exceeds the sum of
 /// the upper ends, refuted when the sum of the lower ends reaches k_i.
 template <int NX, int NU, class Phi>
-ConditionSpec lemma51(ConditionInfo info, DomainBox domain, const Vecd<NU>& K, Phi phi) {
+ConditionSpec gain_dominates_slope(ConditionInfo info, DomainBox domain, const Vecd<NU>& K, Phi phi) {
   ConditionSpec c = detail::base(std::move(info), ConditionKind::Inequality, domain);
   std::vector<ConditionSpec> sups;  // sup |d phi_i / d x2_j|, row-major
   for (int i = 0; i < NU; ++i)

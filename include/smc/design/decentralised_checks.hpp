@@ -2,17 +2,19 @@
 // (A_i, B_i, the known interconnections Gamma^s_ij, the bounds) and of the
 // region searched (design/search_box.hpp). A case's `smc verify` declares
 // which apply; the arithmetic is here, once.
-//   assumption61:        (A_i, B_i) controllable and rank B_i = m_i (Assumption 6.1)
-//   lyapunov615:         A_i1^T P_i + P_i A_i1 = -Q_i, P_i > 0 (6.15)
-//   mean_value_jacobian: the decomposition (6.19) Gamma^s(z) - Gamma^s(0) = Gamma~^s(z) z,
-//                        Gamma~^s(z) = int_0^1 dGamma^s/dz(s z) ds (exact; 5-point
-//                        Gauss-Legendre on the autodiff Jacobian; cf. Remark 6.2)
-//   theorem61_matrix:    M of Theorem 6.1 (6.25) at one point z^a
-//   theorem61_margin:    lambda_min((M + M^T)/2): M^T + M > 0 where it is > 0
-//   theorem61_check:     the margin over a box of z^a = (z_1^a, ..., z_N^a)
-//   theorem61_check(sys, T, ...): the same for an InterconnectedSystem (6.1), with
-//                        every Gamma~_ij computed from the model's known Xi_ij on the surface
-//   theorem62_check:     (6.29) sum_i zeta_i(z_i) - sum_i nu_i(z) over a box of z
+//   controllability_condition  (A_i, B_i) controllable and rank B_i = m_i (Assumption 6.1)
+//   sliding_lyapunov           A_i1^T P_i + P_i A_i1 = -Q_i, P_i > 0 (6.15)
+//   mean_value_jacobian        the decomposition (6.19) Gamma^s(z) - Gamma^s(0) = Gamma~^s(z) z,
+//                              Gamma~^s(z) = int_0^1 dGamma^s/dz(s z) ds (exact; 5-point
+//                              Gauss-Legendre on the autodiff Jacobian; cf. Remark 6.2)
+//   interconnection_matrix     M of Theorem 6.1 (6.25) at one point z^a
+//   symmetric_margin           lambda_min((M + M^T)/2): M^T + M > 0 where it is > 0
+//   interconnection_check      Theorem 6.1's margin over a box of z^a = (z_1^a, ..., z_N^a);
+//                              with (sys, T, ...): the same for an InterconnectedSystem (6.1),
+//                              every Gamma~_ij computed from the model's known Xi_ij on the surface
+//   interconnection_condition  Theorem 6.1 declared once (sampled and certified)
+//   reaching_dominance_check   Theorem 6.2's (6.29): sum_i zeta_i(z_i) - sum_i nu_i(z) over a box of z
+//   reaching_dominance_condition  the same, declared once
 #pragma once
 
 #include <cmath>
@@ -51,14 +53,14 @@ auto mean_value_jacobian(F&& f, const Vecd<N>& z) {
 }
 
 /// Theorem 6.1 holds at a point when M^T + M > 0: the margin is lambda_min((M + M^T)/2).
-inline double theorem61_margin(const Eigen::MatrixXd& M) {
+inline double symmetric_margin(const Eigen::MatrixXd& M) {
   const Eigen::MatrixXd S = 0.5 * (M + M.transpose());
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
 
 /// Assumption 6.1 for one subsystem: the verdict, with the margin
 /// sigma_min / sigma_max of ctrb(A_i, B_i) (0 when not controllable).
-inline Condition assumption61(std::string id, std::string equation, const MatrixXd& A, const MatrixXd& B) {
+inline Condition controllability_condition(std::string id, std::string equation, const MatrixXd& A, const MatrixXd& B) {
   Condition c;
   c.id = std::move(id);
   c.equation = std::move(equation);
@@ -73,7 +75,7 @@ inline Condition assumption61(std::string id, std::string equation, const Matrix
 }
 
 /// The solution of (6.15) for one subsystem, with what Theorem 6.1 needs of it.
-struct Lyapunov615 {
+struct SlidingLyapunov {
   MatrixXd A, P, Q;  // A = A_i1
   double residual = 0.0;      // ||A^T P + P A + Q|| / ||Q||
   double lambda_min_P = 0.0;  // P > 0 iff > 0
@@ -82,8 +84,8 @@ struct Lyapunov615 {
   bool holds() const { return lambda_min_P > 0.0 && residual < 1e-10; }
 };
 
-inline Lyapunov615 lyapunov615(const MatrixXd& A1, const MatrixXd& Q) {
-  Lyapunov615 r;
+inline SlidingLyapunov sliding_lyapunov(const MatrixXd& A1, const MatrixXd& Q) {
+  SlidingLyapunov r;
   r.A = A1;
   r.Q = Q;
   r.P = lyap(A1, Q);
@@ -95,7 +97,7 @@ inline Lyapunov615 lyapunov615(const MatrixXd& A1, const MatrixXd& Q) {
 }
 
 /// The condition record of (6.15) for one subsystem.
-inline Condition lyapunov615_condition(std::string id, const Lyapunov615& l) {
+inline Condition sliding_lyapunov_condition(std::string id, const SlidingLyapunov& l) {
   Condition c;
   c.id = std::move(id);
   c.equation = "(6.15)";
@@ -125,14 +127,14 @@ inline Condition lyapunov615_condition(std::string id, const Lyapunov615& l) {
 /// `gamma_tilde(i, j, za)` -> Matd<NA, NA> (zero where x_j does not enter
 /// subsystem i); `gamma(za)` -> the N x N matrix of the gamma_ij.
 template <int NA, int NZ, class GammaTilde, class Gamma>
-Eigen::MatrixXd theorem61_matrix(const std::vector<Lyapunov615>& lyap, const Vecd<NZ>& za, GammaTilde&& gamma_tilde,
+Eigen::MatrixXd interconnection_matrix(const std::vector<SlidingLyapunov>& lyap, const Vecd<NZ>& za, GammaTilde&& gamma_tilde,
                                  Gamma&& gamma) {
   static_assert(NZ % NA == 0, "z^a stacks N subsystems of NA coordinates");
   constexpr int N = NZ / NA;
   const Eigen::MatrixXd g = gamma(za);
   Eigen::MatrixXd M(N, N);
   for (int i = 0; i < N; ++i) {
-    const Lyapunov615& l = lyap[static_cast<std::size_t>(i)];
+    const SlidingLyapunov& l = lyap[static_cast<std::size_t>(i)];
     const Matd<NA, NA> P = l.P;
     for (int j = 0; j < N; ++j) {
       const Matd<NA, NA> G = gamma_tilde(i, j, za);
@@ -146,15 +148,15 @@ Eigen::MatrixXd theorem61_matrix(const std::vector<Lyapunov615>& lyap, const Vec
 
 /// Theorem 6.1's margin over a box of z^a (on the sliding surface z^b = 0).
 template <int NA, int NZ, class GammaTilde, class Gamma>
-CheckResult<NZ> theorem61_check(const std::vector<Lyapunov615>& lyap, const Box<NZ>& box, GammaTilde&& gamma_tilde,
+CheckResult<NZ> interconnection_check(const std::vector<SlidingLyapunov>& lyap, const Box<NZ>& box, GammaTilde&& gamma_tilde,
                                 Gamma&& gamma, SamplingOptions opt) {
   if (static_cast<int>(lyap.size()) * NA != NZ)
-    throw DesignError(fmt::format("theorem61_check: {} Lyapunov solutions for a z^a of {} coordinates in blocks of {}",
+    throw DesignError(fmt::format("interconnection_check: {} Lyapunov solutions for a z^a of {} coordinates in blocks of {}",
                                   lyap.size(), NZ, NA));
   opt.accept = 1e-9;  // M^T + M > 0 strictly (with a tolerance of rounding)
   opt.reject = 0.0;
   return check_over_box<NZ>(
-      [&](const Vecd<NZ>& za) { return theorem61_margin(theorem61_matrix<NA, NZ>(lyap, za, gamma_tilde, gamma)); }, box,
+      [&](const Vecd<NZ>& za) { return symmetric_margin(interconnection_matrix<NA, NZ>(lyap, za, gamma_tilde, gamma)); }, box,
       opt);
 }
 
@@ -164,12 +166,12 @@ CheckResult<NZ> theorem61_check(const std::vector<Lyapunov615>& lyap, const Box<
 /// taken from the model and decomposed by (6.19) (mean_value_jacobian) for
 /// every coupled pair; `gamma(za)` gives the gamma_ij of the mismatched bounds.
 template <InterconnectedSystem Sys, int NZ, class Gamma>
-CheckResult<NZ> theorem61_check(const Sys& sys, const std::vector<Matd<Sys::nx, Sys::nx>>& T,
-                                const std::vector<Lyapunov615>& lyap, const Box<NZ>& box, Gamma&& gamma,
+CheckResult<NZ> interconnection_check(const Sys& sys, const std::vector<Matd<Sys::nx, Sys::nx>>& T,
+                                const std::vector<SlidingLyapunov>& lyap, const Box<NZ>& box, Gamma&& gamma,
                                 SamplingOptions opt) {
   constexpr int NX = Sys::nx, NA = Sys::nx - Sys::nu;
   if (static_cast<int>(T.size()) != sys.subsystems() || NZ != NA * sys.subsystems())
-    throw DesignError(fmt::format("theorem61_check: {} subsystems, {} transformations T_i, z^a of {} coordinates",
+    throw DesignError(fmt::format("interconnection_check: {} subsystems, {} transformations T_i, z^a of {} coordinates",
                                   sys.subsystems(), T.size(), NZ));
   std::vector<Matd<NX, NX>> Tinv;
   for (const auto& Ti : T) Tinv.push_back(Ti.inverse());
@@ -184,14 +186,14 @@ CheckResult<NZ> theorem61_check(const Sys& sys, const std::vector<Matd<Sys::nx, 
     };
     return mean_value_jacobian<NA>(on_surface, Vecd<NA>(za.template segment<NA>(NA * j)));  // (6.19)
   };
-  return theorem61_check<NA, NZ>(lyap, box, gamma_tilde, gamma, opt);
+  return interconnection_check<NA, NZ>(lyap, box, gamma_tilde, gamma, opt);
 }
 
 /// Theorem 6.2's (6.29) over a box of z = (z_1, ..., z_N), z_i in R^NX:
 /// sum_i zeta_i(z_i) - sum_i nu_i(z) > 0, with `laws[i].zeta(t, z_i)` the
 /// reachability functions of (6.28) and `nu(z)` the sum of the coupling parts.
 template <int NX, int NZ, class Laws, class Nu>
-CheckResult<NZ> theorem62_check(const Laws& laws, Nu&& nu, const Box<NZ>& box, SamplingOptions opt) {
+CheckResult<NZ> reaching_dominance_check(const Laws& laws, Nu&& nu, const Box<NZ>& box, SamplingOptions opt) {
   static_assert(NZ % NX == 0, "z stacks N subsystems of NX coordinates");
   opt.accept = 1e-9;
   opt.reject = 0.0;
@@ -263,14 +265,14 @@ Mat<S, std::remove_cvref_t<decltype(std::declval<F>()(std::declval<Vecd<N>>()))>
 /// (6.15), residuals reported by the (6.15) conditions): the proof is of M
 /// built with them.
 template <InterconnectedSystem Sys, int NZ, class Gamma>
-ConditionSpec theorem61_condition(ConditionInfo info, DomainBox domain, const Sys& sys,
-                                  const std::vector<Matd<Sys::nx, Sys::nx>>& T, const std::vector<Lyapunov615>& lyap,
+ConditionSpec interconnection_condition(ConditionInfo info, DomainBox domain, const Sys& sys,
+                                  const std::vector<Matd<Sys::nx, Sys::nx>>& T, const std::vector<SlidingLyapunov>& lyap,
                                   Gamma gamma) {
   constexpr int NX = Sys::nx, NA = Sys::nx - Sys::nu, N = NZ / NA;
   static_assert(NZ % NA == 0, "z^a stacks N subsystems of NA coordinates");
   if (sys.subsystems() != N || static_cast<int>(T.size()) != N || static_cast<int>(lyap.size()) != N ||
       domain.dims() != NZ)
-    throw DesignError(fmt::format("theorem61_condition: {} subsystems, {} T_i, {} Lyapunov solutions, a domain of {} "
+    throw DesignError(fmt::format("interconnection_condition: {} subsystems, {} T_i, {} Lyapunov solutions, a domain of {} "
                                   "coordinates; z^a has {}",
                                   sys.subsystems(), T.size(), lyap.size(), domain.dims(), NZ));
   std::vector<Matd<NX, NX>> Tinv;
@@ -343,7 +345,7 @@ ConditionSpec theorem61_condition(ConditionInfo info, DomainBox domain, const Sy
 /// Theorem 6.2's (6.29), declared once: sum_i zeta_i(z_i) - nu(z) > 0, with
 /// `laws[i].zeta(t, z_i)` and `nu(z)` generic in the scalar.
 template <int NX, int NZ, class Laws, class Nu>
-ConditionSpec theorem62_condition(ConditionInfo info, DomainBox domain, const Laws& laws, Nu nu) {
+ConditionSpec reaching_dominance_condition(ConditionInfo info, DomainBox domain, const Laws& laws, Nu nu) {
   static_assert(NZ % NX == 0, "z stacks N subsystems of NX coordinates");
   std::vector<std::remove_cvref_t<decltype(laws[0].zeta)>> zeta;
   for (const auto& l : laws) zeta.push_back(l.zeta);

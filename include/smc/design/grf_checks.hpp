@@ -1,11 +1,12 @@
 // The conditions of chapter 5.
 // Declared once (design/certify.hpp: sampled and certified from the same code):
-//   definition51_spec   Definition 5.1 (5.11) on a surface known in closed form;
-//   assumption52_spec   Assumption 5.2 (5.12) for a time-invariant G;
-//   theorem51_spec, theorem51_nondecreasing_spec   (5.25): w > 0 and nondecreasing;
-//   lemma51 (certify.hpp), involutivity_condition (involutivity.hpp).
+//   regular_form_spec                   Definition 5.1 (5.11) on a surface known in closed form
+//   input_gain_nonsingular_spec         Assumption 5.2 (5.12) for a time-invariant G
+//   reaching_weight_positive_spec       Theorem 5.1 (5.25): w > 0
+//   reaching_weight_nondecreasing_spec  Theorem 5.1 (5.25): w nondecreasing
+//   gain_dominates_slope (certify.hpp)  Lemma 5.1 (5.18); involutivity_condition (involutivity.hpp)
 // Sampled only, for systems these do not cover (a time-varying G, a surface
-// only Newton finds): check_on_surface, check_definition_5_1, check_assumption_5_2.
+// only Newton finds): check_on_surface, check_regular_form, check_input_gain_nonsingular.
 #pragma once
 
 #include <cmath>
@@ -47,7 +48,7 @@ CheckResult<1 + NX - NU> check_on_surface(const Sigma& sigma, const Box<1 + NX -
 /// Definition 5.1. `model_at(t)` gives the model at time t; the box is over
 /// (t, x1). Margin: -||G1|| on S (holds when <= tol).
 template <int NX, int NU, class ModelAt, class Sigma>
-CheckResult<1 + NX - NU> check_definition_5_1(const ModelAt& model_at, const Sigma& sigma,
+CheckResult<1 + NX - NU> check_regular_form(const ModelAt& model_at, const Sigma& sigma,
                                               const Box<1 + NX - NU>& box, SamplingOptions opt,
                                               double tol = 1e-10) {
   constexpr int N1 = NX - NU;
@@ -64,7 +65,7 @@ CheckResult<1 + NX - NU> check_definition_5_1(const ModelAt& model_at, const Sig
 
 /// Assumption 5.2 over a box in (t, x): margin = smallest singular value of Gamma_G.
 template <int NX, int NU, class ModelAt, class Sigma>
-CheckResult<1 + NX> check_assumption_5_2(const ModelAt& model_at, const Sigma& sigma,
+CheckResult<1 + NX> check_input_gain_nonsingular(const ModelAt& model_at, const Sigma& sigma,
                                          const Box<1 + NX>& box, SamplingOptions opt,
                                          double min_singular = 1e-8) {
   opt.accept = min_singular;
@@ -84,7 +85,7 @@ CheckResult<1 + NX> check_assumption_5_2(const ModelAt& model_at, const Sigma& s
 /// on t (the caller says so: then a proof over x holds for every t):
 /// Gamma_G(x) = (d sigma/dx) G(x) nonsingular, sigma generic in the scalar.
 template <int NX, int NU, class Model, class Sigma>
-ConditionSpec assumption52_spec(ConditionInfo info, DomainBox domain, const Model& model, const Sigma& sigma) {
+ConditionSpec input_gain_nonsingular_spec(ConditionInfo info, DomainBox domain, const Model& model, const Sigma& sigma) {
   return nonsingular<NX>(std::move(info), std::move(domain), [model, sigma](const auto& x) {
     using S = typename std::remove_cvref_t<decltype(x)>::Scalar;
     const Mat<S, NU, NX> J = jacobian<NX>([&](const auto& xa) { return sigma(xa); }, x);
@@ -96,7 +97,7 @@ ConditionSpec assumption52_spec(ConditionInfo info, DomainBox domain, const Mode
 /// S known in closed form: x = (x1, surface(x1)) with `surface` generic in
 /// the scalar. Margin -sum |G1 entries| on S (holds where it is 0).
 template <int NX, int NU, class Model, class Surface>
-ConditionSpec definition51_spec(ConditionInfo info, DomainBox domain_x1, const Model& model, Surface surface) {
+ConditionSpec regular_form_spec(ConditionInfo info, DomainBox domain_x1, const Model& model, Surface surface) {
   constexpr int N1 = NX - NU;
   info.strict = false;
   return inequality<N1>(std::move(info), std::move(domain_x1), [model, surface](const auto& x1) {
@@ -115,7 +116,7 @@ ConditionSpec definition51_spec(ConditionInfo info, DomainBox domain_x1, const M
 
 /// Theorem 5.1 (5.25): w(r) > 0 on the range of r, w generic in the scalar.
 template <class W>
-ConditionSpec theorem51_spec(ConditionInfo info, DomainBox range, W w) {
+ConditionSpec reaching_weight_positive_spec(ConditionInfo info, DomainBox range, W w) {
   if (info.accept <= 0.0) info.accept = 1e-300;  // strictly positive
   return inequality<1>(std::move(info), std::move(range), [w](const auto& rv) {
     using S = typename std::remove_cvref_t<decltype(rv)>::Scalar;
@@ -126,7 +127,7 @@ ConditionSpec theorem51_spec(ConditionInfo info, DomainBox range, W w) {
 /// Theorem 5.1 asks w nondecreasing too: dw/dr >= 0 on the range, by
 /// autodiff (on intervals: an enclosure of the derivative over the box).
 template <class W>
-ConditionSpec theorem51_nondecreasing_spec(ConditionInfo info, DomainBox range, W w) {
+ConditionSpec reaching_weight_nondecreasing_spec(ConditionInfo info, DomainBox range, W w) {
   info.strict = false;
   return inequality<1>(std::move(info), std::move(range), [w](const auto& rv) {
     using S = typename std::remove_cvref_t<decltype(rv)>::Scalar;

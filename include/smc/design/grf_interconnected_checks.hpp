@@ -13,7 +13,7 @@ namespace smc::design {
 /// ||X_j|| <= sqrt(1 + beta_j) ||X_j^a|| (7.21), so a bound Xi^a_ij(r) of
 /// (7.10), nondecreasing in r = ||X_j||, gives Xi^s_ij(xi) = Xi^a_ij(sqrt(1 + beta_j) xi).
 template <class XiA>
-double lemma71_bound(XiA&& xi_a_of_norm, double beta_j, double xi) {
+double surface_bound(XiA&& xi_a_of_norm, double beta_j, double xi) {
   return xi_a_of_norm(std::sqrt(1.0 + beta_j) * xi);
 }
 
@@ -27,7 +27,7 @@ double lemma71_bound(XiA&& xi_a_of_norm, double beta_j, double xi) {
 /// `mu3(i, xi_i)`, `mu4(i, xi_i)`, `gamma(i, j, xi_j)`.
 /// On any scalar S (double, Interval for the certifier).
 template <class S, class Mu3, class Mu4, class Gamma>
-Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> theorem71_matrix(const Eigen::Matrix<S, Eigen::Dynamic, 1>& xi,
+Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> grf_interconnection_matrix(const Eigen::Matrix<S, Eigen::Dynamic, 1>& xi,
                                                                   Mu3&& mu3, Mu4&& mu4, Gamma&& gamma,
                                                                   bool printed_form = false) {
   const Eigen::Index n = xi.size();

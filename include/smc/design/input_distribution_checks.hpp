@@ -5,7 +5,7 @@
 //   Assumption 8.2 (8.6)  lambda_min(g~ g^{-1} + (g~ g^{-1})^T + alpha I) >= 0
 //   Theorem 8.2 (8.35)    sum_i (1 - alpha_i sqrt(n_i)/2) zeta_i - sum_i nu_i > 0
 // Theorem 8.1's M has the form of Theorem 7.1's W (design/grf_interconnected_checks.hpp:
-// theorem71_matrix, (8.24)-(8.29) are (7.26)-(7.28)).
+// grf_interconnection_matrix, (8.24)-(8.29) are (7.26)-(7.28)).
 #pragma once
 
 #include <cmath>
@@ -47,7 +47,7 @@ Supremum<NA> beta_of_phi(Phi&& phi, const Box<NA>& box, SamplingOptions opt = {}
 /// The left side of (8.6) at one point: its smallest eigenvalue, >= 0 where
 /// Assumption 8.2 holds. `gt` = g~_i, `g_inv` = g_i^{-1}.
 template <int NB>
-double assumption82_margin(const Matd<NB, NB>& gt, const Matd<NB, NB>& g_inv, double alpha) {
+double distribution_error_margin(const Matd<NB, NB>& gt, const Matd<NB, NB>& g_inv, double alpha) {
   const Matd<NB, NB> A = gt * g_inv;
   const Matd<NB, NB> S = A + A.transpose() + alpha * Matd<NB, NB>::Identity();
   return Eigen::SelfAdjointEigenSolver<Matd<NB, NB>>(S, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
@@ -55,6 +55,6 @@ double assumption82_margin(const Matd<NB, NB>& gt, const Matd<NB, NB>& g_inv, do
 
 /// 1 - alpha_i sqrt(n_i)/2 of (8.35): what of zeta_i is left after the
 /// input-distribution error (Lemma 8.1 with h = alpha_i); > 0 iff alpha_i < 2/sqrt(n_i).
-inline double theorem82_weight(double alpha, double n) { return 1.0 - alpha * std::sqrt(n) / 2.0; }
+inline double distribution_error_weight(double alpha, double n) { return 1.0 - alpha * std::sqrt(n) / 2.0; }
 
 }  // namespace smc::design

@@ -114,7 +114,7 @@ struct GrfInterconnected3 {
   /// X_33), 1 off it; ratio and room of GrfSigma7. >= 0, exactly 0 at X_j1 = 0
   /// off the diagonal (tests/test_ch7.cpp: equal to the ratio of xi_a).
   template <class S>
-  S lemma71_gap(int i, int j, const S& x1, const GrfSigma7& sig) const {
+  S surface_bound_gap(int i, int j, const S& x1, const GrfSigma7& sig) const {
     using std::abs;
     using std::cos;
     const S ratio = sig.surface_norm_ratio(x1), room = sig.surface_norm_room(x1);
@@ -122,7 +122,7 @@ struct GrfInterconnected3 {
     const S k = cos_index(j) == 1 ? S(1.0) : S(abs(cos(sig.phi2(x1))));  // X_j2 = 0, X_j3 = -phi_2 on S_j
     return ca[i][j] * (room + (1.0 - k) * ratio);
   }
-  /// Xi^a_ij(X_j on S_j) / |X_j1| = c^a_ij k ratio (k as in lemma71_gap).
+  /// Xi^a_ij(X_j on S_j) / |X_j1| = c^a_ij k ratio (k as in surface_bound_gap).
   template <class S>
   S xi_a_on_surface_ratio(int i, int j, const S& x1, const GrfSigma7& sig) const {
     using std::abs;
