@@ -187,6 +187,8 @@ SystemDef cstr_system() {
        {{{"CA{i}"}, "concentration (kmol/m$^3$)", "t", "t (h)", {"$C_{A{i}}$"}},
         {{"T{i}"}, "temperature (K)", "t", "t (h)", {"$T_{i}$"}}}},
       {"fig6_2_inputs.png", "Fig. 6.2: control inputs (6.28)", {{{"Q{i}"}, "heat rate Q_i (kJ/h)", "t", "t (h)", {"$Q_{i}$"}}}},
+      phase_portrait("cstr_phase.png", "phase portrait of each tank: temperature against concentration", "CA{i}",
+                     "$C_{Ai}$ (kmol/m$^3$)", "T{i}", "$T_i$ (K)", "tank {i}"),
   };
   d.verify = verify_cstr;
   return d;

@@ -202,6 +202,8 @@ SystemDef dc_motor_system() {
          {{{"w_set", "w_m"}, "speed (rad/s)", "t", "t (s)", {"set-point", "$\\omega_m$ (5.62)"}, {"k--", "-"}},
           {{"u_v"}, "voltage (V)", "t", "t (s)", {"$u_v$"}},
           {{"i_m"}, "current (A)", "t", "t (s)", {"$i_m$"}}}},
+        phase_portrait(fmt::format("motor_phase_{}.png", kind), "phase portrait of the motor (5.62)", "w_m",
+                       "$\\omega_m$ (rad/s)", "i_m", "$i_m$ (A)", "motor state"),
     };
   };
   return d;

@@ -500,6 +500,8 @@ SystemDef grf_interconnected_system() {
       {"fig7_1_states.png", "Fig. 7.1: states of (7.40)-(7.45) under (7.31)",
        {{{"X1{i}"}, "$X_1$"}, {{"X2{i}"}, "$X_2$"}, {{"X3{i}"}, "$X_3$"}}},
       {"fig7_2_control_sliding.png", "Fig. 7.2: controls (7.31) and sliding functions (7.6)", {u, s}},
+      phase_portrait("ch7_phase.png", "phase portrait of each subsystem (7.40)-(7.45)", "X{i}1", "$X_{i1}$", "X{i}2",
+                     "$X_{i2}$", "subsystem {i}"),
   };
   return d;
 }

@@ -315,6 +315,8 @@ SystemDef platoon_system() {
       {"fig6_6_gaps.png", "Fig. 6.6: gaps and safe distances",
        {{{"gap{i}", "safe{i}"}, "distance (m); dashed: safe distance (6.61)", "t", "t (s)", {"gap {i}", "_safe {i}"}, {"-", "--"}}}},
       per_car("fig6_7_inputs.png", "Fig. 6.7: control inputs u_i = 220 + (6.28)", "u{i}", "input u_i (N)"),
+      phase_portrait("platoon_phase.png", "phase portrait: speed error against spacing error (6.62), (6.63)", "x{i}1",
+                     "$x_{i1}$ spacing error (m)", "x{i}2", "$x_{i2}$ speed error (m/s)", "car {i}"),
   };
   d.verify = verify_platoon;
   return d;

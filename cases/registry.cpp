@@ -404,6 +404,15 @@ void require_tape_fits(const Scenario& sc, const sim::SimConfig& cfg, std::size_
                                  sc.case_name, plan.samples, width, tape, plan.csv_bytes, cfg.max_output_bytes));
 }
 
+std::shared_ptr<sim::ControllerTape> state_tape_for(const Scenario& sc, const sim::SimConfig& cfg, std::size_t columns,
+                                                    std::string law, std::vector<std::string> x,
+                                                    std::vector<std::string> u) {
+  if (cfg.mode != sim::Mode::Sampled || !sc.limits.controller_tape) return nullptr;
+  auto tape = sim::state_tape(std::move(law), std::move(x), std::move(u));
+  require_tape_fits(sc, cfg, columns, tape->width());
+  return tape;
+}
+
 design::SamplingOptions sampling_options(const Scenario& sc) {
   design::SamplingOptions o;
   const double e = std::clamp(sc.limits.verify_effort, 1e-4, 1.0);
@@ -486,6 +495,15 @@ void add_max_abs_u(nlohmann::json& m, const sim::SimResult& r, const std::vector
   nlohmann::json by = nlohmann::json::object();
   for (const auto& c : u_cols) by[c] = r.rows ? max_abs(r, {c}) : 0.0;
   m["max_abs_u_columns"] = by;
+}
+
+FigureSpec phase_portrait(std::string file, std::string title, std::string x, std::string xlabel, std::string y,
+                          std::string ylabel, std::string label, std::vector<FigureLine> lines) {
+  FigurePanel p{{std::move(y)}, std::move(ylabel), std::move(x), std::move(xlabel)};
+  if (!label.empty()) p.labels = {std::move(label)};
+  p.start_markers = true;
+  p.lines = std::move(lines);
+  return FigureSpec{std::move(file), std::move(title), {std::move(p)}};
 }
 
 FigurePanel robot_xy_panel(const std::string& reference_label, const std::string& robot_label) {

@@ -191,6 +191,13 @@ sim::SimConfig sim_config(const Scenario& sc);
 /// written beside trajectory.csv: both together must fit the output limit
 /// (--max-output); InputError naming the sizes otherwise.
 void require_tape_fits(const Scenario& sc, const sim::SimConfig& cfg, std::size_t columns, std::size_t width);
+/// The controller tape of a law on the state, (t, x) -> (u, sigma) (sim::state_tape),
+/// when the run is sampled and `smc run --controller-tape` asked for it (checked
+/// against the output limits with require_tape_fits); null otherwise. `columns`:
+/// the number of trajectory columns.
+std::shared_ptr<sim::ControllerTape> state_tape_for(const Scenario& sc, const sim::SimConfig& cfg, std::size_t columns,
+                                                    std::string law, std::vector<std::string> x,
+                                                    std::vector<std::string> u);
 /// Sampling options of `smc verify` with the scenario's limits applied.
 design::SamplingOptions sampling_options(const Scenario& sc);
 /// Switching-law choice names.
@@ -198,6 +205,11 @@ std::vector<std::string> switching_choices();
 /// The robot cases' x-y plane: the path q and the reference q_r (dashed),
 /// each against its own x, equal axes, both starts marked.
 FigurePanel robot_xy_panel(const std::string& reference_label, const std::string& robot_label);
+/// A phase portrait: column `y` against column `x` ("{i}" families allowed:
+/// one path per subsystem, labelled `label` with {i} replaced), the start of
+/// each path marked, straight lines (a sliding line, say) drawn across.
+FigureSpec phase_portrait(std::string file, std::string title, std::string x, std::string xlabel, std::string y,
+                          std::string ylabel, std::string label = "", std::vector<FigureLine> lines = {});
 /// Position-error metrics of the robot cases (docs/conventions.md).
 void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r);
 /// settling_time_2pct (last grid time with ||x|| > 0.02 ||x(0)||, from the

@@ -696,6 +696,8 @@ SystemDef vehicle_following_system() {
         cars3("x{i}5", "x_i5 = phi_i (rad)")}},
       {"fig8_4_controls.png", "Fig. 8.4: controls (8.33)",
        {cars3("F{i}", "F_i (N)"), cars3("omega{i}", "omega_i (rad/s)")}},
+      phase_portrait("ch8_phase.png", "phase portrait: speed error against spacing error (8.49)", "x{i}2",
+                     "$x_{i2} = q^e_y - t_s v_0$ (m)", "x{i}4", "$x_{i4} = v_i - v_0$ (m/s)", "car {i}"),
   };
   return d;
 }

@@ -206,6 +206,8 @@ std::vector<FigureSpec> ch4_figures(bool hardware) {
        {{{"xe"}, "$x_e$ (m)"}, {{"ye"}, "$y_e$ (m)"}, {{"thetae"}, "$\\theta_e$ (rad)"}}},
       {"fig4_12_xy.png", "Fig. 4.12: x-y plane", {robot_xy_panel("reference $q_r$", "robot $q$")}},
       {"fig4_13_velocities.png", "Fig. 4.13: velocities", vel},
+      phase_portrait("ch4_phase.png", "phase portrait: heading against lateral error (4.5)",
+                     "ye", "$y_e$ (m)", "thetae", "$\\theta_e$ (rad)", "error path"),
   };
 }
 

@@ -334,6 +334,9 @@ std::vector<FigureSpec> ch5_figures(const Scenario& sc) {
                  {{{"v", "vr"}, "v (m/s)", "t", "t (s)", {"v (5.56)", "$v_r$"}, {"-", "k--"}},
                   {{"omega", "omegar"}, "$\\omega$ (rad/s)", "t", "t (s)", {"$\\omega$ (5.56)", "$\\omega_r$"}, {"-", "k--"}}}});
   }
+  // on the surface (5.45) x21 = 0 and x22 = -x1 / (k2 sqrt(c + x1^2))
+  f.push_back(phase_portrait("ch5_phase.png", "phase portrait: heading against along-track error (5.35)",
+                             "x1", "$x_1$ (m)", "x22", "$x_{22}$ (rad)", "error path"));
   return f;
 }
 

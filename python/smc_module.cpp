@@ -25,6 +25,7 @@
 #include "smc/sim/output.hpp"
 #include "verify_report.hpp"
 #include "py_common.hpp"
+#include "run_folder.hpp"
 
 using namespace smc;
 using namespace smc::python;
@@ -94,32 +95,25 @@ py::dict& plotter() {
 /// and moved into place only when complete), figures drawn in this process.
 std::string save(const Result& r, const std::string& out_dir, const std::vector<std::string>& formats,
                  const std::vector<std::string>& figures, bool force) {
-  auto refuse_unknown = [](const std::vector<std::string>& got, const std::vector<std::string>& known,
-                           const char* what) {
-    for (const auto& f : got)
-      if (std::find(known.begin(), known.end(), f) == known.end())
-        throw cases::InputError(fmt::format("save: {} = {} is not one of {}", what, f, fmt::join(known, ", ")));
-  };
-  refuse_unknown(formats, {"csv", "mat"}, "formats");
-  refuse_unknown(figures, {"png", "pdf", "svg"}, "figures");
-  const cases::CaseRun& run = *r.run;
-  const sim::SimResult& res = run.result;
+  cases::check_run_formats(formats, "save: formats =");
+  for (const auto& f : figures)
+    if (f != "png" && f != "pdf" && f != "svg")
+      throw cases::InputError(fmt::format("save: figures = {} is not one of png, pdf, svg", f));
   sim::StagedDir staged{std::filesystem::path(out_dir), force};
-  const auto wants = [&](const char* f) { return std::find(formats.begin(), formats.end(), f) != formats.end(); };
-  if (wants("csv")) sim::write_trajectory_csv(staged.path() / "trajectory.csv", res);
-  nlohmann::json meta = run.metrics;
-  if (!res.ok()) meta["failure"] = res.message;
-  sim::write_json(staged.path() / (res.ok() ? "metrics.json" : "failure.json"), meta);
-  if (wants("mat")) sim::write_trajectory_mat(staged.path() / "trajectory.mat", res, meta);
-  if (!figures.empty() && res.rows > 1 && meta.contains("figures")) {
-    py::dict& ns = plotter();
-    py::list arrays;
-    for (const auto& c : r.columns) arrays.append(r.data[py::str(c)]);
-    const py::object d = ns["Columns"](r.columns, arrays);
-    const int rc = ns["declared"](d, to_python(meta), staged.path().string(), py::cast(figures)).cast<int>();
-    if (rc != 0) throw std::runtime_error("save: drawing the figures failed (the reason is on stderr); nothing written");
-  }
-  staged.commit();
+  cases::RunFolderOptions opt;
+  opt.formats = formats;
+  if (!figures.empty())
+    opt.figures = [&](const std::filesystem::path& dir, const nlohmann::json& meta) {
+      if (!meta.contains("figures")) return cases::FiguresOutcome::NotAsked;
+      py::dict& ns = plotter();
+      py::list arrays;
+      for (const auto& c : r.columns) arrays.append(r.data[py::str(c)]);
+      const py::object d = ns["Columns"](r.columns, arrays);
+      const int rc = ns["declared"](d, to_python(meta), dir.string(), py::cast(figures)).cast<int>();
+      if (rc != 0) throw std::runtime_error("save: drawing the figures failed (the reason is on stderr); nothing written");
+      return cases::FiguresOutcome::Drawn;
+    };
+  cases::write_run_folder(staged, *r.run, opt);
   return out_dir;
 }
 

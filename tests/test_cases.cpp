@@ -1,11 +1,16 @@
 // The shipped case files, run end to end, checked against what the theory promises.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <utility>
 
 #include "loop_checks.hpp"
 #include "registry.hpp"
+#include "run_folder.hpp"
 #include "verify_report.hpp"
 #include "wmr_ch4_loop.hpp"
 
@@ -351,5 +356,69 @@ TEST(ColumnDocs, TheCstrsTimeIsInHours) {
     if (p.key == "sim.T") {
       EXPECT_EQ(p.unit, "h");
     }
+  }
+}
+
+// The one writer of a run folder (cases/run_folder.hpp), which `smc run` and
+// Python's Result.save share.
+TEST(RunFolder, WritesTheFilesItListsAndCommitsOnlyWhenComplete) {
+  namespace fs = std::filesystem;
+  const fs::path base = fs::temp_directory_path() / ("smc_run_folder_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  const CaseRun r = run_case("double-integrator-ideal", {"sim.T=0.5"});
+  {
+    sim::StagedDir staged(base / "a");
+    RunFolderOptions opt;
+    opt.formats = {"csv", "mat"};
+    bool called = false;
+    opt.figures = [&](const fs::path& dir, const nlohmann::json& meta) {
+      called = true;
+      EXPECT_TRUE(fs::exists(dir / "metrics.json"));  // the figures read it
+      EXPECT_TRUE(meta.contains("figures"));
+      EXPECT_FALSE(fs::exists(base / "a" / "metrics.json"));  // not committed yet
+      fs::create_directories(dir / "figures");
+      return FiguresOutcome::Interrupted;  // half-drawn: removed again
+    };
+    const RunFolderWritten w = write_run_folder(staged, r, opt);
+    EXPECT_TRUE(called);
+    EXPECT_EQ(w.files, (std::vector<std::string>{"trajectory.csv", "trajectory.mat", "metrics.json"}));
+    EXPECT_EQ(w.figures, FiguresOutcome::Interrupted);
+  }
+  for (const char* f : {"trajectory.csv", "trajectory.mat", "metrics.json"}) EXPECT_TRUE(fs::exists(base / "a" / f)) << f;
+  EXPECT_FALSE(fs::exists(base / "a" / "figures"));
+  {  // a format it does not know: nothing written
+    sim::StagedDir staged(base / "b");
+    RunFolderOptions opt;
+    opt.formats = {"xlsx"};
+    EXPECT_THROW(write_run_folder(staged, r, opt), InputError);
+  }
+  EXPECT_FALSE(fs::exists(base / "b"));
+  {  // a failed run: failure.json with the reason given
+    CaseRun failed = r;
+    failed.result.reason = sim::StopReason::SolverFailure;
+    failed.result.message = "the solver gave up";
+    sim::StagedDir staged(base / "c");
+    RunFolderOptions opt;
+    opt.failure = "interrupted at t = 0.1 s (SIGINT)";
+    EXPECT_EQ(write_run_folder(staged, failed, opt).files, (std::vector<std::string>{"trajectory.csv", "failure.json"}));
+    std::ifstream in(base / "c" / "failure.json");
+    EXPECT_EQ(nlohmann::json::parse(in)["failure"], "interrupted at t = 0.1 s (SIGINT)");
+    EXPECT_FALSE(fs::exists(base / "c" / "metrics.json"));
+  }
+  fs::remove_all(base);
+}
+
+// Every built-in case declares a phase portrait or an x-y plane (a panel of a
+// state against another, not against t), besides its time responses.
+TEST(Figures, EveryCaseDeclaresAPhasePortrait) {
+  for (const CaseInfo& ci : builtin_cases()) {
+    const Scenario sc = load_case(ci.name, {});
+    const SystemDef* d = find_system(sc.system);
+    ASSERT_NE(d, nullptr) << ci.name;
+    const std::vector<FigureSpec> figs = d->figures_for ? d->figures_for(sc) : d->figures;
+    bool phase = false;
+    for (const auto& f : figs)
+      for (const auto& p : f.panels) phase = phase || (p.x != "t" && p.start_markers);
+    EXPECT_TRUE(phase) << ci.name << ": no figure plots a state against another with its start marked";
   }
 }

@@ -23,7 +23,10 @@
 // 6 fewer right-hand sides of 17 221, the same verdicts. The stored
 // "figures" (the declarations for the plotter) of cart-pole.json and
 // grf-interconnected3.json were rewritten when their labels became TeX and
-// cart-pole gained its phase portrait; nothing else in them changed.
+// cart-pole gained its phase portrait; nothing else in them changed. The
+// stored "figures" of every baseline that holds them gained the case's phase
+// portrait (platoon_phase, ch5_phase, ch7_phase, ch8_phase): only that figure
+// was added, every other value is the same.
 #include <gtest/gtest.h>
 
 #include <cctype>

@@ -22,6 +22,7 @@
 #include <fmt/format.h>
 
 #include "registry.hpp"
+#include "run_folder.hpp"
 #include "smc/sim/output.hpp"
 
 extern char** environ;
@@ -102,7 +103,7 @@ std::string python() {
   return p && *p ? p : "/usr/bin/python3";
 }
 
-enum class Figures { Drawn, Failed, Interrupted };
+using Figures = cases::FiguresOutcome;
 
 /// The figure script (tools/plot_case.py, embedded), one Python process per
 /// run, started before the simulation so that Python's and matplotlib's
@@ -537,32 +538,31 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
   }
   if (opt.controller_tape && !run.tape) {
     std::fprintf(stderr,
-                 "smc: error: --controller-tape: %s (system %s, sim.mode = %s) records no controller tape; the "
-                 "firmware's laws are those of systems wmr-ch4-hw and wmr-ch5, in sim.mode = sampled\n",
+                 "smc: error: --controller-tape: %s (system %s, sim.mode = %s) records no controller tape: its law is "
+                 "not one smc export writes (smc export names those it does)\n",
                  sc.case_name.c_str(), sc.system.c_str(), sc.text("sim.mode").c_str());
     return kBadInput;
   }
   const sim::SimResult& r = run.result;
   const bool interrupted = r.reason == sim::StopReason::Interrupted;
-  bool figures_interrupted = false;
-  const auto wants = [&](const char* f) { return std::find(opt.formats.begin(), opt.formats.end(), f) != opt.formats.end(); };
   std::string written;  // for the summary line
+  bool figures_interrupted = false, figures_drawn = false;
   try {
-    if (wants("csv")) sim::write_trajectory_csv(staged->path() / "trajectory.csv", r), written += "trajectory.csv, ";
-    if (opt.controller_tape) sim::write_controller_tape(staged->path() / "controller_tape.bin", *run.tape);
-    nlohmann::json meta = run.metrics;
-    if (!r.ok())
-      meta["failure"] = interrupted ? fmt::format("interrupted at t = {:.6f} s ({})", r.stop_time, SignalGuard::name())
-                                    : r.message;
-    sim::write_json(staged->path() / (r.ok() ? "metrics.json" : "failure.json"), meta);
-    if (wants("mat")) sim::write_trajectory_mat(staged->path() / "trajectory.mat", r, meta), written += "trajectory.mat, ";
-    written += r.ok() ? "metrics.json" : "failure.json";
-    if (opt.controller_tape) written += ", controller_tape.bin";
-    if (opt.figures && r.rows > 1 && !SignalGuard::raised())
-      figures_interrupted = plotter->draw(r, opt.figure_formats) == Figures::Interrupted;
-    plotter.reset();  // its temporary files go before the commit
-    if (figures_interrupted) fs::remove_all(staged->path() / "figures");  // half-drawn
-    staged->commit();
+    cases::RunFolderOptions fo;
+    fo.formats = opt.formats;
+    fo.controller_tape = opt.controller_tape;
+    if (interrupted) fo.failure = fmt::format("interrupted at t = {:.6f} s ({})", r.stop_time, SignalGuard::name());
+    if (r.rows <= 1) plotter.reset();  // no figures of one row; its files go before the commit
+    if (plotter)
+      fo.figures = [&](const fs::path&, const nlohmann::json&) {
+        const Figures f = SignalGuard::raised() ? Figures::NotAsked : plotter->draw(r, opt.figure_formats);
+        plotter.reset();  // its temporary files go before the commit
+        return f;
+      };
+    const cases::RunFolderWritten w = cases::write_run_folder(*staged, run, fo);
+    for (std::size_t i = 0; i < w.files.size(); ++i) written += (i ? ", " : "") + w.files[i];
+    figures_interrupted = w.figures == Figures::Interrupted;
+    figures_drawn = w.figures == Figures::Drawn;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "smc: error: writing %s: %s\n", out_dir.c_str(), e.what());
     return kIoError;
@@ -581,7 +581,7 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
     return kFailed;
   }
   std::printf("%s\n  wrote %s/{%s%s}\n", summary(sc, r, run.metrics, total).c_str(), out_dir.c_str(), written.c_str(),
-              opt.figures && !figures_interrupted ? ", figures/" : "");
+              figures_drawn ? ", figures/" : "");
   if (figures_interrupted || SignalGuard::raised()) {
     std::fprintf(stderr, "smc: interrupted (%s) while drawing figures: the run's files are in %s, figures/ is not\n",
                  SignalGuard::name(), out_dir.c_str());

@@ -80,7 +80,7 @@ def test_every_column_has_its_unit_and_meaning_in_json_and_mat(cstr_run):
 def test_every_figure_format_is_written(cstr_run):
     figs = sorted(os.listdir(cstr_run / "figures"))
     stems = {os.path.splitext(f)[0] for f in figs}
-    assert stems == {"fig6_1_states", "fig6_2_inputs", "sigma"}  # sigma: every case's sliding functions
+    assert stems == {"fig6_1_states", "fig6_2_inputs", "cstr_phase", "sigma"}  # sigma: every case's sliding functions
     for s in stems:
         assert open(cstr_run / "figures" / f"{s}.png", "rb").read(8) == b"\x89PNG\r\n\x1a\n"
         assert open(cstr_run / "figures" / f"{s}.pdf", "rb").read(5) == b"%PDF-"
