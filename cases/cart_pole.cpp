@@ -189,10 +189,8 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   loop.plant = CartPolePlant{d.plant, d.ctl.delta, d.ctl.mu, d.uncertain, d.domain};
   loop.controller = CartPoleLaw{d.ctl, d.plant, P.eps};
   loop.sampled = cfg.mode == sim::Mode::Sampled;
-  if (loop.sampled && sc.limits.controller_tape) {  // for the firmware's replay (smc export)
-    loop.controller.tape = sim::grf_state_tape("cart-pole-grf", {"p", "theta", "w", "v"}, {"u"});
-    require_tape_fits(sc, cfg, loop.columns().size(), loop.controller.tape->width());
-  }
+  // for the firmware's replay (smc export)
+  loop.controller.tape = state_tape_for(sc, cfg, loop.columns().size(), "cart-pole-grf", {"p", "theta", "w", "v"}, {"u"});
   const double th0 = P.theta0, v0 = P.v0;
   const CartPoleLoop::State x0 = {P.p0, th0, d.plant.l * P.theta_dot0 + std::cos(th0) * v0, v0};
   CaseRun r;

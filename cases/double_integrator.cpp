@@ -58,9 +58,12 @@ SystemDef double_integrator_system() {
                         c.ctl.law.kind != SwitchingKind::UnitVector;
     // reaching test (docs/cases.md, double-integrator-*): |sigma| <= eps, eps = rho Ts for the ideal law
     c.reach_eps = smooth ? c.ctl.law.eps(0) : c.ctl.rho * (loop.sampled ? cfg.Ts : cfg.h);
+    // for the firmware's replay (smc export)
+    c.tape = state_tape_for(sc, cfg, loop.columns().size(), "double-integrator-smc", {"x1", "x2"}, {"u"});
     const DoubleIntegratorLoop::State x0 = {P.x1_0, P.x2_0};
     CaseRun run;
     run.result = sim::simulate(loop, x0, cfg);
+    run.tape = c.tape;
     const double sigma0 = std::abs(c.ctl.sigma(Vecd<2>(x0[0], x0[1])));
     auto& m = run.metrics;
     m["reaching_eps"] = c.reach_eps;

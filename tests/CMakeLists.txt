@@ -130,4 +130,11 @@ if(SMC_TOOLCHAIN_TESTS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/firmware/cart_pole_double cart-pole double --exact)
   set_tests_properties(firmware_cart_pole_double PROPERTIES TIMEOUT 900 COST 200)
+  # the double integrator's (3.14) (firmware/laws/double_integrator.hpp), in the
+  # boundary-layer case: double, bit for bit
+  add_test(NAME firmware_double_integrator_double
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/double_integrator_double double-integrator-bl double
+                   --set sim.Ts=0.005 --exact)
+  set_tests_properties(firmware_double_integrator_double PROPERTIES TIMEOUT 900 COST 200)
 endif()

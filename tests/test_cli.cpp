@@ -190,7 +190,7 @@ TEST(Cli, Chapter6FiguresAreDeclaredAndDrawnPerRecordedVehicle) {
   const fs::path c = tmpdir("cstrfigs");
   r = smc("run cstr --set sim.T=0.05 --out " + c.string());
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* f : {"fig6_1_states.png", "fig6_2_inputs.png"}) EXPECT_GT(fs::file_size(c / "figures" / f), 10000u) << f;
+  for (const char* f : {"fig6_1_states.png", "fig6_2_inputs.png", "cstr_phase.png"}) EXPECT_GT(fs::file_size(c / "figures" / f), 10000u) << f;
 }
 
 TEST(Cli, EveryCaseDeclaresItsThesisFiguresAndTheGenericPlotterDrawsThem) {
@@ -198,13 +198,13 @@ TEST(Cli, EveryCaseDeclaresItsThesisFiguresAndTheGenericPlotterDrawsThem) {
   // curve, the set-point kind); the plotter has no per-case function left
   const std::vector<std::pair<std::string, std::vector<std::string>>> want = {
       {"double-integrator-bl", {"fig3_5_time.png", "fig3_6_phase.png"}},
-      {"wmr-ch4-circle-hw", {"fig4_11_errors.png", "fig4_12_xy.png", "fig4_13_velocities.png"}},
-      {"wmr-ch5-lemniscate-nominal", {"fig5_1_xy.png", "fig5_2_errors.png", "fig5_3_controls.png"}},
+      {"wmr-ch4-circle-hw", {"fig4_11_errors.png", "fig4_12_xy.png", "fig4_13_velocities.png", "ch4_phase.png"}},
+      {"wmr-ch5-lemniscate-nominal", {"fig5_1_xy.png", "fig5_2_errors.png", "fig5_3_controls.png", "ch5_phase.png"}},
       {"wmr-ch5-corner-uncertain",
        {"fig5_4_xy.png", "fig5_5_errors.png", "fig5_6_controls.png", "fig5_12_xy.png", "fig5_13_errors.png",
-        "fig5_14_controls.png"}},
-      {"wmr-ch5-experiment-nominal", {"fig5_9_xy.png", "fig5_10_errors.png", "fig5_11_controls.png"}},
-      {"dc-motor-ch5-sine", {"fig5_8_motor_sine.png"}},
+        "fig5_14_controls.png", "ch5_phase.png"}},
+      {"wmr-ch5-experiment-nominal", {"fig5_9_xy.png", "fig5_10_errors.png", "fig5_11_controls.png", "ch5_phase.png"}},
+      {"dc-motor-ch5-sine", {"fig5_8_motor_sine.png", "motor_phase_sine.png"}},
   };
   for (const auto& [name, files] : want) {
     const fs::path out = tmpdir("figs-" + name);
@@ -277,7 +277,7 @@ TEST(Cli, ExportAndControllerTapeRefuseWhatTheyCannotDo) {
   struct Case {
     std::string args, expect;
   } cases[] = {
-      {"export double-integrator-ideal --out " + (base / "a").string(), "this case's law is not exported yet"},
+      {"export dc-motor-ch5-constant --out " + (base / "a").string(), "this case's law is not exported yet"},
       {"export wmr-ch4-circle-hw --target cortex-m4 --out " + (base / "b").string(), "the only target is cortex-m3"},
       {"run wmr-ch5-lemniscate-uncertain --controller-tape --no-figures --out " + (base / "c").string(),
        "records no controller tape"},

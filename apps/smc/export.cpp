@@ -90,6 +90,12 @@ std::string case_header(const cases::Scenario& sc) {
                      "// supplies q_r, v_r, omega_r at every sample.\n",
                      sc.text("reference.curve"));
     law = "wmr_ch5_grf.hpp";
+  } else if (sc.system == "double-integrator") {
+    params({{"c", "controller.c", "slope of sigma = c x1 + x2 (3.14)"},
+            {"rho", "controller.rho", "switching gain of (3.14)"},
+            {"eps", "controller.eps", "boundary layer (3.45)"}});
+    switching();
+    law = "double_integrator.hpp";
   } else if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware) {
     // the GRF SMC (5.27) on the state: the system's law header, then the generic step.
     // Its files stay inside laws/, replace none of smc's, and hold the header.

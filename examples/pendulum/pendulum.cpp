@@ -148,10 +148,8 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
       Bound{1, -P.omega_max, P.omega_max, true, "(pendulum domain) |omega| < domain.omega_max", "domain.omega_max"}};
   loop.controller = Law{controller_of(P), loop.plant.model, P.eps};
   loop.sampled = cfg.mode == sim::Mode::Sampled;
-  if (loop.sampled && sc.limits.controller_tape) {  // smc run --controller-tape: for the firmware's replay
-    loop.controller.tape = sim::grf_state_tape("pendulum-grf", {"theta", "omega"}, {"u"});
-    require_tape_fits(sc, cfg, loop.columns().size(), loop.controller.tape->width());
-  }
+  // smc run --controller-tape (a sampled run): what the firmware's replay reads
+  loop.controller.tape = state_tape_for(sc, cfg, loop.columns().size(), "pendulum-grf", {"theta", "omega"}, {"u"});
   CaseRun r;
   r.result = sim::simulate(loop, Loop::State{P.theta0, P.omega0}, cfg);
   r.tape = loop.controller.tape;

@@ -26,6 +26,17 @@ T get(std::ifstream& f) {
 static_assert(std::endian::native == std::endian::little, "the tape is little-endian, as the Cortex-M3");
 }  // namespace
 
+std::shared_ptr<ControllerTape> state_tape(std::string law, std::vector<std::string> x, std::vector<std::string> u) {
+  auto tp = std::make_shared<ControllerTape>();
+  tp->law = std::move(law);
+  tp->inputs = {"t"};
+  for (auto& n : x) tp->inputs.push_back(std::move(n));
+  const std::size_t nu = u.size();
+  for (auto& n : u) tp->outputs.push_back(std::move(n));
+  for (std::size_t k = 0; k < nu; ++k) tp->outputs.push_back(nu == 1 ? "sigma" : "sigma" + std::to_string(k + 1));
+  return tp;
+}
+
 void ControllerTape::push(const double* in, const double* out) {
   data.insert(data.end(), in, in + inputs.size());
   data.insert(data.end(), out, out + outputs.size());

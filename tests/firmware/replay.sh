@@ -6,16 +6,21 @@
 #   3. QEMU's lm3s6965evb runs the image on the tape (semihosting, -icount);
 #   4. tools/compare_tape.py compares every output with the host's: bit for bit
 #      (double) or within the tolerance (float), and reports the cost.
-# usage: replay.sh SMC SRC_DIR WORK_DIR CASE double|float [compare options...]
+# usage: replay.sh SMC SRC_DIR WORK_DIR CASE double|float [--set KEY=VALUE...] [compare options...]
+#   (--set: overrides of the host run and of the export, e.g. a sample time)
 set -euo pipefail
 smc=$1; src=$2; work=$3; case_name=$4; precision=$5; shift 5
+sets=(); compare=()
+while [ $# -gt 0 ]; do
+  if [ "$1" = --set ]; then sets+=(--set "$2"); shift 2; else compare+=("$1"); shift; fi
+done
 for tool in arm-none-eabi-g++ qemu-system-arm; do
   command -v "$tool" >/dev/null || { echo "FAIL: $tool not found (scripts/setup.sh installs it)"; exit 1; }
 done
 rm -rf "$work"  # this test's own folder in the build tree
 mkdir -p "$work"
-"$smc" run "$case_name" --set sim.mode=sampled --controller-tape --no-figures --out "$work/host" >/dev/null
-"$smc" export "$case_name" --target cortex-m3 --out "$work/fw" >/dev/null
+"$smc" run "$case_name" --set sim.mode=sampled "${sets[@]}" --controller-tape --no-figures --out "$work/host" >/dev/null
+"$smc" export "$case_name" "${sets[@]}" --target cortex-m3 --out "$work/fw" >/dev/null
 for hooks in replay board; do
   cmake -S "$work/fw" -B "$work/fw/build-$hooks" -G Ninja -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake \
     -DSMC_PRECISION="$precision" -DSMC_HOOKS="$hooks" >/dev/null
@@ -38,4 +43,4 @@ cat "$work"/fw/build-replay/CMakeFiles/firmware.dir/src/*.su | sort -t$'\t' -k2 
 cd "$work/host"
 timeout 600 qemu-system-arm -M lm3s6965evb -nographic -monitor none -serial none \
   -semihosting-config enable=on,target=native -icount shift=7 -kernel "$elf"
-/usr/bin/python3 "$src/tools/compare_tape.py" controller_tape.bin firmware_out.bin --json "$work/report.json" "$@"
+/usr/bin/python3 "$src/tools/compare_tape.py" controller_tape.bin firmware_out.bin --json "$work/report.json" "${compare[@]}"

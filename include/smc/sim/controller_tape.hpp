@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,11 @@ struct ControllerTape {
   /// Append one sample: n_in inputs, n_out outputs.
   void push(const double* in, const double* out);
 };
+
+/// The tape of a law on the state, (t, x) -> (u, sigma) (firmware/laws/grf_state.hpp,
+/// firmware/laws/double_integrator.hpp): law name (<= 23 characters), the names
+/// of x and of u; the sigma columns are named sigma (one input) or sigma1, sigma2, ...
+std::shared_ptr<ControllerTape> state_tape(std::string law, std::vector<std::string> x, std::vector<std::string> u);
 
 /// Write the tape to `file` (throws std::runtime_error on an I/O error).
 void write_controller_tape(const std::filesystem::path& file, const ControllerTape& tape);

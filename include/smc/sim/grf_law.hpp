@@ -96,18 +96,4 @@ struct GrfLaw {
   bool reached(double, const double* s) const { return Vecd<nu>(ctl.sigma(x_of(s))).norm() <= reach_eps; }
 };
 
-/// The tape of a GrfLaw on the state: law name (<= 23 characters), the names
-/// of x and of u; sigma is named sigma or sigma1, sigma2, ...
-inline std::shared_ptr<ControllerTape> grf_state_tape(std::string law, std::vector<std::string> x,
-                                                      std::vector<std::string> u) {
-  auto tp = std::make_shared<ControllerTape>();
-  tp->law = std::move(law);
-  tp->inputs = {"t"};
-  for (auto& n : x) tp->inputs.push_back(std::move(n));
-  const std::size_t nu = u.size();
-  for (auto& n : u) tp->outputs.push_back(std::move(n));
-  for (std::size_t k = 0; k < nu; ++k) tp->outputs.push_back(nu == 1 ? "sigma" : "sigma" + std::to_string(k + 1));
-  return tp;
-}
-
 }  // namespace smc::sim
