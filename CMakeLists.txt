@@ -13,6 +13,7 @@ option(SMC_BUILD_BENCH "Build the benchmarks" ON)
 option(SMC_BUILD_FUZZ "Build the libFuzzer harness (clang; preset sanitize)" OFF)
 set(SMC_TEST_OPT "" CACHE STRING "Optimisation flag of the test programs only, e.g. -O1 (preset default); empty: the build type's")
 option(SMC_WERROR "Treat warnings as errors (the presets turn it on; a build of your own with another compiler only warns)" OFF)
+option(SMC_LAYER_CHECKS "Compile every header of each layer against that layer alone (smc_layer_check_L); preset sanitize leaves it to preset default" ON)
 option(SMC_BUILD_PYTHON "Build the Python module smc (pybind11) into build/<preset>/python" ON)
 set(SMC_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for (Debian's, with numpy)")
 
@@ -97,6 +98,8 @@ target_link_libraries(smc_sim PUBLIC smc_design Boost::headers fmt::fmt nlohmann
 target_compile_options(smc_sim PRIVATE ${SMC_WARNINGS})
 
 # every header of a layer, compiled against that layer's target alone
+# (the same compiler in both presets: the sanitize build would only repeat it)
+if(SMC_LAYER_CHECKS)
 foreach(layer IN LISTS SMC_LAYERS)
   file(GLOB _hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/smc/${layer}/*.hpp)
   set(_src ${PROJECT_BINARY_DIR}/generated/layer_check_${layer}.cpp)
@@ -110,6 +113,7 @@ foreach(layer IN LISTS SMC_LAYERS)
   target_link_libraries(smc_layer_check_${layer} PRIVATE smc_${layer})
   target_compile_options(smc_layer_check_${layer} PRIVATE ${SMC_WARNINGS})
 endforeach()
+endif()
 
 # ---- case studies and scenario files ----
 # every cases/*.yaml is a built-in case (globbed: adding one needs no edit here)

@@ -24,6 +24,12 @@ smc_test(test_cli test_cli.cpp)
 add_dependencies(test_cli smc)
 smc_test(test_cli_safety test_cli_safety.cpp)
 add_dependencies(test_cli_safety smc)
+# These two drive the smc command, which is what a sanitized build checks;
+# their own code only starts it and reads its files, so it is compiled
+# without the sanitizers' instrumentation (about 35 s less of the sanitize
+# build, docs/build-time.md; a no-op in a build without sanitizers).
+target_compile_options(test_cli PRIVATE -fno-sanitize=all)
+target_compile_options(test_cli_safety PRIVATE -fno-sanitize=all)
 
 if(SMC_UNIT_TESTS)
   smc_test(test_core test_core.cpp)
