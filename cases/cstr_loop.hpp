@@ -30,28 +30,11 @@ struct CstrKnown {
     return Vec<S, 1>(g(1) + c_down * z(1));
   }
 };
-/// The law's view of the model's bounds (model/cstr.hpp) for tank i:
-/// rho_i(t, z_i) and sum_j mu_ji(t, z_i) of (6.28).
-struct CstrRho {
-  CstrBounds bounds{};
-  int i = 0;
-  template <class S>
-  S operator()(double t, const Vec<S, 2>& z) const { return bounds.rho(i, t, z); }
-};
-struct CstrMu {
-  CstrBounds bounds{};
-  int i = 0;
-  template <class S>
-  S operator()(double t, const Vec<S, 2>& z) const { return bounds.mu_from(i, t, z); }
-};
-struct CstrZeta {
-  double base = 100.0, c = 0.0;
-  template <class S>
-  S operator()(double, const Vec<S, 2>& z) const {
-    using std::sqrt;
-    return base + c * safe_sqrt(S(square(z(0)) + square(z(1))));
-  }
-};
+/// The law's view of the model's bounds (model/cstr.hpp), for tank i:
+/// rho_i(t, z_i) and sum_j mu_ji(t, z_i) of (6.28); zeta_i = base_i + c_i ||z_i||.
+using CstrRho = SubsystemRho<CstrBounds>;
+using CstrMu = SubsystemMu<CstrBounds>;
+using CstrZeta = AffineNormBound;
 using CstrLaw = DecentralisedSmc<2, 1, CstrKnown, CstrRho, CstrMu, CstrZeta>;
 
 /// The plant part: the cascade (3.89)-(3.94) with the uncertainty realisation

@@ -28,6 +28,7 @@
 #include "smc/design/search_box.hpp"
 #include "smc/model/interconnected.hpp"
 #include "smc/model/vehicle_following.hpp"
+#include "smc/sim/decentralised_control.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/reaching.hpp"
@@ -142,23 +143,7 @@ struct Ch8Plant {
 };
 
 /// The controller: one (8.33) per car, each handed x_i only.
-struct Ch8Control {
-  std::array<Ch8Smc, kN> laws{};
-  double reach_eps = 0.001;
-  template <class S>
-  sim::LoopStatus control(double t, const S* x, S* u) const {
-    decentralised_control<5, 2>(laws.data(), GlobalStateView<5, S>(x, kN), t, u);  // (8.33): car i sees x_i only
-    for (int k = 0; k < 2 * kN; ++k)
-      if (!std::isfinite(value_of_scalar(u[k]))) return {sim::StopReason::NonFinite, "control (8.33) is not finite", 0.0};
-    return {};
-  }
-  Vecd<2> sigma(int i, const double* x) const {
-    return laws[static_cast<std::size_t>(i)].sigma(X5(Eigen::Map<const X5>(x + 5 * i)));
-  }
-  bool reached(double, const double* x) const {
-    return sim::all_sigma_within(kN, reach_eps, [&](int i) { return sigma(i, x); });
-  }
-};
+using Ch8Control = sim::DecentralisedControl<kN, 5, 2, Ch8Smc>;
 
 struct Ch8Signals {
   std::vector<std::string> columns() const {
@@ -224,6 +209,7 @@ void build(const Ch8Params& P, Ch8Loop& L, std::array<design::Supremum<3>, kN>& 
     re.w[i] = P.w[i];
   }
   L.controller.reach_eps = P.eps;
+  L.controller.non_finite = "control (8.33) is not finite";
   for (int i = 0; i < kN; ++i) {
     Ch8Smc& w = L.controller.laws[static_cast<std::size_t>(i)];
     w.sub = VehicleFollowingCar{sys, i};

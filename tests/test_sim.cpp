@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "smc/sim/decentralised_control.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/simulate.hpp"
 
@@ -458,4 +459,77 @@ TEST(FeedbackLoop, ADiscreteLawWithMemoryStepsOncePerSampleAndIsHeld) {
     EXPECT_NEAR(r.at(2 * k, 3), u, 1e-12) << k;
     EXPECT_NEAR(r.at(2 * k + 1, 3), u, 1e-12) << k;
   }
+}
+
+// sim::DecentralisedControl (sim/decentralised_control.hpp): each law sees its
+// own x_i, u_i stacked, the first failing subsystem names the stop, one tape
+// per subsystem.
+namespace {
+/// u_i = -k_i x_i, sigma_i = x_i; a result with a status: singular where x_i > 10.
+struct ToyResult {
+  smc::Vecd<1> u, sigma;
+  smc::ControlStatus status = smc::ControlStatus::Ok;
+  double lambda_rcond = 1.0;
+};
+struct ToyLaw {
+  double k = 1.0;
+  ToyResult control(double, const smc::LocalState<1, double>& x) const {
+    ToyResult r;
+    r.u(0) = -k * x(0);
+    r.sigma(0) = x(0);
+    if (x(0) > 10.0) r.status = smc::ControlStatus::SingularLambda;
+    return r;
+  }
+  smc::Vecd<1> sigma(const smc::Vecd<1>& x) const { return x; }
+};
+/// A law without a status: u_i = 1/x_i (not finite at 0).
+struct ToyPlainLaw {
+  template <class S>
+  smc::Vec<S, 1> control(double, const smc::LocalState<1, S>& x) const {
+    return smc::Vec<S, 1>(S(1.0) / x(0));
+  }
+  smc::Vecd<1> sigma(const smc::Vecd<1>& x) const { return x; }
+};
+}  // namespace
+
+TEST(DecentralisedControl, EachLawSeesItsOwnStateAndTheFirstFailureNamesTheStop) {
+  smc::sim::DecentralisedControl<3, 1, 1, ToyLaw> c;
+  for (int i = 0; i < 3; ++i) c.laws[static_cast<std::size_t>(i)].k = 1.0 + i;
+  c.reach_eps = 0.5;
+  c.singular = "Gamma_i singular";
+  const double x[3] = {1.0, 2.0, 3.0};
+  double u[3];
+  EXPECT_TRUE(c.control(0.0, x, u).ok());
+  EXPECT_EQ(u[0], -1.0);
+  EXPECT_EQ(u[1], -4.0);
+  EXPECT_EQ(u[2], -9.0);
+  EXPECT_FALSE(c.reached(0.0, x));
+  const double near[3] = {0.1, -0.4, 0.5};
+  EXPECT_TRUE(c.reached(0.0, near));
+  const double bad[3] = {1.0, 11.0, 12.0};  // subsystems 2 and 3 fail: 2 names the stop, both get u = 0
+  const smc::sim::LoopStatus st = c.control(0.0, bad, u);
+  EXPECT_EQ(st.reason, smc::sim::StopReason::SingularControl);
+  EXPECT_STREQ(st.what, "Gamma_i singular");
+  EXPECT_EQ(u[0], -1.0);
+  EXPECT_EQ(u[1], 0.0);
+  EXPECT_EQ(u[2], 0.0);
+  // the tapes: (t, x_i) -> (u_i, sigma_i) of each subsystem, only its own
+  for (auto& tp : c.tapes) tp = smc::sim::state_tape("toy", {"x"}, {"u"});
+  ASSERT_TRUE(c.control(0.25, x, u).ok());
+  for (std::size_t i = 0; i < 3; ++i) {
+    ASSERT_EQ(c.tapes[i]->count(), 1u);
+    const std::vector<double> want = {0.25, x[i], u[i], x[i]};
+    EXPECT_EQ(c.tapes[i]->data, want) << i;
+  }
+}
+
+TEST(DecentralisedControl, ALawWithoutStatusStopsOnANonFiniteInput) {
+  smc::sim::DecentralisedControl<2, 1, 1, ToyPlainLaw> c;
+  c.non_finite = "u_i not finite";
+  const double x[2] = {2.0, 0.0};
+  double u[2];
+  const smc::sim::LoopStatus st = c.control(0.0, x, u);
+  EXPECT_EQ(st.reason, smc::sim::StopReason::NonFinite);
+  EXPECT_STREQ(st.what, "u_i not finite");
+  EXPECT_EQ(u[0], 0.5);
 }

@@ -14,6 +14,7 @@
 
 #include <Eigen/LU>
 
+#include "smc/control/bounds.hpp"
 #include "smc/control/switching_law.hpp"
 #include "smc/core/norms.hpp"
 #include "smc/core/types.hpp"

@@ -23,6 +23,7 @@
 
 #include <cmath>
 
+#include "smc/control/bounds.hpp"
 #include "smc/control/grf_smc.hpp"
 #include "smc/control/switching_law.hpp"
 #include "smc/core/autodiff.hpp"
@@ -31,23 +32,6 @@
 #include "smc/model/interconnected.hpp"
 
 namespace smc {
-
-/// A constant bound (t, x) -> c, e.g. rho_i of (8.5) in section 8.5.
-struct ConstantBound {
-  double c = 0.0;
-  template <class T, int NX>
-  T operator()(double, const Vec<T, NX>&) const {
-    return T(c);
-  }
-};
-/// c0 + c1 ||x||, e.g. zeta_i of section 8.5.
-struct AffineNormBound {
-  double c0 = 0.0, c1 = 0.0;
-  template <class T, int NX>
-  T operator()(double, const Vec<T, NX>& x) const {
-    return c0 + c1 * safe_sqrt(T(x.squaredNorm()));
-  }
-};
 
 template <int NB, class S = double>
 struct InputDistributionResult {
