@@ -153,6 +153,7 @@ struct PyBound {  // ||Phi|| <= mu, ||Psi|| <= delta (5.2)-(5.3): a number or a 
 struct ErasedLaw {
   std::function<sim::LoopStatus(double, const double*, double*)> control_fn;
   std::function<void(const double*, double*)> sigma_fn;  // sigma(x), nu values
+  std::function<bool(const double*)> reached_fn;         // unset: ||sigma|| <= reach_eps
   int nu = 1;
   double reach_eps = 0.01;
   template <class S>
@@ -161,6 +162,7 @@ struct ErasedLaw {
     return control_fn(t, x, u);
   }
   bool reached(double, const double* x) const {
+    if (reached_fn) return reached_fn(x);
     double s[kMaxInputs], n2 = 0.0;
     sigma_fn(x, s);
     for (int i = 0; i < nu; ++i) n2 += s[i] * s[i];
@@ -242,11 +244,12 @@ std::vector<std::string> sigma_names(int nu) {
 
 struct PySignals {
   const PyPlantDef* def = nullptr;
+  std::vector<std::string> sigma_columns;  // empty: sigma_names(nu)
   std::vector<std::string> columns() const {
     std::vector<std::string> c{"t"};
     c.insert(c.end(), def->states.begin(), def->states.end());
     c.insert(c.end(), def->inputs.begin(), def->inputs.end());
-    for (auto& s : sigma_names(def->nu())) c.push_back(s);
+    for (auto& s : sigma_columns.empty() ? sigma_names(def->nu()) : sigma_columns) c.push_back(s);
     return c;
   }
   void record(const PyLoopPlant&, const ErasedLaw& law, double t, const double* x, const double* u,
@@ -340,17 +343,9 @@ PyGrfDef make_grf(const Eigen::MatrixXd& C, const py::object& eta, py::object mu
   return d;
 }
 
-Result simulate(const PyPlantDef& plant, const PyGrfDef& law, const std::vector<double>& x0, double T,
-                const std::string& mode, const std::string& solver, double Ts, double output_dt, double rtol,
-                double atol, double h) {
-  const int n = plant.nx(), m = plant.nu();
-  if (law.C.cols() != n || law.C.rows() != m)
-    throw cases::InputError(fmt::format("simulate: sigma is {}x{}; the plant has {} inputs and {} states (sigma = C x "
-                                        "needs C of shape ({}, {}))",
-                                        law.C.rows(), law.C.cols(), m, n, m, n));
-  if (static_cast<int>(x0.size()) != n)
-    throw cases::InputError(fmt::format("simulate: x0 has {} entries; the plant has {} states ({})", x0.size(), n,
-                                        fmt::join(plant.states, ", ")));
+/// The engine's settings from smc.simulate's arguments (each checked).
+sim::SimConfig config_of(double T, const std::string& mode, const std::string& solver, double Ts, double output_dt,
+                         double rtol, double atol, double h) {
   sim::SimConfig cfg;
   if (mode != "continuous" && mode != "sampled")
     throw cases::InputError(fmt::format("simulate: mode = '{}' is not one of continuous, sampled", mode));
@@ -375,35 +370,184 @@ Result simulate(const PyPlantDef& plant, const PyGrfDef& law, const std::vector<
   cfg.h = h;
   cfg.max_output_bytes = 1e9;
   cfg.stop_requested = [] { return PyErr_CheckSignals() != 0; };  // Ctrl-C
+  return cfg;
+}
+
+/// The run of a Python plant under an (erased) law, with the metrics and
+/// figures of a case: `sigma_cols` the sliding function's columns,
+/// `reaching_bound` the time (5.32) promises, `law_what` what the inputs are.
+Result run_python_loop(const PyPlantDef& plant, ErasedLaw law, std::vector<std::string> sigma_cols,
+                       const std::vector<double>& x0, const sim::SimConfig& cfg, double sigma0_norm,
+                       double reaching_bound, const std::string& system, const std::string& law_what) {
   PyLoop loop;
   loop.plant.def = &plant;
-  loop.controller = dispatch(plant, law);
+  loop.controller = std::move(law);
   loop.signals.def = &plant;
+  loop.signals.sigma_columns = sigma_cols;
   loop.sampled = cfg.mode == sim::Mode::Sampled;
   cases::CaseRun cr;
   cr.result = sim::simulate(loop, PyLoop::State(x0.begin(), x0.end()), cfg);
   if (PyErr_Occurred()) throw py::error_already_set();
-  // the metrics of a case's run: status, reaching time against ||sigma0||/eta (5.32)
+  // the metrics of a case's run: status, reaching time against its bound (5.32)
   nlohmann::json mtr = sim::common_metrics(plant.name, cr.result);
-  double s0[kMaxInputs], n2 = 0.0;
-  loop.controller.sigma_fn(x0.data(), s0);
-  for (int i = 0; i < m; ++i) n2 += s0[i] * s0[i];
-  mtr["sigma0_norm"] = std::sqrt(n2);
-  mtr["reaching_bound"] = std::sqrt(n2) / law.eta.minCoeff();
-  mtr["system"] = "python plant";
+  mtr["sigma0_norm"] = sigma0_norm;
+  mtr["reaching_bound"] = reaching_bound;
+  mtr["system"] = system;
   if (cr.result.rows) mtr["max_abs_u"] = cases::max_abs(cr.result, plant.inputs);
   std::vector<cases::ColumnDoc> docs{{"t", "s", "time"}};
   for (const auto& s : plant.states) docs.push_back({s, "", "state of the Python plant"});
-  for (const auto& u : plant.inputs) docs.push_back({u, "", "input u of the GRF SMC (5.27)"});
-  for (const auto& s : sigma_names(m)) docs.push_back({s, "", "sliding function sigma = C x (5.9)"});
+  for (const auto& u : plant.inputs) docs.push_back({u, "", law_what});
+  for (const auto& s : sigma_cols) docs.push_back({s, "", "sliding function sigma = C x (5.9)"});
   mtr["columns"] = cases::column_table(docs, cr.result.columns);
   std::vector<cases::FigurePanel> states;
   for (const auto& s : plant.states) states.push_back({{s}, s});
-  std::vector<cases::FigurePanel> law_panels{{plant.inputs, "u"}, {sigma_names(m), "$\\sigma$"}};
+  std::vector<cases::FigurePanel> law_panels{{plant.inputs, "u"}, {sigma_cols, "$\\sigma$"}};
   mtr["figures"] = cases::figures_json({{plant.name + "_states.png", "states", states},
-                                        {plant.name + "_sliding.png", "input and sliding function (5.9)", law_panels}});
+                                        {plant.name + "_sliding.png", "inputs and sliding functions (5.9)", law_panels}});
   cr.metrics = std::move(mtr);
   return result_of(plant.name, std::move(cr));
+}
+
+void check_law_fits(const PyPlantDef& plant, const PyGrfDef& law, const std::string& who) {
+  const int n = plant.nx(), m = plant.nu();
+  if (law.C.cols() != n || law.C.rows() != m)
+    throw cases::InputError(fmt::format("simulate: {}sigma is {}x{}; {} has {} inputs and {} states (sigma = C x "
+                                        "needs C of shape ({}, {}))",
+                                        who.empty() ? "" : who + "'s ", law.C.rows(), law.C.cols(),
+                                        who.empty() ? "the plant" : plant.name, m, n, m, n));
+}
+
+Result simulate(const PyPlantDef& plant, const PyGrfDef& law, const std::vector<double>& x0, double T,
+                const std::string& mode, const std::string& solver, double Ts, double output_dt, double rtol,
+                double atol, double h) {
+  const int n = plant.nx(), m = plant.nu();
+  check_law_fits(plant, law, "");
+  if (static_cast<int>(x0.size()) != n)
+    throw cases::InputError(fmt::format("simulate: x0 has {} entries; the plant has {} states ({})", x0.size(), n,
+                                        fmt::join(plant.states, ", ")));
+  const sim::SimConfig cfg = config_of(T, mode, solver, Ts, output_dt, rtol, atol, h);
+  ErasedLaw e = dispatch(plant, law);
+  double s0[kMaxInputs], n2 = 0.0;
+  e.sigma_fn(x0.data(), s0);
+  for (int i = 0; i < m; ++i) n2 += s0[i] * s0[i];
+  return run_python_loop(plant, std::move(e), sigma_names(m), x0, cfg, std::sqrt(n2),
+                         std::sqrt(n2) / law.eta.minCoeff(), "python plant", "input u of the GRF SMC (5.27)");
+}
+
+/// smc.Interconnected: N subsystems, each a smc.Plant whose f_i(t, x_i) and
+/// g_i(t, x_i) are the nominal model its law is designed on, and the true
+/// stacked plant dxdt(t, x, u) with the interconnections (None: the
+/// subsystems side by side, each its own dxdt or f_i + g_i u_i).
+struct PyInterconnectedDef {
+  std::vector<PyPlantDef> subsystems;
+  PyPlantDef stacked;  // the loop's plant: every state and input, in order
+  std::vector<int> x_offset, u_offset;
+};
+
+/// smc.Decentralised: one smc.GrfSmc per subsystem, each reading x_i only.
+struct PyDecentralisedDef {
+  std::vector<PyGrfDef> laws;
+};
+
+PyInterconnectedDef make_interconnected(std::vector<PyPlantDef> subs, py::object dxdt, std::string name) {
+  if (subs.empty()) throw cases::InputError("Interconnected: subsystems is empty");
+  if (!dxdt.is_none() && !PyCallable_Check(dxdt.ptr()))
+    throw cases::InputError("Interconnected: dxdt must be a function (t, x, u) of the stacked x and u, or None");
+  PyInterconnectedDef d;
+  d.subsystems = std::move(subs);
+  d.stacked.name = std::move(name);
+  int xo = 0, uo = 0;
+  for (const auto& s : d.subsystems) {
+    d.x_offset.push_back(xo);
+    d.u_offset.push_back(uo);
+    xo += s.nx();
+    uo += s.nu();
+    d.stacked.states.insert(d.stacked.states.end(), s.states.begin(), s.states.end());
+    d.stacked.inputs.insert(d.stacked.inputs.end(), s.inputs.begin(), s.inputs.end());
+  }
+  std::vector<std::string> cols = d.stacked.states;
+  cols.insert(cols.end(), d.stacked.inputs.begin(), d.stacked.inputs.end());
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    for (std::size_t j = i + 1; j < cols.size(); ++j)
+      if (cols[i] == cols[j])
+        throw cases::InputError(fmt::format("Interconnected: the name '{}' is used by two subsystems' states or "
+                                            "inputs: each column needs its own",
+                                            cols[i]));
+  if (dxdt.is_none()) {  // the subsystems side by side
+    const std::vector<PyPlantDef> subs_copy = d.subsystems;
+    const std::vector<int> xoff = d.x_offset, uoff = d.u_offset;
+    dxdt = py::cpp_function([subs_copy, xoff, uoff, xo](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+      Eigen::VectorXd dx(xo);
+      for (std::size_t i = 0; i < subs_copy.size(); ++i) {
+        PyLoopPlant p;
+        p.def = &subs_copy[i];
+        p.derivative(t, x.data() + xoff[i], u.data() + uoff[i], dx.data() + xoff[i]);
+      }
+      return dx;
+    });
+  }
+  d.stacked.dxdt = std::move(dxdt);
+  return d;
+}
+
+Result simulate_decentralised(const PyInterconnectedDef& plant, const PyDecentralisedDef& dec,
+                              const std::vector<double>& x0, double T, const std::string& mode,
+                              const std::string& solver, double Ts, double output_dt, double rtol, double atol,
+                              double h) {
+  const std::size_t N = plant.subsystems.size();
+  if (dec.laws.size() != N)
+    throw cases::InputError(fmt::format("simulate: {} laws for {} subsystems (smc.Decentralised takes one "
+                                        "smc.GrfSmc per subsystem, in order)",
+                                        dec.laws.size(), N));
+  const int n = plant.stacked.nx();
+  if (static_cast<int>(x0.size()) != n)
+    throw cases::InputError(fmt::format("simulate: x0 has {} entries; the subsystems have {} states ({})", x0.size(),
+                                        n, fmt::join(plant.stacked.states, ", ")));
+  const sim::SimConfig cfg = config_of(T, mode, solver, Ts, output_dt, rtol, atol, h);
+  std::vector<ErasedLaw> laws;
+  std::vector<int> s_offset;
+  std::vector<std::string> sigma_cols;
+  int so = 0;
+  double s0_max = 0.0, bound = 0.0;
+  for (std::size_t i = 0; i < N; ++i) {
+    const PyPlantDef& sub = plant.subsystems[i];
+    check_law_fits(sub, dec.laws[i], fmt::format("subsystem {} ({})", i + 1, sub.name));
+    laws.push_back(dispatch(sub, dec.laws[i]));  // the law of subsystem i: its own nominal f_i, g_i
+    s_offset.push_back(so);
+    so += sub.nu();
+    for (const auto& s : sigma_names(sub.nu())) sigma_cols.push_back(fmt::format("{}_{}", s, sub.name));
+    double s[kMaxInputs], n2 = 0.0;
+    laws.back().sigma_fn(x0.data() + plant.x_offset[i], s);
+    for (int k = 0; k < sub.nu(); ++k) n2 += s[k] * s[k];
+    s0_max = std::max(s0_max, std::sqrt(n2));
+    bound = std::max(bound, std::sqrt(n2) / dec.laws[i].eta.minCoeff());  // each reaches within ||sigma_i0||/eta_i
+  }
+  for (std::size_t i = 0; i < sigma_cols.size(); ++i)
+    for (std::size_t j = 0; j < plant.stacked.states.size(); ++j)
+      if (sigma_cols[i] == plant.stacked.states[j])
+        throw cases::InputError(fmt::format("Interconnected: a state is named '{}', the column of a sliding function",
+                                            sigma_cols[i]));
+  ErasedLaw all;
+  all.nu = so;
+  const std::vector<int> xoff = plant.x_offset, uoff = plant.u_offset;
+  all.control_fn = [laws, xoff, uoff](double t, const double* x, double* u) {
+    sim::LoopStatus st{};
+    for (std::size_t i = 0; i < laws.size(); ++i) {  // law i is handed x_i, nothing else
+      const sim::LoopStatus si = laws[i].control_fn(t, x + xoff[i], u + uoff[i]);
+      if (st.ok() && !si.ok()) st = si;  // the first failing subsystem names the stop
+    }
+    return st;
+  };
+  all.sigma_fn = [laws, xoff, s_offset](const double* x, double* s) {
+    for (std::size_t i = 0; i < laws.size(); ++i) laws[i].sigma_fn(x + xoff[i], s + s_offset[i]);
+  };
+  all.reached_fn = [laws, xoff](const double* x) {  // every subsystem's ||sigma_i|| <= eps_i
+    for (std::size_t i = 0; i < laws.size(); ++i)
+      if (!laws[i].reached(0.0, x + xoff[i])) return false;
+    return true;
+  };
+  return run_python_loop(plant.stacked, std::move(all), sigma_cols, x0, cfg, s0_max, bound,
+                         "python interconnected plant", "input of its subsystem's GRF SMC (5.27), decentralised");
 }
 
 }  // namespace
@@ -465,6 +609,44 @@ mode 'continuous' or 'sampled' (zero-order hold at Ts), solver 'dopri5' (rtol, a
 r['u'], r['sigma'] (sigma1, ... for several inputs), r.metrics with reaching_time and its
 bound ||sigma0||/eta (5.32); r.save(DIR) writes the run folder with figures. A Python error
 in f, g, dxdt or a bound stops the run and is raised; Ctrl-C raises KeyboardInterrupt.)");
+  py::class_<PyInterconnectedDef>(m, "Interconnected", R"(N subsystems of an interconnected plant, for a decentralised law:
+
+    plant = smc.Interconnected([smc.Plant(f1, g1, states=['x11', 'x12'], inputs=['u1'], name='s1'),
+                                smc.Plant(f2, g2, states=['x21', 'x22'], inputs=['u2'], name='s2')],
+                               dxdt=None, name='pair')
+
+Each subsystem's f_i(t, x_i), g_i(t, x_i) is the nominal model its law is designed on and
+reads x_i only. dxdt(t, x, u) -> (sum n_i,), when given, is the true plant on the stacked
+x = (x_1, ..., x_N) and u = (u_1, ..., u_N), with the interconnections the laws do not see;
+without it the subsystems run side by side (each its own dxdt, or f_i + g_i u_i).)")
+      .def(py::init(&make_interconnected), py::arg("subsystems"), py::kw_only(), py::arg("dxdt") = py::none(),
+           py::arg("name") = "interconnected")
+      .def_property_readonly("states", [](const PyInterconnectedDef& d) { return d.stacked.states; })
+      .def_property_readonly("inputs", [](const PyInterconnectedDef& d) { return d.stacked.inputs; })
+      .def("__repr__", [](const PyInterconnectedDef& d) {
+        return fmt::format("<smc.Interconnected {}: {} subsystems, states {}, inputs {}>", d.stacked.name,
+                           d.subsystems.size(), fmt::join(d.stacked.states, ", "), fmt::join(d.stacked.inputs, ", "));
+      });
+  py::class_<PyDecentralisedDef>(m, "Decentralised", R"(A decentralised law: one smc.GrfSmc per subsystem of a smc.Interconnected,
+
+    law = smc.Decentralised([smc.GrfSmc(C1, eta=1.0, mu=mu1), smc.GrfSmc(C2, eta=1.0, mu=mu2)])
+
+law i is the GRF SMC (5.27) on subsystem i's nominal model and is handed x_i only (as the
+toolkit's decentralised laws of chapters 6-8): its bounds mu_i(t, x_i), delta_i(t, x_i) must
+cover the interconnections' effect on subsystem i. The reaching test holds when every
+||sigma_i|| <= eps_i; metrics reaching_bound is max_i ||sigma_i(0)|| / eta_i (5.32).)")
+      .def(py::init([](std::vector<PyGrfDef> laws) {
+             if (laws.empty()) throw cases::InputError("Decentralised: laws is empty");
+             return PyDecentralisedDef{std::move(laws)};
+           }),
+           py::arg("laws"))
+      .def("__len__", [](const PyDecentralisedDef& d) { return d.laws.size(); });
+  m.def("simulate", &simulate_decentralised, py::arg("plant"), py::arg("law"), py::arg("x0"), py::kw_only(),
+        py::arg("T") = 10.0, py::arg("mode") = "continuous", py::arg("solver") = "dopri5", py::arg("Ts") = 0.01,
+        py::arg("output_dt") = 1e-3, py::arg("rtol") = 1e-9, py::arg("atol") = 1e-12, py::arg("h") = 1e-4,
+        R"(Simulate a smc.Interconnected under a smc.Decentralised law, with the same options:
+columns t, every state, every input, and sigma_<name> (sigma1_<name>, ... for several inputs)
+of each subsystem.)");
 }
 
 }  // namespace smc::python

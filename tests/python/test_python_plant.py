@@ -148,3 +148,71 @@ def test_a_python_error_in_the_plant_is_raised():
     plant = smc.Plant(f, lambda t, x: [[0.0], [1.0]], states=2, inputs=1)
     with pytest.raises(RuntimeError, match="my model broke"):
         smc.simulate(plant, smc.GrfSmc([1.0, 1.0]), [1.0, 0.0], T=1.0)
+
+
+def coupled_pendulums(k=0.6):
+    """Two pendulums coupled through a bounded torque k sin(theta_j - theta_i)
+    that neither law sees: subsystem i's nominal model is its own pendulum,
+    f_i = (omega_i, -a sin theta_i), g_i = (0, 1), and its law bounds the
+    coupling by mu_i = k (matched, (5.2)), a function of nothing it cannot read."""
+    a = 2.0
+    seen = {1: set(), 2: set()}
+
+    def sub(i):
+        def f(t, x):
+            seen[i].add(len(x))  # what the law of subsystem i is handed
+            return np.array([x[1], -a * math.sin(x[0])])
+
+        return smc.Plant(f, lambda t, x: np.array([[0.0], [1.0]]), states=[f"th{i}", f"w{i}"], inputs=[f"u{i}"],
+                         name=f"p{i}")
+
+    def dxdt(t, x, u):  # the stacked plant with the coupling
+        th1, w1, th2, w2 = x
+        return np.array([w1, -a * math.sin(th1) + u[0] + k * math.sin(th2 - th1),
+                         w2, -a * math.sin(th2) + u[1] + k * math.sin(th1 - th2)])
+
+    plant = smc.Interconnected([sub(1), sub(2)], dxdt=dxdt, name="pendulums")
+    return plant, seen, k
+
+
+def test_a_decentralised_law_on_an_interconnected_python_plant_reaches_every_surface_within_its_bound():
+    plant, seen, k = coupled_pendulums()
+    eta, eps = [1.0, 1.5], 0.02
+    law = smc.Decentralised([smc.GrfSmc([2.0, 1.0], eta=eta[0], mu=k, eps=eps),
+                             smc.GrfSmc([1.0, 1.0], eta=eta[1], mu=k, eps=eps)])
+    x0 = [1.0, 0.0, -0.5, 0.5]
+    r = smc.simulate(plant, law, x0, T=5.0)
+    assert r.ok, r.message
+    assert r.columns == ["t", "th1", "w1", "th2", "w2", "u1", "u2", "sigma_p1", "sigma_p2"]
+    assert seen == {1: {2}, 2: {2}}  # each law saw its own state only
+    # (5.32) per subsystem: ||sigma_i(0)|| / eta_i; the run reaches within the largest
+    s1_0, s2_0 = 2.0 * x0[0] + x0[1], x0[2] + x0[3]
+    assert r.metrics["reaching_bound"] == pytest.approx(max(abs(s1_0) / eta[0], abs(s2_0) / eta[1]))
+    assert 0 < r.metrics["reaching_time"] <= r.metrics["reaching_bound"]
+    # the reaching condition of each subsystem despite the coupling it does not see
+    t = r.t
+    for name, e in (("sigma_p1", eta[0]), ("sigma_p2", eta[1])):
+        s = r[name]
+        ds = np.gradient(s, t)
+        out = np.abs(s) > 2 * eps
+        assert np.all(s[out] * ds[out] <= -0.95 * e * np.abs(s[out])), name
+        assert np.max(np.abs(s[t > r.metrics["reaching_time"] + 0.01])) <= eps * 1.01, name
+    # without its bound the coupling is not dominated: subsystem 1 with eta small and mu = 0 drifts
+    weak = smc.Decentralised([smc.GrfSmc([2.0, 1.0], eta=0.05, mu=0.0, eps=eps),
+                              smc.GrfSmc([1.0, 1.0], eta=eta[1], mu=k, eps=eps)])
+    w = smc.simulate(plant, weak, x0, T=5.0)
+    assert np.max(np.abs(w["sigma_p1"][w.t > 4.0])) > eps
+
+
+def test_a_decentralised_law_refuses_what_does_not_fit():
+    plant, _, k = coupled_pendulums()
+    one = smc.GrfSmc([2.0, 1.0], mu=k)
+    with pytest.raises(smc.InputError, match=r"1 laws for 2 subsystems"):
+        smc.simulate(plant, smc.Decentralised([one]), [1, 0, 0, 0])
+    with pytest.raises(smc.InputError, match=r"subsystem 2 \(p2\)'s sigma is 1x3; p2 has 1 inputs and 2 states"):
+        smc.simulate(plant, smc.Decentralised([one, smc.GrfSmc([1.0, 1.0, 1.0])]), [1, 0, 0, 0])
+    with pytest.raises(smc.InputError, match=r"x0 has 3 entries; the subsystems have 4 states"):
+        smc.simulate(plant, smc.Decentralised([one, one]), [1, 0, 0])
+    with pytest.raises(smc.InputError, match=r"used by two subsystems"):
+        p = smc.Plant(lambda t, x: [x[1], 0.0], lambda t, x: [[0.0], [1.0]], states=["a", "b"], inputs=["u"])
+        smc.Interconnected([p, p])
