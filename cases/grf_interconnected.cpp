@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "registry.hpp"
+#include "smc/control/grf_interconnected_law.hpp"
 #include "smc/control/grf_smc.hpp"
 #include "smc/core/autodiff.hpp"
 #include "smc/design/certify.hpp"
@@ -24,6 +25,7 @@
 #include "smc/design/grf_interconnected_checks.hpp"
 #include "smc/model/grf_interconnected.hpp"
 #include "smc/model/interconnected.hpp"
+#include "smc/sim/decentralised_control.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/grf_law.hpp"
@@ -61,34 +63,7 @@ struct Ch7Params {
   }
 };
 
-/// rho_i(t, X_i) of (7.12), in GrfSmc's bound form (model, t, x) -> S.
-struct Ch7Rho {
-  GrfInterconnected3 sys{};
-  int i = 0;
-  template <class M, class S>
-  S operator()(const M&, double, const Vec<S, 3>& x) const {
-    return sys.rho(i, x);
-  }
-};
-/// The interconnection terms of (7.31) that X_i carries:
-///   sum_j epsilon_j^{-1} (Xi^a_ji(X_i))^2 + sum_j Xi^b_ji(X_i) + N epsilon_i beta_i.
-/// (7.31) prints Xi^a_ji(||X_j||); its proof, (7.33) and (7.36), has
-/// Xi^a_ji(||X_i||): the effect of X_i on subsystem j, as a decentralised law needs.
-struct Ch7Interconnection {
-  GrfInterconnected3 sys{};
-  int i = 0;
-  double epsilon = 0.5, beta = 1.0;
-  template <class M, class S>
-  S operator()(const M&, double, const Vec<S, 3>& x) const {
-    S k = S(kN * epsilon * beta);
-    for (int j = 0; j < kN; ++j) {
-      const S xa = sys.xi_a(j, i, x);
-      k += xa * xa / epsilon + sys.xi_b(j, i, x);
-    }
-    return k;
-  }
-};
-using Ch7Smc = GrfSmc<GrfSubsystem7, GrfSigma7, ZeroBound, Ch7Rho, Ch7Interconnection>;  // (7.31)
+using Ch7Smc = GrfInterconnectedSmc;  // (7.31), control/grf_interconnected_law.hpp
 
 /// The realisation of docs/cases.md, grf-interconnected3, inside the bounds (0.9 of each):
 ///   H^a_ij = 0.9 Xi^a_ij(X_j) sin(w_ij t + j - 1),  H^b_ij = 0.9 c^b_ij ||X_j|| (cos w_ij t, sin w_ij t),
@@ -141,29 +116,7 @@ struct Ch7Plant {
 };
 
 /// The controller part: one (7.31) per subsystem, each handed X_i only.
-struct Ch7Control {
-  std::array<Ch7Smc, kN> laws{};
-  std::array<GrfSubsystem7, kN> models{};
-  double reach_eps = 0.01;
-  template <class S>
-  sim::LoopStatus control(double t, const S* x, S* u) const {
-    const GlobalStateView<3, S> X(x, kN);
-    sim::LoopStatus st{};
-    for (std::size_t i = 0; i < kN; ++i) {
-      const LocalState<3, S> xi = X.local(i);  // the law of subsystem i sees X_i, nothing else
-      const auto r = laws[i].template compute<S>(models[i], t, xi.x());
-      const bool ok = r.status == ControlStatus::Ok;
-      for (std::size_t k = 0; k < 2; ++k) u[2 * i + k] = ok ? r.u(static_cast<Eigen::Index>(k)) : S(0.0);
-      if (st.ok())  // the first subsystem whose law fails names the stop
-        st = sim::control_status(r, "Gamma_i of (7.9) is singular (Assumption 7.1)", "control (7.31) is not finite");
-    }
-    return st;
-  }
-  Vecd<2> sigma(int i, const double* x) const { return laws[static_cast<std::size_t>(i)].sigma(Vecd<3>(x[3 * i], x[3 * i + 1], x[3 * i + 2])); }
-  bool reached(double, const double* x) const {
-    return sim::all_sigma_within(kN, reach_eps, [&](int i) { return sigma(i, x); });
-  }
-};
+using Ch7Control = sim::DecentralisedControl<kN, 3, 2, sim::GrfSubsystemLaw<Ch7Smc, GrfSubsystem7>>;
 
 struct Ch7Signals {
   std::vector<std::string> columns() const {
@@ -194,15 +147,16 @@ using Ch7Loop = sim::FeedbackLoop<Ch7Plant, Ch7Control, Ch7Signals>;
 /// <= 0 by (7.39). NaN where some sigma_i = 0 (the condition says nothing there).
 double composite_reaching_margin(const Ch7Loop& L, double t, const double* x) {
   Ch7Control ideal = L.controller;
-  for (auto& w : ideal.laws) w.law = SwitchingLaw<2>{SwitchingKind::UnitVector, Vecd<2>::Zero()};
+  for (auto& w : ideal.laws) w.smc.law = SwitchingLaw<2>{SwitchingKind::UnitVector, Vecd<2>::Zero()};
+  for (auto& tp : ideal.tapes) tp.reset();  // the tapes hold the run's samples only
   std::array<double, Ch7Plant::nu> u{};
   std::array<double, Ch7Plant::nx> dx{};
   if (!ideal.control(t, x, u.data()).ok()) return std::nan("");
   L.plant.derivative(t, x, u.data(), dx.data());
   double sum = 0.0;
   for (int i = 0; i < kN; ++i) {
-    const auto& w = ideal.laws[static_cast<std::size_t>(i)];
-    const auto r = w.gammas(ideal.models[static_cast<std::size_t>(i)], t, Vecd<3>(x[3 * i], x[3 * i + 1], x[3 * i + 2]));
+    const auto& [w, model] = ideal.laws[static_cast<std::size_t>(i)];
+    const auto r = w.gammas(model, t, Vecd<3>(x[3 * i], x[3 * i + 1], x[3 * i + 2]));
     const double n = r.sigma.norm();
     if (!(n > 1e-9)) return std::nan("");
     sum += r.sigma.dot(r.J * Vecd<3>(dx[3 * i], dx[3 * i + 1], dx[3 * i + 2])) / n + w.eta(0);
@@ -216,14 +170,11 @@ void build(const Ch7Params& P, Ch7Loop& L) {
   L.plant.real = Ch7Realisation{sys, P.uncertain};
   L.plant.x2_max = P.x2_max;
   L.controller.reach_eps = P.eps;
+  L.controller.singular = "Gamma_i of (7.9) is singular (Assumption 7.1)";
+  L.controller.non_finite = "control (7.31) is not finite";
   for (int i = 0; i < kN; ++i) {
-    Ch7Smc& w = L.controller.laws[static_cast<std::size_t>(i)];
-    w.sigma = GrfSigma7{P.beta, P.c};
-    w.mu = Ch7Rho{sys, i};
-    w.gain = Ch7Interconnection{sys, i, P.epsilon, P.beta};
-    w.eta = Vecd<2>::Constant(P.zeta);
-    w.law = SwitchingLaw<2>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<2>::Constant(P.eps)};
-    L.controller.models[static_cast<std::size_t>(i)] = sys.subsystem(i);
+    L.controller.laws[static_cast<std::size_t>(i)].smc = grf_interconnected_law(sys, i, P.beta, P.c, P.zeta, P.epsilon, P.eps);
+    L.controller.laws[static_cast<std::size_t>(i)].model = sys.subsystem(i);
   }
 }
 
@@ -246,6 +197,10 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
                                    b->coordinate + 1, P.x0[i][b->coordinate], b->what, P.x2_max));
   }
   CaseRun r;
+  // for the firmware's replay (smc export): one tape per subsystem, each (t, X_i) -> (U_i, sigma_i)
+  r.subsystem_tapes = subsystem_tapes_for(sc, cfg, L.columns().size(), "ch7-grf", kN, {"X{i}1", "X{i}2", "X{i}3"},
+                                          {"U{i}1", "U{i}2"});
+  for (std::size_t i = 0; i < r.subsystem_tapes.size(); ++i) L.controller.tapes[i] = r.subsystem_tapes[i];
   r.result = sim::simulate(L, x0, cfg);
   auto& m = r.metrics;
   double s0 = 0.0;
@@ -493,6 +448,21 @@ SystemDef grf_interconnected_system() {
   d.error_columns = {"X11", "X12", "X13", "X21", "X22", "X23", "X31", "X32", "X33"};  // final_state_norm
   d.run = run;
   d.verify = verify;
+  // smc export: one image per subsystem, (7.31) on X_i (firmware/laws/grf_interconnected.hpp)
+  FirmwareLaw fw;
+  fw.header = "grf_interconnected.hpp";
+  fw.constants = [](const Scenario& sc) {
+    const auto P = read_params<Ch7Params>(sc);
+    return fw_number("beta", P.beta, "design.beta: beta_i of phi_i (7.6)") +
+           fw_number("c", P.c, "design.c: c_i of phi_i (7.6)") +
+           fw_number("zeta", P.zeta, "controller.zeta: zeta_i of (7.31)") +
+           fw_number("epsilon", P.epsilon, "controller.epsilon: epsilon_j of (7.31)") +
+           fw_number("eps", P.eps, "controller.eps: element-wise boundary layer of sgn(sigma_i)") +
+           fmt::format("inline constexpr int kSubsystems = {};  // one image per subsystem: -DSMC_SUBSYSTEM=1..{}\n", kN,
+                       kN);
+  };
+  fw.subsystems = [](const Scenario&) { return kN; };
+  d.firmware = fw;
   FigurePanel u{{"U{i}1", "U{i}2"}, "$U_i$ (solid: 1st, dashed: 2nd input)"},
       s{{"sigma{i}1", "sigma{i}2"}, "$\\sigma_i$ (solid: 1st, dashed: 2nd row)"};
   u.styles = s.styles = {"-", "--"};  // one colour per subsystem i

@@ -109,20 +109,11 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   pl.uncertain = P.uncertain;
   c.eps = P.eps;
   L.signals.record_vehicles = static_cast<std::size_t>(P.record_vehicles);
-  c.laws.assign(N, PlatoonLaw{});
-  for (std::size_t i = 0; i < N; ++i) {
-    PlatoonLaw& w = c.laws[i];
-    w.T = T;
-    w.A3 = D.Az.block(2, 0, 1, 2);
-    w.A4 = D.Az.block(2, 2, 1, 1);
-    w.B2 = (D.T * D.B).block(2, 0, 1, 1);
-    w.offset = Vecd<1>(pp.cruise_force());  // u_i = 220 + (6.28)
-    w.known = PlatoonKnown{T, Tinv, D.q1, D.q2, i + 1 < N};
-    w.rho = PlatoonRho{pl.bounds, i};
-    w.mu = PlatoonMu{pl.bounds, i};
-    w.zeta = PlatoonZeta{200.0, printed ? (i == 0 ? 0.32 : (i == 2 ? 0.192 : 0.0)) : 0.0};
-    w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(c.eps)};
-  }
+  c.laws.clear();
+  const Matd<1, 2> A3 = D.Az.block(2, 0, 1, 2);
+  const double A4 = D.Az(2, 2), B2 = (D.T * D.B)(2, 0);
+  for (std::size_t i = 0; i < N; ++i)  // (6.28), control/platoon_law.hpp
+    c.laws.push_back(platoon_law(pp, T, Tinv, A3, A4, B2, D.q1, D.q2, pl.bounds, i, N, printed, c.eps));
 }
 
 PlatoonLoop::State initial_state(const PlatoonLoop& L) {
@@ -285,6 +276,10 @@ SystemDef platoon_system() {
     L.sampled = cfg.mode == sim::Mode::Sampled;
     const auto x0 = initial_state(L);
     CaseRun run;
+    // for the firmware's replay (smc export): one tape per vehicle, each (t, x_i) -> (u_i, sigma_i)
+    run.subsystem_tapes = subsystem_tapes_for(sc, cfg, L.columns().size(), "platoon", static_cast<int>(L.plant.N),
+                                              {"x{i}1", "x{i}2", "x{i}3"}, {"u{i}"});
+    L.controller.tapes = run.subsystem_tapes;
     run.result = sim::simulate(L, x0, cfg);
     const auto& r = run.result;
     auto& m = run.metrics;
@@ -319,6 +314,37 @@ SystemDef platoon_system() {
                      "$x_{i1}$ spacing error (m)", "x{i}2", "$x_{i2}$ speed error (m/s)", "car {i}"),
   };
   d.verify = verify_platoon;
+  // smc export: one image per vehicle, (6.28) on x_i (firmware/laws/platoon.hpp), with the host's design
+  FirmwareLaw fw;
+  fw.header = "platoon.hpp";
+  fw.step = "";  // the header defines the step
+  fw.constants = [](const Scenario& sc) {
+    PlatoonLoop L;
+    Design D;
+    build(sc, L, D);
+    const Matd<3, 3> T = D.T, Tinv = D.T.inverse();
+    const auto matrix = [](const char* name, const Matd<3, 3>& M, const char* what) {
+      std::string s = fmt::format("inline constexpr double {}[9] = {{", name);
+      for (int k = 0; k < 9; ++k) s += fmt::format("{}{:.17g}", k ? ", " : "", M(k / 3, k % 3));
+      return s + fmt::format("}};  // {}, row-major\n", what);
+    };
+    const Vehicle& p = L.plant.p;
+    return matrix("T", T, "T_i of (6.6), from design.pole1, design.pole2") +
+           matrix("Tinv", Tinv, "T_i^{-1}") + fw_number("A3_1", D.Az(2, 0), "last row of T A T^{-1} (6.7)") +
+           fw_number("A3_2", D.Az(2, 1), "last row of T A T^{-1} (6.7)") +
+           fw_number("A4", D.Az(2, 2), "last row of T A T^{-1} (6.7)") +
+           fw_number("B2", (D.T * D.B)(2, 0), "[T B]^b (6.7)") + fw_number("q1", D.q1, "Xi_ii of (6.65)") +
+           fw_number("q2", D.q2, "Xi_ii of (6.65)") + fw_number("Ap", p.Ap, "vehicle.A_p, N s^2/m^2") +
+           fw_number("d", p.d, "vehicle.d, N") + fw_number("v0", p.v0, "vehicle.v0, m/s") +
+           fw_number("eps", L.controller.eps, "controller.eps: boundary layer of sgn(z_i^b)") +
+           fmt::format("inline constexpr bool kPrintedBounds = {};  // platoon.bounds: {}\n",
+                       sc.text("platoon.bounds") == "printed6", sc.text("platoon.bounds")) +
+           fmt::format("inline constexpr int kSubsystems = {};  // platoon.vehicles: one image per vehicle, "
+                       "-DSMC_SUBSYSTEM=1..{}\n",
+                       L.plant.N, L.plant.N);
+  };
+  fw.subsystems = [](const Scenario& sc) { return static_cast<int>(sc.number("platoon.vehicles")); };
+  d.firmware = fw;
   return d;
 }
 

@@ -6,54 +6,22 @@
 #pragma once
 
 #include <cmath>
+#include <memory>
+#include <type_traits>
 #include <string>
 #include <vector>
 
 #include "smc/control/decentralised_smc.hpp"
+#include "smc/control/platoon_law.hpp"
 #include "smc/model/interconnected.hpp"
 #include "smc/model/vehicle.hpp"
+#include "smc/sim/controller_tape.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
 
 namespace smc::cases {
 
-/// Known effects of x_i, b-rows in z: Gamma^b_ii(z_i) + Gamma^b_(i+1)i(z_i).
-struct PlatoonKnown {
-  Matd<3, 3> T = Matd<3, 3>::Identity(), Tinv = Matd<3, 3>::Identity();
-  double q1 = 0.0, q2 = 0.0;  // Xi_ii = (q1 x2^2, q2 x2^2, 0)
-  bool has_follower = false;
-  template <class S>
-  Vec<S, 1> operator()(double, const Vec<S, 3>& z) const {
-    const Vec<S, 3> x = Tinv.template cast<S>() * z;
-    const S x2s = x(1) * x(1);
-    S g = T(2, 0) * q1 * x2s + T(2, 1) * q2 * x2s;  // [T Xi_ii]^b
-    if (has_follower) g += T(2, 0) * (-x(1));      // [T Xi_(i+1)i]^b, Xi = (-x_i2, 0, 0)
-    return Vec<S, 1>(g);
-  }
-};
-/// The law's view of the model's bounds (model/vehicle.hpp), for vehicle i:
-/// rho_i(t, z_i) and sum_j mu_ji(t, z_i) of (6.28).
-struct PlatoonRho {
-  PlatoonBounds bounds{};
-  std::size_t i = 0;
-  template <class S>
-  S operator()(double t, const Vec<S, 3>& z) const { return bounds.rho(i, t, z); }
-};
-struct PlatoonMu {
-  PlatoonBounds bounds{};
-  std::size_t i = 0;
-  template <class S>
-  S operator()(double t, const Vec<S, 3>& z) const { return bounds.mu_from(i, t, z); }
-};
-struct PlatoonZeta {
-  double base = 200.0, c = 0.0;
-  template <class S>
-  S operator()(double, const Vec<S, 3>& z) const {
-    using std::sqrt;
-    return base + c * sqrt(square(z(0)) + square(z(1)) + square(z(2)));
-  }
-};
-using PlatoonLaw = DecentralisedSmc<3, 1, PlatoonKnown, PlatoonRho, PlatoonMu, PlatoonZeta>;
+// The law (6.28) of each vehicle: control/platoon_law.hpp (PlatoonLaw, platoon_law).
 
 /// Per-scalar workspace of N vehicles: x of (6.62)-(6.64) and z = T x. The
 /// double path's is preallocated (no allocation per step); another scalar's
@@ -146,6 +114,9 @@ struct PlatoonControl {
   std::vector<PlatoonLaw> laws;
   double eps = 0.05;
   mutable PlatoonWork<double> w_;
+  /// When set (a sampled run with --controller-tape): vehicle i's (t, x_i) and
+  /// (u_i, sigma_i) at every sample, what its firmware image reads and computes.
+  std::vector<std::shared_ptr<sim::ControllerTape>> tapes;
 
   template <class S>
   sim::LoopStatus control(double t, const S* s, S* u) const {
@@ -153,6 +124,13 @@ struct PlatoonControl {
     PlatoonWork<S>& w = platoon_work<S>(w_, local);
     w.fill(p, T, N, s);
     decentralised_control<3, 1>(laws.data(), GlobalStateView<3, S>(w.x.data(), N), t, u);  // (6.28): x_i only
+    if constexpr (std::is_same_v<S, double>) {
+      for (std::size_t i = 0; i < tapes.size(); ++i) {
+        const Vecd<3> xi(w.x[3 * i], w.x[3 * i + 1], w.x[3 * i + 2]);
+        const double in[4] = {t, xi(0), xi(1), xi(2)}, out[2] = {u[i], laws[i].sigma(xi)(0)};
+        tapes[i]->push(in, out);
+      }
+    }
     return {};
   }
   bool reached(double, const double* s) const {

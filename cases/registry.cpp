@@ -413,6 +413,26 @@ std::shared_ptr<sim::ControllerTape> state_tape_for(const Scenario& sc, const si
   return tape;
 }
 
+std::vector<std::shared_ptr<sim::ControllerTape>> subsystem_tapes_for(const Scenario& sc, const sim::SimConfig& cfg,
+                                                                      std::size_t columns, const std::string& law, int n,
+                                                                      const std::vector<std::string>& x,
+                                                                      const std::vector<std::string>& u) {
+  std::vector<std::shared_ptr<sim::ControllerTape>> tapes;
+  if (cfg.mode != sim::Mode::Sampled || !sc.limits.controller_tape) return tapes;
+  const auto named = [](const std::vector<std::string>& names, int i) {
+    std::vector<std::string> r;
+    for (const auto& s : names) {
+      std::string t = s;
+      for (auto p = t.find("{i}"); p != std::string::npos; p = t.find("{i}")) t.replace(p, 3, std::to_string(i));
+      r.push_back(t);
+    }
+    return r;
+  };
+  for (int i = 1; i <= n; ++i) tapes.push_back(sim::state_tape(law + "-s" + std::to_string(i), named(x, i), named(u, i)));
+  require_tape_fits(sc, cfg, columns, static_cast<std::size_t>(n) * tapes.front()->width());
+  return tapes;
+}
+
 design::SamplingOptions sampling_options(const Scenario& sc) {
   design::SamplingOptions o;
   const double e = std::clamp(sc.limits.verify_effort, 1e-4, 1.0);

@@ -31,6 +31,9 @@ struct CaseRun {
   /// What the sampled controller read and computed at every sample (systems
   /// whose law the firmware runs, in sampled mode; else null).
   std::shared_ptr<sim::ControllerTape> tape;
+  /// A decentralised law's tapes, one per subsystem (controller_tape_1.bin, ...):
+  /// what each subsystem's firmware image reads and computes; else empty.
+  std::vector<std::shared_ptr<sim::ControllerTape>> subsystem_tapes;
 };
 
 /// A figure the case declares and the generic plotter (tools/plot_case.py)
@@ -96,6 +99,14 @@ struct FirmwareLaw {
   /// Files the project needs beyond smc's (a plug-in's law and model
   /// headers, by smc_add_system(... FIRMWARE ...)): path in the project, text.
   std::vector<std::pair<std::string, std::string>> files = {};
+  /// The step that runs the law, a file of the project's laws/ included after
+  /// `header`: grf_state.hpp for a GrfSmc on the state; empty when `header`
+  /// defines smc_fw::Law itself (a decentralised law's own step, say).
+  std::string step = "grf_state.hpp";
+  /// A decentralised law: its number of subsystems in the scenario, one image
+  /// each (-DSMC_SUBSYSTEM=i); `constants` then defines kSubsystems. Unset: a
+  /// centralised law, one image.
+  std::function<int(const Scenario&)> subsystems = {};
 };
 /// A constant of smc_case.hpp: `inline constexpr double name = v;  // what`.
 std::string fw_number(const std::string& name, double v, const std::string& what);
@@ -198,6 +209,13 @@ void require_tape_fits(const Scenario& sc, const sim::SimConfig& cfg, std::size_
 std::shared_ptr<sim::ControllerTape> state_tape_for(const Scenario& sc, const sim::SimConfig& cfg, std::size_t columns,
                                                     std::string law, std::vector<std::string> x,
                                                     std::vector<std::string> u);
+/// The same for a decentralised law of n subsystems, one tape per subsystem:
+/// law name `law` + "-s" + i, inputs (t, x_i), outputs (u_i, sigma_i), the
+/// names with "{i}" replaced by i (1-based); empty when not asked for.
+std::vector<std::shared_ptr<sim::ControllerTape>> subsystem_tapes_for(const Scenario& sc, const sim::SimConfig& cfg,
+                                                                      std::size_t columns, const std::string& law, int n,
+                                                                      const std::vector<std::string>& x,
+                                                                      const std::vector<std::string>& u);
 /// Sampling options of `smc verify` with the scenario's limits applied.
 design::SamplingOptions sampling_options(const Scenario& sc);
 /// Switching-law choice names.

@@ -20,7 +20,7 @@ enum class FiguresOutcome { NotAsked, Drawn, Failed, Interrupted };
 
 struct RunFolderOptions {
   std::vector<std::string> formats{"csv"};  // of "csv", "mat"
-  bool controller_tape = false;             // controller_tape.bin (run.tape must be set)
+  bool controller_tape = false;  // controller_tape.bin, controller_tape_<i>.bin per subsystem (the run must hold them)
   /// failure.json's "failure" for a failed run; empty: the result's message.
   std::string failure;
   /// Draws the figures into `dir` (the staging folder, where metrics.json is
@@ -40,7 +40,8 @@ void check_run_formats(const std::vector<std::string>& formats, const std::strin
 
 /// Writes the run's files into `staged` and commits it: trajectory.csv
 /// and/or trajectory.mat, metrics.json (failure.json for a failed run, with
-/// its reason), controller_tape.bin when asked, figures/ through
+/// its reason), controller_tape.bin (or controller_tape_1.bin, ... for a
+/// decentralised law, one per subsystem) when asked, figures/ through
 /// `opt.figures`.
 RunFolderWritten write_run_folder(sim::StagedDir& staged, const CaseRun& run, const RunFolderOptions& opt);
 

@@ -1,6 +1,7 @@
 # The firmware project `smc export CASE --target cortex-m3` writes. Build:
 #   cmake -S . -B build -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake \
-#         [-DSMC_PRECISION=float] [-DSMC_HOOKS=replay]
+#         [-DSMC_PRECISION=float] [-DSMC_HOOKS=replay] [-DSMC_SUBSYSTEM=i]
+# (SMC_SUBSYSTEM: for a decentralised law, which subsystem's image; one build each)
 #   cmake --build build
 # It needs arm-none-eabi-gcc with newlib (Debian: gcc-arm-none-eabi,
 # libnewlib-arm-none-eabi, libstdc++-arm-none-eabi-newlib) and Eigen's
@@ -12,12 +13,16 @@ set(SMC_PRECISION double CACHE STRING "the controller's arithmetic: double or fl
 set_property(CACHE SMC_PRECISION PROPERTY STRINGS double float)
 set(SMC_HOOKS replay CACHE STRING "replay (QEMU, a host run's controller tape) or board (fill in src/hooks_board.cpp)")
 set_property(CACHE SMC_HOOKS PROPERTY STRINGS replay board)
+set(SMC_SUBSYSTEM 0 CACHE STRING "a decentralised law: the subsystem whose image this is (1..N, smc_case.hpp's kSubsystems); 0 for a centralised law")
 set(EIGEN3_INCLUDE_DIR /usr/include/eigen3 CACHE PATH "Eigen's headers")
 if(NOT SMC_PRECISION MATCHES "^(double|float)$")
   message(FATAL_ERROR "SMC_PRECISION = ${SMC_PRECISION}: choose double or float")
 endif()
 if(NOT SMC_HOOKS MATCHES "^(replay|board)$")
   message(FATAL_ERROR "SMC_HOOKS = ${SMC_HOOKS}: choose replay or board")
+endif()
+if(NOT SMC_SUBSYSTEM MATCHES "^[0-9]+$")
+  message(FATAL_ERROR "SMC_SUBSYSTEM = ${SMC_SUBSYSTEM}: a subsystem number (1..N), or 0 for a centralised law")
 endif()
 if(NOT EXISTS ${EIGEN3_INCLUDE_DIR}/Eigen/Core)
   message(FATAL_ERROR "Eigen not found in ${EIGEN3_INCLUDE_DIR} (install libeigen3-dev or set EIGEN3_INCLUDE_DIR)")
@@ -30,7 +35,7 @@ target_include_directories(firmware PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_
                            ${CMAKE_CURRENT_SOURCE_DIR}/cortex-m3 ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(firmware SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIR})
 # EIGEN_NO_MALLOC: Eigen asserts on any heap use; the controller has none.
-target_compile_definitions(firmware PRIVATE SMC_REAL=${SMC_PRECISION} EIGEN_NO_MALLOC NDEBUG)
+target_compile_definitions(firmware PRIVATE SMC_REAL=${SMC_PRECISION} SMC_SUBSYSTEM=${SMC_SUBSYSTEM} EIGEN_NO_MALLOC NDEBUG)
 target_compile_options(firmware PRIVATE -O2 -g -Wall -Wextra -fstack-usage)
 target_link_options(firmware PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/cortex-m3/lm3s6965.ld
                     -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/firmware.map -Wl,--print-memory-usage)

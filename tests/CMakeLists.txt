@@ -143,4 +143,18 @@ if(SMC_TOOLCHAIN_TESTS)
                    ${CMAKE_CURRENT_BINARY_DIR}/firmware/double_integrator_double double-integrator-bl double
                    --set sim.Ts=0.005 --exact)
   set_tests_properties(firmware_double_integrator_double PROPERTIES TIMEOUT 900 COST 200)
+  # a decentralised law, one image per subsystem: chapter 7's (7.31), each
+  # image reading its own X_i only, every output of each bit for bit
+  add_test(NAME firmware_ch7_subsystems_double
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/ch7_double grf-interconnected3 double
+                   --set sim.T=5 --set sim.Ts=0.005 --subsystems 3 --exact)
+  set_tests_properties(firmware_ch7_subsystems_double PROPERTIES TIMEOUT 900 COST 200)
+  # chapter 6's (6.28), one image per vehicle of the six-car platoon, each
+  # reading its own x_i only
+  add_test(NAME firmware_platoon_vehicles_double
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/platoon_double ahs-platoon6 double
+                   --set sim.T=3 --set sim.Ts=0.005 --subsystems 6 --exact)
+  set_tests_properties(firmware_platoon_vehicles_double PROPERTIES TIMEOUT 900 COST 200)
 endif()

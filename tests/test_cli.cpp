@@ -272,6 +272,34 @@ TEST(Cli, ExportWritesAFirmwareProjectWithTheCasesParameters) {
   EXPECT_EQ(line, "// my board");
 }
 
+// A decentralised law records one tape per subsystem, and export writes one
+// project whose images are built per subsystem.
+TEST(Cli, ADecentralisedLawRecordsOneTapePerSubsystem) {
+  const fs::path out = tmpdir("tapes-ch7");
+  auto r = smc("run grf-interconnected3 --set sim.mode=sampled --set sim.T=0.1 --controller-tape --no-figures --out " +
+               out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (int i = 1; i <= 3; ++i) {
+    const fs::path f = out / ("controller_tape_" + std::to_string(i) + ".bin");
+    ASSERT_TRUE(fs::exists(f)) << f;
+    std::ifstream in(f, std::ios::binary);
+    char head[32] = {};
+    in.read(head, sizeof head);
+    EXPECT_EQ(std::string(head, 8), "SMCTAPE1");
+    EXPECT_EQ(std::string(head + 8), "ch7-grf-s" + std::to_string(i));  // each image checks it replays its own
+  }
+  EXPECT_FALSE(fs::exists(out / "controller_tape.bin"));
+  EXPECT_NE(r.out.find("controller_tape_3.bin"), std::string::npos) << r.out;
+  const fs::path fw = tmpdir("export-ch7") / "fw";
+  r = smc("export ahs-platoon6 --out " + fw.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("one image per subsystem"), std::string::npos) << r.out;
+  std::ifstream h(fw / "smc_case.hpp");
+  const std::string text((std::istreambuf_iterator<char>(h)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("kSubsystems = 6"), std::string::npos) << text;
+  EXPECT_NE(text.find("#include \"laws/platoon.hpp\""), std::string::npos) << text;
+}
+
 TEST(Cli, ExportAndControllerTapeRefuseWhatTheyCannotDo) {
   const fs::path base = tmpdir("export-bad");
   struct Case {

@@ -26,7 +26,15 @@
 // cart-pole gained its phase portrait; nothing else in them changed. The
 // stored "figures" of every baseline that holds them gained the case's phase
 // portrait (platoon_phase, ch5_phase, ch7_phase, ch8_phase): only that figure
-// was added, every other value is the same.
+// was added, every other value is the same. ahs-platoon.json and
+// ahs-platoon6.json were rewritten when the platoon's law was exported to the
+// Cortex-M3 (one image per vehicle): the bounds' sines and cosines became
+// smc::math::sin/cos (bit-identical on host and firmware; glibc's differ in
+// the last bit) and zeta_i the library's AffineNormBound. The trajectories
+// moved by up to about 1e-10 relative (the solver's rtol is 1e-7), the
+// right-hand sides by 1 % (136 765 against 135 385, 137 575 against
+// 138 277), final_state_norm by 2e-8 relative; every verdict, the reaching
+// and settling times and the spacing margins to 1e-11 are the same.
 #include <gtest/gtest.h>
 
 #include <cctype>

@@ -28,6 +28,12 @@ namespace {
 
 std::string switching_enum(const std::string& name) { return cases::switching_enum_name(cases::switching_kind(name)); }
 
+/// A decentralised law's number of subsystems (one firmware image each); 0 for a centralised law.
+int subsystems_of(const cases::Scenario& sc) {
+  const cases::SystemDef* d = cases::find_system(sc.system);
+  return d && d->firmware && d->firmware->subsystems ? d->firmware->subsystems(sc) : 0;
+}
+
 /// smc_case.hpp of a scenario: its law's parameters, then the law.
 std::string case_header(const cases::Scenario& sc) {
   auto num = [&](const char* name, const char* key, const char* what) {
@@ -97,11 +103,15 @@ std::string case_header(const cases::Scenario& sc) {
     switching();
     law = "double_integrator.hpp";
   } else if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware) {
-    // the GRF SMC (5.27) on the state: the system's law header, then the generic step.
-    // Its files stay inside laws/, replace none of smc's, and hold the header.
+    // the system's law header, then its step (the GRF SMC (5.27) on the state:
+    // grf_state.hpp; none when the header defines it). Its files stay inside
+    // laws/, replace none of smc's, and hold the header and the step.
     const auto& fw = *d->firmware;
-    bool header_found = false;
-    for (const auto& [rel, text] : firmware_files()) header_found = header_found || rel == "laws/" + fw.header;
+    bool header_found = false, step_found = fw.step.empty();
+    for (const auto& [rel, text] : firmware_files()) {
+      header_found = header_found || rel == "laws/" + fw.header;
+      step_found = step_found || rel == "laws/" + fw.step;
+    }
     for (const auto& [rel, text] : fw.files) {
       const fs::path p(rel);
       bool escapes = p.is_absolute() || !rel.starts_with("laws/");
@@ -114,15 +124,19 @@ std::string case_header(const cases::Scenario& sc) {
                                             escapes ? "is not a relative path inside laws/"
                                                     : "would replace one of smc's own firmware files: rename it"));
       header_found = header_found || rel == "laws/" + fw.header;
+      step_found = step_found || rel == "laws/" + fw.step;
     }
     if (!header_found)
       throw cases::InputError(fmt::format(
           "system {} ({}): its firmware law header laws/{} is not among its files; a plug-in lists it in "
           "smc_add_system(... FIRMWARE {} ...) and passes smc_plugin_firmware_files() to FirmwareLaw",
           sc.system, cases::system_origin(sc.system), fw.header, fw.header));
+    if (!step_found)
+      throw cases::InputError(fmt::format("system {} ({}): its firmware step laws/{} is neither smc's nor among its files",
+                                          sc.system, cases::system_origin(sc.system), fw.step));
     h += fw.constants(sc);
-    h += fmt::format("\n}}  // namespace smc_case\n\n#include \"laws/{}\"\n#include \"laws/grf_state.hpp\"\n",
-                     d->firmware->header);
+    h += fmt::format("\n}}  // namespace smc_case\n\n#include \"laws/{}\"\n", fw.header);
+    if (!fw.step.empty()) h += fmt::format("#include \"laws/{}\"\n", fw.step);
     return h;
   } else {
     std::string exported;
@@ -130,7 +144,7 @@ std::string case_header(const cases::Scenario& sc) {
       if (s.firmware) exported += ", " + s.name;
     throw cases::InputError(fmt::format(
         "{}: system {}: smc export writes the firmware of systems wmr-ch4-hw (the 100 Hz step of section 4.4.1), "
-        "wmr-ch5 (the GRF SMC (5.27)){}; this case's law is not exported yet",
+        "wmr-ch5 (the GRF SMC (5.27)), double-integrator (3.14){}; this case's law is not exported yet",
         sc.source, sc.system, exported));
   }
   h += fmt::format("\n}}  // namespace smc_case\n\n#include \"laws/{}\"\n", law);
@@ -154,10 +168,17 @@ std::string project_readme(const cases::Scenario& sc) {
       "    smc run {} --set sim.mode=sampled --controller-tape --out host\n"
       "    cd host && qemu-system-arm -M lm3s6965evb -nographic -monitor none -serial none \\\n"
       "      -semihosting-config enable=on,target=native -icount shift=7 -kernel ../build/firmware.elf\n\n"
+      "{}"
       "On a board, fill in `src/hooks_board.cpp` (what each hook must do is written there) and\n"
       "replace `cortex-m3/lm3s6965.ld` and the vector table of `cortex-m3/startup.cpp` by your\n"
       "chip's (an Arduino Due is a SAM3X8E: 512 KiB flash at 0x80000, 96 KiB SRAM at 0x20070000).\n",
-      sc.case_name, run_what);
+      sc.case_name, run_what,
+      subsystems_of(sc) == 0
+          ? std::string()
+          : fmt::format("The law is decentralised: each of the {} subsystems runs its own image, which reads its own\n"
+                        "state only. Build one per subsystem with `-DSMC_SUBSYSTEM=i` (i = 1..{}, in its own build\n"
+                        "folder); image i replays `controller_tape_i.bin` and writes `firmware_out_i.bin`.\n\n",
+                        subsystems_of(sc), subsystems_of(sc)));
 }
 
 }  // namespace
@@ -209,10 +230,17 @@ int export_command(const std::string& case_or_file, const std::vector<std::strin
   }
   std::size_t nfiles = firmware_files().size() + 2;
   if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware) nfiles += d->firmware->files.size();
-  std::printf("wrote %s: firmware of %s (%zu files); build it with\n  cmake -S %s -B %s/build "
-              "-DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake [-DSMC_PRECISION=float] && cmake --build %s/build\n",
-              out.string().c_str(), sc.case_name.c_str(), nfiles, out.string().c_str(),
-              out.string().c_str(), out.string().c_str());
+  if (const int n = subsystems_of(sc); n > 0)
+    std::printf("wrote %s: firmware of %s (%zu files), one image per subsystem; build image i = 1..%d with\n"
+                "  cmake -S %s -B %s/build-i -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake -DSMC_SUBSYSTEM=i "
+                "[-DSMC_PRECISION=float] && cmake --build %s/build-i\n",
+                out.string().c_str(), sc.case_name.c_str(), nfiles, n, out.string().c_str(), out.string().c_str(),
+                out.string().c_str());
+  else
+    std::printf("wrote %s: firmware of %s (%zu files); build it with\n  cmake -S %s -B %s/build "
+                "-DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake [-DSMC_PRECISION=float] && cmake --build %s/build\n",
+                out.string().c_str(), sc.case_name.c_str(), nfiles, out.string().c_str(),
+                out.string().c_str(), out.string().c_str());
   return kOk;
 }
 

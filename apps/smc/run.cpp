@@ -536,7 +536,7 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
     std::fprintf(stderr, "smc: error: %s\n", e.what());
     return kBadInput;  // the staging folder goes with `staged`
   }
-  if (opt.controller_tape && !run.tape) {
+  if (opt.controller_tape && !run.tape && run.subsystem_tapes.empty()) {
     std::fprintf(stderr,
                  "smc: error: --controller-tape: %s (system %s, sim.mode = %s) records no controller tape: its law is "
                  "not one smc export writes (smc export names those it does)\n",

@@ -20,9 +20,26 @@
 extern "C" std::uint32_t smc_fw_stack_low_water();
 extern "C" std::uint32_t _estack;
 
+#ifndef SMC_SUBSYSTEM
+#define SMC_SUBSYSTEM 0
+#endif
+#define SMC_FW_STR2(x) #x
+#define SMC_FW_STR(x) SMC_FW_STR2(x)
+
 namespace smc_fw {
 
 namespace {
+// A decentralised law's image for subsystem i reads controller_tape_<i>.bin
+// and writes firmware_out_<i>.bin (smc run --controller-tape writes one tape
+// per subsystem); a centralised law's, controller_tape.bin and firmware_out.bin.
+#if SMC_SUBSYSTEM > 0
+constexpr const char* kTape = "controller_tape_" SMC_FW_STR(SMC_SUBSYSTEM) ".bin";
+constexpr const char* kOut = "firmware_out_" SMC_FW_STR(SMC_SUBSYSTEM) ".bin";
+#else
+constexpr const char* kTape = "controller_tape.bin";
+constexpr const char* kOut = "firmware_out.bin";
+#endif
+
 int g_in = -1, g_out = -1;
 int g_n_in = 0, g_n_out = 0;
 std::uint64_t g_left = 0;
@@ -36,27 +53,39 @@ bool fail(const char* what) {
   sh_puts("\n");
   return false;
 }
+/// A failure about the tape, named with its file.
+bool fail_in(const char* what) {
+  sh_puts("smc firmware (replay): ");
+  sh_puts(kTape);
+  sh_puts(": ");
+  sh_puts(what);
+  sh_puts("\n");
+  return false;
+}
 }  // namespace
 
 bool hook_init(const char* law, int n_in, int n_out, std::size_t real_bytes) {
   g_n_in = n_in;
   g_n_out = n_out;
-  g_in = sh_open("controller_tape.bin", 1);
-  if (g_in < 0) return fail("cannot open controller_tape.bin (run smc run CASE --controller-tape)");
+  g_in = sh_open(kTape, 1);
+  if (g_in < 0) return fail_in("cannot open it (run smc run CASE --set sim.mode=sampled --controller-tape)");
   char head[56];
-  if (!sh_read(g_in, head, sizeof head)) return fail("controller_tape.bin: truncated header");
-  if (std::memcmp(head, "SMCTAPE1", 8) != 0) return fail("controller_tape.bin: not a controller tape");
-  if (std::strncmp(head + 8, law, 24) != 0) return fail("controller_tape.bin: recorded for another law than this firmware's");
+  if (!sh_read(g_in, head, sizeof head)) return fail_in("truncated header");
+  if (std::memcmp(head, "SMCTAPE1", 8) != 0) return fail_in("not a controller tape");
+  if (std::strncmp(head + 8, law, 24) != 0) return fail_in("recorded for another law than this firmware's");
   std::uint32_t tin, tout, names;
   std::memcpy(&tin, head + 32, 4);
   std::memcpy(&tout, head + 36, 4);
   std::memcpy(&g_left, head + 40, 8);
   std::memcpy(&names, head + 48, 4);
   if (tin != std::uint32_t(n_in) || tout != std::uint32_t(n_out) || tin + tout > 64)
-    return fail("controller_tape.bin: its columns are not this law's inputs and outputs");
-  if (names > sizeof g_names || !sh_read(g_in, g_names, names)) return fail("controller_tape.bin: bad column names");
-  g_out = sh_open("firmware_out.bin", 5);
-  if (g_out < 0) return fail("cannot create firmware_out.bin");
+    return fail_in("its columns are not this law's inputs and outputs");
+  if (names > sizeof g_names || !sh_read(g_in, g_names, names)) return fail_in("bad column names");
+  g_out = sh_open(kOut, 5);
+  if (g_out < 0) {
+    sh_puts("smc firmware (replay): cannot create ");
+    return fail(kOut);
+  }
   char oh[40] = "SMCOUT01";
   std::strncpy(oh + 8, law, 24);
   const std::uint32_t no = std::uint32_t(n_out), rb = std::uint32_t(real_bytes);
@@ -67,7 +96,7 @@ bool hook_init(const char* law, int n_in, int n_out, std::size_t real_bytes) {
 
 bool hook_inputs(SMC_REAL* in) {
   if (g_left == 0) return false;
-  if (!sh_read(g_in, g_record, sizeof(double) * std::size_t(g_n_in + g_n_out))) return fail("controller_tape.bin: truncated");
+  if (!sh_read(g_in, g_record, sizeof(double) * std::size_t(g_n_in + g_n_out))) return fail_in("truncated");
   --g_left;
   for (int k = 0; k < g_n_in; ++k) in[k] = static_cast<SMC_REAL>(g_record[k]);  // float: rounded to nearest
   return true;

@@ -18,6 +18,7 @@
 #include <cmath>
 
 #include "smc/core/norms.hpp"
+#include "smc/core/portable_math.hpp"
 #include "smc/core/types.hpp"
 #include "smc/model/domain.hpp"
 
@@ -29,12 +30,12 @@ struct GrfSubsystem7 {
   double a = 0.6, p = 0.2, q = 1.0, r = 0.8;
   template <class T>
   Vec<T, 3> F(double, const Vec<T, 3>& x) const {
-    using std::cos;
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
     return Vec<T, 3>(-a * x(0) * cos(x(1)) + x(2), p * x(0) * x(2), -q * x(0) + r * x(2) * cos(x(1)));
   }
   template <class T>
   Mat<T, 3, 2> G(double, const Vec<T, 3>& x) const {
-    using std::sin;
+    using math::sin;
     Mat<T, 3, 2> g;
     g << T(0.0), sin(x(1)), T(1.0), x(2), T(0.0), T(1.0);
     return g;
@@ -102,7 +103,7 @@ struct GrfInterconnected3 {
   template <class S>
   S xi_a(int i, int j, const Vec<S, 3>& xj) const {
     using std::abs;
-    using std::cos;
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
     const S n = safe_sqrt(S(xj.squaredNorm()));
     if (i == j) return ca[i][j] * abs(cos(xj(cos_index(j)))) * n;
     return ca[i][j] * n;
@@ -116,7 +117,7 @@ struct GrfInterconnected3 {
   template <class S>
   S surface_bound_gap(int i, int j, const S& x1, const GrfSigma7& sig) const {
     using std::abs;
-    using std::cos;
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
     const S ratio = sig.surface_norm_ratio(x1), room = sig.surface_norm_room(x1);
     if (i != j) return ca[i][j] * room;
     const S k = cos_index(j) == 1 ? S(1.0) : S(abs(cos(sig.phi2(x1))));  // X_j2 = 0, X_j3 = -phi_2 on S_j
@@ -126,7 +127,7 @@ struct GrfInterconnected3 {
   template <class S>
   S xi_a_on_surface_ratio(int i, int j, const S& x1, const GrfSigma7& sig) const {
     using std::abs;
-    using std::cos;
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
     const S k = i != j || cos_index(j) == 1 ? S(1.0) : S(abs(cos(sig.phi2(x1))));
     return ca[i][j] * k * sig.surface_norm_ratio(x1);
   }

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "smc/core/portable_math.hpp"
 #include "smc/core/types.hpp"
 #include "smc/model/domain.hpp"
 #include "smc/model/interconnected.hpp"
@@ -110,8 +111,8 @@ struct BoundTerm {
   template <class T>
   T eval(const Vec<T, 3>& z) const {
     using std::abs;
-    using std::cos;
-    using std::sin;
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
+    using math::sin;
     using std::sqrt;
     const T n = sqrt(z(0) * z(0) + z(1) * z(1) + z(2) * z(2));
     switch (shape) {
@@ -244,7 +245,7 @@ struct PlatoonBounds {
   /// the coupling part of the bound that (6.28) cannot take from z_2 alone.
   template <class S>
   S nu(std::size_t i, const Vec<S, 3>* z) const {
-    using std::sin;
+    using math::sin;
     if (!printed_nu || i != 1) return S(0.0);
     const S s1 = sin(z[1](1)), s2 = sin(z[1](1) * z[2](2));
     return 0.32 * (s1 * s1) * z[0].norm() + 0.192 * (s2 * s2) * z[2].norm();
