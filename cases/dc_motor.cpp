@@ -49,14 +49,20 @@ struct MotorPI {
   }
   bool reached(double t, const double* s) const { return std::abs(w_set(t) - s[0]) <= tol; }
 };
-struct MotorSignals {
-  std::vector<std::string> columns() const { return {"t", "w_m", "i_m", "u_v", "w_set", "error"}; }
-  void record(const MotorPlant&, const MotorPI& c, double t, const double* s, const double* u, double* row) const {
-    const double vals[] = {t, s[0], s[1], u[0], c.w_set(t), c.w_set(t) - s[0]};
-    for (int k = 0; k < 6; ++k) row[k] = vals[k];
-  }
-};
-using MotorLoop = sim::FeedbackLoop<MotorPlant, MotorPI, MotorSignals>;
+/// trajectory.csv's columns, declared once (sim/signals.hpp): recorded and documented from here.
+using MotorRow = sim::SignalRow<MotorPlant, MotorPI>;
+const sim::SignalList<MotorPlant, MotorPI>& motor_signals() {
+  static const sim::SignalList<MotorPlant, MotorPI> s = {
+      {"t", "s", "time", [](const MotorRow& r) { return r.t; }},
+      {"w_m", "rad/s", "motor speed w_m of (5.62) (the printed K_e is in V s/rad)", [](const MotorRow& r) { return r.x[0]; }},
+      {"i_m", "A", "armature current i_m of (5.62)", [](const MotorRow& r) { return r.x[1]; }},
+      {"u_v", "V", "armature voltage u_v from the PI (5.63)", [](const MotorRow& r) { return r.u[0]; }},
+      {"w_set", "rad/s", "speed set-point", [](const MotorRow& r) { return r.law.w_set(r.t); }},
+      {"error", "rad/s", "set-point minus speed, w_set - w_m", [](const MotorRow& r) { return r.law.w_set(r.t) - r.x[0]; }},
+  };
+  return s;
+}
+using MotorLoop = sim::FeedbackLoop<MotorPlant, MotorPI, sim::DeclaredSignals<MotorPlant, MotorPI>>;
 
 struct MotorParams {
   SimParams sim;
@@ -96,6 +102,7 @@ CaseRun run_motor(const Scenario& sc, const Progress& progress) {
                                  sc.values.at("sim.mode").where, sc.text("sim.mode")));
   const auto P = read_params<MotorParams>(sc);
   MotorLoop loop;
+  loop.signals.list = &motor_signals();
   loop.plant.motor = P.motor;
   MotorPI& c = loop.controller;
   c.pi = DiscretePI{P.Kp, P.Ki, cfg.Ts, P.u_max, 0.0};
@@ -182,14 +189,7 @@ VerifyReport verify_motor(const Scenario& sc) {
 SystemDef dc_motor_system() {
   SystemDef d;
   d.name = "dc-motor-ch5";
-  d.columns = {
-      {"t", "s", "time"},
-      {"w_m", "rad/s", "motor speed w_m of (5.62) (the printed K_e is in V s/rad)"},
-      {"i_m", "A", "armature current i_m of (5.62)"},
-      {"u_v", "V", "armature voltage u_v from the PI (5.63)"},
-      {"w_set", "rad/s", "speed set-point"},
-      {"error", "rad/s", "set-point minus speed, w_set - w_m"},
-  };
+  d.columns = columns_of(motor_signals());
   d.modes = {"sampled"};  // the PI speed loop is discrete
   d.error_columns = {"error"};  // final_state_norm
   d.params = schema_of<MotorParams>();

@@ -118,28 +118,35 @@ struct Ch7Plant {
 /// The controller part: one (7.31) per subsystem, each handed X_i only.
 using Ch7Control = sim::DecentralisedControl<kN, 3, 2, sim::GrfSubsystemLaw<Ch7Smc, GrfSubsystem7>>;
 
-struct Ch7Signals {
-  std::vector<std::string> columns() const {
-    std::vector<std::string> c{"t"};
-    for (int i = 1; i <= kN; ++i)
-      for (int k = 1; k <= 3; ++k) c.push_back(fmt::format("X{}{}", i, k));
-    for (const char* name : {"U", "sigma"})
-      for (int i = 1; i <= kN; ++i)
-        for (int k = 1; k <= 2; ++k) c.push_back(fmt::format("{}{}{}", name, i, k));
-    return c;
-  }
-  void record(const Ch7Plant&, const Ch7Control& c, double t, const double* x, const double* u, double* row) const {
-    row[0] = t;
-    for (int k = 0; k < 3 * kN; ++k) row[1 + k] = x[k];
-    for (int k = 0; k < 2 * kN; ++k) row[1 + 3 * kN + k] = u[k];
-    for (int i = 0; i < kN; ++i) {
-      const Vecd<2> s = c.sigma(i, x);
-      row[1 + 5 * kN + 2 * i] = s(0);
-      row[2 + 5 * kN + 2 * i] = s(1);
-    }
-  }
-};
-using Ch7Loop = sim::FeedbackLoop<Ch7Plant, Ch7Control, Ch7Signals>;
+/// trajectory.csv's columns, declared once (sim/signals.hpp): X_i, U_i, sigma_i
+/// of every subsystem, recorded and documented from here.
+using Ch7Row = sim::SignalRow<Ch7Plant, Ch7Control>;
+const sim::SignalList<Ch7Plant, Ch7Control>& ch7_signals() {
+  static const sim::SignalList<Ch7Plant, Ch7Control> s = [] {
+    sim::SignalList<Ch7Plant, Ch7Control> l = {{"t", "s", "time (the thesis gives no unit)", [](const Ch7Row& r) { return r.t; }}};
+    for (int i = 0; i < kN; ++i)
+      for (int k = 0; k < 3; ++k)
+        l.push_back({fmt::format("X{}{}", i + 1, k + 1), "1",
+                     fmt::format("state X_{}{} of subsystem {} (7.40)-(7.45)", i + 1, k + 1, i + 1),
+                     [i, k](const Ch7Row& r) { return r.x[3 * i + k]; }});
+    const char* nth[2] = {"first", "second"};
+    for (int i = 0; i < kN; ++i)
+      for (int k = 0; k < 2; ++k)
+        l.push_back({fmt::format("U{}{}", i + 1, k + 1), "1",
+                     fmt::format("{} input of subsystem {}, control (7.31)", nth[k], i + 1),
+                     [i, k](const Ch7Row& r) { return r.u[2 * i + k]; }});
+    for (int i = 0; i < kN; ++i)
+      for (int k = 0; k < 2; ++k)
+        l.push_back({fmt::format("sigma{}{}", i + 1, k + 1), "1",
+                     fmt::format("{} entry of the sliding function sigma_{} of subsystem {}, sigma_{} = X_{}^b + "
+                                 "phi_{}(X_{}^a) (7.6)",
+                                 nth[k], i + 1, i + 1, i + 1, i + 1, i + 1, i + 1),
+                     [i, k](const Ch7Row& r) { return r.law.sigma(i, r.x)(k); }});
+    return l;
+  }();
+  return s;
+}
+using Ch7Loop = sim::FeedbackLoop<Ch7Plant, Ch7Control, sim::DeclaredSignals<Ch7Plant, Ch7Control>>;
 
 /// The composite reaching condition (7.30) at (t, x) for the ideal law
 /// (sgn(sigma_i) = sigma_i/||sigma_i||, as the proof of Theorem 7.2 reads it)
@@ -183,6 +190,7 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   cfg.progress = progress;
   const auto P = read_params<Ch7Params>(sc);
   Ch7Loop L;
+  L.signals.list = &ch7_signals();
   build(P, L);
   L.sampled = cfg.mode == sim::Mode::Sampled;
   Ch7Loop::State x0{};
@@ -434,16 +442,7 @@ VerifyReport verify(const Scenario& sc) {
 SystemDef grf_interconnected_system() {
   SystemDef d;
   d.name = "grf-interconnected";
-  d.columns = {
-      {"t", "s", "time (the thesis gives no unit)"},
-      {"X{i}1", "1", "state X_{i}1 of subsystem {i} (7.40)-(7.45)"},
-      {"X{i}2", "1", "state X_{i}2 of subsystem {i} (7.40)-(7.45)"},
-      {"X{i}3", "1", "state X_{i}3 of subsystem {i} (7.40)-(7.45)"},
-      {"U{i}1", "1", "first input of subsystem {i}, control (7.31)"},
-      {"U{i}2", "1", "second input of subsystem {i}, control (7.31)"},
-      {"sigma{i}1", "1", "first entry of the sliding function sigma_{i} of subsystem {i}, sigma_{i} = X_{i}^b + phi_{i}(X_{i}^a) (7.6)"},
-      {"sigma{i}2", "1", "second entry of the sliding function sigma_{i} of subsystem {i}, sigma_{i} = X_{i}^b + phi_{i}(X_{i}^a) (7.6)"},
-  };
+  d.columns = columns_of(ch7_signals());
   d.params = schema_of<Ch7Params>();
   d.error_columns = {"X11", "X12", "X13", "X21", "X22", "X23", "X31", "X32", "X33"};  // final_state_norm
   d.run = run;

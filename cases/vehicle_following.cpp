@@ -145,37 +145,55 @@ struct Ch8Plant {
 /// The controller: one (8.33) per car, each handed x_i only.
 using Ch8Control = sim::DecentralisedControl<kN, 5, 2, Ch8Smc>;
 
-struct Ch8Signals {
-  std::vector<std::string> columns() const {
-    std::vector<std::string> c{"t"};
-    for (int i = 1; i <= kN; ++i)
-      for (int k = 1; k <= 5; ++k) c.push_back(fmt::format("x{}{}", i, k));
-    for (int i = 1; i <= kN; ++i) {
-      c.push_back(fmt::format("F{}", i));
-      c.push_back(fmt::format("omega{}", i));
-    }
-    for (int i = 1; i <= kN; ++i)
-      for (int k = 1; k <= 2; ++k) c.push_back(fmt::format("sigma{}{}", i, k));
-    c.push_back("x_norm");              // ||x||, for settling_time_2pct and final_state_norm
-    c.push_back("min_spacing_margin");  // min_i q^e_y,i - t_s v_i = x_i2 - t_s x_i4 (8.48), xi_d0 = 0
-    return c;
-  }
-  void record(const Ch8Plant& p, const Ch8Control& c, double t, const double* x, const double* u, double* row) const {
-    row[0] = t;
-    for (int k = 0; k < 5 * kN; ++k) row[1 + k] = x[k];
-    for (int k = 0; k < 2 * kN; ++k) row[1 + 5 * kN + k] = u[k];
-    double gap = INFINITY;
+/// trajectory.csv's columns, declared once (sim/signals.hpp): every car's
+/// x_i, inputs and sigma_i, then ||x|| and the spacing margin (8.48).
+using Ch8Row = sim::SignalRow<Ch8Plant, Ch8Control>;
+const sim::SignalList<Ch8Plant, Ch8Control>& ch8_signals() {
+  static const sim::SignalList<Ch8Plant, Ch8Control> s = [] {
+    sim::SignalList<Ch8Plant, Ch8Control> l = {{"t", "s", "time", [](const Ch8Row& r) { return r.t; }}};
+    struct State {
+      const char *unit, *meaning;
+    };
+    const State states[5] = {{"m", "lateral error q^e_x of vehicle {} (8.44), (8.49)"},
+                             {"m", "spacing error q^e_y - t_s v0 of vehicle {} (8.45), (8.49)"},
+                             {"rad", "heading error q^e_theta of vehicle {} (8.49)"},
+                             {"m/s", "speed error v_{} - v0 of vehicle {} (8.49)"},
+                             {"rad", "steering angle of vehicle {} (8.49)"}};
+    for (int i = 0; i < kN; ++i)
+      for (int k = 0; k < 5; ++k)
+        l.push_back({fmt::format("x{}{}", i + 1, k + 1), states[k].unit,
+                     fmt::format(fmt::runtime(states[k].meaning), i + 1, i + 1),
+                     [i, k](const Ch8Row& r) { return r.x[5 * i + k]; }});
     for (int i = 0; i < kN; ++i) {
-      const Vecd<2> s = c.sigma(i, x);
-      row[1 + 7 * kN + 2 * i] = s(0);
-      row[2 + 7 * kN + 2 * i] = s(1);
-      gap = std::min(gap, x[5 * i + 1] - p.sys.ts * x[5 * i + 3]);
+      l.push_back({fmt::format("F{}", i + 1), "N", fmt::format("traction force F_{}, first input of vehicle {} (8.33)", i + 1, i + 1),
+                   [i](const Ch8Row& r) { return r.u[2 * i]; }});
+      l.push_back({fmt::format("omega{}", i + 1), "rad/s",
+                   fmt::format("steering rate omega_{}, second input of vehicle {} (8.33)", i + 1, i + 1),
+                   [i](const Ch8Row& r) { return r.u[2 * i + 1]; }});
     }
-    row[1 + 9 * kN] = Eigen::Map<const Vecd<5 * kN>>(x).norm();
-    row[2 + 9 * kN] = gap;
-  }
-};
-using Ch8Loop = sim::FeedbackLoop<Ch8Plant, Ch8Control, Ch8Signals>;
+    for (int i = 0; i < kN; ++i) {
+      l.push_back({fmt::format("sigma{}1", i + 1), "m/s",
+                   fmt::format("first entry of sigma_{} = x_{}^b + phi_{}(x_{}^a) (8.17), (8.54): the speed part", i + 1,
+                               i + 1, i + 1, i + 1),
+                   [i](const Ch8Row& r) { return r.law.sigma(i, r.x)(0); }});
+      l.push_back({fmt::format("sigma{}2", i + 1), "rad",
+                   fmt::format("second entry of sigma_{} (8.17), (8.54): the steering part", i + 1),
+                   [i](const Ch8Row& r) { return r.law.sigma(i, r.x)(1); }});
+    }
+    l.push_back({"x_norm", "mixed", "||x|| over all vehicles' states (m, rad, m/s together)",
+                 [](const Ch8Row& r) { return Eigen::Map<const Vecd<5 * kN>>(r.x).norm(); }});
+    l.push_back({"min_spacing_margin", "m",
+                 "min over vehicles of x_i2 - t_s x_i4, the spacing beyond the headway (8.48), xi_d0 = 0",
+                 [](const Ch8Row& r) {
+                   double gap = INFINITY;
+                   for (int i = 0; i < kN; ++i) gap = std::min(gap, r.x[5 * i + 1] - r.plant.sys.ts * r.x[5 * i + 3]);
+                   return gap;
+                 }});
+    return l;
+  }();
+  return s;
+}
+using Ch8Loop = sim::FeedbackLoop<Ch8Plant, Ch8Control, sim::DeclaredSignals<Ch8Plant, Ch8Control>>;
 
 Sys model_of(const Ch8Params& P) {
   Sys s;
@@ -297,6 +315,7 @@ void along_the_run(const Ch8Loop& L, const sim::SimResult& res, nlohmann::json& 
 std::string where3(const Vecd<3>& x) { return fmt::format("(x_i1, x_i2, x_i3) = ({:.4g}, {:.4g}, {:.4g})", x(0), x(1), x(2)); }
 
 CaseRun run_case(const Scenario& sc, const Progress& progress, Ch8Loop& L) {
+  L.signals.list = &ch8_signals();
   sim::SimConfig cfg = sim_config(sc);
   cfg.progress = progress;
   const auto P = read_params<Ch8Params>(sc);
@@ -657,20 +676,7 @@ VerifyReport verify(const Scenario& sc) {
 SystemDef vehicle_following_system() {
   SystemDef d;
   d.name = "vehicle-following";
-  d.columns = {
-      {"t", "s", "time"},
-      {"x{i}1", "m", "lateral error q^e_x of vehicle {i} (8.44), (8.49)"},
-      {"x{i}2", "m", "spacing error q^e_y - t_s v0 of vehicle {i} (8.45), (8.49)"},
-      {"x{i}3", "rad", "heading error q^e_theta of vehicle {i} (8.49)"},
-      {"x{i}4", "m/s", "speed error v_{i} - v0 of vehicle {i} (8.49)"},
-      {"x{i}5", "rad", "steering angle of vehicle {i} (8.49)"},
-      {"F{i}", "N", "traction force F_{i}, first input of vehicle {i} (8.33)"},
-      {"omega{i}", "rad/s", "steering rate omega_{i}, second input of vehicle {i} (8.33)"},
-      {"sigma{i}1", "m/s", "first entry of sigma_{i} = x_{i}^b + phi_{i}(x_{i}^a) (8.17), (8.54): the speed part"},
-      {"sigma{i}2", "rad", "second entry of sigma_{i} (8.17), (8.54): the steering part"},
-      {"x_norm", "mixed", "||x|| over all vehicles' states (m, rad, m/s together)"},
-      {"min_spacing_margin", "m", "min over vehicles of x_{i}2 - t_s x_{i}4, the spacing beyond the headway (8.48)"},
-  };
+  d.columns = columns_of(ch8_signals());
   d.params = schema_of<Ch8Params>();
   d.run = run;
   d.verify = verify;
