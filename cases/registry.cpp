@@ -419,6 +419,7 @@ std::vector<std::shared_ptr<sim::ControllerTape>> subsystem_tapes_for(const Scen
                                                                       const std::vector<std::string>& u) {
   std::vector<std::shared_ptr<sim::ControllerTape>> tapes;
   if (cfg.mode != sim::Mode::Sampled || !sc.limits.controller_tape) return tapes;
+  if (n < 1) throw InputError(fmt::format("{}: subsystem_tapes_for: {} subsystems (at least 1)", sc.case_name, n));
   const auto named = [](const std::vector<std::string>& names, int i) {
     std::vector<std::string> r;
     for (const auto& s : names) {

@@ -276,6 +276,26 @@ std::vector<std::string> names_of(const py::object& o, const char* prefix, const
   return v;
 }
 
+/// The name makes figure file names: a plain word, so save() writes inside its folder.
+void check_plain_name(const std::string& name, const char* who) {
+  const bool plain = !name.empty() && name.size() <= 64 && std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+  if (!plain)
+    throw cases::InputError(
+        fmt::format("{}: name = '{}': letters, digits, '_' and '-' only (it names the figure files)", who, name));
+}
+
+/// Every column once: t, the states, the inputs, the sliding functions.
+void check_distinct(const std::vector<std::string>& cols, const char* who) {
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    for (std::size_t j = i + 1; j < cols.size(); ++j)
+      if (cols[i] == cols[j])
+        throw cases::InputError(fmt::format("{}: the name '{}' is used twice among t, states, inputs and the "
+                                            "sliding functions' columns ({}): each column needs its own",
+                                            who, cols[i], fmt::join(cols, ", ")));
+}
+
 PyPlantDef make_plant(py::object f, py::object g, const py::object& states, const py::object& inputs,
                       py::object dxdt, std::string name) {
   for (auto [fn, what] : {std::pair{&f, "f"}, std::pair{&g, "g"}})
@@ -284,26 +304,13 @@ PyPlantDef make_plant(py::object f, py::object g, const py::object& states, cons
     throw cases::InputError("Plant: dxdt must be a function (t, x, u) or None");
   PyPlantDef d{std::move(f), std::move(g), std::move(dxdt), names_of(states, "x", "states"),
                names_of(inputs, "u", "inputs"), std::move(name)};
-  // the name makes figure file names: a plain word, so save() writes inside its folder
-  const bool plain = !d.name.empty() && d.name.size() <= 64 &&
-                     std::all_of(d.name.begin(), d.name.end(), [](char c) {
-                       return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-                     });
-  if (!plain)
-    throw cases::InputError(fmt::format("Plant: name = '{}': letters, digits, '_' and '-' only (it names the "
-                                        "figure files)",
-                                        d.name));
+  check_plain_name(d.name, "Plant");
   // every column once: t, the states, the inputs, sigma...
   std::vector<std::string> cols{"t"};
   cols.insert(cols.end(), d.states.begin(), d.states.end());
   cols.insert(cols.end(), d.inputs.begin(), d.inputs.end());
   for (auto& sname : sigma_names(d.nu())) cols.push_back(sname);
-  for (std::size_t i = 0; i < cols.size(); ++i)
-    for (std::size_t j = i + 1; j < cols.size(); ++j)
-      if (cols[i] == cols[j])
-        throw cases::InputError(fmt::format("Plant: the name '{}' is used twice among t, states, inputs and the "
-                                            "sliding function's columns ({}): each column needs its own",
-                                            cols[i], fmt::join(cols, ", ")));
+  check_distinct(cols, "Plant");
   return d;
 }
 
@@ -449,6 +456,15 @@ struct PyDecentralisedDef {
   std::vector<PyGrfDef> laws;
 };
 
+/// The sliding functions' columns of a decentralised law: sigma_<name>
+/// (sigma1_<name>, ... for several inputs) of each subsystem.
+std::vector<std::string> decentralised_sigma_columns(const std::vector<PyPlantDef>& subs) {
+  std::vector<std::string> c;
+  for (const auto& sub : subs)
+    for (const auto& s : sigma_names(sub.nu())) c.push_back(fmt::format("{}_{}", s, sub.name));
+  return c;
+}
+
 PyInterconnectedDef make_interconnected(std::vector<PyPlantDef> subs, py::object dxdt, std::string name) {
   if (subs.empty()) throw cases::InputError("Interconnected: subsystems is empty");
   if (!dxdt.is_none() && !PyCallable_Check(dxdt.ptr()))
@@ -465,14 +481,18 @@ PyInterconnectedDef make_interconnected(std::vector<PyPlantDef> subs, py::object
     d.stacked.states.insert(d.stacked.states.end(), s.states.begin(), s.states.end());
     d.stacked.inputs.insert(d.stacked.inputs.end(), s.inputs.begin(), s.inputs.end());
   }
-  std::vector<std::string> cols = d.stacked.states;
+  check_plain_name(d.stacked.name, "Interconnected");
+  for (std::size_t i = 0; i < d.subsystems.size(); ++i)
+    for (std::size_t j = i + 1; j < d.subsystems.size(); ++j)
+      if (d.subsystems[i].name == d.subsystems[j].name)
+        throw cases::InputError(fmt::format("Interconnected: subsystems {} and {} are both named '{}' (it names "
+                                            "their sliding functions' columns, sigma_<name>): name each smc.Plant",
+                                            i + 1, j + 1, d.subsystems[i].name));
+  std::vector<std::string> cols{"t"};
+  cols.insert(cols.end(), d.stacked.states.begin(), d.stacked.states.end());
   cols.insert(cols.end(), d.stacked.inputs.begin(), d.stacked.inputs.end());
-  for (std::size_t i = 0; i < cols.size(); ++i)
-    for (std::size_t j = i + 1; j < cols.size(); ++j)
-      if (cols[i] == cols[j])
-        throw cases::InputError(fmt::format("Interconnected: the name '{}' is used by two subsystems' states or "
-                                            "inputs: each column needs its own",
-                                            cols[i]));
+  for (const auto& s : decentralised_sigma_columns(d.subsystems)) cols.push_back(s);
+  check_distinct(cols, "Interconnected");
   if (dxdt.is_none()) {  // the subsystems side by side
     const std::vector<PyPlantDef> subs_copy = d.subsystems;
     const std::vector<int> xoff = d.x_offset, uoff = d.u_offset;
@@ -515,18 +535,13 @@ Result simulate_decentralised(const PyInterconnectedDef& plant, const PyDecentra
     laws.push_back(dispatch(sub, dec.laws[i]));  // the law of subsystem i: its own nominal f_i, g_i
     s_offset.push_back(so);
     so += sub.nu();
-    for (const auto& s : sigma_names(sub.nu())) sigma_cols.push_back(fmt::format("{}_{}", s, sub.name));
     double s[kMaxInputs], n2 = 0.0;
     laws.back().sigma_fn(x0.data() + plant.x_offset[i], s);
     for (int k = 0; k < sub.nu(); ++k) n2 += s[k] * s[k];
     s0_max = std::max(s0_max, std::sqrt(n2));
     bound = std::max(bound, std::sqrt(n2) / dec.laws[i].eta.minCoeff());  // each reaches within ||sigma_i0||/eta_i
   }
-  for (std::size_t i = 0; i < sigma_cols.size(); ++i)
-    for (std::size_t j = 0; j < plant.stacked.states.size(); ++j)
-      if (sigma_cols[i] == plant.stacked.states[j])
-        throw cases::InputError(fmt::format("Interconnected: a state is named '{}', the column of a sliding function",
-                                            sigma_cols[i]));
+  sigma_cols = decentralised_sigma_columns(plant.subsystems);  // distinct from every other column (make_interconnected)
   ErasedLaw all;
   all.nu = so;
   const std::vector<int> xoff = plant.x_offset, uoff = plant.u_offset;

@@ -291,13 +291,20 @@ TEST(Cli, ADecentralisedLawRecordsOneTapePerSubsystem) {
   EXPECT_FALSE(fs::exists(out / "controller_tape.bin"));
   EXPECT_NE(r.out.find("controller_tape_3.bin"), std::string::npos) << r.out;
   const fs::path fw = tmpdir("export-ch7") / "fw";
-  r = smc("export ahs-platoon6 --out " + fw.string());
+  r = smc("export ahs-platoon6 --set controller.eps=0.05 --out " + fw.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("one image per subsystem"), std::string::npos) << r.out;
   std::ifstream h(fw / "smc_case.hpp");
   const std::string text((std::istreambuf_iterator<char>(h)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("kSubsystems = 6"), std::string::npos) << text;
+  EXPECT_NE(text.find("eps = 0.050000000000000003"), std::string::npos) << text;
   EXPECT_NE(text.find("#include \"laws/platoon.hpp\""), std::string::npos) << text;
+  // the project's README: a build per image, and the host run with the values the firmware holds
+  std::ifstream rd(fw / "README.md");
+  const std::string readme((std::istreambuf_iterator<char>(rd)), std::istreambuf_iterator<char>());
+  EXPECT_NE(readme.find("-DSMC_SUBSYSTEM=$i"), std::string::npos) << readme;
+  EXPECT_NE(readme.find("smc run ahs-platoon6 --set controller.eps=0.05 --set sim.mode=sampled"), std::string::npos)
+      << readme;
 }
 
 TEST(Cli, ExportAndControllerTapeRefuseWhatTheyCannotDo) {

@@ -34,6 +34,9 @@ int subsystems_of(const cases::Scenario& sc) {
   return d && d->firmware && d->firmware->subsystems ? d->firmware->subsystems(sc) : 0;
 }
 
+/// A centralised law's: one image (main.cpp refuses -DSMC_SUBSYSTEM for it).
+constexpr const char* kOneImage = "inline constexpr int kSubsystems = 0;  // a centralised law: one image\n";
+
 /// smc_case.hpp of a scenario: its law's parameters, then the law.
 std::string case_header(const cases::Scenario& sc) {
   auto num = [&](const char* name, const char* key, const char* what) {
@@ -135,6 +138,7 @@ std::string case_header(const cases::Scenario& sc) {
       throw cases::InputError(fmt::format("system {} ({}): its firmware step laws/{} is neither smc's nor among its files",
                                           sc.system, cases::system_origin(sc.system), fw.step));
     h += fw.constants(sc);
+    if (!fw.subsystems) h += kOneImage;
     h += fmt::format("\n}}  // namespace smc_case\n\n#include \"laws/{}\"\n", fw.header);
     if (!fw.step.empty()) h += fmt::format("#include \"laws/{}\"\n", fw.step);
     return h;
@@ -147,38 +151,62 @@ std::string case_header(const cases::Scenario& sc) {
         "wmr-ch5 (the GRF SMC (5.27)), double-integrator (3.14){}; this case's law is not exported yet",
         sc.source, sc.system, exported));
   }
+  h += kOneImage;
   h += fmt::format("\n}}  // namespace smc_case\n\n#include \"laws/{}\"\n", law);
   return h;
 }
 
-std::string project_readme(const cases::Scenario& sc) {
+std::string project_readme(const cases::Scenario& sc, const std::vector<std::string>& sets) {
   // a plug-in's case runs from its scenario file, with the plug-in loaded
   const std::string& origin = cases::system_origin(sc.system);
-  const std::string run_what = origin.empty() || origin == "built-in"
-                                   ? sc.case_name
-                                   : fmt::format("{} --plugin {}", sc.source, origin);
+  std::string run_what = origin.empty() || origin == "built-in" ? sc.case_name
+                                                                 : fmt::format("{} --plugin {}", sc.source, origin);
+  for (const auto& kv : sets) run_what += " --set " + kv;  // the host run with the values the firmware holds
+  const int n = subsystems_of(sc);
+  std::string build, replay;
+  if (n == 0) {
+    build = "    cmake -S . -B build -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake -DSMC_PRECISION=float "
+            "-DSMC_HOOKS=board\n    cmake --build build\n\n";
+    replay = fmt::format(
+        "`SMC_HOOKS=replay` (the default) builds the QEMU image that replays a host run:\n\n"
+        "    smc run {} --set sim.mode=sampled --controller-tape --out host\n"
+        "    cmake -S . -B build-replay -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake && cmake --build build-replay\n"
+        "    cd host && qemu-system-arm -M lm3s6965evb -nographic -monitor none -serial none \\\n"
+        "      -semihosting-config enable=on,target=native -icount shift=7 -kernel ../build-replay/firmware.elf\n\n"
+        "It writes `firmware_out.bin` next to `controller_tape.bin`.\n\n",
+        run_what);
+  } else {
+    build = fmt::format(
+        "The law is decentralised: each of the {} subsystems runs its own image, which reads its own\n"
+        "state only. Build one per subsystem, each in its own folder (i = 1..{}):\n\n"
+        "    for i in $(seq 1 {}); do\n"
+        "      cmake -S . -B build-$i -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake -DSMC_SUBSYSTEM=$i \\\n"
+        "        -DSMC_PRECISION=float -DSMC_HOOKS=board && cmake --build build-$i\n"
+        "    done\n\n"
+        "A build without `-DSMC_SUBSYSTEM` stops and says so.\n\n",
+        n, n, n);
+    replay = fmt::format(
+        "`SMC_HOOKS=replay` (the default) builds the QEMU images that replay a host run, which records one\n"
+        "tape per subsystem (`controller_tape_i.bin`); image i writes `firmware_out_i.bin`:\n\n"
+        "    smc run {} --set sim.mode=sampled --controller-tape --out host\n"
+        "    for i in $(seq 1 {}); do\n"
+        "      cmake -S . -B replay-$i -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake -DSMC_SUBSYSTEM=$i \\\n"
+        "        && cmake --build replay-$i\n"
+        "      (cd host && qemu-system-arm -M lm3s6965evb -nographic -monitor none -serial none \\\n"
+        "        -semihosting-config enable=on,target=native -icount shift=7 -kernel ../replay-$i/firmware.elf)\n"
+        "    done\n\n",
+        run_what, n);
+  }
   return fmt::format(
       "# Firmware of {} (exported by `smc export`)\n\n"
       "The law of the case runs from the same headers as the host's simulation (`include/smc`),\n"
       "with the case's parameters in `smc_case.hpp`.\n\n"
       "Build (Debian: gcc-arm-none-eabi, libnewlib-arm-none-eabi, libstdc++-arm-none-eabi-newlib, libeigen3-dev):\n\n"
-      "    cmake -S . -B build -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake -DSMC_PRECISION=float -DSMC_HOOKS=board\n"
-      "    cmake --build build\n\n"
-      "`SMC_HOOKS=replay` (the default) builds the QEMU image that replays a host run:\n\n"
-      "    smc run {} --set sim.mode=sampled --controller-tape --out host\n"
-      "    cd host && qemu-system-arm -M lm3s6965evb -nographic -monitor none -serial none \\\n"
-      "      -semihosting-config enable=on,target=native -icount shift=7 -kernel ../build/firmware.elf\n\n"
-      "{}"
+      "{}{}"
       "On a board, fill in `src/hooks_board.cpp` (what each hook must do is written there) and\n"
       "replace `cortex-m3/lm3s6965.ld` and the vector table of `cortex-m3/startup.cpp` by your\n"
       "chip's (an Arduino Due is a SAM3X8E: 512 KiB flash at 0x80000, 96 KiB SRAM at 0x20070000).\n",
-      sc.case_name, run_what,
-      subsystems_of(sc) == 0
-          ? std::string()
-          : fmt::format("The law is decentralised: each of the {} subsystems runs its own image, which reads its own\n"
-                        "state only. Build one per subsystem with `-DSMC_SUBSYSTEM=i` (i = 1..{}, in its own build\n"
-                        "folder); image i replays `controller_tape_i.bin` and writes `firmware_out_i.bin`.\n\n",
-                        subsystems_of(sc), subsystems_of(sc)));
+      sc.case_name, build, replay);
 }
 
 }  // namespace
@@ -212,7 +240,7 @@ int export_command(const std::string& case_or_file, const std::vector<std::strin
     if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware)
       for (const auto& f : d->firmware->files) files.push_back(f);  // a plug-in's law and model headers
     files.emplace_back("smc_case.hpp", header);
-    files.emplace_back("README.md", project_readme(sc));
+    files.emplace_back("README.md", project_readme(sc, sets));
     for (const auto& [rel, text] : files) {
       const fs::path p = tmp / rel;
       fs::create_directories(p.parent_path());
@@ -231,9 +259,9 @@ int export_command(const std::string& case_or_file, const std::vector<std::strin
   std::size_t nfiles = firmware_files().size() + 2;
   if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware) nfiles += d->firmware->files.size();
   if (const int n = subsystems_of(sc); n > 0)
-    std::printf("wrote %s: firmware of %s (%zu files), one image per subsystem; build image i = 1..%d with\n"
-                "  cmake -S %s -B %s/build-i -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake -DSMC_SUBSYSTEM=i "
-                "[-DSMC_PRECISION=float] && cmake --build %s/build-i\n",
+    std::printf("wrote %s: firmware of %s (%zu files), one image per subsystem; build them with\n"
+                "  for i in $(seq 1 %d); do cmake -S %s -B %s/build-$i -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake "
+                "-DSMC_SUBSYSTEM=$i [-DSMC_PRECISION=float] && cmake --build %s/build-$i; done\n",
                 out.string().c_str(), sc.case_name.c_str(), nfiles, n, out.string().c_str(), out.string().c_str(),
                 out.string().c_str());
   else

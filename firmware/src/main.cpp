@@ -14,6 +14,13 @@
 #define SMC_REAL double
 #endif
 
+#ifndef SMC_SUBSYSTEM
+#define SMC_SUBSYSTEM 0
+#endif
+static_assert(SMC_SUBSYSTEM == 0 || smc_case::kSubsystems > 0,
+              "SMC_SUBSYSTEM is for a decentralised law (one image per subsystem); this law has one image: "
+              "configure without -DSMC_SUBSYSTEM");
+
 namespace {
 smc_fw::Law<SMC_REAL> g_law;  // static storage: no heap, nothing on the stack but the step's own frame
 }

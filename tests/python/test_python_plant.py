@@ -180,7 +180,7 @@ def test_a_decentralised_law_on_an_interconnected_python_plant_reaches_every_sur
     eta, eps = [1.0, 1.5], 0.02
     law = smc.Decentralised([smc.GrfSmc([2.0, 1.0], eta=eta[0], mu=k, eps=eps),
                              smc.GrfSmc([1.0, 1.0], eta=eta[1], mu=k, eps=eps)])
-    x0 = [1.0, 0.0, -0.5, 0.5]
+    x0 = [1.0, 0.0, -0.5, -0.5]
     r = smc.simulate(plant, law, x0, T=5.0)
     assert r.ok, r.message
     assert r.columns == ["t", "th1", "w1", "th2", "w2", "u1", "u2", "sigma_p1", "sigma_p2"]
@@ -189,10 +189,13 @@ def test_a_decentralised_law_on_an_interconnected_python_plant_reaches_every_sur
     s1_0, s2_0 = 2.0 * x0[0] + x0[1], x0[2] + x0[3]
     assert r.metrics["reaching_bound"] == pytest.approx(max(abs(s1_0) / eta[0], abs(s2_0) / eta[1]))
     assert 0 < r.metrics["reaching_time"] <= r.metrics["reaching_bound"]
-    # the reaching condition of each subsystem despite the coupling it does not see
+    # the reaching condition of each subsystem despite the coupling it does not see,
+    # and each reaches within its own ||sigma_i(0)|| / eta_i
     t = r.t
-    for name, e in (("sigma_p1", eta[0]), ("sigma_p2", eta[1])):
+    for name, e, s0 in (("sigma_p1", eta[0], s1_0), ("sigma_p2", eta[1], s2_0)):
         s = r[name]
+        reached = t[np.argmax(np.abs(s) <= eps)]
+        assert 0 < reached <= abs(s0) / e, name
         ds = np.gradient(s, t)
         out = np.abs(s) > 2 * eps
         assert np.all(s[out] * ds[out] <= -0.95 * e * np.abs(s[out])), name
@@ -213,6 +216,15 @@ def test_a_decentralised_law_refuses_what_does_not_fit():
         smc.simulate(plant, smc.Decentralised([one, smc.GrfSmc([1.0, 1.0, 1.0])]), [1, 0, 0, 0])
     with pytest.raises(smc.InputError, match=r"x0 has 3 entries; the subsystems have 4 states"):
         smc.simulate(plant, smc.Decentralised([one, one]), [1, 0, 0])
-    with pytest.raises(smc.InputError, match=r"used by two subsystems"):
-        p = smc.Plant(lambda t, x: [x[1], 0.0], lambda t, x: [[0.0], [1.0]], states=["a", "b"], inputs=["u"])
-        smc.Interconnected([p, p])
+    p = smc.Plant(lambda t, x: [x[1], 0.0], lambda t, x: [[0.0], [1.0]], states=["a", "b"], inputs=["u"])
+    q = smc.Plant(lambda t, x: [x[1], 0.0], lambda t, x: [[0.0], [1.0]], states=["c", "d"], inputs=["v"])
+    with pytest.raises(smc.InputError, match=r"subsystems 1 and 2 are both named 'plant'"):
+        smc.Interconnected([p, q])  # sigma_plant twice
+    with pytest.raises(smc.InputError, match=r"the name 'a' is used twice"):
+        smc.Interconnected([p, smc.Plant(lambda t, x: x, lambda t, x: [[0.0], [1.0]], states=["a", "e"], inputs=["w"],
+                                         name="other")])
+    with pytest.raises(smc.InputError, match=r"the name 'sigma_other' is used twice"):
+        smc.Interconnected([p, smc.Plant(lambda t, x: x, lambda t, x: [[0.0], [1.0]], states=["sigma_other", "e"],
+                                         inputs=["w"], name="other")])
+    with pytest.raises(smc.InputError, match=r"Interconnected: name = '../up'"):
+        smc.Interconnected([p], name="../up")
