@@ -545,11 +545,19 @@ Result simulate_decentralised(const PyInterconnectedDef& plant, const PyDecentra
   ErasedLaw all;
   all.nu = so;
   const std::vector<int> xoff = plant.x_offset, uoff = plant.u_offset;
-  all.control_fn = [laws, xoff, uoff](double t, const double* x, double* u) {
+  // the stop's message names its subsystem; kept here, the engine reads it when it stops
+  auto what = std::make_shared<std::vector<std::string>>(N);
+  std::vector<std::string> names;
+  for (const auto& sub : plant.subsystems) names.push_back(sub.name);
+  all.control_fn = [laws, xoff, uoff, what, names](double t, const double* x, double* u) {
     sim::LoopStatus st{};
     for (std::size_t i = 0; i < laws.size(); ++i) {  // law i is handed x_i, nothing else
-      const sim::LoopStatus si = laws[i].control_fn(t, x + xoff[i], u + uoff[i]);
-      if (st.ok() && !si.ok()) st = si;  // the first failing subsystem names the stop
+      sim::LoopStatus si = laws[i].control_fn(t, x + xoff[i], u + uoff[i]);
+      if (st.ok() && !si.ok()) {  // the first failing subsystem names the stop
+        (*what)[i] = fmt::format("subsystem {} ({}): {}", i + 1, names[i], si.what);
+        si.what = (*what)[i].c_str();
+        st = si;
+      }
     }
     return st;
   };

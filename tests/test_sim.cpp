@@ -509,7 +509,7 @@ TEST(DecentralisedControl, EachLawSeesItsOwnStateAndTheFirstFailureNamesTheStop)
   const double bad[3] = {1.0, 11.0, 12.0};  // subsystems 2 and 3 fail: 2 names the stop, both get u = 0
   const smc::sim::LoopStatus st = c.control(0.0, bad, u);
   EXPECT_EQ(st.reason, smc::sim::StopReason::SingularControl);
-  EXPECT_STREQ(st.what, "Gamma_i singular");
+  EXPECT_STREQ(st.what, "subsystem 2: Gamma_i singular");
   EXPECT_EQ(u[0], -1.0);
   EXPECT_EQ(u[1], 0.0);
   EXPECT_EQ(u[2], 0.0);
@@ -530,6 +530,6 @@ TEST(DecentralisedControl, ALawWithoutStatusStopsOnANonFiniteInput) {
   double u[2];
   const smc::sim::LoopStatus st = c.control(0.0, x, u);
   EXPECT_EQ(st.reason, smc::sim::StopReason::NonFinite);
-  EXPECT_STREQ(st.what, "u_i not finite");
+  EXPECT_STREQ(st.what, "subsystem 2: u_i not finite");
   EXPECT_EQ(u[0], 0.5);
 }

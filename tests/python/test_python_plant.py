@@ -228,3 +228,16 @@ def test_a_decentralised_law_refuses_what_does_not_fit():
                                          inputs=["w"], name="other")])
     with pytest.raises(smc.InputError, match=r"Interconnected: name = '../up'"):
         smc.Interconnected([p], name="../up")
+
+
+def test_a_failing_subsystem_names_itself_in_the_stop():
+    plant, _, k = coupled_pendulums()
+    # subsystem 2's law on a model whose input gain vanishes: Gamma_G (5.12) is singular there
+    sub2 = smc.Plant(lambda t, x: np.array([x[1], 0.0]), lambda t, x: np.array([[0.0], [0.0]]), states=["th2", "w2"],
+                     inputs=["u2"], name="p2")
+    sub1 = smc.Plant(lambda t, x: np.array([x[1], 0.0]), lambda t, x: np.array([[0.0], [1.0]]), states=["th1", "w1"],
+                     inputs=["u1"], name="p1")
+    bad = smc.Interconnected([sub1, sub2])
+    r = smc.simulate(bad, smc.Decentralised([smc.GrfSmc([1.0, 1.0]), smc.GrfSmc([1.0, 1.0])]), [1, 0, 1, 0], T=1.0)
+    assert not r.ok
+    assert "subsystem 2 (p2): Gamma_G of (5.12) is singular" in r.message, r.message

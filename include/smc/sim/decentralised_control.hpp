@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <memory>
+#include <string>
 #include <type_traits>
 
 #include "smc/core/autodiff.hpp"
@@ -60,7 +61,7 @@ struct DecentralisedControl {
       if constexpr (detail::HasControlStatus<std::remove_cvref_t<decltype(r)>>) {
         const bool ok = r.status == ControlStatus::Ok;
         for (int k = 0; k < NU; ++k) u[i * NU + static_cast<std::size_t>(k)] = ok ? r.u(k) : S(0.0);
-        if (st.ok()) st = control_status(r, singular, non_finite);  // the first failing subsystem names the stop
+        if (st.ok()) st = named(i, control_status(r, singular, non_finite));  // the first failing subsystem names the stop
       } else {
         for (int k = 0; k < NU; ++k) u[i * NU + static_cast<std::size_t>(k)] = r(k);
       }
@@ -84,10 +85,21 @@ struct DecentralisedControl {
     }
     if constexpr (!detail::HasControlStatus<std::remove_cvref_t<decltype(laws[0].control(t, X.local(0)))>>) {
       for (int k = 0; k < N * NU; ++k)
-        if (!std::isfinite(value_of_scalar(u[k]))) return {StopReason::NonFinite, non_finite, 0.0};
+        if (!std::isfinite(value_of_scalar(u[k])))
+          return named(static_cast<std::size_t>(k / NU), {StopReason::NonFinite, non_finite, 0.0});
     }
     return st;
   }
+  /// The stop of subsystem i, its message prefixed "subsystem i: " (kept here:
+  /// the engine reads it when it stops).
+  LoopStatus named(std::size_t i, LoopStatus st) const {
+    if (st.ok()) return st;
+    what_[i] = "subsystem " + std::to_string(i + 1) + ": " + st.what;
+    st.what = what_[i].c_str();
+    return st;
+  }
+  mutable std::array<std::string, N> what_{};
+
   /// sigma_i at the stacked state x.
   Vecd<NU> sigma(int i, const double* x) const {
     return laws[static_cast<std::size_t>(i)].sigma(Vecd<NX>(Eigen::Map<const Vecd<NX>>(x + NX * i)));
