@@ -147,14 +147,7 @@ VerifyReport verify_cstr(const Scenario& sc) {
 SystemDef cstr_system() {
   SystemDef d;
   d.name = "cstr";
-  d.columns = {
-      {"t", "h", "time (the model is in hours)"},
-      {"CA{i}", "kmol/m^3", "concentration C_A{i} of tank {i} (3.89)-(3.94)"},
-      {"T{i}", "K", "temperature T_{i} of tank {i} (3.89)-(3.94)"},
-      {"Q{i}", "kJ/h", "heat rate Q_{i} into tank {i}, the input u_{i} of (6.28)"},
-      {"sigma{i}", "K", "sliding function sigma_{i} = z_{i}2 = x_{i}2 + K x_{i}1 of (6.13), x_{i} the deviation from Table 6.2"},
-      {"x_norm", "mixed", "||x||, the deviations of all six states from Table 6.2 (kmol/m^3 and K together)"},
-  };
+  d.columns = columns_of(cstr_signals());
   d.params = schema_of<CstrParams>();
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);

@@ -14,6 +14,7 @@
 #include "smc/model/cstr.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/signals.hpp"
 
 namespace smc::cases {
 
@@ -118,22 +119,45 @@ struct CstrControl {
   }
 };
 
-struct CstrSignals {
-  std::vector<std::string> columns() const {
-    return {"t", "CA1", "T1", "CA2", "T2", "CA3", "T3", "Q1", "Q2", "Q3", "sigma1", "sigma2", "sigma3", "x_norm"};
-  }
-  void record(const CstrPlant& pl, const CstrControl& c, double t, const double* s, const double* Q,
-              double* row) const {
-    row[0] = t;
-    for (int k = 0; k < 6; ++k) row[1 + k] = s[k];
-    for (int i = 0; i < 3; ++i) row[7 + i] = Q[i];
-    double n2 = 0.0;
+/// trajectory.csv's columns, declared once (sim/signals.hpp): recorded from
+/// here and documented from here (cstr.cpp: columns_of).
+inline const sim::SignalList<CstrPlant, CstrControl>& cstr_signals() {
+  using Row = sim::SignalRow<CstrPlant, CstrControl>;
+  static const sim::SignalList<CstrPlant, CstrControl> s = [] {
+    sim::SignalList<CstrPlant, CstrControl> l = {{"t", "h", "time (the model is in hours)", [](const Row& r) { return r.t; }}};
     for (int i = 0; i < 3; ++i) {
-      row[10 + i] = c.sigma(s, i);
-      n2 += std::pow(s[2 * i] - pl.p.Cs[i], 2) + std::pow(s[2 * i + 1] - pl.p.Ts[i], 2);
+      const std::string n = std::to_string(i + 1);
+      l.push_back({"CA" + n, "kmol/m^3", "concentration C_A" + n + " of tank " + n + " (3.89)-(3.94)",
+                   [i](const Row& r) { return r.x[2 * i]; }});
+      l.push_back({"T" + n, "K", "temperature T_" + n + " of tank " + n + " (3.89)-(3.94)",
+                   [i](const Row& r) { return r.x[2 * i + 1]; }});
     }
-    row[13] = std::sqrt(n2);
-  }
+    for (int i = 0; i < 3; ++i) {
+      const std::string n = std::to_string(i + 1);
+      l.push_back({"Q" + n, "kJ/h", "heat rate Q_" + n + " into tank " + n + ", the input u_" + n + " of (6.28)",
+                   [i](const Row& r) { return r.u[i]; }});
+    }
+    for (int i = 0; i < 3; ++i) {
+      const std::string n = std::to_string(i + 1);
+      l.push_back({"sigma" + n, "K",
+                   "sliding function sigma_" + n + " = z_" + n + "2 = x_" + n + "2 + K x_" + n +
+                       "1 of (6.13), x_" + n + " the deviation from Table 6.2",
+                   [i](const Row& r) { return r.law.sigma(r.x, i); }});
+    }
+    l.push_back({"x_norm", "mixed", "||x||, the deviations of all six states from Table 6.2 (kmol/m^3 and K together)",
+                 [](const Row& r) {
+                   double n2 = 0.0;
+                   for (int i = 0; i < 3; ++i)
+                     n2 += std::pow(r.x[2 * i] - r.plant.p.Cs[i], 2) + std::pow(r.x[2 * i + 1] - r.plant.p.Ts[i], 2);
+                   return std::sqrt(n2);
+                 }});
+    return l;
+  }();
+  return s;
+}
+/// The loop's Signals part: the declared list, bound when the loop is made.
+struct CstrSignals : sim::DeclaredSignals<CstrPlant, CstrControl> {
+  CstrSignals() { list = &cstr_signals(); }
 };
 
 using CstrLoop = sim::FeedbackLoop<CstrPlant, CstrControl, CstrSignals>;

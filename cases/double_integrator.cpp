@@ -33,13 +33,7 @@ struct DoubleIntegratorParams {
 SystemDef double_integrator_system() {
   SystemDef d;
   d.name = "double-integrator";
-  d.columns = {
-      {"t", "s", "time"},
-      {"x1", "1", "position x1 of (3.13)"},
-      {"x2", "1", "velocity x2 = x1' of (3.13)"},
-      {"u", "1", "control (3.14): -c x2 - rho sign(sigma), or its boundary-layer form"},
-      {"sigma", "1", "switching function sigma = c x1 + x2 (3.14)"},
-  };
+  d.columns = columns_of(double_integrator_signals());
   d.error_columns = {"x1", "x2"};  // final_state_norm
   d.params = schema_of<DoubleIntegratorParams>();
 

@@ -14,6 +14,7 @@
 #include "smc/model/double_integrator.hpp"
 #include "smc/sim/controller_tape.hpp"
 #include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/signals.hpp"
 
 namespace smc::cases {
 
@@ -40,20 +41,27 @@ struct DoubleIntegratorControl {
   bool reached(double, const double* x) const { return std::abs(ctl.sigma(Vecd<2>(x[0], x[1]))) <= reach_eps; }
 };
 
-struct DoubleIntegratorSignals {
-  std::vector<std::string> columns() const { return {"t", "x1", "x2", "u", "sigma"}; }
-  template <class Plant>
-  void record(const Plant&, const DoubleIntegratorControl& c, double t, const double* x, const double* u,
-              double* row) const {
-    row[0] = t;
-    row[1] = x[0];
-    row[2] = x[1];
-    row[3] = u[0];
-    row[4] = c.ctl.sigma(Vecd<2>(x[0], x[1]));
-  }
+using DoubleIntegratorPlant = ControlAffinePlant<DoubleIntegrator>;
+
+/// trajectory.csv's columns, declared once (sim/signals.hpp): recorded from
+/// here and documented from here (double_integrator.cpp: columns_of).
+inline const sim::SignalList<DoubleIntegratorPlant, DoubleIntegratorControl>& double_integrator_signals() {
+  using Row = sim::SignalRow<DoubleIntegratorPlant, DoubleIntegratorControl>;
+  static const sim::SignalList<DoubleIntegratorPlant, DoubleIntegratorControl> s = {
+      {"t", "s", "time", [](const Row& r) { return r.t; }},
+      {"x1", "1", "position x1 of (3.13)", [](const Row& r) { return r.x[0]; }},
+      {"x2", "1", "velocity x2 = x1' of (3.13)", [](const Row& r) { return r.x[1]; }},
+      {"u", "1", "control (3.14): -c x2 - rho sign(sigma), or its boundary-layer form", [](const Row& r) { return r.u[0]; }},
+      {"sigma", "1", "switching function sigma = c x1 + x2 (3.14)",
+       [](const Row& r) { return r.law.ctl.sigma(Vecd<2>(r.x[0], r.x[1])); }},
+  };
+  return s;
+}
+/// The loop's Signals part: the declared list, bound when the loop is made.
+struct DoubleIntegratorSignals : sim::DeclaredSignals<DoubleIntegratorPlant, DoubleIntegratorControl> {
+  DoubleIntegratorSignals() { list = &double_integrator_signals(); }
 };
 
-using DoubleIntegratorLoop =
-    sim::FeedbackLoop<ControlAffinePlant<DoubleIntegrator>, DoubleIntegratorControl, DoubleIntegratorSignals>;
+using DoubleIntegratorLoop = sim::FeedbackLoop<DoubleIntegratorPlant, DoubleIntegratorControl, DoubleIntegratorSignals>;
 
 }  // namespace smc::cases
