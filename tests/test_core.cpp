@@ -259,6 +259,38 @@ TEST(PortableMath, WithinOneUlpOfTheCLibraryOverSixteenDecades) {
   EXPECT_LE(worst_atan, 1);
 }
 
+TEST(PortableMath, TanAndExpWithinOneUlpOfTheCLibrary) {
+  std::mt19937_64 g(11);
+  std::uniform_real_distribution<double> sgn(-1.0, 1.0), dec(-10.0, 6.0), wide(-745.0, 709.7);
+  long worst_tan = 0, worst_exp = 0, worst_exp_small = 0;
+  for (int i = 0; i < 1000000; ++i) {
+    const double x = sgn(g) * std::pow(10.0, dec(g));
+    worst_tan = std::max(worst_tan, ulp_distance(smc::pmath::tan(x), std::tan(x)));
+    const double e = wide(g);  // the whole range, subnormal results included
+    worst_exp = std::max(worst_exp, ulp_distance(smc::pmath::exp(e), std::exp(e)));
+    const double s = sgn(g) * std::pow(10.0, dec(g) / 2.0 - 2.0);  // near 0, where exp(x) - 1 matters
+    worst_exp_small = std::max(worst_exp_small, ulp_distance(smc::pmath::exp(s), std::exp(s)));
+  }
+  EXPECT_LE(worst_tan, 1);
+  EXPECT_LE(worst_exp, 1);
+  EXPECT_LE(worst_exp_small, 1);
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(smc::pmath::exp(0.0), 1.0);
+  EXPECT_EQ(smc::pmath::exp(-inf), 0.0);
+  EXPECT_EQ(smc::pmath::exp(inf), inf);
+  EXPECT_EQ(smc::pmath::exp(710.0), inf);
+  EXPECT_EQ(smc::pmath::exp(-746.0), 0.0);
+  EXPECT_TRUE(std::isnan(smc::pmath::exp(std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_LE(ulp_distance(smc::pmath::exp(1.0), std::exp(1.0)), 1);  // fdlibm: 1 ulp from the rounded e
+  EXPECT_EQ(smc::pmath::tan(0.0), 0.0);
+  EXPECT_TRUE(std::signbit(smc::pmath::tan(-0.0)));
+  EXPECT_TRUE(std::isnan(smc::pmath::tan(inf)));
+  for (double x : {0.3, 1.0, 1.5, 2.5, 10.0, 1234.5}) EXPECT_EQ(smc::pmath::tan(-x), -smc::pmath::tan(x));
+  // smc::math dispatches: pmath in double, the C library in float
+  EXPECT_EQ(smc::math::exp(0.7), smc::pmath::exp(0.7));
+  EXPECT_EQ(smc::math::tan(0.7f), std::tan(0.7f));
+}
+
 TEST(PortableMath, SpecialValuesAndSymmetry) {
   EXPECT_TRUE(std::isnan(smc::pmath::sin(std::numeric_limits<double>::infinity())));
   EXPECT_TRUE(std::isnan(smc::pmath::cos(std::numeric_limits<double>::quiet_NaN())));

@@ -1,4 +1,4 @@
-// sin, cos and atan in double from IEEE-754 basic operations only, so the
+// sin, cos, tan, atan and exp in double from IEEE-754 basic operations only, so the
 // host's controller and the Cortex-M3 firmware compute them bit for bit
 // alike (docs/firmware.md). glibc's and newlib's libm agree to about an ulp
 // but not bit for bit, and the controller's outputs (the PI integrators carry
@@ -6,7 +6,8 @@
 // package provides one libm for both the host and arm-none-eabi.
 //
 // The algorithms and constants are fdlibm 5.3's (s_atan.c, k_sin.c, the
-// FreeBSD form of k_cos.c, the medium-size branch of e_rem_pio2.c), under:
+// FreeBSD form of k_cos.c, k_tan.c with its 2004 revision, s_tan.c, e_exp.c,
+// the medium-size branch of e_rem_pio2.c), under:
 //   Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
 //   Developed at SunPro, a Sun Microsystems, Inc. business.
 //   Permission to use, copy, modify, and distribute this software is freely
@@ -22,6 +23,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 
 namespace smc::pmath {
@@ -29,6 +31,64 @@ namespace smc::pmath {
 namespace detail {
 
 inline std::uint32_t high_word(double x) { return static_cast<std::uint32_t>(std::bit_cast<std::uint64_t>(x) >> 32); }
+inline std::uint32_t low_word(double x) { return static_cast<std::uint32_t>(std::bit_cast<std::uint64_t>(x)); }
+inline double with_low_word_zero(double x) {
+  return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) & 0xffffffff00000000ull);
+}
+
+/// tan (iy = 1) or -1/tan (iy = -1) on [-pi/4, pi/4] of x + y (k_tan.c).
+inline double kernel_tan(double x, double y, int iy) {
+  constexpr double T[] = {3.33333333333334091986e-01,  1.33333333333201242699e-01,  5.39682539762260521377e-02,
+                          2.18694882948595424599e-02,  8.86323982359930005737e-03,  3.59207910759131235356e-03,
+                          1.45620945432529025516e-03,  5.88041240820264096874e-04,  2.46463134818469906812e-04,
+                          7.81794442939557092300e-05,  7.14072491382608190305e-05,  -1.85586374855275456654e-05,
+                          2.59073051863633712884e-05};
+  constexpr double pio4 = 7.85398163397448278999e-01, pio4lo = 3.06161699786838301793e-17;
+  const std::int32_t hx = static_cast<std::int32_t>(high_word(x));
+  const std::uint32_t ix = static_cast<std::uint32_t>(hx) & 0x7fffffffu;
+  if (ix < 0x3e300000u) {  // |x| < 2^-28
+    if (static_cast<int>(x) == 0) {
+      if (((ix | low_word(x)) | static_cast<std::uint32_t>(iy + 1)) == 0) return 1.0 / std::fabs(x);
+      if (iy == 1) return x;
+      // -1/(x + y), carefully
+      const double w = x + y;
+      const double z = with_low_word_zero(w);
+      const double v = y - (z - x);
+      const double a = -1.0 / w;
+      const double t = with_low_word_zero(a);
+      const double s = 1.0 + t * z;
+      return t + a * (s + t * v);
+    }
+  }
+  if (ix >= 0x3fe59428u) {  // |x| >= 0.6744
+    if (hx < 0) {
+      x = -x;
+      y = -y;
+    }
+    const double z = pio4 - x, w = pio4lo - y;
+    x = z + w;
+    y = 0.0;
+  }
+  const double z = x * x, w = z * z;
+  double r = T[1] + w * (T[3] + w * (T[5] + w * (T[7] + w * (T[9] + w * T[11]))));
+  double v = z * (T[2] + w * (T[4] + w * (T[6] + w * (T[8] + w * (T[10] + w * T[12])))));
+  double s = z * x;
+  r = y + z * (s * (r + v) + y);
+  r += T[0] * s;
+  const double ww = x + r;
+  if (ix >= 0x3fe59428u) {
+    v = static_cast<double>(iy);
+    return static_cast<double>(1 - ((hx >> 30) & 2)) * (v - 2.0 * (x - (ww * ww / (ww + v) - r)));
+  }
+  if (iy == 1) return ww;
+  // -1/(x + r), accurately
+  const double zz = with_low_word_zero(ww);
+  v = r - (zz - x);
+  const double a = -1.0 / ww;
+  const double t = with_low_word_zero(a);
+  s = 1.0 + t * zz;
+  return t + a * (s + t * v);
+}
 
 /// sin on [-pi/4, pi/4] of x + y (y the tail of a reduced argument; iy = 0: y = 0).
 inline double kernel_sin(double x, double y, int iy) {
@@ -113,6 +173,66 @@ inline double sin(double x) {
   }
 }
 
+inline double tan(double x) {
+  using namespace detail;
+  const std::uint32_t ix = high_word(x) & 0x7fffffffu;
+  if (ix <= kPio4Hi) return kernel_tan(x, 0.0, 1);
+  if (ix >= 0x7ff00000u) return x - x;
+  if (ix >= kMediumHi) return std::tan(x);
+  const Reduced r = rem_pio2(x);
+  return kernel_tan(r.y0, r.y1, 1 - ((r.n & 1) << 1));  // tan, or -1/tan for odd n
+}
+
+/// e^x (e_exp.c): x = k ln2 + r, |r| <= ln2/2, e^r by a Remez polynomial,
+/// then scaled by 2^k in the exponent bits.
+inline double exp(double x) {
+  using namespace detail;
+  constexpr double o_threshold = 7.09782712893383973096e+02, u_threshold = -7.45133219101941108420e+02;
+  constexpr double ln2hi = 6.93147180369123816490e-01, ln2lo = 1.90821492927058770002e-10,
+                   invln2 = 1.44269504088896338700e+00;
+  constexpr double P1 = 1.66666666666666019037e-01, P2 = -2.77777777770155933842e-03,
+                   P3 = 6.61375632143793436117e-05, P4 = -1.65339022054652515390e-06,
+                   P5 = 4.13813679705723846039e-08;
+  constexpr double twom1000 = 9.33263618503218878990e-302;  // 2^-1000
+  std::uint32_t hx = high_word(x);
+  const int xsb = static_cast<int>(hx >> 31);
+  hx &= 0x7fffffffu;
+  if (hx >= 0x40862e42u) {  // |x| >= 709.78...
+    if (hx >= 0x7ff00000u) {
+      if (((hx & 0xfffffu) | low_word(x)) != 0) return x + x;  // NaN
+      return xsb == 0 ? x : 0.0;                                // exp(+-inf) = inf, 0
+    }
+    if (x > o_threshold) return std::numeric_limits<double>::infinity();
+    if (x < u_threshold) return 0.0;
+  }
+  double hi = 0.0, lo = 0.0;
+  int k = 0;
+  if (hx > 0x3fd62e42u) {    // |x| > ln2/2
+    if (hx < 0x3ff0a2b2u) {  // and |x| < 1.5 ln2
+      hi = xsb ? x + ln2hi : x - ln2hi;
+      lo = xsb ? -ln2lo : ln2lo;
+      k = 1 - xsb - xsb;
+    } else {
+      k = static_cast<int>(invln2 * x + (xsb ? -0.5 : 0.5));
+      const double t = k;
+      hi = x - t * ln2hi;  // t * ln2hi is exact here
+      lo = t * ln2lo;
+    }
+    x = hi - lo;
+  } else if (hx < 0x3e300000u) {  // |x| < 2^-28
+    return 1.0 + x;
+  }
+  const double t = x * x;
+  const double c = x - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
+  if (k == 0) return 1.0 - ((x * c) / (c - 2.0) - x);
+  const double y = 1.0 - ((lo - (x * c) / (2.0 - c)) - hi);
+  const auto scaled = [](double v, int e) {  // v 2^e, adding e to v's exponent field
+    return std::bit_cast<double>(std::bit_cast<std::uint64_t>(v) + (static_cast<std::uint64_t>(static_cast<std::int64_t>(e)) << 52));
+  };
+  if (k >= -1021) return scaled(y, k);
+  return scaled(y, k + 1000) * twom1000;
+}
+
 inline double cos(double x) {
   using namespace detail;
   const std::uint32_t ix = high_word(x) & 0x7fffffffu;
@@ -182,10 +302,14 @@ namespace smc::math {
 /// argument-dependent lookup) on an AD scalar.
 inline double sin(double x) { return pmath::sin(x); }
 inline double cos(double x) { return pmath::cos(x); }
+inline double tan(double x) { return pmath::tan(x); }
 inline double atan(double x) { return pmath::atan(x); }
+inline double exp(double x) { return pmath::exp(x); }
 inline float sin(float x) { return std::sin(x); }
 inline float cos(float x) { return std::cos(x); }
+inline float tan(float x) { return std::tan(x); }
 inline float atan(float x) { return std::atan(x); }
+inline float exp(float x) { return std::exp(x); }
 template <class T>
   requires(!std::is_floating_point_v<T>)
 T sin(const T& x) {
@@ -203,6 +327,18 @@ template <class T>
 T atan(const T& x) {
   using std::atan;
   return atan(x);
+}
+template <class T>
+  requires(!std::is_floating_point_v<T>)
+T tan(const T& x) {
+  using std::tan;
+  return tan(x);
+}
+template <class T>
+  requires(!std::is_floating_point_v<T>)
+T exp(const T& x) {
+  using std::exp;
+  return exp(x);
 }
 
 }  // namespace smc::math
