@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "cstr_loop.hpp"
 #include "registry.hpp"
@@ -39,6 +40,9 @@ struct CstrParams {
   }
 };
 
+/// zeta_i = base_i + c_i ||z_i|| of (6.28) (docs/cases.md, cstr).
+constexpr double kZetaBase[3] = {250, 100, 100}, kZetaC[3] = {0.5, 0, 0};
+
 void build(const Scenario& sc, CstrLoop& L) {
   const CstrParams P = read_params<CstrParams>(sc);
   L.controller.model.C_max = L.plant.p.C_max = P.CA_max;
@@ -55,23 +59,12 @@ void build(const Scenario& sc, CstrLoop& L) {
   const Matd<2, 2> Tf = T, Tinv = T.inverse();
   const CstrBounds bounds{Tinv};  // model/cstr.hpp, (6.46)-(6.47) and docs/cases.md, cstr
   L.plant.bounds = bounds;
-  const double zeta_base[3] = {250, 100, 100}, zeta_c[3] = {0.5, 0, 0};
-  for (int i = 0; i < 3; ++i) {
-    CstrLaw& w = L.controller.laws[static_cast<std::size_t>(i)];
-    const double a = p.a(i);
-    const design::MatrixXd A = a * design::MatrixXd::Identity(2, 2);
+  for (int i = 0; i < 3; ++i) {  // (6.28), control/cstr_law.hpp
+    const design::MatrixXd A = p.a(i) * design::MatrixXd::Identity(2, 2);
     const design::MatrixXd Bi = (design::MatrixXd(2, 1) << 0.0, p.b(i)).finished();
     const design::MatrixXd Az = T * A * T.inverse();
-    w.T = Tf;
-    w.A3 = Az.block(1, 0, 1, 1);
-    w.A4 = Az.block(1, 1, 1, 1);
-    w.B2 = (T * Bi).block(1, 0, 1, 1);
-    const int down = (i + 1) % 3;  // the tank fed by tank i
-    w.known = CstrKnown{&p, i, Tf, Tinv, p.Fup(down) / p.V[down]};
-    w.rho = CstrRho{bounds, i};
-    w.mu = CstrMu{bounds, i};
-    w.zeta = CstrZeta{zeta_base[i], zeta_c[i]};
-    w.law = SwitchingLaw<1>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<1>(L.controller.eps)};
+    L.controller.laws[static_cast<std::size_t>(i)] = cstr_law(p, Tf, Tinv, Az(1, 0), Az(1, 1), (T * Bi)(1, 0), i,
+                                                              kZetaBase[i], kZetaC[i], L.controller.eps);
   }
 }
 
@@ -164,6 +157,9 @@ SystemDef cstr_system() {
       x0[static_cast<std::size_t>(2 * i + 1)] = p.Ts[i] + P.dT[i];
     }
     CaseRun run;
+    // for the firmware's replay (smc export): one tape per tank, each (t, x_i) -> (Q_i, sigma_i)
+    run.subsystem_tapes = subsystem_tapes_for(sc, cfg, L.columns().size(), "cstr", 3, {"x{i}1", "x{i}2"}, {"Q{i}"});
+    for (std::size_t i = 0; i < run.subsystem_tapes.size(); ++i) L.controller.tapes[i] = run.subsystem_tapes[i];
     run.result = sim::simulate(L, x0, cfg);
     const auto& r = run.result;
     auto& m = run.metrics;
@@ -184,6 +180,38 @@ SystemDef cstr_system() {
                      "$C_{Ai}$ (kmol/m$^3$)", "T{i}", "$T_i$ (K)", "tank {i}"),
   };
   d.verify = verify_cstr;
+  // smc export: one image per tank, (6.28) on x_i (firmware/laws/cstr.hpp), with the host's design
+  FirmwareLaw fw;
+  fw.header = "cstr.hpp";
+  fw.step = "";  // the header defines the step
+  fw.constants = [](const Scenario& sc) {
+    CstrLoop L;
+    build(sc, L);
+    const CstrCascade& p = L.controller.model;
+    const Matd<2, 2> T = L.controller.T, Tinv = L.plant.Tinv;
+    std::string h = fmt::format("inline constexpr double T[4] = {{{:.17g}, {:.17g}, {:.17g}, {:.17g}}};  // T_i of (6.6), row-major\n",
+                                T(0, 0), T(0, 1), T(1, 0), T(1, 1));
+    h += fmt::format("inline constexpr double Tinv[4] = {{{:.17g}, {:.17g}, {:.17g}, {:.17g}}};  // T_i^-1, row-major\n",
+                     Tinv(0, 0), Tinv(0, 1), Tinv(1, 0), Tinv(1, 1));
+    std::string a3 = "inline constexpr double A3[3] = {", a4 = "inline constexpr double A4[3] = {",
+                b2 = "inline constexpr double B2[3] = {";
+    for (int i = 0; i < 3; ++i) {
+      const auto& w = L.controller.laws[static_cast<std::size_t>(i)];
+      a3 += fmt::format("{}{:.17g}", i ? ", " : "", w.A3(0, 0));
+      a4 += fmt::format("{}{:.17g}", i ? ", " : "", w.A4(0, 0));
+      b2 += fmt::format("{}{:.17g}", i ? ", " : "", w.B2(0, 0));
+    }
+    h += a3 + "};  // T A_i T^-1 (6.7), per tank\n" + a4 + "};  // T A_i T^-1 (6.7), per tank\n" + b2 +
+         "};  // [T B_i]^b (6.7), per tank\n";
+    h += fmt::format("inline constexpr double zeta_base[3] = {{{}}}, zeta_c[3] = {{{}}};  // zeta_i of (6.28)\n",
+                     fmt::join(kZetaBase, ", "), fmt::join(kZetaC, ", "));
+    h += fw_number("eps", L.controller.eps, "controller.eps: boundary layer of sgn(z_i2)");
+    h += fw_number("C_max", p.C_max, "domain.CA_max, kmol/m^3") + fw_number("dT_max", p.dT_max, "domain.dT_max, K");
+    h += "inline constexpr int kSubsystems = 3;  // one image per tank: -DSMC_SUBSYSTEM=1..3\n";
+    return h;
+  };
+  fw.subsystems = [](const Scenario&) { return 3; };
+  d.firmware = fw;
   return d;
 }
 

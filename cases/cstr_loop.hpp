@@ -5,38 +5,24 @@
 #pragma once
 
 #include <array>
+#include <memory>
+#include <type_traits>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "smc/control/cstr_law.hpp"
 #include "smc/control/decentralised_smc.hpp"
 #include "smc/core/autodiff.hpp"
 #include "smc/model/cstr.hpp"
+#include "smc/sim/controller_tape.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/signals.hpp"
 
 namespace smc::cases {
 
-/// sum_j Gamma^b_ji(t, z_i): [T Xi_ii(T^{-1} z)]^b plus the effect c z_i2 on the downstream tank.
-struct CstrKnown {
-  const CstrCascade* p = nullptr;
-  int i = 0;
-  Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();
-  double c_down = 0.0;  // F/V of the downstream tank's inflow from this one
-  template <class S>
-  Vec<S, 1> operator()(double, const Vec<S, 2>& z) const {
-    const Vec<S, 2> x = Tinv.template cast<S>() * z;
-    const Vec<S, 2> g = T.template cast<S>() * p->Xi_ii<S>(i, x);
-    return Vec<S, 1>(g(1) + c_down * z(1));
-  }
-};
-/// The law's view of the model's bounds (model/cstr.hpp), for tank i:
-/// rho_i(t, z_i) and sum_j mu_ji(t, z_i) of (6.28); zeta_i = base_i + c_i ||z_i||.
-using CstrRho = SubsystemRho<CstrBounds>;
-using CstrMu = SubsystemMu<CstrBounds>;
-using CstrZeta = AffineNormBound;
-using CstrLaw = DecentralisedSmc<2, 1, CstrKnown, CstrRho, CstrMu, CstrZeta>;
+// The law (6.28) of each tank: control/cstr_law.hpp (CstrLaw, cstr_law).
 
 /// The plant part: the cascade (3.89)-(3.94) with the uncertainty realisation
 /// of docs/cases.md, cstr (matched phi_i in the heat input, mismatched
@@ -98,6 +84,9 @@ struct CstrControl {
   std::array<CstrLaw, 3> laws{};
   Matd<2, 2> T = Matd<2, 2>::Identity();
   double eps = 0.01;  // reaching test max_i |sigma_i| <= eps
+  /// When set (a sampled run with --controller-tape): tank i's (t, x_i) and
+  /// (Q_i, sigma_i) at every sample, what its firmware image reads and computes.
+  std::array<std::shared_ptr<sim::ControllerTape>, 3> tapes{};
 
   template <class S>
   sim::LoopStatus control(double t, const S* s, S* Q) const {
@@ -107,6 +96,14 @@ struct CstrControl {
       xs[2 * i + 1] = s[2 * i + 1] - model.Ts[i];
     }
     decentralised_control<2, 1>(laws.data(), GlobalStateView<2, S>(xs, 3), t, Q);
+    if constexpr (std::is_same_v<S, double>) {
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (!tapes[i]) continue;
+        const Vecd<2> xi(xs[2 * i], xs[2 * i + 1]);
+        const double in[3] = {t, xi(0), xi(1)}, out[2] = {Q[i], laws[i].sigma(xi)(0)};
+        tapes[i]->push(in, out);
+      }
+    }
     return {};
   }
   double sigma(const double* s, int i) const {

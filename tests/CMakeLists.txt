@@ -157,4 +157,10 @@ if(SMC_TOOLCHAIN_TESTS)
                    ${CMAKE_CURRENT_BINARY_DIR}/firmware/platoon_double ahs-platoon6 double
                    --set sim.T=3 --set sim.Ts=0.005 --subsystems 6 --exact)
   set_tests_properties(firmware_platoon_vehicles_double PROPERTIES TIMEOUT 900 COST 200)
+  # the CSTR's (6.28), one image per tank (its Xi_ii through smc::math::exp)
+  add_test(NAME firmware_cstr_tanks_double
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/cstr_double cstr double
+                   --set sim.T=0.2 --set sim.Ts=0.001 --subsystems 3 --exact)
+  set_tests_properties(firmware_cstr_tanks_double PROPERTIES TIMEOUT 900 COST 200)
 endif()

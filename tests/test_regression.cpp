@@ -35,6 +35,11 @@
 // right-hand sides by 1 % (136 765 against 135 385, 137 575 against
 // 138 277), final_state_norm by 2e-8 relative; every verdict, the reaching
 // and settling times and the spacing margins to 1e-11 are the same.
+// cstr.json was rewritten when the CSTR's law was exported the same way: the
+// cascade's Arrhenius terms take smc::math::exp, its bounds smc::math::sin/cos.
+// The run moved by at most 1.6e-11 of a column's scale (Q1), final_state_norm
+// by 7e-10 relative, the Theorem 6.1 margin by 4e-17; the same steps (105),
+// right-hand sides (762), reaching and settling times and verdicts.
 #include <gtest/gtest.h>
 
 #include <cctype>

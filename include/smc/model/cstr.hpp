@@ -10,6 +10,7 @@
 
 #include "smc/core/interval.hpp"  // square
 #include "smc/core/norms.hpp"  // safe_sqrt
+#include "smc/core/portable_math.hpp"
 #include "smc/core/types.hpp"
 #include "smc/model/domain.hpp"
 #include "smc/model/interconnected.hpp"
@@ -39,7 +40,7 @@ struct CstrCascade {  // Table 6.1
   /// (3.89)-(3.94) for tank i: (C, T) own, (Cu, Tu) upstream, Q heat rate.
   template <class S>
   Vec<S, 2> tank(int i, const S& C, const S& T, const S& Cu, const S& Tu, const S& Q) const {
-    using std::exp;
+    using math::exp;  // bit-identical on host and firmware (core/portable_math.hpp)
     S rate = S(0.0), heat = S(0.0);
     for (int j = 0; j < 3; ++j) {
       const S Rj = k0[j] * exp(-E[j] / (R * T)) * C;
@@ -113,8 +114,8 @@ struct CstrBounds {
   template <class S>
   Vec<S, 2> delta(int i, double, const Vec<S, 2>* z, double k = 1.0) const {
     using std::abs;
-    using std::cos;
-    using std::sin;
+    using math::cos;
+    using math::sin;
     const S n[3] = {norm(z[0]), norm(z[1]), norm(z[2])};
     if (i == 0) {
       const S nz = safe_sqrt(S(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]));
@@ -128,8 +129,8 @@ struct CstrBounds {
   template <class S>
   S mu_from(int j, double, const Vec<S, 2>& z) const {
     using std::abs;
-    using std::cos;
-    using std::sin;
+    using math::cos;
+    using math::sin;
     const S n = norm(z);
     if (j == 0) { const S s = sin(z(0)); return 0.5 * s * s * n; }    // mu_11
     if (j == 1) return 6.0 * abs(z(0)) + 5.0 * abs(z(1)) + 0.7 * abs(z(1));  // mu_22 + mu_32
@@ -138,15 +139,15 @@ struct CstrBounds {
   }
   template <class S>
   S nu(double, const Vec<S, 2>* z) const {
-    using std::sin;
+    using math::sin;
     const S s11 = sin(z[0](0));
     return 0.5 * s11 * s11 * (norm(z[1]) + norm(z[2]));  // nu_1 = 0.5 sin^2(z11)(||z2|| + ||z3||)
   }
   /// Lemma 6.1 on S (z_i2 = 0): gamma_1j = 5 sin^2(z_11), gamma_33 = 2 cos^2(z_31).
   template <class S>
   Mat<S, 3, 3> gamma_a(const Vec<S, 3>& za) const {
-    using std::cos;
-    using std::sin;
+    using math::cos;
+    using math::sin;
     Mat<S, 3, 3> g = Mat<S, 3, 3>::Zero();
     const S s11 = sin(za(0)), c31 = cos(za(2));
     g.row(0).setConstant(S(5.0 * square(s11)));  // square: never below 0 on intervals
