@@ -18,6 +18,7 @@
 #include "registry.hpp"
 #include "smc/control/decentralised_smc.hpp"
 #include "smc/control/input_distribution_smc.hpp"
+#include "smc/control/vehicle_following_law.hpp"
 #include "smc/core/autodiff.hpp"
 #include "smc/design/certify.hpp"
 #include "smc/design/condition.hpp"
@@ -87,7 +88,7 @@ struct Ch8Params {
   }
 };
 
-using Ch8Smc = InputDistributionSmc<3, 2, VehicleFollowingCar, VehicleFollowingCarried, ConstantBound, AffineNormBound>;  // (8.33)-(8.34)
+using Ch8Smc = VehicleFollowingSmc;  // (8.33)-(8.34), control/vehicle_following_law.hpp
 
 /// The realisation of docs/cases.md, ch8-platoon3: the actual input matrix g^_i
 /// (mass m^_i, factor k^) and psi_i^b = scale delta^b_i (cos(w_i t + i - 1), sin(w_i t + i - 1)).
@@ -213,6 +214,11 @@ design::Supremum<3> beta_of(const Sys& sys, int i) {
                                 design::Box<3>{b.lo.head<3>(), b.hi.head<3>()}, o);
 }
 
+/// beta_{i+1} of (8.18) that car i's law carries: its follower's (0 for the last car).
+double next_beta(const std::array<design::Supremum<3>, kN>& beta, int i) {
+  return i + 1 < kN ? beta[static_cast<std::size_t>(i + 1)].value : 0.0;
+}
+
 void build(const Ch8Params& P, Ch8Loop& L, std::array<design::Supremum<3>, kN>& beta) {
   const Sys sys = model_of(P);
   for (int i = 0; i < kN; ++i) beta[static_cast<std::size_t>(i)] = beta_of(sys, i);
@@ -228,16 +234,9 @@ void build(const Ch8Params& P, Ch8Loop& L, std::array<design::Supremum<3>, kN>& 
   }
   L.controller.reach_eps = P.eps;
   L.controller.non_finite = "control (8.33) is not finite";
-  for (int i = 0; i < kN; ++i) {
-    Ch8Smc& w = L.controller.laws[static_cast<std::size_t>(i)];
-    w.sub = VehicleFollowingCar{sys, i};
-    w.carried = VehicleFollowingCarried{sys, i, i + 1 < kN ? beta[static_cast<std::size_t>(i + 1)].value : 0.0};
-    w.rho = ConstantBound{sys.rho_bound[i]};
-    w.zeta = AffineNormBound{P.zeta0[i], P.zeta1[i]};
-    w.alpha = P.alpha[i];
-    w.n = P.n;
-    w.law = SwitchingLaw<2>{SwitchingKind::ElementwiseBoundaryLayer, Vecd<2>::Constant(P.eps)};
-  }
+  for (int i = 0; i < kN; ++i)
+    L.controller.laws[static_cast<std::size_t>(i)] = vehicle_following_law(
+        sys, i, next_beta(beta, i), P.zeta0[i], P.zeta1[i], P.alpha[i], P.n, P.eps);
 }
 
 /// The actual g~_i = g^_i - g_i at x_i.
@@ -275,6 +274,7 @@ double composite_reaching_margin(const Ch8Loop& L, const Ch8Control& ideal, doub
 Ch8Control ideal_control(const Ch8Loop& L) {
   Ch8Control ideal = L.controller;
   for (auto& w : ideal.laws) w.law = SwitchingLaw<2>{SwitchingKind::Sign, Vecd<2>::Zero()};
+  for (auto& tp : ideal.tapes) tp.reset();  // the tapes hold the run's samples only
   return ideal;
 }
 
@@ -334,6 +334,10 @@ CaseRun run_case(const Scenario& sc, const Progress& progress, Ch8Loop& L) {
                                    b->what));
   }
   CaseRun r;
+  // for the firmware's replay (smc export): one tape per car, each (t, x_i) -> (F_i, omega_i, sigma_i)
+  r.subsystem_tapes = subsystem_tapes_for(sc, cfg, L.columns().size(), "ch8", kN,
+                                          {"x{i}1", "x{i}2", "x{i}3", "x{i}4", "x{i}5"}, {"F{i}", "omega{i}"});
+  for (std::size_t i = 0; i < r.subsystem_tapes.size(); ++i) L.controller.tapes[i] = r.subsystem_tapes[i];
   r.result = sim::simulate(L, x0, cfg);
   auto& m = r.metrics;
   for (int i = 0; i < kN; ++i) {
@@ -680,6 +684,33 @@ SystemDef vehicle_following_system() {
   d.params = schema_of<Ch8Params>();
   d.run = run;
   d.verify = verify;
+  // smc export: one image per car, (8.33) on x_i (firmware/laws/vehicle_following.hpp), with the
+  // host's beta_i of (8.18) (a search over D_i^a the board does not repeat)
+  FirmwareLaw fw;
+  fw.header = "vehicle_following.hpp";
+  fw.step = "";  // the header defines the step
+  fw.constants = [](const Scenario& sc) {
+    const auto P = read_params<Ch8Params>(sc);
+    Ch8Loop L;
+    std::array<design::Supremum<3>, kN> beta;
+    build(P, L, beta);
+    const auto list = [](const char* name, const double* v, const char* what) {
+      return fmt::format("inline constexpr double {}[{}] = {{{:.17g}, {:.17g}, {:.17g}}};  // {}\n", name, kN, v[0], v[1],
+                         v[2], what);
+    };
+    double bn[kN];
+    for (int i = 0; i < kN; ++i) bn[i] = next_beta(beta, i);
+    return fw_number("v0", P.v0, "road.v0, m/s") + fw_number("ts", P.ts, "road.ts, s") +
+           fw_number("k1", P.k1, "design.k1 of (8.54)") + fw_number("k2", P.k2, "design.k2 of (8.54)") +
+           list("beta_next", bn, "beta_{i+1} of (8.18), computed over D_{i+1}^a (0 for the last car)") +
+           list("zeta0", P.zeta0, "controller.zeta0_i") + list("zeta1", P.zeta1, "controller.zeta1_i") +
+           list("alpha", P.alpha, "controller.alpha_i of Assumption 8.2") +
+           fw_number("n", P.n, "controller.n: n_i of (8.33)") +
+           fw_number("eps", P.eps, "controller.eps: element-wise boundary layer of sgn(sigma_i)") +
+           fmt::format("inline constexpr int kSubsystems = {};  // one image per car: -DSMC_SUBSYSTEM=1..{}\n", kN, kN);
+  };
+  fw.subsystems = [](const Scenario&) { return kN; };
+  d.firmware = fw;
   const auto cars3 = [](const char* col, const char* label) { return FigurePanel{{col}, label, "t", "t (s)", {"car {i}"}}; };
   d.figures = {
       {"fig8_3_states.png", "Fig. 8.3: states of (8.50)-(8.51) under (8.33)",

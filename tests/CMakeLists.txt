@@ -163,4 +163,10 @@ if(SMC_TOOLCHAIN_TESTS)
                    ${CMAKE_CURRENT_BINARY_DIR}/firmware/cstr_double cstr double
                    --set sim.T=0.2 --set sim.Ts=0.001 --subsystems 3 --exact)
   set_tests_properties(firmware_cstr_tanks_double PROPERTIES TIMEOUT 900 COST 200)
+  # chapter 8's (8.33), one image per car (its model through smc::math::tan, sin, cos, atan)
+  add_test(NAME firmware_ch8_cars_double
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/ch8_double ch8-platoon3 double
+                   --set sim.T=0.5 --set sim.Ts=0.001 --subsystems 3 --exact)
+  set_tests_properties(firmware_ch8_cars_double PROPERTIES TIMEOUT 900 COST 200)
 endif()

@@ -40,6 +40,11 @@
 // The run moved by at most 1.6e-11 of a column's scale (Q1), final_state_norm
 // by 7e-10 relative, the Theorem 6.1 margin by 4e-17; the same steps (105),
 // right-hand sides (762), reaching and settling times and verdicts.
+// ch8-platoon3.json and ch8-platoon3-eps0.01.json were rewritten when
+// chapter 8's law was exported: its model's tan, sin, cos and atan became
+// smc::math's. The runs moved by at most 1.3e-9 of a column's scale (F2, x35;
+// the boundary layer eps = 0.001 amplifies last-bit changes), the right-hand
+// sides by 0.4 %, final_state_norm by 6e-13 relative; every verdict is the same.
 #include <gtest/gtest.h>
 
 #include <cctype>

@@ -27,6 +27,7 @@
 #include <cmath>
 
 #include "smc/core/norms.hpp"
+#include "smc/core/portable_math.hpp"
 #include "smc/core/types.hpp"
 #include "smc/model/domain.hpp"
 
@@ -49,22 +50,22 @@ struct VehicleFollowing3 {
   /// Q_i of (8.49).
   template <class S>
   S Q(int i, const Vec<S, 5>& x) const {
-    using std::tan;
+    using math::tan;  // bit-identical on host and firmware (core/portable_math.hpp)
     return (x(3) + v0) * tan(x(4)) / l[i];
   }
   /// f_i^a of (8.50).
   template <class S>
   Vec<S, 3> fa(int i, const Vec<S, 5>& x) const {
-    using std::cos;
-    using std::sin;
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
+    using math::sin;
     const S q = Q(i, x);
     return Vec<S, 3>((-b[i] - ts * v0 - x(1)) * q + v0 * sin(x(2)), q * x(0) + v0 * cos(x(2)) - x(3) - v0, -q);
   }
   /// psi_i^a of (8.52): the effect of the vehicle ahead, x_{i-1} (0 for i = 0).
   template <class S>
   Vec<S, 3> psi_a(int i, const Vec<S, 5>& xi, const Vec<S, 5>& xprev) const {
-    using std::cos;
-    using std::sin;
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
+    using math::sin;
     if (i == 0) return Vec<S, 3>::Zero();
     const S q = Q(i - 1, xprev);
     return Vec<S, 3>(xprev(3) * sin(xi(2)) - a[i - 1] * q * cos(xi(2)), xprev(3) * cos(xi(2)) + a[i - 1] * q * sin(xi(2)), q);
@@ -82,9 +83,9 @@ struct VehicleFollowing3 {
   /// phi_i of (8.54).
   template <class S>
   Vec<S, 2> phi(int i, const Vec<S, 3>& xa) const {
-    using std::atan;
-    using std::cos;
-    using std::sin;
+    using math::atan;
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
+    using math::sin;
     return Vec<S, 2>(-k1 * xa(1) + v0 * (1.0 - cos(xa(2))),
                      -atan(l[i] * (k2 * xa(0) + v0 * sin(xa(2))) / (d(i) * (k1 * xa(1) + v0 * cos(xa(2))))));
   }
@@ -125,7 +126,7 @@ struct VehicleFollowing3 {
   template <class S>
   S nu_bound(int i, const std::array<Vec<S, 5>, N>& x) const {
     using std::abs;
-    using std::cos;
+    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
     if (i == 0) return 0.2 * cos(x[0](2)) * abs(x[1](3) + v0);
     if (i == 1) {
       const S vb = safe_sqrt(S(x[0](3) * x[0](3) + x[0](4) * x[0](4)));
