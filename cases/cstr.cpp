@@ -183,7 +183,7 @@ SystemDef cstr_system() {
   // smc export: one image per tank, (6.28) on x_i (firmware/laws/cstr.hpp), with the host's design
   FirmwareLaw fw;
   fw.header = "cstr.hpp";
-  fw.step = "";  // the header defines the step
+  fw.step = "decentralised_state.hpp";  // the step on (t, x_i)
   fw.constants = [](const Scenario& sc) {
     CstrLoop L;
     build(sc, L);

@@ -317,7 +317,7 @@ SystemDef platoon_system() {
   // smc export: one image per vehicle, (6.28) on x_i (firmware/laws/platoon.hpp), with the host's design
   FirmwareLaw fw;
   fw.header = "platoon.hpp";
-  fw.step = "";  // the header defines the step
+  fw.step = "decentralised_state.hpp";  // the step on (t, x_i)
   fw.constants = [](const Scenario& sc) {
     PlatoonLoop L;
     Design D;

@@ -688,7 +688,7 @@ SystemDef vehicle_following_system() {
   // host's beta_i of (8.18) (a search over D_i^a the board does not repeat)
   FirmwareLaw fw;
   fw.header = "vehicle_following.hpp";
-  fw.step = "";  // the header defines the step
+  fw.step = "decentralised_state.hpp";  // the step on (t, x_i)
   fw.constants = [](const Scenario& sc) {
     const auto P = read_params<Ch8Params>(sc);
     Ch8Loop L;

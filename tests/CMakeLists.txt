@@ -130,43 +130,27 @@ if(SMC_TOOLCHAIN_TESTS)
                      ${CMAKE_CURRENT_BINARY_DIR}/firmware/${tag}_float ${name} float --rtol 1e-3 --atol 1e-3)
     set_tests_properties(firmware_${tag}_double firmware_${tag}_float PROPERTIES TIMEOUT 900 COST 200)
   endforeach()
+  # One replay test: replay.sh ARGS..., TIMEOUT 900.
+  function(smc_firmware_test name case_name)
+    add_test(NAME ${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/firmware/${name} ${case_name} ${ARGN})
+    set_tests_properties(${name} PROPERTIES TIMEOUT 900 COST 200)
+  endfunction()
   # the generic GRF SMC on the state (firmware/laws/grf_state.hpp): double only,
   # bit for bit (the plug-in's is replayed by install_package_example)
-  add_test(NAME firmware_cart_pole_double
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/cart_pole_double cart-pole double --exact)
-  set_tests_properties(firmware_cart_pole_double PROPERTIES TIMEOUT 900 COST 200)
+  smc_firmware_test(firmware_cart_pole_double cart-pole double --exact)
   # the double integrator's (3.14) (firmware/laws/double_integrator.hpp), in the
   # boundary-layer case: double, bit for bit
-  add_test(NAME firmware_double_integrator_double
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/double_integrator_double double-integrator-bl double
-                   --set sim.Ts=0.005 --exact)
-  set_tests_properties(firmware_double_integrator_double PROPERTIES TIMEOUT 900 COST 200)
-  # a decentralised law, one image per subsystem: chapter 7's (7.31), each
-  # image reading its own X_i only, every output of each bit for bit
-  add_test(NAME firmware_ch7_subsystems_double
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/ch7_double grf-interconnected3 double
-                   --set sim.T=5 --set sim.Ts=0.005 --subsystems 3 --exact)
-  set_tests_properties(firmware_ch7_subsystems_double PROPERTIES TIMEOUT 900 COST 200)
-  # chapter 6's (6.28), one image per vehicle of the six-car platoon, each
-  # reading its own x_i only
-  add_test(NAME firmware_platoon_vehicles_double
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/platoon_double ahs-platoon6 double
-                   --set sim.T=3 --set sim.Ts=0.005 --subsystems 6 --exact)
-  set_tests_properties(firmware_platoon_vehicles_double PROPERTIES TIMEOUT 900 COST 200)
-  # the CSTR's (6.28), one image per tank (its Xi_ii through smc::math::exp)
-  add_test(NAME firmware_cstr_tanks_double
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/cstr_double cstr double
-                   --set sim.T=0.2 --set sim.Ts=0.001 --subsystems 3 --exact)
-  set_tests_properties(firmware_cstr_tanks_double PROPERTIES TIMEOUT 900 COST 200)
-  # chapter 8's (8.33), one image per car (its model through smc::math::tan, sin, cos, atan)
-  add_test(NAME firmware_ch8_cars_double
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/replay.sh $<TARGET_FILE:smc> ${PROJECT_SOURCE_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/firmware/ch8_double ch8-platoon3 double
-                   --set sim.T=0.5 --set sim.Ts=0.001 --subsystems 3 --exact)
-  set_tests_properties(firmware_ch8_cars_double PROPERTIES TIMEOUT 900 COST 200)
+  smc_firmware_test(firmware_double_integrator_double double-integrator-bl double --set sim.Ts=0.005 --exact)
+  # the decentralised laws, one image per subsystem, each reading its own state
+  # only, every output of each bit for bit: chapter 7's (7.31), chapter 6's
+  # (6.28) for the six-car platoon and the CSTR (its Xi_ii through
+  # smc::math::exp), chapter 8's (8.33) (its model through smc::math::tan, ...)
+  smc_firmware_test(firmware_ch7_subsystems_double grf-interconnected3 double
+                    --set sim.T=5 --set sim.Ts=0.005 --subsystems 3 --exact)
+  smc_firmware_test(firmware_platoon_vehicles_double ahs-platoon6 double
+                    --set sim.T=3 --set sim.Ts=0.005 --subsystems 6 --exact)
+  smc_firmware_test(firmware_cstr_tanks_double cstr double --set sim.T=0.2 --set sim.Ts=0.001 --subsystems 3 --exact)
+  smc_firmware_test(firmware_ch8_cars_double ch8-platoon3 double --set sim.T=0.5 --set sim.Ts=0.001 --subsystems 3 --exact)
 endif()

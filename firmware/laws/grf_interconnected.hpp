@@ -6,19 +6,11 @@
 // (U_i, sigma_i); firmware/laws/grf_state.hpp runs the step.
 #pragma once
 
+#include "laws/subsystem.hpp"
 #include "smc/control/grf_interconnected_law.hpp"
-
-#ifndef SMC_SUBSYSTEM
-#define SMC_SUBSYSTEM 0
-#endif
-#define SMC_LAW_STR2(x) #x
-#define SMC_LAW_STR(x) SMC_LAW_STR2(x)
 
 namespace smc_case {
 
-static_assert(SMC_SUBSYSTEM >= 1 && SMC_SUBSYSTEM <= kSubsystems,
-              "a decentralised law: configure with -DSMC_SUBSYSTEM=i, i = 1..kSubsystems (one image per subsystem)");
-inline constexpr int kSubsystem = SMC_SUBSYSTEM - 1;  // 0-based
 inline constexpr const char* kLaw = "ch7-grf-s" SMC_LAW_STR(SMC_SUBSYSTEM);
 
 inline smc::GrfSubsystem7 make_model() { return smc::GrfInterconnected3{}.subsystem(kSubsystem); }
