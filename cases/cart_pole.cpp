@@ -18,8 +18,7 @@
 
 #include <fmt/format.h>
 
-#include "registry.hpp"
-#include "smc/design/certify.hpp"
+#include "cart_pole_case.hpp"
 #include "smc/model/cart_pole.hpp"
 #include "smc/model/domain.hpp"
 #include "smc/sim/domain_exit.hpp"
@@ -27,89 +26,11 @@
 #include "smc/sim/grf_law.hpp"
 #include "switching_from.hpp"
 #include "smc/control/grf_smc.hpp"
-#include "smc/design/grf_checks.hpp"
 #include "smc/design/linear.hpp"
 
 namespace smc::cases {
+namespace cart_pole {
 namespace {
-
-// the model, sigma (5.9) and the bounds (5.2)-(5.3): smc/model/cart_pole.hpp (the firmware runs them too)
-using CartPoleSmc = GrfSmc<CartPole, CartPoleSigma, CartPoleDelta, CartPoleMu>;
-
-/// Every key of a cart-pole scenario, with its unit and admissible values
-/// (cases/params.hpp): the schema, the validation and the fields in one place.
-struct CartPoleParams {
-  SimParams sim;
-  double l = 0, g = 0, p0 = 0, theta0 = 0, theta_dot0 = 0, v0 = 0;
-  double pole[3] = {};
-  double eta = 0, eps = 0;
-  std::string switching;
-  bool uncertain = false;
-  double mu0 = 0, mu1 = 0, delta1 = 0, theta_max = 0, p_max = 0;
-  double verify_p_max = 0, verify_theta_max = 0, verify_w_max = 0, verify_r_min = 0;
-  template <class V>
-  void visit(V& v) {
-    const auto neg = [](const char* why) { return [why](double x) { return x < 0 ? std::string() : std::string(why); }; };
-    sim.visit(v);
-    v.number("plant.l", l, "m", "rod length", positive("the pendulum needs l > 0"));
-    v.number("plant.g", g, "m/s^2", "gravity", positive("g > 0"));
-    v.number("initial.p", p0, "m", "cart position p(0)");
-    v.number("initial.theta", theta0, "rad", "angle theta(0) from upright");
-    v.number("initial.theta_dot", theta_dot0, "rad/s", "theta'(0)");
-    v.number("initial.v", v0, "m/s", "cart speed v(0)");
-    for (int i = 0; i < 3; ++i)
-      v.number(fmt::format("design.pole{}", i + 1), pole[i], "1/s", "pole of the sliding motion",
-               neg("must be < 0 (a stable sliding motion)"));
-    v.number("controller.eta", eta, "m/s^2", "reaching gain eta of (5.27)", positive("(5.32) needs eta > 0"));
-    v.choice("controller.switching", switching, switching_choices(), "switching law");
-    v.number("controller.eps", eps, "m/s", "boundary-layer width; the reaching test |sigma| <= eps", positive("eps > 0"));
-    v.flag("uncertainty.enabled", uncertain, "realise Phi, Psi inside their bounds");
-    v.number("uncertainty.mu0", mu0, "m/s^2", "mu = mu0 + mu1 |v| bounds the drive error |Phi|",
-             nonnegative("a bound is >= 0"));
-    v.number("uncertainty.mu1", mu1, "1/s", "see uncertainty.mu0", nonnegative("a bound is >= 0"));
-    v.number("uncertainty.delta1", delta1, "m/s^2", "delta = delta1 |sin theta| bounds ||Psi||",
-             nonnegative("a bound is >= 0"));
-    v.number("domain.theta_max", theta_max, "rad", "the run stops when |theta| reaches it", positive("theta_max > 0"));
-    v.number("domain.p_max", p_max, "m", "the run stops when |p| reaches it", positive("p_max > 0"));
-    v.number("verify.p_max", verify_p_max, "m", "|p| range searched by smc verify", positive("p_max > 0"));
-    v.number("verify.theta_max", verify_theta_max, "rad", "|theta| range searched by smc verify",
-             positive("theta_max > 0"));
-    v.number("verify.w_max", verify_w_max, "m/s", "|w| and |v| range searched by smc verify", positive("w_max > 0"));
-    v.number("verify.r_min", verify_r_min, "1", "ball around 0 left out of the Lyapunov check", positive("r_min > 0"));
-  }
-};
-
-/// The design of one scenario, callable without running anything.
-struct Design {
-  CartPole plant;
-  CartPoleSmc ctl;
-  Matd<3, 3> A11 = Matd<3, 3>::Zero();  // linearised x1' = A11 x1 + A12 v at 0
-  Vecd<3> A12 = Vecd<3>::Zero();
-  bool uncertain = false;
-  BoxDomain<4, 2> domain;  // the domain of the run (model/domain.hpp): the exit event
-};
-
-Design design_of(const CartPoleParams& P) {
-  Design d;
-  d.plant.l = P.l;
-  d.plant.g = P.g;
-  const double l = d.plant.l, g = d.plant.g;
-  d.A11 << 0, 0, 0, 0, 0, 1 / l, 0, g, 0;
-  d.A12 << 1, -1 / l, 0;
-  const auto K = design::place(d.A11, d.A12, {{P.pole[0], 0.0}, {P.pole[1], 0.0}, {P.pole[2], 0.0}});
-  d.ctl.sigma.K = K.row(0).transpose();
-  d.ctl.eta = Vecd<1>(P.eta);
-  d.ctl.law.kind = switching_kind(P.switching);
-  d.ctl.law.eps = Vecd<1>(P.eps);
-  d.uncertain = P.uncertain;
-  d.ctl.delta = CartPoleDelta{P.delta1};
-  d.ctl.mu = CartPoleMu{P.mu0, P.mu1};
-  const double theta_max = P.theta_max, p_max = P.p_max;
-  d.domain.name = "cart-pole domain";
-  d.domain.bounds = {Bound{1, -theta_max, theta_max, true, "(cart-pole domain) |theta| < domain.theta_max", "domain.theta_max"},
-                     Bound{0, -p_max, p_max, true, "(cart-pole domain) |p| < domain.p_max", "domain.p_max"}};
-  return d;
-}
 
 /// The plant part of the loop: the cart-pole (5.1) with the realisations
 /// Phi = 0.9 mu sin 3t, Psi_w = 0.9 delta cos 2t / l (strictly inside the
@@ -209,98 +130,10 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   return r;
 }
 
-VerifyReport verify(const Scenario& sc) {
-  const auto par = read_params<CartPoleParams>(sc);
-  const Design d = design_of(par);
-  const double th = par.verify_theta_max, pm = par.verify_p_max, wm = par.verify_w_max;
-  const double rmin = par.verify_r_min;
-  const design::SamplingOptions opt = sampling_options(sc);
-  VerifyReport rep;
-  rep.domain = fmt::format("|p| < {}, |theta| < {}, |w| < {} (and |v| < {} off the surface)", pm, th, wm, wm);
-  const Vecd<3> x1lo(-pm, -th, -wm), x1hi(pm, th, wm);
-  {  // Definition 5.1 (5.11): G1 = 0 on S, S: x2 = v = -K x1 (x1 = (p, theta, w)); the cart-pole is time-invariant
-    const Vecd<3> K = d.ctl.sigma.K;
-    rep.conditions.push_back(design::evaluate(
-        design::shared_spec(design::regular_form_spec<4, 1>(
-            {"Definition 5.1", "(5.11)", "G1(x) = 0 on S: the generalised regular form", "-sum |G1 entries| on S (0 = holds)"},
-            design::domain_box(design::Box<3>{x1lo, x1hi}, {"p", "theta", "w"}, {"m", "rad", "m/s"}), d.plant,
-            [K](const auto& x1) {
-              using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
-              return Vec<S, 1>(S(-(K(0) * x1(0) + K(1) * x1(1) + K(2) * x1(2))));
-            })),
-        opt, "", true, "G1 = 0 by the choice of w (not a condition of the thesis: cart-pole is not in it)"));
-  }
-  // the cart-pole is time-invariant: Assumption 5.2 over x holds for every t
-  rep.conditions.push_back(design::evaluate(
-      design::shared_spec(design::input_gain_nonsingular_spec<4, 1>(
-          {"Assumption 5.2", "(5.12)", "Gamma_G = (d sigma/dx) G nonsingular", "smallest singular value of Gamma_G",
-           1e-8},
-          design::domain_box(design::Box<4>{Vecd<4>(-pm, -th, -wm, -wm), Vecd<4>(pm, th, wm, wm)},
-                             {"p", "theta", "w", "v"}, {"m", "rad", "m/s", "m/s"}),
-          d.plant, d.ctl.sigma)),
-      opt, "", true));
-  {
-    // (5.28)-(5.32): with the worst Phi, Psi inside the bounds, sigma sigma' <= -eta |sigma|
-    // for the ideal law (a boundary layer keeps it only outside |sigma| <= eps)
-    CartPoleSmc ideal = d.ctl;
-    ideal.law.kind = SwitchingKind::UnitVector;
-    design::SamplingOptions o = opt;
-    o.accept = -1e-9;
-    o.reject = -1e-9;
-    const auto res = design::check_over_box<5>(
-        [&](const Vecd<5>& z) {
-          const Vecd<4> x = z.tail<4>();
-          const auto r = ideal.compute(d.plant, z(0), x);
-          if (r.status != ControlStatus::Ok) return std::nan("");
-          if (r.sigma.norm() == 0.0) return 1.0;  // on S the condition says nothing
-          const double worst = spectral_norm(r.Gamma_G) * d.ctl.mu(d.plant, z(0), x) +
-                               spectral_norm(r.J) * d.ctl.delta(d.plant, z(0), x);
-          const double sdot = (r.Gamma_F + r.Gamma_G * r.u)(0);
-          const double s = r.sigma(0);
-          return -(s * sdot + worst * std::abs(s)) / std::abs(s) - ideal.eta(0) * (1.0 - 1e-12);
-        },
-        design::Box<5>{Vecd<5>(0, -pm, -th, -wm, -wm), Vecd<5>(1, pm, th, wm, wm)}, o);
-    rep.conditions.push_back(make_report(
-        "Reaching (5.32)", "(5.28)-(5.32)", "sigma^T sigma' <= -eta ||sigma|| for every Phi, Psi inside the bounds", res,
-        {"t", "p", "theta", "w", "v"}, "-(sigma sigma' + worst)/|sigma| - eta (ideal law)", "", true,
-        "checked for the ideal (unit-vector) law; a boundary layer keeps it outside |sigma| <= eps"));
-    rep.conditions.back().not_certifiable =
-        "an identity of the law, not a property of the domain: with the ideal law, sigma sigma' = -(robust gain + eta) "
-        "|sigma| + sigma (Gamma_G Phi + J Psi) and the robust gain is ||J|| delta + ||Gamma_G|| mu (5.28)-(5.31), so "
-        "the margin is 0 up to rounding wherever Gamma_G is nonsingular, which Assumption 5.2 certifies";
-  }
-  {
-    // the sliding motion on S: x1' = f1(x1, v = -K x1); V = x1^T P x1 with
-    // A_cl^T P + P A_cl = -I must decrease on the domain (outside a small ball)
-    const Matd<3, 3> Acl = d.A11 - d.A12 * d.ctl.sigma.K.transpose();
-    const Matd<3, 3> P = design::lyap(Acl, Matd<3, 3>::Identity());
-    design::ConditionSpec spec = design::inequality_centred<3>(
-        {"Sliding motion", "(5.25)-style", "V = x1^T P x1 decreases on S outside ||x1|| < r_min", "-V'/||x1||^2", 1e-12},
-        design::domain_box(design::Box<3>{x1lo, x1hi}, {"p", "theta", "w"}, {"m", "rad", "m/s"}),
-        [plant = d.plant, K = Vecd<3>(d.ctl.sigma.K), P](const auto& x1) {
-          using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
-          const S v = -(K(0) * x1(0) + K(1) * x1(1) + K(2) * x1(2));
-          const Vec<S, 4> x(x1(0), x1(1), x1(2), v);
-          const Vec<S, 4> f = plant.F(0.0, x);
-          const Vec<S, 3> dx1 = f.template head<3>();
-          const Vec<S, 3> Pd = P.template cast<S>() * dx1;
-          const S n2 = square(x1(0)) + square(x1(1)) + square(x1(2));
-          return S(-2.0 * (x1(0) * Pd(0) + x1(1) * Pd(1) + x1(2) * Pd(2)) / n2);
-        });
-    design::restrict_to<3>(spec, [rmin](const auto& x1) {  // the ball ||x1|| < r_min is left out
-      using S = typename std::remove_cvref_t<decltype(x1)>::Scalar;
-      return S(square(x1(0)) + square(x1(1)) + square(x1(2)) - rmin * rmin);
-    });
-    design::SamplingOptions o = opt;
-    o.reject = 0.0;
-    rep.conditions.push_back(design::evaluate(
-        design::shared_spec(std::move(spec)), o, "", true,
-        fmt::format("outside ||x1|| < {}; the linear design does not promise the whole domain", rmin)));
-  }
-  return rep;
-}
-
 }  // namespace
+}  // namespace cart_pole
+
+using namespace cart_pole;
 
 SystemDef cart_pole_system() {
   SystemDef d;

@@ -5,6 +5,7 @@
 // number of vehicles.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <type_traits>
@@ -18,6 +19,7 @@
 #include "smc/sim/controller_tape.hpp"
 #include "smc/sim/domain_exit.hpp"
 #include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/signals.hpp"
 
 namespace smc::cases {
 
@@ -141,46 +143,72 @@ struct PlatoonControl {
   }
 };
 
-/// trajectory.csv: per recorded vehicle x_i, gap, speed, force, input, sigma
-/// and the safe distance (6.61); over all vehicles ||x||, max |sigma|, the
-/// smallest spacing margin and max |u|.
-struct PlatoonSignals {
-  std::size_t N = 6, record_vehicles = 6;
-  std::vector<std::string> columns() const {
-    std::vector<std::string> c = {"t"};
-    for (std::size_t i = 1; i <= std::min(N, record_vehicles); ++i)
-      for (const char* n : {"1", "2", "3"}) c.push_back("x" + std::to_string(i) + n);
-    for (std::size_t i = 1; i <= std::min(N, record_vehicles); ++i)
-      for (const char* n : {"gap", "v", "f", "u", "sigma", "safe"}) c.push_back(n + std::to_string(i));
-    for (const char* n : {"x_norm", "max_abs_sigma", "min_spacing_margin", "max_abs_u"}) c.emplace_back(n);
-    return c;
+/// What the columns of one output row read, computed once per row: x and z
+/// of every vehicle (the controller's workspace) and the aggregates over all N.
+struct PlatoonRowContext {
+  const PlatoonWork<double>& w;
+  double x_norm = 0.0, max_abs_sigma = 0.0, min_margin = INFINITY, max_abs_u = 0.0;
+  PlatoonRowContext(const PlatoonPlant& pl, const PlatoonControl& ctl, double, const double* s, const double* u)
+      : w(ctl.w_) {
+    ctl.w_.fill(pl.p, ctl.T, ctl.N, s);
+    double xn = 0.0;
+    for (std::size_t i = 0; i < ctl.N; ++i) {
+      for (std::size_t k = 0; k < 3; ++k) xn += w.x[3 * i + k] * w.x[3 * i + k];
+      max_abs_sigma = std::max(max_abs_sigma, std::abs(w.z[i](2)));
+      min_margin = std::min(min_margin, s[3 * i] - safe_distance(pl.p, s, i));
+      max_abs_u = std::max(max_abs_u, std::abs(u[i]));
+    }
+    x_norm = std::sqrt(xn);
   }
-  void record(const PlatoonPlant& pl, const PlatoonControl& ctl, double t, const double* s, const double* u,
-              double* row) const {
-    PlatoonWork<double>& w = ctl.w_;
-    w.fill(pl.p, ctl.T, N, s);
-    const Vehicle& p = pl.p;
-    std::size_t c = 0;
-    row[c++] = t;
-    const std::size_t R = std::min(N, record_vehicles);
-    for (std::size_t i = 0; i < R; ++i)
-      for (int k = 0; k < 3; ++k) row[c++] = w.x[3 * i + static_cast<std::size_t>(k)];
-    double xn = 0.0, ms = 0.0, mm = INFINITY, mu = 0.0;
-    for (std::size_t i = 0; i < N; ++i) {
-      for (int k = 0; k < 3; ++k) xn += w.x[3 * i + static_cast<std::size_t>(k)] * w.x[3 * i + static_cast<std::size_t>(k)];
-      ms = std::max(ms, std::abs(w.z[i](2)));
-      mm = std::min(mm, s[3 * i] - (p.xi_d0 + p.beta * s[3 * i + 1]));
-      mu = std::max(mu, std::abs(u[i]));
-    }
-    for (std::size_t i = 0; i < R; ++i) {
-      const double safe = p.xi_d0 + p.beta * s[3 * i + 1];  // (6.61)
-      const double vals[] = {s[3 * i], s[3 * i + 1], s[3 * i + 2], u[i], w.z[i](2), safe};
-      for (double v : vals) row[c++] = v;
-    }
-    row[c++] = std::sqrt(xn);
-    row[c++] = ms;
-    row[c++] = mm;
-    row[c++] = mu;
+  /// xi_d0 + beta v_i (6.61).
+  static double safe_distance(const Vehicle& p, const double* s, std::size_t i) { return p.xi_d0 + p.beta * s[3 * i + 1]; }
+};
+
+/// trajectory.csv's columns, declared once (sim/signals.hpp): per recorded
+/// vehicle x_i, then gap, speed, force, input, sigma and the safe distance
+/// (6.61); over all vehicles ||x||, max |sigma|, the smallest spacing margin
+/// and max |u|.
+using PlatoonSignalLayout = sim::SignalLayout<PlatoonPlant, PlatoonControl, PlatoonRowContext>;
+inline const PlatoonSignalLayout& platoon_signal_layout() {
+  using Row = sim::SignalRow<PlatoonPlant, PlatoonControl, PlatoonRowContext>;
+  using Each = sim::PerSubsystem<PlatoonPlant, PlatoonControl, PlatoonRowContext>;
+  using One = sim::Signal<PlatoonPlant, PlatoonControl, PlatoonRowContext>;
+  static const PlatoonSignalLayout l = {{
+      One{"t", "s", "time", [](const Row& r) { return r.t; }},
+      Each{{{"x{i}1", "m", "spacing error of vehicle {i}: gap minus the safe distance (6.61), (6.62)",
+             [](const Row& r, std::size_t i) { return r.ctx.w.x[3 * i]; }},
+            {"x{i}2", "m/s", "speed error of vehicle {i}, v_{i} - v0 (6.63)",
+             [](const Row& r, std::size_t i) { return r.ctx.w.x[3 * i + 1]; }},
+            {"x{i}3", "kN", "force error of vehicle {i}, (f_{i} - A_p v0^2 - d)/1000 (6.64)",
+             [](const Row& r, std::size_t i) { return r.ctx.w.x[3 * i + 2]; }}}},
+      Each{{{"gap{i}", "m", "gap xi_{i} from vehicle {i} to the vehicle ahead (3.95)",
+             [](const Row& r, std::size_t i) { return r.x[3 * i]; }},
+            {"v{i}", "m/s", "speed v_{i} of vehicle {i} (3.96)", [](const Row& r, std::size_t i) { return r.x[3 * i + 1]; }},
+            {"f{i}", "N", "engine force f_{i} of vehicle {i} (3.97)", [](const Row& r, std::size_t i) { return r.x[3 * i + 2]; }},
+            {"u{i}", "N", "engine command u_{i} = 220 + (6.28) of vehicle {i}", [](const Row& r, std::size_t i) { return r.u[i]; }},
+            {"sigma{i}", "mixed",
+             "sliding function sigma_{i} = z_{i}3 = k1 x_{i}1 + k2 x_{i}2 + x_{i}3, the last row of T_{i} (6.6) (the "
+             "thesis: k = 13, 20.79), (6.13)",
+             [](const Row& r, std::size_t i) { return r.ctx.w.z[i](2); }},
+            {"safe{i}", "m", "safe distance xi_d0 + beta v_{i} of vehicle {i} (6.61)",
+             [](const Row& r, std::size_t i) { return PlatoonRowContext::safe_distance(r.plant.p, r.x, i); }}}},
+      One{"x_norm", "mixed", "||x|| over all vehicles' x_{i} (m, m/s, kN together)", [](const Row& r) { return r.ctx.x_norm; }},
+      One{"max_abs_sigma", "mixed", "max over vehicles of |sigma_{i}|", [](const Row& r) { return r.ctx.max_abs_sigma; }},
+      One{"min_spacing_margin", "m", "min over vehicles of gap minus safe distance (6.61)",
+          [](const Row& r) { return r.ctx.min_margin; }},
+      One{"max_abs_u", "N", "max over vehicles of |u_{i}|", [](const Row& r) { return r.ctx.max_abs_u; }},
+  }};
+  return l;
+}
+
+/// The loop's Signals part: the layout expanded for the recorded vehicles
+/// (min(N, platoon.record_vehicles)); copies share the list.
+struct PlatoonSignals : sim::DeclaredSignals<PlatoonPlant, PlatoonControl, PlatoonRowContext> {
+  std::shared_ptr<const sim::SignalList<PlatoonPlant, PlatoonControl, PlatoonRowContext>> expanded;
+  void record_vehicles(std::size_t n) {
+    expanded = std::make_shared<const sim::SignalList<PlatoonPlant, PlatoonControl, PlatoonRowContext>>(
+        platoon_signal_layout().expand(n));
+    list = expanded.get();
   }
 };
 

@@ -448,76 +448,6 @@ std::vector<std::string> switching_choices() {
   return {"sign", "unit-vector", "boundary-layer", "boundary-layer-elementwise", "saturation"};
 }
 
-namespace {
-// "{i}" matches a run of digits; the rest literally. Written by hand rather
-// than with std::regex: the names are short, a platoon of 1000 vehicles has
-// 9000 columns, and the one wildcard needs no escaping of the rest.
-bool match_from(const std::string& pat, std::size_t p, const std::string& name, std::size_t n, std::string& first) {
-  static const std::string wild = "{i}";
-  if (p == pat.size()) return n == name.size();
-  if (pat.compare(p, wild.size(), wild) != 0)
-    return n < name.size() && pat[p] == name[n] && match_from(pat, p + 1, name, n + 1, first);
-  std::size_t end = n;
-  while (end < name.size() && name[end] >= '0' && name[end] <= '9') ++end;
-  for (std::size_t e = end; e > n; --e) {  // the longest run first, then shorter ones
-    std::string inner = first;
-    if (match_from(pat, p + wild.size(), name, e, inner)) {
-      if (first.empty()) first = name.substr(n, e - n);
-      return true;
-    }
-  }
-  return false;
-}
-}  // namespace
-
-std::optional<ColumnDoc> find_column_doc(const std::vector<ColumnDoc>& docs, const std::string& column) {
-  for (const auto& d : docs) {
-    std::string i;
-    if (!match_from(d.name, 0, column, 0, i)) continue;
-    ColumnDoc out{column, d.unit, d.meaning};
-    for (std::size_t at; (at = out.meaning.find("{i}")) != std::string::npos;) out.meaning.replace(at, 3, i);
-    return out;
-  }
-  return std::nullopt;
-}
-
-nlohmann::json column_table(const std::vector<ColumnDoc>& docs, const std::vector<std::string>& columns) {
-  nlohmann::json table = nlohmann::json::array();
-  for (const auto& c : columns) {
-    const auto d = find_column_doc(docs, c);
-    table.push_back(d ? nlohmann::json{{"name", c}, {"unit", d->unit}, {"meaning", d->meaning}}
-                      : nlohmann::json{{"name", c}, {"unit", nullptr}, {"meaning", nullptr}});
-  }
-  return table;
-}
-
-double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols) {
-  double m = 0.0;
-  for (const auto& c : cols)
-    for (double v : sim::column_values(r, c)) m = std::max(m, std::abs(v));
-  return m;
-}
-
-void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols) {
-  if (!r.rows) return;
-  const auto xn = sim::column_values(r, "x_norm");
-  const auto t = sim::column_values(r, "t");
-  std::optional<double> settle;
-  for (std::size_t i = 0; i < r.rows; ++i)
-    if (xn[i] > 0.02 * xn[0]) settle = t[i];
-  m["settling_time_2pct"] = (settle && *settle >= t.back()) ? nlohmann::json(nullptr)
-                            : settle ? nlohmann::json(*settle) : nlohmann::json(0.0);
-  m["final_state_norm"] = xn.back();
-  add_max_abs_u(m, r, u_cols);
-}
-
-void add_max_abs_u(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols) {
-  m["max_abs_u"] = r.rows ? max_abs(r, u_cols) : 0.0;
-  nlohmann::json by = nlohmann::json::object();
-  for (const auto& c : u_cols) by[c] = r.rows ? max_abs(r, {c}) : 0.0;
-  m["max_abs_u_columns"] = by;
-}
-
 FigureSpec phase_portrait(std::string file, std::string title, std::string x, std::string xlabel, std::string y,
                           std::string ylabel, std::string label, std::vector<FigureLine> lines) {
   FigurePanel p{{std::move(y)}, std::move(ylabel), std::move(x), std::move(xlabel)};
@@ -533,28 +463,6 @@ FigurePanel robot_xy_panel(const std::string& reference_label, const std::string
   p.equal_aspect = true;
   p.start_markers = true;
   return p;
-}
-
-void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r) {
-  const auto t = sim::column_values(r, "t");
-  const auto qx = sim::column_values(r, "qx"), qy = sim::column_values(r, "qy");
-  const auto rx = sim::column_values(r, "qrx"), ry = sim::column_values(r, "qry");
-  double sum2 = 0.0, mx = 0.0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] < 2.0 - 1e-12) continue;
-    const double e = std::hypot(rx[i] - qx[i], ry[i] - qy[i]);
-    sum2 += e * e;
-    mx = std::max(mx, e);
-    ++n;
-  }
-  if (n) {
-    m["pos_err_rms_after_2s"] = std::sqrt(sum2 / static_cast<double>(n));
-    m["pos_err_max_after_2s"] = mx;
-  } else {
-    m["pos_err_rms_after_2s"] = nullptr;
-    m["pos_err_max_after_2s"] = nullptr;
-  }
 }
 
 }  // namespace smc::cases

@@ -71,16 +71,8 @@ struct FigureSpec {
 
 /// A column of trajectory.csv: its unit and meaning, listed in metrics.json
 /// ("columns") for the user who reads the file in MATLAB, Python or a
-/// spreadsheet. As in figures, "{i}" in `name` stands for a subsystem's
-/// number (x{i}1: x11, x21, ..., x101) and is replaced by it in `meaning`.
-/// `unit` is SI-style text ("m/s", "kJ/h"); "1" is dimensionless; "mixed"
-/// marks a combination of quantities of different units (a sliding
-/// function built from states in m and rad, say), which `meaning` spells out.
-struct ColumnDoc {
-  std::string name;
-  std::string unit;
-  std::string meaning;
-};
+/// spreadsheet (sim/output.hpp).
+using sim::ColumnDoc;  // sim/output.hpp
 
 /// The firmware `smc export` writes for a system whose law is the GRF SMC
 /// (5.27) on its state (sim::GrfLaw): `header` (in the project's laws/
@@ -115,11 +107,16 @@ std::string fw_switching(const std::string& choice);
 
 /// The column docs of a declared signal list (sim/signals.hpp): the
 /// SystemDef's `columns` from the same declarations the loop records.
-template <class Plant, class Controller>
-std::vector<ColumnDoc> columns_of(const sim::SignalList<Plant, Controller>& signals) {
+template <class Plant, class Controller, class Context>
+std::vector<ColumnDoc> columns_of(const sim::SignalList<Plant, Controller, Context>& signals) {
   std::vector<ColumnDoc> d;
   for (const auto& s : signals) d.push_back({s.name, s.unit, s.meaning});
   return d;
+}
+/// The same from a layout with per-subsystem groups (their "{i}" patterns).
+template <class Plant, class Controller, class Context>
+std::vector<ColumnDoc> columns_of(const sim::SignalLayout<Plant, Controller, Context>& layout) {
+  return layout.template docs<ColumnDoc>();
 }
 
 struct SystemDef {
@@ -228,28 +225,17 @@ FigurePanel robot_xy_panel(const std::string& reference_label, const std::string
 /// each path marked, straight lines (a sliding line, say) drawn across.
 FigureSpec phase_portrait(std::string file, std::string title, std::string x, std::string xlabel, std::string y,
                           std::string ylabel, std::string label = "", std::vector<FigureLine> lines = {});
-/// Position-error metrics of the robot cases (docs/conventions.md).
-void add_position_error_metrics(nlohmann::json& m, const sim::SimResult& r);
-/// settling_time_2pct (last grid time with ||x|| > 0.02 ||x(0)||, from the
-/// column x_norm; null if that still holds at the end), final_state_norm,
-/// max_abs_u over the given control columns (docs/conventions.md).
-void add_large_scale_metrics(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols);
-/// max_abs_u over the input columns, and max_abs_u_columns: per column (the
-/// summary line gives each its unit when they differ).
-void add_max_abs_u(nlohmann::json& m, const sim::SimResult& r, const std::vector<std::string>& u_cols);
-/// Largest absolute value over the given columns.
-double max_abs(const sim::SimResult& r, const std::vector<std::string>& cols);
+// the metrics helpers and column docs are sim/output.hpp's
+using sim::add_large_scale_metrics;
+using sim::add_max_abs_u;
+using sim::add_position_error_metrics;
+using sim::column_table;
+using sim::find_column_doc;
+using sim::max_abs;
 
 /// The "figures" of metrics.json: the declarations tools/plot_case.py draws.
 nlohmann::json figures_json(const std::vector<FigureSpec>& figures);
 
-/// The "columns" of metrics.json: {name, unit, meaning} per column of the run,
-/// in its order, from the system's ColumnDoc entries (the first that matches);
-/// a column no entry matches gets unit and meaning null.
-nlohmann::json column_table(const std::vector<ColumnDoc>& docs, const std::vector<std::string>& columns);
-/// The ColumnDoc entry a column matches ("{i}" matching one or more digits),
-/// with "{i}" in its meaning replaced; nullopt when none matches.
-std::optional<ColumnDoc> find_column_doc(const std::vector<ColumnDoc>& docs, const std::string& column);
 
 /// Self-registration: a system's .cpp file says
 ///   SMC_REGISTER_SYSTEM(my_system);   // SystemDef my_system();

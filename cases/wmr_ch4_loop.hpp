@@ -23,6 +23,7 @@
 #include "smc/sim/controller_tape.hpp"
 #include "smc/sim/grf_law.hpp"
 #include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/signals.hpp"
 
 namespace smc::cases {
 
@@ -58,17 +59,6 @@ struct WmrCh4Common {
   template <class R>
   static sim::LoopStatus control_status(const R& r) {  // (4.14)'s texts for sim::control_status
     return sim::control_status(r, "Lambda of (4.14) is singular", "control (4.14) is not finite");
-  }
-  void fill_common(double t, const Vecd<3>& q, const Vecd<3>& qr, const Vecd<3>& qe,
-                   const Vecd<2>& u, double* row) const {
-    const Vecd<2> s = sigma(t, qe);
-    const double vals[] = {t, q(0), q(1), q(2), qr(0), qr(1), qr(2), qe(0), qe(1), qe(2),
-                           u(0), u(1), s(0), s(1)};
-    for (int i = 0; i < 14; ++i) row[i] = vals[i];
-  }
-  static std::vector<std::string> common_columns() {
-    return {"t",  "qx", "qy", "theta",  "qrx", "qry",    "thetar",
-            "xe", "ye", "thetae", "v", "omega", "sigma1", "sigma2"};
   }
   bool reached_at(double t, const Vecd<3>& qe) const {
     const Vecd<2> s = sigma(t, qe);
@@ -107,13 +97,47 @@ struct WmrCh4Law : WmrCh4Common {
   bool reached(double t, const double* x) const { return reached_at(t, qe_of(x)); }
 };
 
-struct WmrCh4Signals {
-  std::vector<std::string> columns() const { return WmrCh4Common::common_columns(); }
+/// What the columns of one output row read, computed once per row: q, q_r,
+/// q_e (4.5), the commanded (v, omega) and sigma (4.9).
+struct WmrCh4RowContext {
+  Vecd<3> q, qr, qe;
+  Vecd<2> u_cmd, sigma;
+  WmrCh4RowContext(const WmrCh4Common& c, double t, const double* x, const Vecd<2>& cmd)
+      : q(c.q_of(x)), qr(c.qr_of(x)), qe(c.qe_of(x)), u_cmd(cmd), sigma(c.sigma(t, qe)) {}
   template <class Plant>
-  void record(const Plant&, const WmrCh4Law& c, double t, const double* x, const double* u, double* row) const {
-    c.fill_common(t, c.q_of(x), c.qr_of(x), c.qe_of(x), Vecd<2>(u[0], u[1]), row);
-  }
+  WmrCh4RowContext(const Plant&, const WmrCh4Law& c, double t, const double* x, const double* u)
+      : WmrCh4RowContext(c, t, x, Vecd<2>(u[0], u[1])) {}
 };
+
+/// The columns both loops record (sim/signals.hpp), declared once.
+template <class Plant, class Law>
+sim::SignalList<Plant, Law, WmrCh4RowContext> wmr_ch4_common_signals() {
+  using Row = sim::SignalRow<Plant, Law, WmrCh4RowContext>;
+  return {
+      {"t", "s", "time", [](const Row& r) { return r.t; }},
+      {"qx", "m", "robot position x of (4.2)", [](const Row& r) { return r.ctx.q(0); }},
+      {"qy", "m", "robot position y of (4.2)", [](const Row& r) { return r.ctx.q(1); }},
+      {"theta", "rad", "robot heading of (4.2)", [](const Row& r) { return r.ctx.q(2); }},
+      {"qrx", "m", "reference position x (4.4)", [](const Row& r) { return r.ctx.qr(0); }},
+      {"qry", "m", "reference position y (4.4)", [](const Row& r) { return r.ctx.qr(1); }},
+      {"thetar", "rad", "reference heading (4.4)", [](const Row& r) { return r.ctx.qr(2); }},
+      {"xe", "m", "tracking error x_e in the robot's frame (4.5)", [](const Row& r) { return r.ctx.qe(0); }},
+      {"ye", "m", "tracking error y_e in the robot's frame (4.5)", [](const Row& r) { return r.ctx.qe(1); }},
+      {"thetae", "rad", "heading error theta_e (4.5)", [](const Row& r) { return r.ctx.qe(2); }},
+      {"v", "m/s", "linear velocity commanded by the SMC (4.14)", [](const Row& r) { return r.ctx.u_cmd(0); }},
+      {"omega", "rad/s", "angular velocity commanded by the SMC (4.14)", [](const Row& r) { return r.ctx.u_cmd(1); }},
+      {"sigma1", "rad", "sigma1 = c1 theta_e + atan(y_e) (4.9) (- atan(y_e) for v_r < 0, (4.18))",
+       [](const Row& r) { return r.ctx.sigma(0); }},
+      {"sigma2", "m", "sigma2 = x_e (4.9)", [](const Row& r) { return r.ctx.sigma(1); }},
+  };
+}
+
+using WmrCh4KinematicSignalList = sim::SignalList<WmrCh4Kinematics, WmrCh4Law, WmrCh4RowContext>;
+inline const WmrCh4KinematicSignalList& wmr_ch4_signals() {
+  static const WmrCh4KinematicSignalList l = wmr_ch4_common_signals<WmrCh4Kinematics, WmrCh4Law>();
+  return l;
+}
+using WmrCh4Signals = sim::DeclaredSignals<WmrCh4Kinematics, WmrCh4Law, WmrCh4RowContext>;
 
 /// Pure kinematics, continuous or sampled control.
 using WmrCh4KinematicLoop = sim::FeedbackLoop<WmrCh4Kinematics, WmrCh4Law, WmrCh4Signals>;
@@ -196,21 +220,42 @@ struct WmrCh4Firmware : WmrCh4Common {
   bool reached(double t, const double* x) const { return reached_at(t, qe_of(x)); }
 };
 
-struct WmrCh4HardwareSignals {
-  std::vector<std::string> columns() const {
-    auto c = WmrCh4Common::common_columns();
-    for (const char* n : {"wR", "wL", "uR", "uL", "v_actual", "omega_actual", "wR_set", "wL_set"}) c.emplace_back(n);
-    return c;
-  }
-  void record(const WmrCh4Robot& p, const WmrCh4Firmware& c, double t, const double* x, const double* volts,
-              double* row) const {
-    const WmrCh4Drive::Output& h = c.held;
-    c.fill_common(t, c.q_of(x), c.qr_of(x), c.qe_of(x), h.u_cmd, row);
-    const Vecd<2> vw = p.body_velocity(x);
-    const double extra[] = {x[6], x[7], volts[0], volts[1], vw(0), vw(1), h.w_set(0), h.w_set(1)};
-    for (int i = 0; i < 8; ++i) row[14 + i] = extra[i];
-  }
+/// The hardware loop's row: the common part with the held (v, omega) command.
+struct WmrCh4HardwareRowContext : WmrCh4RowContext {
+  WmrCh4HardwareRowContext(const WmrCh4Robot&, const WmrCh4Firmware& c, double t, const double* x, const double*)
+      : WmrCh4RowContext(c, t, x, c.held.u_cmd) {}
 };
+
+/// The hardware loop's columns: the common ones, then wheels and motors.
+using WmrCh4HardwareSignalList = sim::SignalList<WmrCh4Robot, WmrCh4Firmware, WmrCh4HardwareRowContext>;
+inline const WmrCh4HardwareSignalList& wmr_ch4_hardware_signals() {
+  using Row = sim::SignalRow<WmrCh4Robot, WmrCh4Firmware, WmrCh4HardwareRowContext>;
+  static const WmrCh4HardwareSignalList l = [] {
+    WmrCh4HardwareSignalList c;
+    for (auto& s : wmr_ch4_common_signals<WmrCh4Robot, WmrCh4Firmware>())
+      c.push_back({s.name, s.unit, s.meaning, [v = s.value](const Row& r) {
+                     return v({r.plant, r.law, r.t, r.x, r.u, r.ctx});  // the common part of the context
+                   }});
+    const WmrCh4HardwareSignalList hw = {
+        {"wR", "rev/s", "right motor speed w_m of (4.19) (errata: rev/s)", [](const Row& r) { return r.x[6]; }},
+        {"wL", "rev/s", "left motor speed w_m of (4.19)", [](const Row& r) { return r.x[7]; }},
+        {"uR", "V", "right motor voltage from the PI (4.20)", [](const Row& r) { return r.u[0]; }},
+        {"uL", "V", "left motor voltage from the PI (4.20)", [](const Row& r) { return r.u[1]; }},
+        {"v_actual", "m/s", "linear velocity of the robot from its wheels (4.3)",
+         [](const Row& r) { return r.plant.body_velocity(r.x)(0); }},
+        {"omega_actual", "rad/s", "angular velocity of the robot from its wheels (4.3)",
+         [](const Row& r) { return r.plant.body_velocity(r.x)(1); }},
+        {"wR_set", "rev/s", "right wheel set-point, inverse (4.3) of (v, omega) after the set-point limit",
+         [](const Row& r) { return r.law.held.w_set(0); }},
+        {"wL_set", "rev/s", "left wheel set-point, inverse (4.3) of (v, omega) after the set-point limit",
+         [](const Row& r) { return r.law.held.w_set(1); }},
+    };
+    c.insert(c.end(), hw.begin(), hw.end());
+    return c;
+  }();
+  return l;
+}
+using WmrCh4HardwareSignals = sim::DeclaredSignals<WmrCh4Robot, WmrCh4Firmware, WmrCh4HardwareRowContext>;
 
 using WmrCh4HardwareLoop = sim::FeedbackLoop<WmrCh4Robot, WmrCh4Firmware, WmrCh4HardwareSignals>;
 

@@ -17,6 +17,7 @@
 #include "smc/sim/controller_tape.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/grf_law.hpp"
+#include "smc/sim/signals.hpp"
 
 namespace smc::cases {
 
@@ -166,27 +167,56 @@ struct WmrCh5Law : sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coo
   }
 };
 
-struct WmrCh5Signals {
-  std::vector<std::string> columns() const {
-    return {"t",      "qx",     "qy",   "theta", "qrx",  "qry",   "thetar", "x1",
-            "x21",    "x22",    "v",    "omega", "sigma1", "sigma2", "vr",   "omegar",
-            "Psi1",   "Psi21",  "Phi1", "Phi2",  "delta", "mu"};
-  }
-  template <class Curve>
-  void record(const WmrCh5Plant<Curve>& p, const WmrCh5Law<Curve>& c, double t, const double* s, const double* u,
-              double* row) const {
-    const auto e = p.realise(t, s);
-    const Vecd<2> sg = c.ctl.sigma(e.x);
-    const double vals[] = {t,        s[0],     s[1],     s[2],     s[3],     s[4],
-                           s[5],     e.x(0),   e.x(1),   e.x(2),   u[0],     u[1],
-                           sg(0),    sg(1),    e.model.v_r, e.model.omega_r, e.w.Psi(0), e.w.Psi(1),
-                           e.w.Phi(0), e.w.Phi(1), e.delta, e.mu};
-    for (int i = 0; i < 22; ++i) row[i] = vals[i];
-  }
+/// What several columns of one output row read: the realisation at (t, x)
+/// and sigma (5.45), computed once per row.
+template <class Curve>
+struct WmrCh5RowContext {
+  typename WmrCh5Plant<Curve>::template Eval<double> e;
+  Vecd<2> sigma;
+  WmrCh5RowContext(const WmrCh5Plant<Curve>& p, const WmrCh5Law<Curve>& c, double t, const double* s, const double*)
+      : e(p.realise(t, s)), sigma(c.ctl.sigma(e.x)) {}
 };
+
+/// trajectory.csv's columns, declared once (sim/signals.hpp).
+template <class Curve>
+using WmrCh5SignalList = sim::SignalList<WmrCh5Plant<Curve>, WmrCh5Law<Curve>, WmrCh5RowContext<Curve>>;
+template <class Curve>
+const WmrCh5SignalList<Curve>& wmr_ch5_signals() {
+  using Row = sim::SignalRow<WmrCh5Plant<Curve>, WmrCh5Law<Curve>, WmrCh5RowContext<Curve>>;
+  static const WmrCh5SignalList<Curve> l = {
+      {"t", "s", "time", [](const Row& r) { return r.t; }},
+      {"qx", "m", "robot position x of (5.33)", [](const Row& r) { return r.x[0]; }},
+      {"qy", "m", "robot position y of (5.33)", [](const Row& r) { return r.x[1]; }},
+      {"theta", "rad", "robot heading of (5.33)", [](const Row& r) { return r.x[2]; }},
+      {"qrx", "m", "reference position x (5.34)", [](const Row& r) { return r.x[3]; }},
+      {"qry", "m", "reference position y (5.34)", [](const Row& r) { return r.x[4]; }},
+      {"thetar", "rad", "reference heading atan2(y', x') (5.34)", [](const Row& r) { return r.x[5]; }},
+      {"x1", "m", "error coordinate x1 of (5.35), x = T~(q)(q_r - q)", [](const Row& r) { return r.ctx.e.x(0); }},
+      {"x21", "m", "error coordinate x21 of (5.35)", [](const Row& r) { return r.ctx.e.x(1); }},
+      {"x22", "rad", "heading error x22 of (5.35), wrapped to (-pi, pi]", [](const Row& r) { return r.ctx.e.x(2); }},
+      {"v", "m/s", "linear velocity command v, control (5.27)/(5.56)", [](const Row& r) { return r.u[0]; }},
+      {"omega", "rad/s", "angular velocity command omega, control (5.27)/(5.56)", [](const Row& r) { return r.u[1]; }},
+      {"sigma1", "m", "sigma1 = k1 x21 of (5.45)", [](const Row& r) { return r.ctx.sigma(0); }},
+      {"sigma2", "mixed", "sigma2 = k2 x22 + x1/sqrt(c + x1^2 + x21^2) of (5.45) (rad and a ratio of lengths)",
+       [](const Row& r) { return r.ctx.sigma(1); }},
+      {"vr", "m/s", "reference speed v_r = sqrt(x'^2 + y'^2) (5.34)", [](const Row& r) { return r.ctx.e.model.v_r; }},
+      {"omegar", "rad/s", "reference turn rate omega_r (5.34)", [](const Row& r) { return r.ctx.e.model.omega_r; }},
+      {"Psi1", "m/s", "mismatched uncertainty Psi1 = psi1_gain delta tanh(x1/0.05) in x1'",
+       [](const Row& r) { return r.ctx.e.w.Psi(0); }},
+      {"Psi21", "m/s", "mismatched uncertainty Psi21 = psi21_gain mu sin(5t) in x21'",
+       [](const Row& r) { return r.ctx.e.w.Psi(1); }},
+      {"Phi1", "m/s", "matched uncertainty phi, first entry (with v)", [](const Row& r) { return r.ctx.e.w.Phi(0); }},
+      {"Phi2", "rad/s", "matched uncertainty phi, second entry (with omega)", [](const Row& r) { return r.ctx.e.w.Phi(1); }},
+      {"delta", "m/s", "bound delta(t, x) on ||Psi1|| (5.43)", [](const Row& r) { return r.ctx.e.delta; }},
+      {"mu", "mixed", "bound mu(t, x) on ||Phi|| (5.44) (m/s and rad/s together)", [](const Row& r) { return r.ctx.e.mu; }},
+  };
+  return l;
+}
+template <class Curve>
+using WmrCh5Signals = sim::DeclaredSignals<WmrCh5Plant<Curve>, WmrCh5Law<Curve>, WmrCh5RowContext<Curve>>;
 
 /// The chapter-5 closed loop, continuous or sampled.
 template <class Curve>
-using WmrCh5Loop = sim::FeedbackLoop<WmrCh5Plant<Curve>, WmrCh5Law<Curve>, WmrCh5Signals>;
+using WmrCh5Loop = sim::FeedbackLoop<WmrCh5Plant<Curve>, WmrCh5Law<Curve>, WmrCh5Signals<Curve>>;
 
 }  // namespace smc::cases

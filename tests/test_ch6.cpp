@@ -166,7 +166,8 @@ TEST(Platoon, AutodiffJacobianOfTheClosedLoopEqualsFiniteDifferences) {
   PlatoonLoop L;
   PlatoonPlant& pl = L.plant;
   PlatoonControl& ctl = L.controller;
-  pl.N = ctl.N = L.signals.N = 4;
+  pl.N = ctl.N = 4;
+  L.signals.record_vehicles(4);
   Matd<3, 3> T;
   T << 1, 0, 0, 0, 1, 0, 13, 20.8, 1;
   pl.T = ctl.T = T;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -100,5 +101,38 @@ nlohmann::json common_metrics(const std::string& case_name, const SimResult& r);
 
 /// Column of a result as a vector (throws std::out_of_range if absent).
 std::vector<double> column_values(const SimResult& r, const std::string& name);
+
+/// One column of trajectory.csv documented: `name` may hold "{i}", which
+/// matches a run of digits (x{i}1: x11, x21, ..., x101) and is replaced by it
+/// in `meaning`. `unit` is SI-style text ("m/s", "kJ/h"); "1" is
+/// dimensionless; "mixed" marks a combination of quantities of different
+/// units (a sliding function built from states in m and rad, say), which
+/// `meaning` spells out.
+struct ColumnDoc {
+  std::string name;
+  std::string unit;
+  std::string meaning;
+};
+
+/// The "columns" of metrics.json: {name, unit, meaning} per column of the run,
+/// in its order, from the system's ColumnDoc entries (the first that matches);
+/// a column no entry matches gets unit and meaning null.
+nlohmann::json column_table(const std::vector<ColumnDoc>& docs, const std::vector<std::string>& columns);
+/// The ColumnDoc entry a column matches ("{i}" matching one or more digits),
+/// with "{i}" in its meaning replaced; nullopt when none matches.
+std::optional<ColumnDoc> find_column_doc(const std::vector<ColumnDoc>& docs, const std::string& column);
+
+/// Position-error metrics of the robot cases (docs/conventions.md): RMS and
+/// max of |q_r - q| after t = 2 s, from the columns qx, qy, qrx, qry.
+void add_position_error_metrics(nlohmann::json& m, const SimResult& r);
+/// settling_time_2pct (last grid time with ||x|| > 0.02 ||x(0)||, from the
+/// column x_norm; null if that still holds at the end), final_state_norm,
+/// max_abs_u over the given control columns (docs/conventions.md).
+void add_large_scale_metrics(nlohmann::json& m, const SimResult& r, const std::vector<std::string>& u_cols);
+/// max_abs_u over the input columns, and max_abs_u_columns: per column (the
+/// summary line gives each its unit when they differ).
+void add_max_abs_u(nlohmann::json& m, const SimResult& r, const std::vector<std::string>& u_cols);
+/// Largest absolute value over the given columns.
+double max_abs(const SimResult& r, const std::vector<std::string>& cols);
 
 }  // namespace smc::sim
