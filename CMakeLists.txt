@@ -67,6 +67,12 @@ target_compile_features(smc_core INTERFACE cxx_std_20)  # every user of the pack
 # the last bit (docs/firmware.md). Set on the lowest layer, so every
 # translation unit sees the same Eigen (one definition rule).
 target_compile_definitions(smc_core INTERFACE EIGEN_DONT_VECTORIZE)
+# No fused multiply-add either: GCC and clang contract a * b + c into one
+# rounding wherever the target has an FMA (-march=native, -mfma, an x86-64-v3
+# distribution), and the firmware's soft-float rounds twice. On the interface
+# of the lowest layer, so the cases, the plug-ins and the tests built against
+# the package all compile the laws as the firmware does (test_core checks it).
+target_compile_options(smc_core INTERFACE -ffp-contract=off)
 smc_header_layer(model smc_core)       # no heap, no exceptions, no I/O
 smc_header_layer(control smc_model)
 smc_header_layer(design smc_control fmt::fmt)  # host-only (dynamic sizes, DesignError, messages)

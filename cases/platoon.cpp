@@ -100,6 +100,12 @@ SystemDef platoon_system() {
     m["A_i1"] = {{D.Az(0, 0), D.Az(0, 1)}, {D.Az(1, 0), D.Az(1, 1)}};
     m["vehicles"] = L.plant.N;
     add_large_scale_metrics(m, r, {"max_abs_u"});
+    // over the recorded vehicles: the chattering of u_i (after reaching) and the string stability of x_i1
+    std::vector<std::string> u_cols;
+    for (std::size_t i = 1; r.column(fmt::format("u{}", i)) < r.columns.size(); ++i) u_cols.push_back(fmt::format("u{}", i));
+    const bool reached = r.reaching_time.has_value();
+    add_chattering_metrics(m, r, u_cols, reached ? *r.reaching_time : -INFINITY);
+    add_string_stability_metrics(m, r, "x{i}1", L.plant.N);
     if (r.rows) {
       double mm = INFINITY;  // min over vehicles and time of gap - safe distance (6.61)
       for (double v : sim::column_values(r, "min_spacing_margin")) mm = std::min(mm, v);

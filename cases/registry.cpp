@@ -303,6 +303,12 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
     }
     m["max_abs_u_unit"] = unit;
   }
+  if (!m.contains("chattering_index") && m.contains("max_abs_u_columns")) {  // sim/output.hpp, over the sliding phase
+    std::vector<std::string> u;
+    for (const auto& [c, v] : m["max_abs_u_columns"].items()) u.push_back(c);
+    const bool reached = m.contains("reaching_time") && m["reaching_time"].is_number();
+    sim::add_chattering_metrics(m, run.result, u, reached ? m["reaching_time"].get<double>() : -INFINITY);
+  }
   const std::vector<FigureSpec> declared = d->figures_for ? d->figures_for(sc) : d->figures;
   if (!declared.empty()) m["figures"] = figures_json(declared);  // for the generic plotter
   m["columns"] = column_table(d->columns, run.result.columns);
@@ -388,6 +394,7 @@ sim::SimConfig sim_config(const Scenario& sc) {
   if (c.mode == sim::Mode::Sampled)
     too_many("sim.Ts", c.T / c.Ts, static_cast<double>(c.max_samples), "controller samples");
   c.max_steps = lim.max_steps;
+  c.steps_per_interval = lim.steps_per_interval;
   if (c.solver == sim::Solver::Rk4Fixed)
     too_many("sim.h", c.T / c.h, static_cast<double>(sim::SimConfig{}.max_steps), "rk4 steps");
   c.max_output_bytes = lim.max_output_bytes;

@@ -226,9 +226,11 @@ FigurePanel robot_xy_panel(const std::string& reference_label, const std::string
 FigureSpec phase_portrait(std::string file, std::string title, std::string x, std::string xlabel, std::string y,
                           std::string ylabel, std::string label = "", std::vector<FigureLine> lines = {});
 // the metrics helpers and column docs are sim/output.hpp's
+using sim::add_chattering_metrics;
 using sim::add_large_scale_metrics;
 using sim::add_max_abs_u;
 using sim::add_position_error_metrics;
+using sim::add_string_stability_metrics;
 using sim::column_table;
 using sim::find_column_doc;
 using sim::max_abs;

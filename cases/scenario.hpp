@@ -67,6 +67,7 @@ struct RunLimits {
   std::function<bool()> stop_requested;   // SIGINT/SIGTERM in `smc run`
   bool controller_tape = false;           // record the sampled law's tape (`smc run --controller-tape`)
   long max_steps = 100'000'000;           // solver steps of one run
+  double steps_per_interval = 1000.0;     // --steps-per-interval: the adaptive solvers' budget (sim::SimConfig)
   long max_verify_samples = 10'000'000;   // quasi-random samples of one condition
   double max_state_bytes = 1e9;           // a system's state and workspace (platoon: --vehicles)
   double verify_effort = 1.0;             // scales grid, samples and refinement of smc verify

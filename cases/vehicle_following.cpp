@@ -229,6 +229,7 @@ CaseRun run_case(const Scenario& sc, const Progress& progress, Ch8Loop& L) {
     for (double v : sim::column_values(res, "min_spacing_margin")) mm = std::min(mm, v);
     m["min_spacing_margin"] = mm;
     m["safe_distance"] = "(8.48) xi_d0 + t_s v_i, xi_d0 = 0";
+    add_string_stability_metrics(m, res, "x{i}2", kN);  // the spacing errors q^e_y - t_s v0
     along_the_run(L, res, m);
   }
   return r;

@@ -106,6 +106,22 @@ TEST(Cli, AFailedRunExitsWithOneAndLeavesNoMetrics) {
   EXPECT_FALSE(f["in_domain"].get<bool>());
 }
 
+// An absurd but finite parameter: the reference turns at 1e300 rad/s. The
+// run used to crawl (t = 0.000227 s after 60 s); the step budget ends it
+// with a verdict, exit 1 and the failure file.
+TEST(Cli, ARunThatCannotProgressEndsWithAVerdict) {
+  const fs::path out = tmpdir("noprogress");
+  const auto r = smc("run wmr-ch4-circle-hw --set reference.omega=-1e300 --set sim.T=0.25 --no-figures --out " +
+                     out.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("no progress"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("steps_per_interval"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(out / "failure.json"));
+  nlohmann::json f;
+  std::ifstream(out / "failure.json") >> f;
+  EXPECT_EQ(f["status"], "solver failure");
+}
+
 // smc verify --certify: verdicts proved / refuted with their evidence in the
 // report and the JSON; the platoon's spacing (6.61) fails along the run.
 TEST(Cli, VerifyCertifyProvesAndRefutesAndThePlatoonSpacingFails) {

@@ -307,3 +307,18 @@ TEST(PortableMath, SpecialValuesAndSymmetry) {
   // Beyond 2^20 pi/2 the C library's reduction is used.
   EXPECT_EQ(smc::pmath::sin(1e7), std::sin(1e7));
 }
+
+// -ffp-contract=off on smc_core's interface (CMakeLists.txt): a * b + c rounds
+// twice, as the firmware's soft-float does, even in code compiled for a
+// target with an FMA (both compilers fuse it there by default).
+#if defined(__x86_64__)
+__attribute__((target("fma"), noinline)) double mul_add_on_an_fma_target(double a, double b, double c) {
+  return a * b + c;
+}
+TEST(Core, NoFusedMultiplyAddEvenOnAnFmaTarget) {
+  if (!__builtin_cpu_supports("fma")) GTEST_SKIP() << "this CPU has no FMA";
+  volatile double a = 1.0 + 0x1p-30, b = 1.0 - 0x1p-30, c = -1.0;
+  // a b = 1 - 2^-60 exactly: rounded to 1 first, a b + c = 0; fused, -2^-60
+  EXPECT_EQ(mul_add_on_an_fma_target(a, b, c), 0.0);
+}
+#endif

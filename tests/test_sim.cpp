@@ -8,6 +8,7 @@
 #include "smc/sim/decentralised_control.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/simulate.hpp"
+#include "smc/sim/output.hpp"
 
 using namespace smc;
 using sim::LoopStatus;
@@ -250,6 +251,57 @@ TEST(Guards, TheStepLimitEndsTheRun) {
   EXPECT_EQ(r.reason, sim::StopReason::SolverFailure);
   EXPECT_NE(r.message.find("step limit"), std::string::npos) << r.message;
   EXPECT_EQ(r.steps, 501);
+}
+
+namespace {
+/// x' = cos(w t) with w = 1e8: Dopri5 needs steps of about 1e-9 s at rtol
+/// 1e-9, some 1e9 steps for T = 1 s, on a case that asks for a 0.1 s grid.
+struct FastForcing {
+  using State = std::array<double, 1>;
+  double w = 1e8;
+  std::vector<std::string> columns() const { return {"t", "x"}; }
+  void derivative(double t, const State&, State& dx) const { dx = {std::cos(w * t)}; }
+  LoopStatus sample(double, const State&) { return {}; }
+  LoopStatus check(double, const State&) const { return {}; }
+  bool reached(double, const State&) const { return false; }
+  void record(double t, const State& x, double* row) const {
+    row[0] = t;
+    row[1] = x[0];
+  }
+};
+}  // namespace
+
+TEST(Guards, ARunThatCannotProgressEndsWithAVerdictAfterBoundedWork) {
+  FastForcing f;
+  sim::SimConfig c;
+  c.T = 1.0;
+  c.output_dt = 0.1;  // budget: max(1e5, 1000 x 10 intervals) = 1e5 steps
+  const auto r = sim::simulate(f, {0.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::SolverFailure);
+  EXPECT_NE(r.message.find("no progress"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("budget"), std::string::npos) << r.message;
+  EXPECT_LE(r.steps, 20'000);  // stopped at the first projection, far below the budget
+  EXPECT_GT(r.rows, 0u);       // what was computed is kept
+}
+
+TEST(Guards, TheStepBudgetFollowsTheCasesTimeScale) {
+  // the same forcing on a run whose own grid is as fine as its dynamics:
+  // 2e-9 s output intervals, 1000 steps each allowed: it completes
+  FastForcing f;
+  sim::SimConfig c;
+  c.T = 2e-5;
+  c.output_dt = 2e-9;
+  const auto r = sim::simulate(f, {0.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::Completed) << r.message;
+  // the budget can be raised where a case needs it
+  FastForcing g;
+  sim::SimConfig d;
+  d.T = 1e-4;
+  d.output_dt = 1e-4;  // one interval: the budget is min_step_budget
+  d.min_step_budget = 1e7;
+  const auto r2 = sim::simulate(g, {0.0}, d);
+  EXPECT_EQ(r2.reason, sim::StopReason::Completed) << r2.message;
+  EXPECT_NEAR(r2.at(r2.rows - 1, 1), std::sin(1e8 * 1e-4) / 1e8, 1e-10);  // x(T) = sin(w T)/w
 }
 
 TEST(Guards, AStopRequestEndsTheRunKeepingTheRowsSoFar) {
@@ -532,4 +584,45 @@ TEST(DecentralisedControl, ALawWithoutStatusStopsOnANonFiniteInput) {
   EXPECT_EQ(st.reason, smc::sim::StopReason::NonFinite);
   EXPECT_STREQ(st.what, "subsystem 2: u_i not finite");
   EXPECT_EQ(u[0], 0.5);
+}
+
+// ---- the metrics users compare designs by (sim/output.hpp, docs/conventions.md) ----
+
+namespace {
+sim::SimResult table(std::vector<std::string> cols, const std::vector<std::vector<double>>& rows) {
+  sim::SimResult r;
+  r.columns = std::move(cols);
+  for (const auto& row : rows) r.data.insert(r.data.end(), row.begin(), row.end());
+  r.rows = rows.size();
+  return r;
+}
+}  // namespace
+
+TEST(Metrics, TheChatteringIndexIsZeroForAConstantInputAndTwoOverTsForASignLaw) {
+  const double Ts = 0.01, U = 3.0;
+  std::vector<std::vector<double>> rows;
+  for (int k = 0; k <= 100; ++k) rows.push_back({k * Ts, 1.5, k % 2 ? -U : U});  // u1 constant, u2 +-U every sample
+  const sim::SimResult r = table({"t", "u1", "u2"}, rows);
+  nlohmann::json m;
+  sim::add_chattering_metrics(m, r, {"u1", "u2"}, -INFINITY);
+  EXPECT_EQ(m["chattering_tv_rate"]["u1"].get<double>(), 0.0);
+  EXPECT_NEAR(m["chattering_tv_rate"]["u2"].get<double>(), 2.0 * U / Ts, 1e-9);  // 2U per sample
+  EXPECT_NEAR(m["chattering_index"].get<double>(), 2.0 / Ts, 1e-9);
+  EXPECT_EQ(m["chattering_from"].get<double>(), 0.0);
+  // from the reaching time on: a reaching transient before it does not count
+  std::vector<std::vector<double>> r2;
+  for (int k = 0; k <= 100; ++k) r2.push_back({k * Ts, k < 50 ? 10.0 - 0.2 * k : 0.0});
+  nlohmann::json m2;
+  sim::add_chattering_metrics(m2, table({"t", "u"}, r2), {"u"}, 0.5);
+  EXPECT_EQ(m2["chattering_index"].get<double>(), 0.0);
+  EXPECT_NEAR(m2["chattering_from"].get<double>(), 0.5, 1e-12);
+}
+
+TEST(Metrics, TheStringStabilityGainIsTheLargestRatioOfAFollowersPeakToItsPredecessors) {
+  const sim::SimResult r = table({"t", "x11", "x21", "x31"}, {{0.0, 1.0, -0.5, 0.1}, {1.0, -0.2, 0.3, -0.4}});
+  nlohmann::json m;
+  sim::add_string_stability_metrics(m, r, "x{i}1", 6);  // vehicles 4-6 not recorded: the list ends at 3
+  ASSERT_EQ(m["spacing_error_peaks"].size(), 3u);
+  EXPECT_DOUBLE_EQ(m["spacing_error_peaks"][2].get<double>(), 0.4);
+  EXPECT_DOUBLE_EQ(m["string_stability_gain"].get<double>(), 0.8);  // max(0.5/1, 0.4/0.5)
 }

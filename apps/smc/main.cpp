@@ -70,6 +70,11 @@ int run_main(int argc, char** argv) {
   run->add_option("--max-output", max_output, "refuse runs whose trajectory.csv (or state) would exceed this size, "
                                               "e.g. 1G, 500M, 2e9")
       ->capture_default_str();
+  run->add_option("--steps-per-interval", ro.steps_per_interval,
+                  "the adaptive solvers' step budget: solver steps per output interval or controller sample "
+                  "(at least 1e5 in all); a run that would need more ends with \"no progress\" (docs/conventions.md)")
+      ->check(CLI::Range(1.0, 1e9))
+      ->capture_default_str();
   long vehicles = 0;
   run->add_option("--vehicles", vehicles, "platoon length N (same as --set platoon.vehicles=N)")
       ->check(CLI::PositiveNumber);

@@ -526,6 +526,7 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
   if (opt.figures) plotter.emplace(staged->path());
   sc.limits.max_output_bytes = opt.max_output;
   sc.limits.max_state_bytes = opt.max_output;
+  sc.limits.steps_per_interval = opt.steps_per_interval;
   sc.limits.stop_requested = [] { return SignalGuard::raised(); };
   sc.limits.controller_tape = opt.controller_tape;
   cases::CaseRun run;

@@ -24,6 +24,7 @@ struct RunOptions {
   bool force = false;         // write into a folder smc did not create
   bool strict = false;        // exit 1 when the result breaks a condition (metrics.json "violations")
   double max_output = 1e9;    // bytes (--max-output)
+  double steps_per_interval = 1000.0;  // the adaptive solvers' step budget (--steps-per-interval)
   bool controller_tape = false;  // write controller_tape.bin (--controller-tape)
   std::vector<std::string> formats = {"csv"};         // --format: csv, mat
   std::vector<std::string> figure_formats = {"png"};  // --figures: png, pdf, svg

@@ -11,8 +11,8 @@ set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
 set(SMC_ARCH_FLAGS "-mcpu=cortex-m3 -mthumb")
-set(CMAKE_C_FLAGS_INIT "${SMC_ARCH_FLAGS} -ffunction-sections -fdata-sections")
+set(CMAKE_C_FLAGS_INIT "${SMC_ARCH_FLAGS} -ffp-contract=off -ffunction-sections -fdata-sections")
 set(CMAKE_CXX_FLAGS_INIT
-    "${SMC_ARCH_FLAGS} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics")
+    "${SMC_ARCH_FLAGS} -ffp-contract=off -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics")
 # --specs=nano.specs: newlib-nano's libc and libm; -nostartfiles: our own startup.
 set(CMAKE_EXE_LINKER_FLAGS_INIT "${SMC_ARCH_FLAGS} --specs=nano.specs -nostartfiles -Wl,--gc-sections")

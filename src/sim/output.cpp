@@ -370,4 +370,49 @@ void add_position_error_metrics(nlohmann::json& m, const SimResult& r) {
   }
 }
 
+void add_chattering_metrics(nlohmann::json& m, const SimResult& r, const std::vector<std::string>& u_cols, double t_from) {
+  if (r.rows < 2 || u_cols.empty()) return;
+  const std::size_t ct = r.column("t");
+  std::size_t k0 = 0;
+  while (k0 < r.rows && r.at(k0, ct) < t_from - 1e-12) ++k0;
+  if (k0 + 1 >= r.rows) return;
+  const double span = r.at(r.rows - 1, ct) - r.at(k0, ct);
+  if (!(span > 0.0)) return;
+  nlohmann::json rate = nlohmann::json::object();
+  double index = 0.0;
+  for (const auto& c : u_cols) {
+    const std::size_t j = r.column(c);
+    if (j >= r.columns.size()) continue;
+    double tv = 0.0, peak = 0.0;
+    for (std::size_t k = 0; k < r.rows; ++k) peak = std::max(peak, std::abs(r.at(k, j)));
+    for (std::size_t k = k0 + 1; k < r.rows; ++k) tv += std::abs(r.at(k, j) - r.at(k - 1, j));
+    rate[c] = tv / span;
+    if (peak > 0.0) index = std::max(index, tv / span / peak);
+  }
+  m["chattering_tv_rate"] = rate;
+  m["chattering_index"] = index;
+  m["chattering_from"] = r.at(k0, ct);
+}
+
+void add_string_stability_metrics(nlohmann::json& m, const SimResult& r, const std::string& pattern, std::size_t count) {
+  std::vector<double> peaks;
+  for (std::size_t i = 1; i <= count; ++i) {
+    std::string name = pattern;
+    const auto at = name.find("{i}");
+    if (at == std::string::npos) break;
+    name.replace(at, 3, std::to_string(i));
+    const std::size_t j = r.column(name);
+    if (j >= r.columns.size()) break;
+    double p = 0.0;
+    for (std::size_t k = 0; k < r.rows; ++k) p = std::max(p, std::abs(r.at(k, j)));
+    peaks.push_back(p);
+  }
+  m["spacing_error_peaks"] = peaks;
+  if (peaks.size() < 2) return;
+  double gain = 0.0;
+  for (std::size_t i = 1; i < peaks.size(); ++i)
+    gain = std::max(gain, peaks[i - 1] > 0.0 ? peaks[i] / peaks[i - 1] : (peaks[i] > 0.0 ? INFINITY : 0.0));
+  m["string_stability_gain"] = std::isfinite(gain) ? nlohmann::json(gain) : nlohmann::json(nullptr);
+}
+
 }  // namespace smc::sim

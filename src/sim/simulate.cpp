@@ -104,6 +104,10 @@ class Run {
     res_.columns = loop_.columns();
     tiny_ = 1e-9 * std::min(cfg.output_dt, cfg.mode == Mode::Sampled ? cfg.Ts : cfg.output_dt);
     min_step_ = cfg.min_step_fraction * (cfg.T - cfg.t0);
+    const RunPlan plan = plan_run(cfg, 0);
+    intervals_ = std::max(plan.rows - 1.0, plan.samples);
+    step_budget_ = std::min(static_cast<double>(cfg.max_steps),
+                            std::max(cfg.min_step_budget, cfg.steps_per_interval * intervals_));
   }
 
   SimResult run() {
@@ -112,6 +116,7 @@ class Run {
     GridRecorder grid(loop_, res_, cfg_);
     grid_ = &grid;
     t_ = cfg_.t0;
+    window_t_ = cfg_.t0;
     dt_guess_ = cfg_.h;
     if (start()) {
       const std::vector<double> bounds = segment_bounds();
@@ -169,7 +174,7 @@ class Run {
   void fail(const LoopStatus& st, double t) {
     res_.reason = st.reason;
     res_.stop_time = t;
-    char buf[400];
+    char buf[1000];
     if (st.reason == StopReason::LeftDomain || st.reason == StopReason::SingularControl)
       std::snprintf(buf, sizeof buf, "%s at t = %.6f %s: %s (margin %.3g)", to_string(st.reason), t, cfg_.time_unit,
                     st.what, st.margin);
@@ -222,6 +227,7 @@ class Run {
       fail(LoopStatus{StopReason::SolverFailure, "more solver steps than the step limit (SimConfig::max_steps)", 0.0}, t_new);
       return false;
     }
+    if (cfg_.solver != Solver::Rk4Fixed && !within_step_budget(t_new)) return false;
     if (!(t_new > t_old)) {
       fail(LoopStatus{StopReason::SolverFailure, "the step no longer advances time (t + h == t)", 0.0}, t_old);
       return false;
@@ -241,6 +247,47 @@ class Run {
     }
     return true;
   }
+
+  /// The adaptive solvers' step budget (SimConfig::steps_per_interval): a
+  /// run whose steps are far shorter than the case's own time scale (an
+  /// absurd parameter, an ideal switching law chattering in continuous mode)
+  /// ends with a verdict within bounded work instead of crawling to T.
+  bool within_step_budget(double t) {
+    const double steps = static_cast<double>(res_.steps);
+    const double span = cfg_.T - cfg_.t0;
+    // the projection to T at the mean step since the start, and at the rate
+    // of the last 1000-step windows (a step size that collapsed after a long
+    // easy start: 20 windows in a row projected past the budget)
+    const double done = t - cfg_.t0;
+    const double mean_projection = done > 0.0 ? steps * span / done : INFINITY;
+    double window_projection = 0.0;
+    if (res_.steps % 1000 == 0) {
+      const double advanced = t - window_t_;
+      window_projection = advanced > 0.0 ? steps + 1000.0 * (cfg_.T - t) / advanced : INFINITY;
+      const bool slow = window_projection > 10.0 * step_budget_;
+      if (slow && slow_windows_ == 0) slow_start_t_ = window_t_;
+      slow_windows_ = slow ? slow_windows_ + 1 : 0;
+      window_t_ = t;
+    }
+    const bool spent = steps > step_budget_;
+    const bool slow_start = res_.steps >= 20'000 && res_.steps % 1000 == 0 && mean_projection > 10.0 * step_budget_;
+    const bool slowed_down = slow_windows_ >= 20;
+    if (!spent && !slow_start && !slowed_down) return true;
+    const double projected = slow_start || spent ? mean_projection : window_projection;
+    const double h = slow_start || spent ? done / steps : (t - window_start_of_slow(t)) / 20'000.0;
+    std::snprintf(no_progress_, sizeof no_progress_,
+                  "no progress: %ld steps reached t = %.4g %s, %s %.3g %s; reaching T = %.4g %s would take "
+                  "about %.3g steps, over the budget of %.3g (%.0f per output interval or sample, smc run "
+                  "--steps-per-interval, SimConfig::steps_per_interval). The dynamics here are far faster than the "
+                  "case's time scale: look for an absurd parameter, or run a chattering law sampled (sim.mode = "
+                  "sampled)",
+                  res_.steps, t, cfg_.time_unit, slow_start || spent ? "a mean step of" : "lately a step of", h,
+                  cfg_.time_unit, cfg_.T, cfg_.time_unit, projected, step_budget_, cfg_.steps_per_interval);
+    fail(LoopStatus{StopReason::SolverFailure, no_progress_, 0.0}, t);
+    return false;
+  }
+  /// Where the last 20 slow windows began (their mean step is reported).
+  double window_start_of_slow(double t) const { return slow_start_t_ < t ? slow_start_t_ : cfg_.t0; }
 
   /// Grid points in [t, b) belong to a segment; the last also takes b.
   bool in_segment(double tg, double b, bool last) const { return last ? tg <= b + tiny_ : tg < b - tiny_; }
@@ -426,6 +473,10 @@ class Run {
   GridRecorder* grid_ = nullptr;
   double t_ = 0.0, dt_guess_ = 0.0, tiny_ = 0.0, min_step_ = 0.0;
   int tiny_steps_ = 0;  // consecutive steps shorter than min_step_
+  double intervals_ = 0.0, step_budget_ = 0.0;
+  double window_t_ = 0.0, slow_start_t_ = 0.0;  // the step-budget windows (within_step_budget)
+  int slow_windows_ = 0;
+  char no_progress_[600] = {};  // the message of a run stopped by the step budget (LoopStatus::what points here)
 };
 
 }  // namespace detail

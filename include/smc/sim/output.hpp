@@ -135,4 +135,24 @@ void add_max_abs_u(nlohmann::json& m, const SimResult& r, const std::vector<std:
 /// Largest absolute value over the given columns.
 double max_abs(const SimResult& r, const std::vector<std::string>& cols);
 
+/// The chattering of the inputs (docs/conventions.md, "Chattering index"),
+/// over the sliding phase [t_from, t_end] of the output grid (t_from: the
+/// reaching time, or the start when the surface is not reached):
+///   chattering_tv_rate: per input column, its total variation per unit time,
+///     sum_k |u(t_k+1) - u(t_k)| / (t_end - t_from), in the column's unit per
+///     time unit;
+///   chattering_index: the largest over the columns of that rate divided by the
+///     column's max |u| over the run: full-scale swings per unit time (0 for a
+///     constant input; about 2/Ts for a sign law switching +-U at every sample);
+///   chattering_from: t_from.
+/// Nothing is added when fewer than two grid points lie in the phase.
+void add_chattering_metrics(nlohmann::json& m, const SimResult& r, const std::vector<std::string>& u_cols, double t_from);
+/// The string stability of a platoon (docs/conventions.md): the peak over time
+/// of |e_i| for each vehicle's spacing error column (`pattern` with "{i}",
+/// vehicles 1..count), and string_stability_gain = the largest ratio of a
+/// follower's peak to its predecessor's (< 1: the errors shrink down the
+/// string). Vehicles whose columns are absent end the list (the platoon records
+/// the first platoon.record_vehicles).
+void add_string_stability_metrics(nlohmann::json& m, const SimResult& r, const std::string& pattern, std::size_t count);
+
 }  // namespace smc::sim

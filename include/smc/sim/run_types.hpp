@@ -59,6 +59,16 @@ struct SimConfig {
   long max_steps = 100'000'000;
   long max_samples = 10'000'000;  // sampled mode: controller samples (each restarts the solver)
   double min_step_fraction = 1e-13;
+  /// The adaptive solvers' step budget: steps_per_interval steps per output
+  /// interval or controller sample, whichever are more (the finest time scale
+  /// the case declares it needs), and at least min_step_budget. A run that
+  /// would need more stops with a named "no progress" SolverFailure as soon
+  /// as its steps say so (the projection to T, at the mean step after 20 000
+  /// steps or at the rate of 20 windows of 1000 steps in a row, is over 10
+  /// times the budget), or when it has spent the budget. The thesis cases use
+  /// at most 13 steps per output interval.
+  double steps_per_interval = 1000.0;
+  double min_step_budget = 100'000.0;
   /// Refuse (StopReason::TooLarge, before any work) when the estimated output
   /// (rows x columns, CSV text) exceeds this many bytes; 0: no limit.
   double max_output_bytes = 0.0;
