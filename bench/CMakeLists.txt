@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
-add_executable(smc_bench bench_main.cpp bench_interval.cpp)
+add_executable(smc_bench bench_main.cpp bench_interval.cpp bench_loops.cpp)
 target_link_libraries(smc_bench PRIVATE smc_cases benchmark::benchmark benchmark::benchmark_main)
 target_compile_options(smc_bench PRIVATE ${SMC_WARNINGS})
 find_library(SMC_BENCH_ARB NAMES flint-arb arb REQUIRED)

@@ -19,35 +19,19 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
   const auto P = read_params<WmrCh5Params>(sc);
   check_alpha(sc, P);
   WmrCh5Loop<Curve> loop;
-  loop.signals.list = &wmr_ch5_signals<Curve>();
-  WmrCh5Plant<Curve>& plant = loop.plant;
+  const auto x0 = configure_loop(P, curve, cfg, loop);
   WmrCh5Law<Curve>& law = loop.controller;
-  plant.model.ref.curve = curve;
-  const CurveReference<Curve>& ref = plant.model.ref;
+  const CurveReference<Curve>& ref = loop.plant.model.ref;
   check_reference_speed(sc, P, ref, cfg.T, 1e-3);
-  for (double b : curve.breakpoints()) cfg.breakpoints.push_back(b);  // restart at kinks
-  law.ctl = make_controller(P);
-  law.model = plant.model;
-  law.reach_eps = P.eps;
-  plant.delta = law.ctl.delta;  // the realisation is sized by the design model's bounds
-  plant.mu = law.ctl.mu;
-  loop.sampled = cfg.mode == sim::Mode::Sampled;
   if (P.precision == "float" && !loop.sampled)
     throw InputError(fmt::format("{}: controller.precision = float needs sim.mode = sampled (the firmware's law "
                                  "runs at samples; in continuous mode the solver evaluates it on AD scalars too)",
                                  sc.values.at("controller.precision").where));
-  law.float_precision = P.precision == "float";
-  law.sampled = loop.sampled;
   if (loop.sampled && sc.limits.controller_tape) {  // only when asked for: it holds every sample in memory
     law.tape = WmrCh5Law<Curve>::make_tape();
     require_tape_fits(sc, cfg, loop.columns().size(), law.tape->width());
   }
-  plant.unc.enabled = P.uncertain;
-  plant.unc.a1 = P.psi1_gain;
-  plant.unc.a2 = P.psi21_gain;
-  plant.unc.a3 = P.phi_gain;
-  const Vecd<3> qr0 = ref.start_pose(0.0);
-  typename WmrCh5Loop<Curve>::State x0 = {P.x0, P.y0, P.theta0, qr0(0), qr0(1), qr0(2)};
+  const Vecd<3> qr0(x0[3], x0[4], x0[5]);
   CaseRun run;
   const Vecd<2> sigma0 = law.ctl.sigma(law.x_of(x0.data()));
   run.result = sim::simulate(loop, x0, cfg);

@@ -101,6 +101,34 @@ auto with_curve(const Scenario& sc, F&& f) {
   return f(ExperimentCurve{});
 }
 
+/// The closed loop of the parameters on `curve` (the run's, and the
+/// benchmark's against a hand-written loop): plant, law, signals, the
+/// realisation, the solver's restarts at the curve's kinks; returns x0 (the
+/// robot's pose and the reference's start pose).
+template <class Curve>
+typename WmrCh5Loop<Curve>::State configure_loop(const WmrCh5Params& P, const Curve& curve, sim::SimConfig& cfg,
+                                                 WmrCh5Loop<Curve>& loop) {
+  loop.signals.list = &wmr_ch5_signals<Curve>();
+  WmrCh5Plant<Curve>& plant = loop.plant;
+  WmrCh5Law<Curve>& law = loop.controller;
+  plant.model.ref.curve = curve;
+  for (double b : curve.breakpoints()) cfg.breakpoints.push_back(b);  // restart at kinks
+  law.ctl = make_controller(P);
+  law.model = plant.model;
+  law.reach_eps = P.eps;
+  plant.delta = law.ctl.delta;  // the realisation is sized by the design model's bounds
+  plant.mu = law.ctl.mu;
+  loop.sampled = cfg.mode == sim::Mode::Sampled;
+  law.float_precision = P.precision == "float";
+  law.sampled = loop.sampled;
+  plant.unc.enabled = P.uncertain;
+  plant.unc.a1 = P.psi1_gain;
+  plant.unc.a2 = P.psi21_gain;
+  plant.unc.a3 = P.phi_gain;
+  const Vecd<3> qr0 = plant.model.ref.start_pose(0.0);
+  return {P.x0, P.y0, P.theta0, qr0(0), qr0(1), qr0(2)};
+}
+
 /// smc verify: Definition 5.1, Lemma 5.1, Assumptions 5.2-5.3, Theorem 5.1,
 /// the bound (5.24) and the classical regular form, over the domain.
 VerifyReport verify(const Scenario& sc);

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <type_traits>
 #include <string>
@@ -49,12 +50,25 @@ struct WmrCh5Uncertainty {
 };
 
 /// The error system (5.36) at t: the reference's v_r(t), omega_r(t).
+/// The plant and the law each hold a copy and ask at the same t in every
+/// evaluation of the loop: the copies share the last answer, so the curve's
+/// derivatives (nested autodiff, four libm calls per sin of the curve) are
+/// evaluated once per right-hand side (docs/performance.md). Host only; the
+/// curve is set before the first evaluation, and copies are used by one
+/// thread (a sweep builds a loop per sample).
 template <class Curve>
 struct WmrCh5ModelAt {
   CurveReference<Curve> ref{};
+  struct Last {
+    double t = std::numeric_limits<double>::quiet_NaN();  // NaN equals nothing: the first call evaluates
+    WmrGrfErrorSystem model{};
+  };
+  std::shared_ptr<Last> last = std::make_shared<Last>();
   WmrGrfErrorSystem operator()(double t) const {
+    if (t == last->t) return last->model;
     const CurvePoint cp = ref.at(t);
-    return WmrGrfErrorSystem{cp.v, cp.omega};
+    *last = Last{t, WmrGrfErrorSystem{cp.v, cp.omega}};
+    return last->model;
   }
 };
 /// x = T(q, q_r) of (5.35) from the loop's state (q, q_r), on any scalar.

@@ -367,3 +367,41 @@ TEST(ModelBounds, TheSuperpositionAndCouplingPartsCoverEveryBPartBound) {
     }
   }
 }
+
+TEST(PlatoonBounds, ThePrintedTablesStraightLineCodeIsTheWalkOverItsTermsBitForBit) {
+  // delta_i^a, delta_i^b and mu_from(j) of the printed six-car bounds are
+  // compiled from the table (model/vehicle.hpp, detail::eval_term); the walk
+  // over the term records (for_each_term_to/from, BoundTerm::eval) is the
+  // definition: the same sums in the same order, the same bits
+  const PlatoonBounds b = PlatoonBounds::printed6(Matd<3, 3>::Identity());
+  ASSERT_TRUE(b.is_printed6());
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int k = 0; k < 200; ++k) {
+    Vecd<3> z[6];
+    for (auto& zi : z) zi = Vecd<3>(u(gen), u(gen), u(gen));
+    for (std::size_t i = 0; i < 6; ++i) {
+      for (const bool part : {false, true}) {
+        double walk = 0.0;
+        b.for_each_term_to(i, [&](const BoundTerm& t) {
+          if (t.b_part == part) walk += t.eval(z[static_cast<std::size_t>(t.source)]);
+        });
+        if (part) walk += b.nu(i, z);
+        EXPECT_EQ(b.delta(i, part, 0.0, z), walk) << "vehicle " << i << (part ? " b" : " a");
+      }
+      double from = 0.0;
+      b.for_each_term_from(i, [&](const BoundTerm& t) {
+        if (t.b_part) from += t.eval(z[i]);
+      });
+      EXPECT_EQ(b.mu_from(i, 0.0, z[i]), from) << "source " << i;
+    }
+  }
+  // the index of a caller's table keeps each vehicle's terms in table order
+  const BoundTerm terms[] = {{1, 0, false, BoundTerm::Shape::Abs, 1.0, 0}, {0, 1, false, BoundTerm::Shape::Abs, 2.0, 1},
+                             {1, 1, false, BoundTerm::Shape::Abs, 3.0, 2}};
+  const PlatoonBounds c{terms, 3, 2, false, Matd<3, 3>::Identity()};
+  ASSERT_TRUE(c.indexed);
+  std::vector<double> order;
+  c.for_each_term_to(1, [&](const BoundTerm& t) { order.push_back(t.c); });
+  EXPECT_EQ(order, (std::vector<double>{1.0, 3.0}));
+}

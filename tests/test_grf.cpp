@@ -60,12 +60,18 @@ const char* kCh5[] = {"wmr-ch5-lemniscate-nominal", "wmr-ch5-lemniscate-uncertai
 }  // namespace
 
 TEST(GrfSmc, GammaByAutodiffEqualsFiniteDifferencesAndCorrectedPrintedForms) {
+  // the law reads WmrGrfSigma's closed-form J (value_and_jacobian): it equals
+  // autodiff's, and Gamma_G = J G, Gamma_F = J F the difference quotients
   const WmrGrfSigma sg{1.0, 1.0, 0.01};
   const WmrGrfErrorSystem sys{0.3, 0.7};
   GrfSmc<WmrGrfErrorSystem, WmrGrfSigma> ctl;
   ctl.sigma = sg;
   for (int k = 0; k < 200; ++k) {
     const Vecd<3> x(uni(-1, 1), uni(-1, 1), uni(-3, 3));
+    const auto ad = value_and_jacobian<3>([&](const auto& xa) { return sg(xa); }, x);
+    const auto closed = sg.value_and_jacobian(x);
+    EXPECT_LT((closed.jacobian - ad.jacobian).cwiseAbs().maxCoeff(), 1e-14 * (1.0 + ad.jacobian.cwiseAbs().maxCoeff()));
+    EXPECT_EQ(closed.value, sg(x));  // the same sigma, bit for bit
     const auto r = ctl.gammas(sys, 0.0, x);
     Matd<2, 3> Jfd;
     for (int j = 0; j < 3; ++j) {
@@ -142,7 +148,7 @@ TEST(CurveReference, VelocitiesFromNestedAutodiffMatchTheCurve) {
     EXPECT_NEAR(p.ddp(1), -w2 * w2 * std::sin(w2 * t), 1e-12);
     // omega_r is the derivative of the heading atan2(y', x')
     const double h = 1e-6;
-    const double dth = std::remainder(L.at(t + h).heading - L.at(t - h).heading, 2 * kPi) / (2 * h);
+    const double dth = std::remainder(L.start_pose(t + h)(2) - L.start_pose(t - h)(2), 2 * kPi) / (2 * h);
     EXPECT_NEAR(p.omega, dth, 1e-5);
   }
   EXPECT_NEAR(L.start_pose(0)(2), std::atan(2.0), 1e-15);
@@ -152,8 +158,8 @@ TEST(CurveReference, VelocitiesFromNestedAutodiffMatchTheCurve) {
     EXPECT_LT((C.at(b - 1e-9).p - C.at(b).p).norm(), 1e-8);
     EXPECT_NEAR(C.at(b - 1e-9).v, C.at(b).v, 1e-6);
   }
-  EXPECT_NEAR(C.at(2.0).heading, kPi / 2, 1e-12);
-  EXPECT_NEAR(C.at(6.0).heading, 0.0, 1e-12);
+  EXPECT_NEAR(C.start_pose(2.0)(2), kPi / 2, 1e-12);  // the heading atan2(y', x')
+  EXPECT_NEAR(C.start_pose(6.0)(2), 0.0, 1e-12);
   // (5.65): q_ry(0) = 4.39e-5 (errata)
   EXPECT_NEAR(CurveReference<ExperimentCurve>{}.at(0.0).p(1), 4.39e-5, 1e-7);
 }

@@ -45,6 +45,15 @@
 // smc::math's. The runs moved by at most 1.3e-9 of a column's scale (F2, x35;
 // the boundary layer eps = 0.001 amplifies last-bit changes), the right-hand
 // sides by 0.4 %, final_state_norm by 6e-13 relative; every verdict is the same.
+// The six wmr-ch5-*.json were rewritten when the law (5.27) took J = d sigma/dx
+// of (5.45) in closed form (WmrGrfSigma::value_and_jacobian, equal to autodiff's
+// to 1e-14) instead of by autodiff: the runs moved at the solver's tolerance
+// (rtol 1e-9): the states by at most 1.7e-8 of a column's scale (qy of the
+// corner), 6.6e-10 absolute in the nominal runs' errors that sit below 5e-10
+// (x21 of experiment-nominal), the inputs by up to 3.7e-7 of their scale
+// (omega of lemniscate-nominal: the boundary layer eps = 0.01 amplifies the
+// state's last bits); steps and right-hand sides within 2 %, position errors
+// to 1e-13, every verdict the same.
 #include <gtest/gtest.h>
 
 #include <cctype>

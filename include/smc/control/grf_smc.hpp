@@ -79,9 +79,17 @@ struct GrfSmc {
   template <class S>
   GrfControlResult<nx, nu, S> gammas(const Model& model, double t, const Vec<S, nx>& x) const {
     GrfControlResult<nx, nu, S> r;
-    const auto vj = value_and_jacobian<nx>([this](const auto& xa) { return sigma(xa); }, x);
-    r.sigma = vj.value;
-    r.J = vj.jacobian;
+    if constexpr (requires { sigma.value_and_jacobian(x); }) {
+      // a sliding function that gives J = d sigma/dx itself (in closed form,
+      // checked against autodiff in the tests): no derivative propagation
+      const auto vj = sigma.value_and_jacobian(x);
+      r.sigma = vj.value;
+      r.J = vj.jacobian;
+    } else {
+      const auto vj = value_and_jacobian<nx>([this](const auto& xa) { return sigma(xa); }, x);
+      r.sigma = vj.value;
+      r.J = vj.jacobian;
+    }
     r.Gamma_G = r.J * model.G(t, x);  // (5.12)
     r.Gamma_F = r.J * model.F(t, x);  // (5.13)
     // rcond in the law's precision (float in the firmware's float build);

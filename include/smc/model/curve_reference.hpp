@@ -1,5 +1,5 @@
 // A model-based reference (5.34) derived from a parametric curve (x(t), y(t)):
-//   v_r = sqrt(x'^2 + y'^2),  omega_r = (x' y'' - y' x'') / v_r^2,  theta_r = atan2(y', x')
+//   v_r = sqrt(x'^2 + y'^2),  omega_r = (x' y'' - y' x'') / v_r^2,  theta_r(0) = atan2(y', x')
 // The derivatives come from nested forward autodiff of the curve code.
 //
 // A `Curve` provides
@@ -22,7 +22,6 @@ struct CurvePoint {
   Vecd<2> ddp;  // acceleration
   double v = 0.0;       // v_r
   double omega = 0.0;   // omega_r
-  double heading = 0.0; // atan2(y', x') in (-pi, pi]
 };
 
 template <class Curve>
@@ -45,7 +44,6 @@ struct CurveReference {
     }
     cp.v = cp.dp.norm();
     cp.omega = (cp.dp(0) * cp.ddp(1) - cp.dp(1) * cp.ddp(0)) / (cp.v * cp.v);
-    cp.heading = std::atan2(cp.dp(1), cp.dp(0));
     return cp;
   }
   /// v_r(t) = sqrt(x'^2 + y'^2) on any scalar: on an interval t, an
@@ -106,7 +104,7 @@ struct CurveReference {
   /// Initial reference pose (x(t0), y(t0), atan2(y', x')).
   Vecd<3> start_pose(double t0) const {
     const CurvePoint cp = at(t0);
-    return Vecd<3>(cp.p(0), cp.p(1), cp.heading);
+    return Vecd<3>(cp.p(0), cp.p(1), std::atan2(cp.dp(1), cp.dp(0)));  // theta_r = atan2(y', x') in (-pi, pi]
   }
 };
 

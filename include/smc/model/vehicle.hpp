@@ -9,8 +9,12 @@
 // Templated on the scalar; model/ builds for bare metal (no heap).
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <type_traits>
+#include <utility>
 
 #include "smc/core/portable_math.hpp"
 #include "smc/core/types.hpp"
@@ -110,18 +114,42 @@ struct BoundTerm {
   int k3 = 0;
   template <class T>
   T eval(const Vec<T, 3>& z) const {
-    using std::abs;
-    using math::cos;  // bit-identical on host and firmware (core/portable_math.hpp)
-    using math::sin;
-    using std::sqrt;
-    const T n = sqrt(z(0) * z(0) + z(1) * z(1) + z(2) * z(2));
     switch (shape) {
-      case Shape::CosSqNorm: { const T cz = cos(z(k1)); return c * cz * cz * n; }
-      case Shape::SinSqNorm: { const T sz = sin(z(k1)); return c * sz * sz * n; }
-      case Shape::Abs: return c * abs(z(k1));
-      case Shape::AbsSumPlusAbs: return c * abs(z(k1) + z(k2)) + c2 * abs(z(k3));
+      case Shape::CosSqNorm: return cos_sq_norm(c, k1, z);
+      case Shape::SinSqNorm: return sin_sq_norm(c, k1, z);
+      case Shape::Abs: return abs_of(c, k1, z);
+      case Shape::AbsSumPlusAbs: return abs_sum_plus_abs(c, k1, k2, c2, k3, z);
     }
     return T(0.0);
+  }
+  // the shapes, shared by eval and the printed table's straight-line code
+  // (detail::eval_term): math::sin, cos are bit-identical on host and firmware
+  template <class T>
+  static T norm_of(const Vec<T, 3>& z) {
+    using std::sqrt;
+    return T(sqrt(z(0) * z(0) + z(1) * z(1) + z(2) * z(2)));
+  }
+  template <class T>
+  static T cos_sq_norm(double c, int k, const Vec<T, 3>& z) {
+    using math::cos;
+    const T cz = cos(z(k));
+    return c * cz * cz * norm_of(z);
+  }
+  template <class T>
+  static T sin_sq_norm(double c, int k, const Vec<T, 3>& z) {
+    using math::sin;
+    const T sz = sin(z(k));
+    return c * sz * sz * norm_of(z);
+  }
+  template <class T>
+  static T abs_of(double c, int k, const Vec<T, 3>& z) {
+    using std::abs;
+    return c * abs(z(k));
+  }
+  template <class T>
+  static T abs_sum_plus_abs(double c, int k1, int k2, double c2, int k3, const Vec<T, 3>& z) {
+    using std::abs;
+    return c * abs(z(k1) + z(k2)) + c2 * abs(z(k3));
   }
 };
 
@@ -158,6 +186,62 @@ inline constexpr BoundTerm kPrinted6Terms[] = {
     detail::tbs(6, 2, 0.6, 1, 2, 0.4, 3),
 };
 
+namespace detail {
+// The printed table as straight-line code: each term's shape, components and
+// coefficient are constants (the term is a constexpr copy of the table's), so
+// a vehicle's bound compiles to the expressions of section 6.5.2 with no walk,
+// no switch and no filtering; the terms are summed in table order, as the
+// walk sums them (the same bits). docs/performance.md.
+/// BoundTerm::eval of the table's term K, the shape chosen at compile time
+/// (the term by index: clang 14 miscompiles class-type template arguments
+/// with double members).
+template <std::size_t K, class S>
+S eval_term(const Vec<S, 3>& z) {
+  constexpr BoundTerm t = kPrinted6Terms[K];
+  if constexpr (t.shape == Sh::CosSqNorm) return BoundTerm::cos_sq_norm(t.c, t.k1, z);
+  else if constexpr (t.shape == Sh::SinSqNorm) return BoundTerm::sin_sq_norm(t.c, t.k1, z);
+  else if constexpr (t.shape == Sh::Abs) return BoundTerm::abs_of(t.c, t.k1, z);
+  else return BoundTerm::abs_sum_plus_abs(t.c, t.k1, t.k2, t.c2, t.k3, z);
+}
+template <std::size_t K, class S>
+S printed6_term(const Vec<S, 3>* z) {
+  return eval_term<K>(z[static_cast<std::size_t>(kPrinted6Terms[K].source)]);
+}
+template <int I, bool B, class S, std::size_t... K>
+S printed6_delta_of(const Vec<S, 3>* z, std::index_sequence<K...>) {
+  S s = S(0.0);
+  ((kPrinted6Terms[K].target == I && kPrinted6Terms[K].b_part == B ? void(s += printed6_term<K>(z)) : void()), ...);
+  return s;
+}
+/// sum over the b-part terms whose source is J, at z_J (the table's other sources are not read).
+template <int J, class S, std::size_t... K>
+S printed6_mu_from_of(const Vec<S, 3>& zj, std::index_sequence<K...>) {
+  S s = S(0.0);
+  const auto term = [&](auto k) { return eval_term<decltype(k)::value>(zj); };
+  ((kPrinted6Terms[K].source == J && kPrinted6Terms[K].b_part ? void(s += term(std::integral_constant<std::size_t, K>{}))
+                                                               : void()),
+   ...);
+  return s;
+}
+inline constexpr std::size_t kPrinted6Size = sizeof(kPrinted6Terms) / sizeof(kPrinted6Terms[0]);
+template <class S, int... V>
+S printed6_delta(std::size_t i, bool b, const Vec<S, 3>* z, std::integer_sequence<int, V...>) {
+  using Seq = std::make_index_sequence<kPrinted6Size>;
+  S s = S(0.0);
+  ((static_cast<int>(i) == V ? void(s = b ? printed6_delta_of<V, true>(z, Seq{}) : printed6_delta_of<V, false>(z, Seq{}))
+                             : void()),
+   ...);
+  return s;
+}
+template <class S, int... V>
+S printed6_mu_from(std::size_t j, const Vec<S, 3>& zj, std::integer_sequence<int, V...>) {
+  using Seq = std::make_index_sequence<kPrinted6Size>;
+  S s = S(0.0);
+  ((static_cast<int>(j) == V ? void(s = printed6_mu_from_of<V>(zj, Seq{})) : void()), ...);
+  return s;
+}
+}  // namespace detail
+
 /// The bounds of the platoon's uncertainty in z_i = T x_i (section 6.5.2,
 /// docs/cases.md, ahs-platoon6), on any scalar, all of the form (t, z) -> S:
 ///   rho_i(t, z_i)     the matched bound of (6.66)-(6.71): a_i |x_i1 + x_i2| + b_i |x_i3|
@@ -176,11 +260,49 @@ struct PlatoonBounds {
   std::size_t n = 6;                 // vehicles
   bool printed_nu = false;           // the coupling nu_2 of the printed six-car bounds
   Matd<3, 3> Tinv = Matd<3, 3>::Identity();
+  /// A table's terms indexed by target and by source, each vehicle's in table
+  /// order (so every sum is the one a walk over the table makes, bit for bit):
+  /// a vehicle's bound visits its own terms instead of filtering the whole
+  /// table (docs/performance.md). Tables of at most kIndexedTerms terms on at
+  /// most kIndexedVehicles vehicles; a larger one is walked.
+  static constexpr std::size_t kIndexedTerms = 64, kIndexedVehicles = 16;
+  std::array<std::uint8_t, kIndexedTerms> by_target{}, by_source{};
+  std::array<std::uint8_t, kIndexedVehicles + 1> target_start{}, source_start{};
+  bool indexed = false;
+
+  PlatoonBounds() = default;
+  PlatoonBounds(const BoundTerm* terms, std::size_t size, std::size_t vehicles, bool nu, const Matd<3, 3>& Ti)
+      : table(terms), table_size(size), n(vehicles), printed_nu(nu), Tinv(Ti) {
+    index();
+  }
 
   static PlatoonBounds printed6(const Matd<3, 3>& Tinv) {
     return {kPrinted6Terms, sizeof(kPrinted6Terms) / sizeof(kPrinted6Terms[0]), 6, true, Tinv};
   }
   static PlatoonBounds pattern(std::size_t n, const Matd<3, 3>& Tinv) { return {nullptr, 0, n, false, Tinv}; }
+
+  /// The printed six-car table itself: its bounds are straight-line code.
+  bool is_printed6() const { return table == kPrinted6Terms && table_size == detail::kPrinted6Size && n == 6; }
+  /// The index of a table (counting sort by target and by source, stable).
+  void index() {
+    indexed = false;
+    if (!table || table_size > kIndexedTerms || n > kIndexedVehicles) return;
+    for (std::size_t k = 0; k < table_size; ++k)
+      if (table[k].target < 0 || static_cast<std::size_t>(table[k].target) >= n || table[k].source < 0 ||
+          static_cast<std::size_t>(table[k].source) >= n)
+        return;  // a term outside the platoon: walked (and filtered) as before
+    const auto sort_by = [&](auto key, std::array<std::uint8_t, kIndexedTerms>& order,
+                             std::array<std::uint8_t, kIndexedVehicles + 1>& start) {
+      start.fill(0);
+      for (std::size_t k = 0; k < table_size; ++k) ++start[static_cast<std::size_t>(key(table[k])) + 1];
+      for (std::size_t v = 0; v < n; ++v) start[v + 1] = static_cast<std::uint8_t>(start[v + 1] + start[v]);
+      std::array<std::uint8_t, kIndexedVehicles + 1> next = start;
+      for (std::size_t k = 0; k < table_size; ++k) order[next[static_cast<std::size_t>(key(table[k]))]++] = static_cast<std::uint8_t>(k);
+    };
+    sort_by([](const BoundTerm& t) { return t.target; }, by_target, target_start);
+    sort_by([](const BoundTerm& t) { return t.source; }, by_source, source_start);
+    indexed = true;
+  }
 
   /// (6.66)-(6.71), the coefficients cycled beyond six vehicles.
   template <class S>
@@ -193,6 +315,11 @@ struct PlatoonBounds {
   /// Every term whose target is vehicle i, in a fixed order.
   template <class F>
   void for_each_term_to(std::size_t i, F&& f) const {
+    if (table && indexed) {
+      if (i >= n) return;
+      for (std::size_t k = target_start[i]; k < target_start[i + 1]; ++k) f(table[by_target[k]]);
+      return;
+    }
     if (table) {
       for (std::size_t k = 0; k < table_size; ++k)
         if (static_cast<std::size_t>(table[k].target) == i) f(table[k]);
@@ -209,6 +336,11 @@ struct PlatoonBounds {
   /// Every term whose source is vehicle j, in a fixed order.
   template <class F>
   void for_each_term_from(std::size_t j, F&& f) const {
+    if (table && indexed) {
+      if (j >= n) return;
+      for (std::size_t k = source_start[j]; k < source_start[j + 1]; ++k) f(table[by_source[k]]);
+      return;
+    }
     if (table) {
       for (std::size_t k = 0; k < table_size; ++k)
         if (static_cast<std::size_t>(table[k].source) == j) f(table[k]);
@@ -226,15 +358,19 @@ struct PlatoonBounds {
   template <class S>
   S delta(std::size_t i, bool b_part, double, const Vec<S, 3>* z) const {
     S s = S(0.0);
-    for_each_term_to(i, [&](const BoundTerm& t) {
-      if (t.b_part == b_part) s += t.eval(z[static_cast<std::size_t>(t.source)]);
-    });
+    if (is_printed6())
+      s = detail::printed6_delta(i, b_part, z, std::make_integer_sequence<int, 6>{});
+    else
+      for_each_term_to(i, [&](const BoundTerm& t) {
+        if (t.b_part == b_part) s += t.eval(z[static_cast<std::size_t>(t.source)]);
+      });
     if (b_part && printed_nu) s += nu(i, z);
     return s;
   }
   /// sum_i mu_ij(t, z_j): the b-part superposition terms whose source is j.
   template <class S>
   S mu_from(std::size_t j, double, const Vec<S, 3>& zj) const {
+    if (is_printed6()) return detail::printed6_mu_from(j, zj, std::make_integer_sequence<int, 6>{});
     S s = S(0.0);
     for_each_term_from(j, [&](const BoundTerm& t) {
       if (t.b_part) s += t.eval(zj);

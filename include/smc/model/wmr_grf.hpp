@@ -74,6 +74,24 @@ struct WmrGrfSigma {
     using R = real_t<T>;
     return Vec<T, 2>(R(k1) * x(1) + p(0), R(k2) * x(2) + p(1));
   }
+  /// sigma and J = d sigma/dx in closed form (the law (5.27) reads both; the
+  /// tests check J against autodiff): with r = c + x1^2 + x21^2,
+  ///   J = [[0, k1, 0], [(c + x21^2)/r^(3/2), -x1 x21/r^(3/2), k2]].
+  template <class T>
+  auto value_and_jacobian(const Vec<T, 3>& x) const {
+    using std::sqrt;
+    using R = real_t<T>;
+    struct Result {
+      Vec<T, 2> value;
+      Mat<T, 2, 3> jacobian;
+    } out;
+    const T r = R(c) + square(x(0)) + square(x(1));
+    const T s = sqrt(r);
+    const T inv3 = T(R(1)) / (r * s);
+    out.value = Vec<T, 2>(R(k1) * x(1), R(k2) * x(2) + x(0) / s);
+    out.jacobian << T(R(0)), T(R(k1)), T(R(0)), (R(c) + square(x(1))) * inv3, -x(0) * x(1) * inv3, T(R(k2));
+    return out;
+  }
 };
 
 /// delta(t,x) of (5.43): ||Psi1|| <= sin^2(x22) sqrt(x21^2 + alpha) + 0.1 |x1 x21| sqrt(x21^2 + alpha).
