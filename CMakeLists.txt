@@ -95,12 +95,17 @@ target_link_libraries(smc_design INTERFACE smc_design_linear)
 # ---- smc::sim: simulation engine and output files ----
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)  # trajectory.mat (--format mat)
-add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp src/sim/output_mat.cpp src/sim/controller_tape.cpp)
+add_library(smc_sim STATIC src/sim/simulate.cpp src/sim/output.cpp src/sim/output_mat.cpp src/sim/controller_tape.cpp
+                    src/sim/banded_lu.cpp)
 add_library(smc::sim ALIAS smc_sim)
 set_target_properties(smc_sim PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME sim)  # PIC: linked into libsmc_cases.so
 target_include_directories(smc_sim PUBLIC $<BUILD_INTERFACE:${SMC_LAYER_ROOTS}/sim>
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(smc_sim PUBLIC smc_design Boost::headers fmt::fmt nlohmann_json::nlohmann_json PRIVATE PkgConfig::MATIO)
+# LAPACK (with SLICOT: libslicot-dev depends on liblapack-dev): the banded LU of rosenbrock4
+find_library(LAPACK_LIBRARY NAMES lapack REQUIRED)
+add_library(smc::lapack UNKNOWN IMPORTED)  # smcConfig.cmake defines it the same way
+set_target_properties(smc::lapack PROPERTIES IMPORTED_LOCATION ${LAPACK_LIBRARY})
+target_link_libraries(smc_sim PUBLIC smc_design Boost::headers fmt::fmt nlohmann_json::nlohmann_json PRIVATE PkgConfig::MATIO smc::lapack)
 target_compile_options(smc_sim PRIVATE ${SMC_WARNINGS})
 
 # every header of a layer, compiled against that layer's target alone

@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "baseline_platoon.hpp"
 #include "baseline_wmr_ch5.hpp"
@@ -69,7 +71,8 @@ void BM_Ch5Lemniscate_Toolkit(benchmark::State& st) {
 }
 
 struct PlatoonToolkit {
-  cases::Scenario sc = cases::load_case("ahs-platoon6", {});
+  explicit PlatoonToolkit(std::vector<std::string> overrides = {}) : sc(cases::load_case("ahs-platoon6", overrides)) {}
+  cases::Scenario sc;
   sim::SimResult run() const {
     sim::SimConfig cfg = cases::sim_config(sc);
     cases::PlatoonLoop L;
@@ -113,8 +116,8 @@ void BM_Platoon6_HandWritten(benchmark::State& st) {
   st.counters["rhs_evaluations"] = static_cast<double>(n);
 }
 
-void BM_Platoon6_Toolkit(benchmark::State& st) {
-  const PlatoonToolkit tk;
+void BM_Platoon6_Toolkit(benchmark::State& st, const char* solver) {
+  const PlatoonToolkit tk({std::string("sim.solver=") + solver});
   smc_bench::PlatoonBaseline::State x0{};
   const auto b = tk.baseline(x0);
   const sim::SimResult r0 = tk.run();
@@ -142,6 +145,9 @@ void BM_Platoon6_Toolkit(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_Platoon6_HandWritten)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Platoon6_Toolkit)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Platoon6_Toolkit, dopri5, "dopri5")->Unit(benchmark::kMillisecond);
+// the stiff solver on the same scenario (the 18-state loop: dense LU), compared
+// with the hand-written explicit loop at the same tolerances
+BENCHMARK_CAPTURE(BM_Platoon6_Toolkit, rosenbrock4, "rosenbrock4")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Ch5Lemniscate_HandWritten)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Ch5Lemniscate_Toolkit)->Unit(benchmark::kMillisecond);

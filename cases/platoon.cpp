@@ -22,16 +22,17 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   // The state and the per-vehicle laws, bounds and solver copies, measured at
   // about 1.3 kB a vehicle: refuse before allocating what cannot fit.
   double state_bytes = static_cast<double>(N) * kBytesPerVehicle;
-  // rosenbrock4 holds four dense (3N+1)^2 matrices: the Jacobian, its copy in
-  // the stepper, I/(gamma h) - J and its LU factors
+  // rosenbrock4 holds four Jacobian-sized matrices (the Jacobian, its copy in
+  // the stepper, I/(gamma h) - J and its LU factors): dense (3N+1)^2 with the
+  // printed bounds, sparse with the pattern's band (5, 2) (platoon_bandwidths)
   const bool stiff = P.sim.solver == "rosenbrock4";
   const double n1 = 3.0 * static_cast<double>(N) + 1.0;
-  if (stiff) state_bytes += 4.0 * 8.0 * n1 * n1;
+  if (stiff) state_bytes += P.bounds == "pattern" ? 4.0 * 12.0 * 16.0 * n1 : 4.0 * 8.0 * n1 * n1;
   if (state_bytes > sc.limits.max_state_bytes)
     throw InputError(fmt::format("{}: platoon.vehicles = {} needs about {:.3g} bytes of state and workspace ({} bytes a "
                                  "vehicle{}), more than the limit of {:.3g} bytes: lower --vehicles{} or raise --max-output",
                                  sc.values.at("platoon.vehicles").where, N, state_bytes, kBytesPerVehicle,
-                                 stiff ? " and four dense Jacobian-sized matrices for sim.solver = rosenbrock4" : "",
+                                 stiff ? " and four Jacobian-sized matrices for sim.solver = rosenbrock4" : "",
                                  sc.limits.max_state_bytes, stiff ? ", use sim.solver = dopri5" : ""));
   const bool printed = P.bounds == "printed6";
   if (printed && N != 6)
@@ -52,6 +53,18 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   const double A4 = D.Az(2, 2), B2 = (D.T * D.B)(2, 0);
   for (std::size_t i = 0; i < N; ++i)  // (6.28), control/platoon_law.hpp
     c.laws.push_back(platoon_law(pp, T, Tinv, A3, A4, B2, D.q1, D.q2, pl.bounds, i, N, printed, c.eps));
+}
+
+void set_bandwidths(const Scenario& sc, sim::SimConfig& cfg) {
+  // with the pattern bounds vehicle i reads itself and the vehicle ahead
+  // (v_{i-1} in (3.95), z_{i-1} in its bounds), its law x_i only: rows 3i..3i+2
+  // of the closed-loop Jacobian have columns 3(i-1)..3i+2, lower bandwidth 5,
+  // upper 2 (tested against the dense Jacobian). The printed six-car bounds
+  // couple any pair: dense.
+  if (read_params<PlatoonParams>(sc).bounds == "pattern") {
+    cfg.jacobian_lower = 5;
+    cfg.jacobian_upper = 2;
+  }
 }
 
 PlatoonLoop::State initial_state(const PlatoonLoop& L) {
@@ -85,6 +98,7 @@ SystemDef platoon_system() {
     PlatoonLoop L;
     Design D;
     build(sc, L, D);
+    set_bandwidths(sc, cfg);
     L.sampled = cfg.mode == sim::Mode::Sampled;
     const auto x0 = initial_state(L);
     CaseRun run;

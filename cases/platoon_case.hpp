@@ -75,6 +75,8 @@ inline Design design_of(const Vehicle& pp, double p1, double p2) {
 /// vehicles and the model's bounds (plant), the laws (6.28) (controller), the
 /// columns; D gets the design (6.6)-(6.7).
 void build(const Scenario& sc, PlatoonLoop& L, Design& D);
+/// rosenbrock4's banded Jacobian for the pattern bounds (lower 5, upper 2).
+void set_bandwidths(const Scenario& sc, sim::SimConfig& cfg);
 /// The initial state of the scenario, cycled beyond six vehicles.
 PlatoonLoop::State initial_state(const PlatoonLoop& L);
 

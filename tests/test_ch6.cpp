@@ -405,3 +405,36 @@ TEST(PlatoonBounds, ThePrintedTablesStraightLineCodeIsTheWalkOverItsTermsBitForB
   c.for_each_term_to(1, [&](const BoundTerm& t) { order.push_back(t.c); });
   EXPECT_EQ(order, (std::vector<double>{1.0, 3.0}));
 }
+
+TEST(Platoon, ThePatternBoundsGiveABandedClosedLoopJacobianAndTheBandedSolverAgreesWithTheDenseOne) {
+  // ten vehicles, the pattern bounds: every entry of the dense autodiff
+  // Jacobian outside the band (5, 2) is zero, the grouped autodiff of the band
+  // (ad_jacobian_banded: 8 colours, one AD<8> evaluation) equals it inside
+  const Scenario sc = load_case("ahs-platoon", {"platoon.vehicles=10", "sim.T=0.3", "sim.output_dt=0.01",
+                                                "sim.solver=rosenbrock4"});
+  PlatoonLoop L;
+  build_platoon(sc, L);
+  const PlatoonLoop::State s = platoon_initial_state(L);
+  const std::size_t n = s.size(), ml = 5, mu = 2, w = ml + mu + 1;
+  std::vector<double> J(n * n), band(n * w), df(n), dfb(n);
+  sim::ad_jacobian(L, 0.4, s, J.data(), df.data());
+  sim::ad_jacobian_banded(L, 0.4, s, ml, mu, band.data(), dfb.data());
+  for (std::size_t r = 0; r < n; ++r)
+    for (std::size_t c = 0; c < n; ++c) {
+      const bool in_band = c + ml >= r && c <= r + mu;
+      if (!in_band) EXPECT_EQ(J[r * n + c], 0.0) << "J(" << r << ", " << c << ") outside the band";
+      else EXPECT_NEAR(band[r * w + (c + ml - r)], J[r * n + c], 1e-12 * (1.0 + std::abs(J[r * n + c])));
+    }
+  for (std::size_t r = 0; r < n; ++r) EXPECT_EQ(dfb[r], df[r]);
+  // the case's run takes the banded solver; the dense one (the same method) agrees to the tolerances
+  const CaseRun banded = run_scenario(sc);
+  ASSERT_TRUE(banded.result.ok()) << banded.result.message;
+  sim::SimConfig cfg = sim_config(sc);  // bandwidths unset: dense
+  PlatoonLoop D;
+  build_platoon(sc, D);
+  const sim::SimResult dense = sim::simulate(D, platoon_initial_state(D), cfg);
+  ASSERT_EQ(dense.rows, banded.result.rows);
+  const std::size_t c = dense.column("x_norm"), last = dense.rows - 1;
+  EXPECT_NEAR(banded.result.at(last, c), dense.at(last, c), 1e-6 * dense.at(last, c));
+  EXPECT_GT(banded.result.jacobian_evaluations, 0);
+}

@@ -205,11 +205,13 @@ TEST(Modes, AnUnsupportedModeIsRefusedAtLoadTime) {
 }
 
 TEST(Modes, TheStiffSolverForALargePlatoonIsSizedBeforeAllocating) {
-  // 5000 cars: four dense 15001^2 matrices are 7.2 GB; refused before any allocation
+  // 3 million cars: the state and the four sparse banded Jacobian-sized
+  // matrices are about 13 GB; refused before any allocation (5000 cars, which
+  // the dense Jacobian refused at 7.2 GB, now run: the Jacobian is banded)
   const fs::path d = tmpdir("rbbig");
-  const auto r = smc("run ahs-platoon --vehicles 5000 --no-figures --set sim.solver=rosenbrock4 --out " + d.string());
+  const auto r = smc("run ahs-platoon --vehicles 3000000 --no-figures --set sim.solver=rosenbrock4 --out " + d.string());
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("dense Jacobian-sized matrices"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("four Jacobian-sized matrices"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d));
 }
 

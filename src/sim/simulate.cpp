@@ -359,7 +359,8 @@ class Run {
       using UV = Eigen::VectorXd;
       using UM = Eigen::MatrixXd;
       const std::size_t n = x_.size();
-      std::vector<double> Jbuf(n * n), dfbuf(n);
+      const bool banded = cfg_.jacobian_lower >= 0 && cfg_.jacobian_upper >= 0;
+      std::vector<double> Jbuf(banded ? 0 : n * n), dfbuf(n);  // the dense Jacobian only when dense
       State a = x_, da = x_;
       const auto N1 = static_cast<Eigen::Index>(n) + 1;
       auto sys = [&](const UV& xs, UV& dx, double) {
@@ -389,12 +390,37 @@ class Run {
         u[static_cast<Eigen::Index>(n)] = t_;
         return u;
       };
+      if (banded) return banded_rosenbrock_segment(sys, to_s, from_s, b, last);
       Rosenbrock4Dense stepper(cfg_.atol, cfg_.rtol);
       return dense_segment(stepper, std::make_pair(sys, jac), to_s, from_s, b, last);
     } else {
       fail(LoopStatus{StopReason::SolverFailure, "rosenbrock4 needs a loop with a scalar-templated closed_loop() or a jacobian()", 0.0}, t_);
       return false;
     }
+  }
+
+  /// Rosenbrock4 on a banded closed loop (SimConfig::jacobian_lower/upper):
+  /// the Jacobian in band storage by grouped autodiff, d f/dt as the time
+  /// column of the autonomous form, LAPACK's banded LU (sim/rosenbrock4.hpp).
+  template <class Sys, class ToS, class FromS>
+  bool banded_rosenbrock_segment(Sys& sys, ToS& to_s, FromS& from_s, double b, bool last) {
+    const std::size_t n = x_.size();
+    BandedJacobian J0;
+    J0.n = n;
+    J0.ml = static_cast<std::size_t>(std::min<long>(cfg_.jacobian_lower, static_cast<long>(n) - 1));
+    J0.mu = static_cast<std::size_t>(std::min<long>(cfg_.jacobian_upper, static_cast<long>(n) - 1));
+    J0.band.resize(n * (J0.ml + J0.mu + 1));
+    J0.dfdt.resize(n);
+    const auto N1 = static_cast<Eigen::Index>(n) + 1;
+    State a = x_;
+    auto jac = [&](const Eigen::VectorXd& xs, BandedJacobian& J, double, Eigen::VectorXd& dfdt) {
+      for (std::size_t k = 0; k < n; ++k) a[k] = xs[static_cast<Eigen::Index>(k)];
+      loop_.jacobian_banded(xs[N1 - 1], a, J.ml, J.mu, J.band.data(), J.dfdt.data());
+      ++res_.jacobian_evaluations;
+      dfdt.setZero();  // the autonomous form: d f/d tau is the time column of J
+    };
+    Rosenbrock4Banded stepper(cfg_.atol, cfg_.rtol, std::move(J0));
+    return dense_segment(stepper, std::make_pair(sys, jac), to_s, from_s, b, last);
   }
 
   /// One segment [t, b] with a dense-output stepper: grid points from the

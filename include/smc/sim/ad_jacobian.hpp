@@ -51,4 +51,42 @@ void ad_jacobian(const Loop& loop, double t, const typename Loop::State& s, doub
   for (std::size_t r = 0; r < n; ++r) dfdt[r] = (fp[r] - fm[r]) / (2 * h);
 }
 
+/// The same for a banded d f/dx, lower bandwidth ml and upper mu (J(r, c) = 0
+/// unless r - ml <= c <= r + mu): the columns of one colour c mod (ml + mu + 1)
+/// touch disjoint rows, so they are seeded together and one AD evaluation per
+/// kJacobianChunk colours gives them all (Curtis, Powell and Reid's grouping):
+/// the cost does not grow with n. J goes to band[r * w + (c - r + ml)],
+/// w = ml + mu + 1 (entries outside the matrix are 0).
+template <class Loop>
+  requires ScalarGenericLoop<Loop>
+void ad_jacobian_banded(const Loop& loop, double t, const typename Loop::State& s, std::size_t ml, std::size_t mu,
+                        double* band, double* dfdt) {
+  using A = AD<kJacobianChunk>;
+  const std::size_t n = s.size(), w = ml + mu + 1, colours = std::min(w, n);
+  std::vector<A> xa(n), dxa(n);
+  std::fill(band, band + n * w, 0.0);
+  for (std::size_t c0 = 0; c0 < colours; c0 += kJacobianChunk) {
+    const std::size_t m = std::min<std::size_t>(kJacobianChunk, colours - c0);
+    for (std::size_t k = 0; k < n; ++k) {
+      xa[k] = A(s[k], A::DerType::Zero());
+      const std::size_t colour = k % colours;
+      if (colour >= c0 && colour < c0 + m) xa[k].derivatives()(static_cast<Eigen::Index>(colour - c0)) = 1.0;
+    }
+    loop.template closed_loop<A>(t, xa.data(), dxa.data());
+    for (std::size_t r = 0; r < n; ++r) {
+      const std::size_t lo = r >= ml ? r - ml : 0, hi = std::min(n - 1, r + mu);
+      for (std::size_t c = lo; c <= hi; ++c) {
+        const std::size_t colour = c % colours;
+        if (colour >= c0 && colour < c0 + m)
+          band[r * w + (c + ml - r)] = dxa[r].derivatives()(static_cast<Eigen::Index>(colour - c0));
+      }
+    }
+  }
+  const double h = 1e-7 * std::max(1.0, std::abs(t));
+  typename Loop::State fp = s, fm = s;
+  loop.derivative(t + h, s, fp);
+  loop.derivative(t - h, s, fm);
+  for (std::size_t r = 0; r < n; ++r) dfdt[r] = (fp[r] - fm[r]) / (2 * h);
+}
+
 }  // namespace smc::sim

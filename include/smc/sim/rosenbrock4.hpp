@@ -6,13 +6,18 @@
 // storage in Boost 1.74 calls std::allocator<T>::construct, removed in C++20,
 // so it does not compile in this project. SUNDIALS CVODE (libsundials-dev)
 // pulls in 140 Debian packages (PETSc, hypre, MPI). The step, controller and
-// interpolation below follow odeint's code line by line, with Eigen's LU.
+// interpolation below follow odeint's code line by line, with Eigen's LU
+// (dense) or, for a banded closed loop, LAPACK's banded LU (src/sim/banded_lu.cpp):
+// a step of an N-car platoon then costs O(N) instead of O(N^3)
+// (docs/performance.md).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <boost/numeric/odeint/stepper/rosenbrock4.hpp>
@@ -20,12 +25,48 @@
 
 namespace smc::sim {
 
-class Rosenbrock4Dense {
+/// The linear algebra of a Rosenbrock step: the Jacobian's type and the
+/// factorisation of M = I/(gamma dt) - J.
+struct DenseLinearAlgebra {
+  using Jacobian = Eigen::MatrixXd;
+  struct Factor {
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+    void compute(const Jacobian& J, double a) { lu.compute(Eigen::MatrixXd::Identity(J.rows(), J.cols()) * a - J); }
+    Eigen::VectorXd solve(const Eigen::VectorXd& b) const { return lu.solve(b); }
+  };
+};
+/// A banded closed loop in the autonomous form (x, tau): J = [[J_x, df/dt],
+/// [0, 0]] with J_x banded (lower bandwidth ml, upper mu; band[r * w + c - r + ml],
+/// w = ml + mu + 1). M = a I - J is block triangular: a g_tau = b_tau, then
+/// (a I - J_x) g = b + df/dt g_tau, factorised by LAPACK's banded LU with
+/// partial pivoting (dgbtrf/dgbtrs): O(n ml (ml + mu)) a step, no fill
+/// outside the band (Eigen's SparseLU filled it: the dense time column).
+struct BandedJacobian {
+  std::size_t n = 0, ml = 0, mu = 0;
+  std::vector<double> band, dfdt;  // J_x in band storage; d f/dt (the time column)
+  Eigen::Index rows() const { return static_cast<Eigen::Index>(n) + 1; }
+};
+struct BandedLinearAlgebra {
+  using Jacobian = BandedJacobian;
+  struct Factor {
+    std::vector<double> ab;  // LAPACK band storage of a I - J_x, ldab = 2 ml + mu + 1
+    std::vector<int> ipiv;
+    const BandedJacobian* J = nullptr;
+    double a = 1.0;
+    void compute(const BandedJacobian& Jx, double a_);
+    Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
+  };
+};
+
+template <class Algebra>
+class Rosenbrock4 {
  public:
   using Vec = Eigen::VectorXd;
-  using Mat = Eigen::MatrixXd;
+  using Mat = typename Algebra::Jacobian;
 
-  Rosenbrock4Dense(double atol, double rtol) : atol_(atol), rtol_(rtol) {}
+  /// J: the Jacobian's storage (its pattern, for the sparse algebra), filled
+  /// by the system at every step.
+  Rosenbrock4(double atol, double rtol, Mat J = Mat()) : atol_(atol), rtol_(rtol), J_(std::move(J)) {}
 
   void initialize(const Vec& x, double t, double dt) {
     x_ = x;
@@ -60,11 +101,12 @@ class Rosenbrock4Dense {
     const auto& c = coef_;
     const Eigen::Index n = x.size();
     Vec dxdt(n), dfdt(n), xtmp(n), fnew(n);
-    Mat J(n, n);
+    if constexpr (std::is_same_v<Mat, Eigen::MatrixXd>)
+      if (J_.rows() != n) J_.resize(n, n);
     sys.first(x, dxdt, t);
-    sys.second(x, J, t, dfdt);
-    const Mat M = Mat::Identity(n, n) / (c.gamma * dt) - J;
-    const Eigen::PartialPivLU<Mat> lu(M);
+    sys.second(x, J_, t, dfdt);
+    auto& lu = factor_;
+    lu.compute(J_, 1.0 / (c.gamma * dt));
     g1_ = lu.solve(Vec(dxdt + dt * c.d1 * dfdt));
     xtmp = x + c.a21 * g1_;
     sys.first(xtmp, fnew, t + c.c2 * dt);
@@ -129,9 +171,14 @@ class Rosenbrock4Dense {
 
   boost::numeric::odeint::default_rosenbrock_coefficients<double> coef_{};
   double atol_, rtol_;
+  Mat J_;
+  typename Algebra::Factor factor_;
   Vec x_, x_old_, g1_, g2_, g3_, g4_, g5_, cont3_, cont4_;
   double t_ = 0.0, t_old_ = 0.0, dt_ = 0.0, dt_old_ = 0.0, err_old_ = 0.0;
   bool first_ = true, last_rejected_ = false;
 };
+
+using Rosenbrock4Dense = Rosenbrock4<DenseLinearAlgebra>;
+using Rosenbrock4Banded = Rosenbrock4<BandedLinearAlgebra>;
 
 }  // namespace smc::sim

@@ -69,6 +69,12 @@ struct SimConfig {
   /// at most 13 steps per output interval.
   double steps_per_interval = 1000.0;
   double min_step_budget = 100'000.0;
+  /// rosenbrock4 with a banded closed-loop Jacobian (lower and upper
+  /// bandwidths, J(r, c) = 0 unless r - lower <= c <= r + upper; -1: dense):
+  /// the Jacobian by grouped autodiff in O(bandwidth) evaluations and a sparse
+  /// LU of (I/(gamma h) - J), so a step costs O(n), not O(n^3). The platoon
+  /// of N cars with its pattern bounds is (5, 2).
+  long jacobian_lower = -1, jacobian_upper = -1;
   /// Refuse (StopReason::TooLarge, before any work) when the estimated output
   /// (rows x columns, CSV text) exceeds this many bytes; 0: no limit.
   double max_output_bytes = 0.0;

@@ -86,6 +86,10 @@ class LoopInterface {
   virtual bool stiff() const = 0;
   /// d f/dx (row-major n x n) and d f/dt at (t, x).
   virtual void jacobian(double t, const std::vector<double>& x, double* J, double* dfdt) = 0;
+  /// d f/dx in band storage (ad_jacobian_banded: band[r * (ml + mu + 1) + c - r + ml])
+  /// and d f/dt, for a loop whose Jacobian is banded (SimConfig::jacobian_lower/upper).
+  virtual void jacobian_banded(double t, const std::vector<double>& x, std::size_t ml, std::size_t mu, double* band,
+                               double* dfdt) = 0;
 };
 
 /// Simulate a type-erased loop from x at cfg.t0 to cfg.T (src/sim/simulate.cpp).
@@ -120,6 +124,23 @@ class LoopAdapter final : public LoopInterface {
   void jacobian(double t, const std::vector<double>& x, double* J, double* dfdt) override {
     if constexpr (StiffLoop<Loop>) loop_jacobian(loop_, t, in(x), J, dfdt);
     else (void)t, (void)x, (void)J, (void)dfdt;
+  }
+  void jacobian_banded(double t, const std::vector<double>& x, std::size_t ml, std::size_t mu, double* band,
+                       double* dfdt) override {
+    if constexpr (ScalarGenericLoop<Loop>) {
+      ad_jacobian_banded(loop_, t, in(x), ml, mu, band, dfdt);
+    } else if constexpr (StiffLoop<Loop>) {  // a loop's own dense Jacobian, its band taken
+      const std::size_t n = x.size(), w = ml + mu + 1;
+      std::vector<double> J(n * n);
+      loop_jacobian(loop_, t, in(x), J.data(), dfdt);
+      for (std::size_t r = 0; r < n; ++r)
+        for (std::size_t k = 0; k < w; ++k) {
+          const long c = static_cast<long>(r) + static_cast<long>(k) - static_cast<long>(ml);
+          band[r * w + k] = c >= 0 && c < static_cast<long>(n) ? J[r * n + static_cast<std::size_t>(c)] : 0.0;
+        }
+    } else {
+      (void)t, (void)x, (void)ml, (void)mu, (void)band, (void)dfdt;
+    }
   }
 
  private:
