@@ -12,7 +12,7 @@
 #include <cmath>
 #include <vector>
 
-#include <boost/numeric/odeint.hpp>
+#include "baseline_run.hpp"
 
 namespace smc_bench {
 
@@ -143,22 +143,7 @@ struct PlatoonBaseline {
   }
 
   std::vector<double> run(const State& s0, long* rhs_evaluations = nullptr) const {
-    namespace ode = boost::numeric::odeint;
-    State s = s0;
-    const long rows = static_cast<long>(std::floor(T_end / output_dt + 1e-9)) + 1;
-    std::vector<double> times(static_cast<std::size_t>(rows));
-    for (long k = 0; k < rows; ++k) times[static_cast<std::size_t>(k)] = static_cast<double>(k) * output_dt;
-    std::vector<double> table(static_cast<std::size_t>(rows * kColumns));
-    long n = 0, k = 0;
-    auto sys = [&](const State& x, State& dx, double t) {
-      ++n;
-      rhs(x, dx, t);
-    };
-    auto obs = [&](const State& x, double t) { row(t, x, table.data() + kColumns * k++); };
-    ode::integrate_times(ode::make_dense_output(atol, rtol, ode::runge_kutta_dopri5<State>()), sys, s, times.begin(),
-                         times.end(), h, obs);
-    if (rhs_evaluations) *rhs_evaluations = n;
-    return table;
+    return run_on_grid(*this, s0, T_end, output_dt, atol, rtol, h, rhs_evaluations);
   }
 };
 

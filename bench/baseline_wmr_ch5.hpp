@@ -19,7 +19,7 @@
 #include <cmath>
 #include <vector>
 
-#include <boost/numeric/odeint.hpp>
+#include "baseline_run.hpp"
 
 namespace smc_bench {
 
@@ -120,23 +120,9 @@ struct WmrCh5Baseline {
   /// The run: x0 = the robot's pose of the scenario and the reference's start
   /// pose; returns the table (rows x 22, row-major).
   std::vector<double> run(long* rhs_evaluations = nullptr) const {
-    namespace ode = boost::numeric::odeint;
     const double w1 = 2.0 * kPi / 6.0, w2 = 2.0 * kPi / 3.0;
-    State s = {-0.3, -0.4, 1.707, 0.0, 0.0, std::atan2(w2, w1)};  // q_r(0) on the curve, heading atan2(y', x')
-    const long rows = static_cast<long>(std::floor(T / output_dt + 1e-9)) + 1;
-    std::vector<double> times(static_cast<std::size_t>(rows));
-    for (long k = 0; k < rows; ++k) times[static_cast<std::size_t>(k)] = static_cast<double>(k) * output_dt;
-    std::vector<double> table(static_cast<std::size_t>(rows * kColumns));
-    long n = 0, k = 0;
-    auto sys = [&](const State& x, State& dx, double t) {
-      ++n;
-      rhs(x, dx, t);
-    };
-    auto obs = [&](const State& x, double t) { row(t, x, table.data() + kColumns * k++); };
-    ode::integrate_times(ode::make_dense_output(atol, rtol, ode::runge_kutta_dopri5<State>()), sys, s, times.begin(),
-                         times.end(), h, obs);
-    if (rhs_evaluations) *rhs_evaluations = n;
-    return table;
+    const State s = {-0.3, -0.4, 1.707, 0.0, 0.0, std::atan2(w2, w1)};  // q_r(0) on the curve, heading atan2(y', x')
+    return run_on_grid(*this, s, T, output_dt, atol, rtol, h, rhs_evaluations);
   }
 };
 
