@@ -24,7 +24,7 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   double state_bytes = static_cast<double>(N) * kBytesPerVehicle;
   // rosenbrock4 holds four Jacobian-sized matrices (the Jacobian, its copy in
   // the stepper, I/(gamma h) - J and its LU factors): dense (3N+1)^2 with the
-  // printed bounds, sparse with the pattern's band (5, 2) (platoon_bandwidths)
+  // printed bounds, banded (5, 2) with the pattern bounds (set_bandwidths)
   const bool stiff = P.sim.solver == "rosenbrock4";
   const double n1 = 3.0 * static_cast<double>(N) + 1.0;
   if (stiff) state_bytes += P.bounds == "pattern" ? 4.0 * 12.0 * 16.0 * n1 : 4.0 * 8.0 * n1 * n1;

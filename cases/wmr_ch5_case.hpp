@@ -112,6 +112,7 @@ typename WmrCh5Loop<Curve>::State configure_loop(const WmrCh5Params& P, const Cu
   WmrCh5Plant<Curve>& plant = loop.plant;
   WmrCh5Law<Curve>& law = loop.controller;
   plant.model.ref.curve = curve;
+  plant.model.last = std::make_shared<typename WmrCh5ModelAt<Curve>::Last>();  // this loop's own (a copied loop shares none)
   for (double b : curve.breakpoints()) cfg.breakpoints.push_back(b);  // restart at kinks
   law.ctl = make_controller(P);
   law.model = plant.model;

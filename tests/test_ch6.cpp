@@ -425,16 +425,21 @@ TEST(Platoon, ThePatternBoundsGiveABandedClosedLoopJacobianAndTheBandedSolverAgr
       if (!in_band) EXPECT_EQ(J[r * n + c], 0.0) << "J(" << r << ", " << c << ") outside the band";
       else EXPECT_NEAR(band[r * w + (c + ml - r)], J[r * n + c], 1e-12 * (1.0 + std::abs(J[r * n + c])));
     }
-  for (std::size_t r = 0; r < n; ++r) EXPECT_EQ(dfb[r], df[r]);
   // the case's run takes the banded solver; the dense one (the same method) agrees to the tolerances
   const CaseRun banded = run_scenario(sc);
   ASSERT_TRUE(banded.result.ok()) << banded.result.message;
+  EXPECT_EQ(banded.result.jacobian_lower, 5);  // the run took the banded solve
+  EXPECT_EQ(banded.result.jacobian_upper, 2);
   sim::SimConfig cfg = sim_config(sc);  // bandwidths unset: dense
   PlatoonLoop D;
   build_platoon(sc, D);
   const sim::SimResult dense = sim::simulate(D, platoon_initial_state(D), cfg);
+  ASSERT_EQ(dense.jacobian_lower, -1);
   ASSERT_EQ(dense.rows, banded.result.rows);
-  const std::size_t c = dense.column("x_norm"), last = dense.rows - 1;
-  EXPECT_NEAR(banded.result.at(last, c), dense.at(last, c), 1e-6 * dense.at(last, c));
+  ASSERT_EQ(dense.columns, banded.result.columns);
+  for (std::size_t k = 0; k < dense.rows; ++k)  // every recorded value, to the solver's tolerance (rtol 1e-7)
+    for (std::size_t c = 0; c < dense.columns.size(); ++c)
+      EXPECT_NEAR(banded.result.at(k, c), dense.at(k, c), 1e-5 * (1.0 + std::abs(dense.at(k, c))))
+          << dense.columns[c] << " at row " << k;
   EXPECT_GT(banded.result.jacobian_evaluations, 0);
 }

@@ -275,7 +275,7 @@ TEST(Guards, ARunThatCannotProgressEndsWithAVerdictAfterBoundedWork) {
   FastForcing f;
   sim::SimConfig c;
   c.T = 1.0;
-  c.output_dt = 0.1;  // budget: max(1e5, 1000 x 10 intervals) = 1e5 steps
+  c.output_dt = 0.1;  // budget: 1000 per h = 1e-3 s (the finest scale): 1e6 steps
   const auto r = sim::simulate(f, {0.0}, c);
   EXPECT_EQ(r.reason, sim::StopReason::SolverFailure);
   EXPECT_NE(r.message.find("no progress"), std::string::npos) << r.message;
@@ -285,8 +285,8 @@ TEST(Guards, ARunThatCannotProgressEndsWithAVerdictAfterBoundedWork) {
 }
 
 TEST(Guards, TheStepBudgetFollowsTheCasesTimeScale) {
-  // the same forcing on a run whose own grid is as fine as its dynamics:
-  // 2e-9 s output intervals, 1000 steps each allowed: it completes
+  // the same forcing on a run whose own time scale is as fine as its
+  // dynamics: 2e-9 s output intervals, 1000 steps each allowed: it completes
   FastForcing f;
   sim::SimConfig c;
   c.T = 2e-5;
@@ -297,7 +297,7 @@ TEST(Guards, TheStepBudgetFollowsTheCasesTimeScale) {
   FastForcing g;
   sim::SimConfig d;
   d.T = 1e-4;
-  d.output_dt = 1e-4;  // one interval: the budget is min_step_budget
+  d.output_dt = 1e-4;  // one interval (h = 1e-3 is coarser): the budget is min_step_budget
   d.min_step_budget = 1e7;
   const auto r2 = sim::simulate(g, {0.0}, d);
   EXPECT_EQ(r2.reason, sim::StopReason::Completed) << r2.message;
@@ -625,4 +625,17 @@ TEST(Metrics, TheStringStabilityGainIsTheLargestRatioOfAFollowersPeakToItsPredec
   ASSERT_EQ(m["spacing_error_peaks"].size(), 3u);
   EXPECT_DOUBLE_EQ(m["spacing_error_peaks"][2].get<double>(), 0.4);
   EXPECT_DOUBLE_EQ(m["string_stability_gain"].get<double>(), 0.8);  // max(0.5/1, 0.4/0.5)
+}
+
+TEST(Guards, ACoarseOutputGridDoesNotShrinkTheStepBudget) {
+  // one output row at T: the budget follows the finest of output_dt, Ts and h
+  // (here h), so a long, steadily advancing run is not cut short
+  Oscillator osc;
+  sim::SimConfig c;
+  c.T = 2000.0;
+  c.output_dt = 2000.0;
+  c.h = 0.01;  // 1000 steps per 0.01 s: 2e8, capped by max_steps
+  c.min_step_budget = 1000.0;
+  const auto r = sim::simulate(osc, {1.0, 0.0}, c);
+  EXPECT_EQ(r.reason, sim::StopReason::Completed) << r.message;
 }

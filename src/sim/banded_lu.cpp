@@ -1,9 +1,8 @@
 // LAPACK's banded LU for Rosenbrock4 on a banded closed loop (sim/rosenbrock4.hpp).
 // LAPACK comes with SLICOT (Debian's libslicot-dev depends on liblapack-dev).
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
-
-#include <boost/numeric/odeint/util/odeint_error.hpp>
 
 #include "smc/sim/rosenbrock4.hpp"
 
@@ -33,11 +32,13 @@ void BandedLinearAlgebra::Factor::compute(const BandedJacobian& Jx, double a_) {
   const int N = static_cast<int>(n), KL = static_cast<int>(kl), KU = static_cast<int>(ku), LD = static_cast<int>(ldab);
   int info = 0;
   dgbtrf_(&N, &N, &KL, &KU, ab.data(), &LD, ipiv.data(), &info);
-  if (info != 0)  // odeint's own type: a solver failure, not the plant's error
-    throw boost::numeric::odeint::step_adjustment_error("rosenbrock4: I/(gamma h) - J is singular (dgbtrf)");
+  // a singular factor (info > 0): the solve gives NaN, the error estimate
+  // rejects the step and shrinks it, as the dense path's PartialPivLU does
+  singular = info != 0;
 }
 
 Eigen::VectorXd BandedLinearAlgebra::Factor::solve(const Eigen::VectorXd& b) const {
+  if (singular) return Eigen::VectorXd::Constant(b.size(), std::numeric_limits<double>::quiet_NaN());
   const std::size_t n = J->n;
   Eigen::VectorXd g(b.size());
   const double g_tau = b(static_cast<Eigen::Index>(n)) / a;  // the tau row: a g_tau = b_tau

@@ -104,8 +104,13 @@ class Run {
     res_.columns = loop_.columns();
     tiny_ = 1e-9 * std::min(cfg.output_dt, cfg.mode == Mode::Sampled ? cfg.Ts : cfg.output_dt);
     min_step_ = cfg.min_step_fraction * (cfg.T - cfg.t0);
-    const RunPlan plan = plan_run(cfg, 0);
-    intervals_ = std::max(plan.rows - 1.0, plan.samples);
+    // the case's own time scale: the finest of its output interval, its
+    // sample time (sampled mode) and its step sim.h (the first trial step of
+    // the adaptive solvers), not the output grid alone: a coarse grid (one
+    // row at T) must not shrink the budget of a long run
+    double scale = std::min(cfg.output_dt, cfg.h);
+    if (cfg.mode == Mode::Sampled) scale = std::min(scale, cfg.Ts);
+    intervals_ = scale > 0.0 ? (cfg.T - cfg.t0) / scale : 0.0;
     step_budget_ = std::min(static_cast<double>(cfg.max_steps),
                             std::max(cfg.min_step_budget, cfg.steps_per_interval * intervals_));
   }
@@ -277,7 +282,8 @@ class Run {
     const double h = slow_start || spent ? done / steps : (t - window_start_of_slow(t)) / 20'000.0;
     std::snprintf(no_progress_, sizeof no_progress_,
                   "no progress: %ld steps reached t = %.4g %s, %s %.3g %s; reaching T = %.4g %s would take "
-                  "about %.3g steps, over the budget of %.3g (%.0f per output interval or sample, smc run "
+                  "about %.3g steps, over the budget of %.3g (%.0f per step of the case's time scale, the finest of "
+                  "sim.output_dt, sim.Ts and sim.h; smc run "
                   "--steps-per-interval, SimConfig::steps_per_interval). The dynamics here are far faster than the "
                   "case's time scale: look for an absurd parameter, or run a chattering law sampled (sim.mode = "
                   "sampled)",
@@ -419,6 +425,8 @@ class Run {
       ++res_.jacobian_evaluations;
       dfdt.setZero();  // the autonomous form: d f/d tau is the time column of J
     };
+    res_.jacobian_lower = static_cast<long>(J0.ml);  // the run says which solve it took
+    res_.jacobian_upper = static_cast<long>(J0.mu);
     Rosenbrock4Banded stepper(cfg_.atol, cfg_.rtol, std::move(J0));
     return dense_segment(stepper, std::make_pair(sys, jac), to_s, from_s, b, last);
   }

@@ -53,6 +53,7 @@ struct BandedLinearAlgebra {
     std::vector<int> ipiv;
     const BandedJacobian* J = nullptr;
     double a = 1.0;
+    bool singular = false;  // dgbtrf found a zero pivot: solve() gives NaN, the step is rejected
     void compute(const BandedJacobian& Jx, double a_);
     Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
   };
@@ -64,8 +65,8 @@ class Rosenbrock4 {
   using Vec = Eigen::VectorXd;
   using Mat = typename Algebra::Jacobian;
 
-  /// J: the Jacobian's storage (its pattern, for the sparse algebra), filled
-  /// by the system at every step.
+  /// J: the Jacobian's storage (its bandwidths, for the banded algebra),
+  /// filled by the system at every step.
   Rosenbrock4(double atol, double rtol, Mat J = Mat()) : atol_(atol), rtol_(rtol), J_(std::move(J)) {}
 
   void initialize(const Vec& x, double t, double dt) {

@@ -59,9 +59,9 @@ struct SimConfig {
   long max_steps = 100'000'000;
   long max_samples = 10'000'000;  // sampled mode: controller samples (each restarts the solver)
   double min_step_fraction = 1e-13;
-  /// The adaptive solvers' step budget: steps_per_interval steps per output
-  /// interval or controller sample, whichever are more (the finest time scale
-  /// the case declares it needs), and at least min_step_budget. A run that
+  /// The adaptive solvers' step budget: steps_per_interval steps per unit of
+  /// the case's own time scale (the finest of output_dt, Ts in sampled mode
+  /// and h) over the run, and at least min_step_budget. A run that
   /// would need more stops with a named "no progress" SolverFailure as soon
   /// as its steps say so (the projection to T, at the mean step after 20 000
   /// steps or at the rate of 20 windows of 1000 steps in a row, is over 10
@@ -71,9 +71,9 @@ struct SimConfig {
   double min_step_budget = 100'000.0;
   /// rosenbrock4 with a banded closed-loop Jacobian (lower and upper
   /// bandwidths, J(r, c) = 0 unless r - lower <= c <= r + upper; -1: dense):
-  /// the Jacobian by grouped autodiff in O(bandwidth) evaluations and a sparse
-  /// LU of (I/(gamma h) - J), so a step costs O(n), not O(n^3). The platoon
-  /// of N cars with its pattern bounds is (5, 2).
+  /// the Jacobian by grouped autodiff in O(bandwidth) evaluations and
+  /// LAPACK's banded LU of (I/(gamma h) - J), so a step costs O(n), not
+  /// O(n^3). The platoon of N cars with its pattern bounds is (5, 2).
   long jacobian_lower = -1, jacobian_upper = -1;
   /// Refuse (StopReason::TooLarge, before any work) when the estimated output
   /// (rows x columns, CSV text) exceeds this many bytes; 0: no limit.
@@ -114,6 +114,8 @@ struct SimResult {
   long jacobian_evaluations = 0;
   long steps = 0;
   long samples = 0;
+  /// rosenbrock4 on a banded Jacobian: its bandwidths (-1: a dense one, or another solver).
+  long jacobian_lower = -1, jacobian_upper = -1;
   double wall_seconds = 0.0;
 
   bool ok() const { return reason == StopReason::Completed; }
