@@ -66,7 +66,7 @@ for sub in $(if [ "$subsystems" -gt 0 ]; then seq 1 "$subsystems"; else echo 0; 
     echo "== $case_name, $precision: arm-none-eabi-size (text = flash code+constants, data+bss = RAM)"
     arm-none-eabi-size "$elf" $([ "$sub" = 0 ] && echo "$work/fw/build-board-0/firmware.elf")
     echo "== largest static stack frames (-fstack-usage)"
-    cat "$work/fw/build-replay-$sub"/CMakeFiles/firmware.dir/src/*.su | sort -t$'\t' -k2 -n -r | head -4
+    cat "$work/fw/build-replay-$sub"/CMakeFiles/firmware.dir/src/*.su | sort -t$'\t' -k2 -n -r | sed -n '1,4p'  # sed reads all: head's early exit would SIGPIPE sort under pipefail
   fi
   if [ "$sub" = 0 ]; then tape=controller_tape.bin out=firmware_out.bin report=$work/report.json
   else tape=controller_tape_$sub.bin out=firmware_out_$sub.bin report=$work/report_$sub.json; echo "== subsystem $sub"; fi
