@@ -199,12 +199,11 @@ TEST(Simulate, NonFiniteDerivativeStopsWithADiagnostic) {
 // ---- progress guards: a run ends with a named failure instead of hanging ----
 
 namespace {
-/// x' = -k x with a huge k: Dopri5's stable step is ~3/k.
-struct VeryStiff {
+/// A one-state loop of the guards' tests: no checks, columns (t, x); the
+/// derived loop gives derivative().
+struct OneStateLoop {
   using State = std::array<double, 1>;
-  double k = 1e19;
   std::vector<std::string> columns() const { return {"t", "x"}; }
-  void derivative(double, const State& x, State& dx) const { dx = {-k * x[0] + 1.0}; }
   LoopStatus sample(double, const State&) { return {}; }
   LoopStatus check(double, const State&) const { return {}; }
   bool reached(double, const State&) const { return false; }
@@ -212,6 +211,11 @@ struct VeryStiff {
     row[0] = t;
     row[1] = x[0];
   }
+};
+/// x' = -k x with a huge k: Dopri5's stable step is ~3/k.
+struct VeryStiff : OneStateLoop {
+  double k = 1e19;
+  void derivative(double, const State& x, State& dx) const { dx = {-k * x[0] + 1.0}; }
 };
 }  // namespace
 
@@ -256,18 +260,9 @@ TEST(Guards, TheStepLimitEndsTheRun) {
 namespace {
 /// x' = cos(w t) with w = 1e8: Dopri5 needs steps of about 1e-9 s at rtol
 /// 1e-9, some 1e9 steps for T = 1 s, on a case that asks for a 0.1 s grid.
-struct FastForcing {
-  using State = std::array<double, 1>;
+struct FastForcing : OneStateLoop {
   double w = 1e8;
-  std::vector<std::string> columns() const { return {"t", "x"}; }
   void derivative(double t, const State&, State& dx) const { dx = {std::cos(w * t)}; }
-  LoopStatus sample(double, const State&) { return {}; }
-  LoopStatus check(double, const State&) const { return {}; }
-  bool reached(double, const State&) const { return false; }
-  void record(double t, const State& x, double* row) const {
-    row[0] = t;
-    row[1] = x[0];
-  }
 };
 }  // namespace
 
