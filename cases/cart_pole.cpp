@@ -18,6 +18,7 @@
 
 #include <fmt/format.h>
 
+#include "sweep.hpp"
 #include "cart_pole_case.hpp"
 #include "smc/model/cart_pole.hpp"
 #include "smc/model/domain.hpp"
@@ -42,6 +43,10 @@ struct CartPolePlant {
   CartPoleMu mu;
   bool uncertain = false;
   BoxDomain<4, 2> domain;
+  /// A sweep's sample (docs/sweeps.md): Phi = mu W_1(t), Psi_w = delta W_2(t)/l,
+  /// W_k random waves bounded by 1 with frequencies around the thesis's 2-3 rad/s.
+  bool drawn = false;
+  std::array<RandomWave, 2> W{};
   template <class S = double>
   struct Realisation {
     S Phi = S(0.0), Psi_w = S(0.0), delta = S(0.0), mu = S(0.0);
@@ -51,7 +56,10 @@ struct CartPolePlant {
     Realisation<S> e;
     e.delta = delta(model, t, x);
     e.mu = mu(model, t, x);
-    if (uncertain) {
+    if (uncertain && drawn) {
+      e.Phi = e.mu * W[0](t);
+      e.Psi_w = e.delta * W[1](t) / model.l;
+    } else if (uncertain) {
       e.Phi = 0.9 * e.mu * std::sin(3.0 * t);
       e.Psi_w = 0.9 * e.delta * std::cos(2.0 * t) / model.l;
     }
@@ -108,6 +116,10 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   loop.signals.list = &cart_pole_signals();
   const Design d = design_of(P);
   loop.plant = CartPolePlant{d.plant, d.ctl.delta, d.ctl.mu, d.uncertain, d.domain};
+  if (auto rs = realisation_stream(sc)) {
+    loop.plant.drawn = true;
+    for (auto& w : loop.plant.W) w = rs->wave(1.0, 6.0);
+  }
   loop.controller = CartPoleLaw{d.ctl, d.plant, P.eps};
   loop.sampled = cfg.mode == sim::Mode::Sampled;
   // for the firmware's replay (smc export)
@@ -126,6 +138,14 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   if (r.result.rows) {
     add_max_abs_u(m, r.result, {"u"});
     m["max_abs_theta"] = max_abs(r.result, {"theta"});
+    // the realisation respects its bounds along the run: |Phi| <= mu, ||Psi|| = l |Psi_w| <= delta
+    double worst = -INFINITY;
+    const auto& res = r.result;
+    for (std::size_t k = 0; k < res.rows; ++k) {
+      worst = std::max(worst, std::abs(res.at(k, res.column("Phi"))) - res.at(k, res.column("mu")));
+      worst = std::max(worst, d.plant.l * std::abs(res.at(k, res.column("Psi_w"))) - res.at(k, res.column("delta")));
+    }
+    m["realisation_excess_over_bounds"] = worst;
   }
   return r;
 }
@@ -142,6 +162,9 @@ SystemDef cart_pole_system() {
 
   d.params = schema_of<CartPoleParams>();
   d.error_columns = {"p", "theta", "w", "v"};  // final_state_norm
+  d.initial_set = {{"initial.p", -0.2, 0.2}, {"initial.theta", -0.1, 0.1}, {"initial.theta_dot", -0.2, 0.2},
+                   {"initial.v", -0.2, 0.2}};  // |theta| <= 0.3 < theta_max = 0.6
+  d.random_realisation = true;
   d.run = run;
   d.verify = verify;
   d.firmware = FirmwareLaw{"cart_pole.hpp", [](const Scenario& sc) {  // firmware/laws/cart_pole.hpp reads these

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "sweep.hpp"
 #include "cstr_loop.hpp"
 #include "registry.hpp"
 #include "smc/design/decentralised_checks.hpp"
@@ -56,6 +57,7 @@ void build(const Scenario& sc, CstrLoop& L) {
   L.plant.Tinv = T.inverse();
   L.controller.eps = P.eps;
   L.plant.uncertain = P.uncertain;
+  if (auto rs = realisation_stream(sc)) L.plant.draw(*rs);
   const Matd<2, 2> Tf = T, Tinv = T.inverse();
   const CstrBounds bounds{Tinv};  // model/cstr.hpp, (6.46)-(6.47) and docs/cases.md, cstr
   L.plant.bounds = bounds;
@@ -142,6 +144,11 @@ SystemDef cstr_system() {
   d.name = "cstr";
   d.columns = columns_of(cstr_signals());
   d.params = schema_of<CstrParams>();
+  for (int i = 1; i <= 3; ++i) {  // around (0.20, 5), (-0.20, -4), (0.15, 3): inside 0 <= C_A, |dT| <= 100
+    d.initial_set.push_back({fmt::format("initial.dCA{}", i), -0.1, 0.1});
+    d.initial_set.push_back({fmt::format("initial.dT{}", i), -3.0, 3.0});
+  }
+  d.random_realisation = true;
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;

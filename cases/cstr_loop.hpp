@@ -17,7 +17,9 @@
 #include "smc/model/cstr.hpp"
 #include "smc/sim/controller_tape.hpp"
 #include "smc/sim/domain_exit.hpp"
+#include "smc/model/random_wave.hpp"
 #include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/sample.hpp"
 #include "smc/sim/signals.hpp"
 
 namespace smc::cases {
@@ -34,6 +36,17 @@ struct CstrPlant {
   Matd<2, 2> T = Matd<2, 2>::Identity(), Tinv = Matd<2, 2>::Identity();  // the realisation is written in z = T x
   CstrBounds bounds{};  // model/cstr.hpp: the realisation stays inside them
   bool uncertain = true;
+  /// A sweep's sample (docs/sweeps.md): each sinusoid of the realisation
+  /// replaced by a random wave bounded by 1, at the full bound (not 0.9):
+  /// phi_i = rho_i W_i0(t), delta_i = (D_i1 W_i1(t), D_i2 W_i2(t)); frequencies
+  /// in [20, 190] rad/h (the thesis's are 40-95).
+  bool drawn = false;
+  std::array<std::array<RandomWave, 3>, 3> W{};
+  void draw(sim::SampleStream& st) {
+    drawn = true;
+    for (auto& ws : W)
+      for (auto& w : ws) w = st.wave(20.0, 190.0);
+  }
 
   template <class S>
   void derivative(double t, const S* s, const S* Q, S* ds) const {
@@ -48,7 +61,14 @@ struct CstrPlant {
     }
     S phi[3] = {S(0.0), S(0.0), S(0.0)};
     Vec<S, 2> psi[3] = {Vec<S, 2>::Zero(), Vec<S, 2>::Zero(), Vec<S, 2>::Zero()};
-    if (uncertain) {  // strictly inside the model's bounds (0.9), docs/cases.md, cstr
+    if (uncertain && drawn) {
+      const Vec<S, 2> D[3] = {bounds.delta(0, t, z), bounds.delta(1, t, z), bounds.delta(2, t, z)};
+      for (int i = 0; i < 3; ++i) {
+        const auto& w = W[static_cast<std::size_t>(i)];
+        phi[i] = bounds.rho_x(i, x[i]) * w[0](t);  // rho_3 = 0
+        psi[i] = Tinv.template cast<S>() * Vec<S, 2>(D[i](0) * w[1](t), D[i](1) * w[2](t));
+      }
+    } else if (uncertain) {  // strictly inside the model's bounds (0.9), docs/cases.md, cstr
       phi[0] = 0.9 * bounds.rho_x(0, x[0]) * sin(60.0 * t);
       phi[1] = 0.9 * bounds.rho_x(1, x[1]) * cos(85.0 * t);
       const Vec<S, 2> D1 = bounds.delta(0, t, z, 0.9), D2 = bounds.delta(1, t, z, 0.9), D3 = bounds.delta(2, t, z, 0.9);
@@ -68,11 +88,12 @@ struct CstrPlant {
   }
   /// D of 6.5.1 per tank (model/cstr.hpp), in deviation coordinates.
   sim::LoopStatus check(double, const double* s) const {
+    sim::LoopStatus all;
     for (int i = 0; i < 3; ++i) {
-      const sim::LoopStatus st = sim::domain_status(p.domain(i), Vecd<2>(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i]));
-      if (!st.ok()) return st;
+      all = sim::worst_of(all, sim::domain_status(p.domain(i), Vecd<2>(s[2 * i] - p.Cs[i], s[2 * i + 1] - p.Ts[i])));
+      if (!all.ok()) return all;
     }
-    return {};
+    return all;
   }
 };
 

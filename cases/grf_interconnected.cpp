@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "sweep.hpp"
 #include "grf_interconnected_case.hpp"
 #include "smc/control/grf_interconnected_law.hpp"
 #include "smc/control/grf_smc.hpp"
@@ -36,13 +37,32 @@ using Ch7Smc = GrfInterconnectedSmc;  // (7.31), control/grf_interconnected_law.
 /// The realisation of docs/cases.md, grf-interconnected3, inside the bounds (0.9 of each):
 ///   H^a_ij = 0.9 Xi^a_ij(X_j) sin(w_ij t + j - 1),  H^b_ij = 0.9 c^b_ij ||X_j|| (cos w_ij t, sin w_ij t),
 ///   Phi_i = 0.9 rho_i (cos(2t + i - 1), sin(2t + i - 1)),  w_ij = 1 + 0.5 (i - 1) + 0.3 (j - 1).
+/// A sweep's sample draws instead (docs/sweeps.md), W random waves bounded by 1
+/// with frequencies in [0.5, 5] (the thesis's are 1-2.6):
+///   H^a_ij = Xi^a_ij(X_j) Wa_ij(t),  H^b_ij = c^b_ij ||X_j|| (Wb_ij1, Wb_ij2)(t)/sqrt(2),
+///   Phi_i = rho_i (Wp_i1, Wp_i2)(t)/sqrt(2).
 struct Ch7Realisation {
   GrfInterconnected3 sys{};
   bool enabled = true;
+  bool drawn = false;
+  std::array<std::array<RandomWave, 3>, kN * kN> Wh{};  // per (i, j): a, b1, b2
+  std::array<std::array<RandomWave, 2>, kN> Wp{};
+  void draw(sim::SampleStream& s) {
+    drawn = true;
+    for (auto& ws : Wh)
+      for (auto& w : ws) w = s.wave(0.5, 5.0);
+    for (auto& ws : Wp)
+      for (auto& w : ws) w = s.wave(0.5, 5.0);
+  }
   static double w(int i, int j) { return 1.0 + 0.5 * i + 0.3 * j; }
   template <class S>
   Vec<S, 3> H(int i, int j, double t, const Vec<S, 3>& xj) const {
     if (!enabled) return Vec<S, 3>::Zero();
+    if (drawn) {
+      const auto& W = Wh[static_cast<std::size_t>(kN * i + j)];
+      const S b = sys.xi_b(i, j, xj) / std::sqrt(2.0);
+      return Vec<S, 3>(sys.xi_a(i, j, xj) * W[0](t), b * W[1](t), b * W[2](t));
+    }
     const S b = 0.9 * sys.xi_b(i, j, xj);
     return Vec<S, 3>(0.9 * sys.xi_a(i, j, xj) * std::sin(w(i, j) * t + j), b * std::cos(w(i, j) * t),
                      b * std::sin(w(i, j) * t));
@@ -50,6 +70,10 @@ struct Ch7Realisation {
   template <class S>
   Vec<S, 2> Phi(int i, double t, const Vec<S, 3>& xi) const {
     if (!enabled) return Vec<S, 2>::Zero();
+    if (drawn) {
+      const auto& W = Wp[static_cast<std::size_t>(i)];
+      return sys.rho(i, xi) / std::sqrt(2.0) * Vec<S, 2>(S(W[0](t)), S(W[1](t)));
+    }
     return 0.9 * sys.rho(i, xi) * Vec<S, 2>(S(std::cos(2.0 * t + i)), S(std::sin(2.0 * t + i)));
   }
 };
@@ -75,11 +99,12 @@ struct Ch7Plant {
   }
   sim::LoopStatus check(double, const double* x) const {
     const auto D = GrfInterconnected3::domain(x2_max);
+    sim::LoopStatus all;
     for (int i = 0; i < kN; ++i) {
-      const sim::LoopStatus st = sim::domain_status(D, Vecd<3>(x[3 * i], x[3 * i + 1], x[3 * i + 2]));
-      if (!st.ok()) return st;
+      all = sim::worst_of(all, sim::domain_status(D, Vecd<3>(x[3 * i], x[3 * i + 1], x[3 * i + 2])));
+      if (!all.ok()) return all;
     }
-    return {};
+    return all;
   }
 };
 
@@ -160,6 +185,7 @@ CaseRun run(const Scenario& sc, const Progress& progress) {
   Ch7Loop L;
   L.signals.list = &ch7_signals();
   build(P, L);
+  if (auto rs = realisation_stream(sc)) L.plant.real.draw(*rs);
   L.sampled = cfg.mode == sim::Mode::Sampled;
   Ch7Loop::State x0{};
   for (int i = 0; i < kN; ++i)
@@ -230,6 +256,9 @@ SystemDef grf_interconnected_system() {
   d.columns = columns_of(ch7_signals());
   d.params = schema_of<Ch7Params>();
   d.error_columns = {"X11", "X12", "X13", "X21", "X22", "X23", "X31", "X32", "X33"};  // final_state_norm
+  for (int i = 1; i <= kN; ++i)
+    for (int k = 1; k <= 3; ++k) d.initial_set.push_back({fmt::format("initial.X{}{}", i, k), -0.2, 0.2});  // |X_i2| <= 0.7 < 1.5
+  d.random_realisation = true;
   d.run = run;
   d.verify = verify;
   // smc export: one image per subsystem, (7.31) on X_i (firmware/laws/grf_interconnected.hpp)

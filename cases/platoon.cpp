@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
+#include "sweep.hpp"
 #include "platoon_loop.hpp"
 #include "platoon_case.hpp"
 #include "smc/design/linear.hpp"
@@ -92,6 +93,8 @@ SystemDef platoon_system() {
   d.name = "ahs-platoon";
   d.columns = columns_of(platoon_signal_layout());
   d.params = schema_of<PlatoonParams>();
+  d.random_realisation = true;
+  d.draws_initial_state = true;  // x_i1, x_i2 within 0.3 of the scenario's: not keys
   d.run = [](const Scenario& sc, const Progress& progress) {
     sim::SimConfig cfg = sim_config(sc);
     cfg.progress = progress;
@@ -100,7 +103,16 @@ SystemDef platoon_system() {
     build(sc, L, D);
     set_bandwidths(sc, cfg);
     L.sampled = cfg.mode == sim::Mode::Sampled;
-    const auto x0 = initial_state(L);
+    auto x0 = initial_state(L);
+    if (auto rs = realisation_stream(sc); rs && L.plant.uncertain) L.plant.draw(*rs);  // a sweep's sample (docs/sweeps.md)
+    if (auto rs = initial_state_stream(sc)) {
+      // the initial set: x_i1 and x_i2 within 0.3 of the scenario's (6.62)-(6.63), x_i3 = 0 (inside D_i of (6.72))
+      for (std::size_t i = 0; i < L.plant.N; ++i) {
+        const double d1 = rs->uniform(-0.3, 0.3), d2 = rs->uniform(-0.3, 0.3);
+        const Vecd<3> q = L.plant.p.physical(Vecd<3>(kX1[i % 6] + d1, kX2[i % 6] + d2, 0.0));
+        for (int k = 0; k < 3; ++k) x0[3 * i + static_cast<std::size_t>(k)] = q(k);
+      }
+    }
     CaseRun run;
     // for the firmware's replay (smc export): one tape per vehicle, each (t, x_i) -> (u_i, sigma_i)
     run.subsystem_tapes = subsystem_tapes_for(sc, cfg, L.columns().size(), "platoon", static_cast<int>(L.plant.N),

@@ -18,7 +18,9 @@
 #include "smc/model/vehicle.hpp"
 #include "smc/sim/controller_tape.hpp"
 #include "smc/sim/domain_exit.hpp"
+#include "smc/model/random_wave.hpp"
 #include "smc/sim/feedback_loop.hpp"
+#include "smc/sim/sample.hpp"
 #include "smc/sim/signals.hpp"
 
 namespace smc::cases {
@@ -65,6 +67,15 @@ struct PlatoonPlant {
   Matd<3, 3> T = Matd<3, 3>::Identity(), Tinv = Matd<3, 3>::Identity();
   PlatoonBounds bounds{};
   bool uncertain = true;
+  /// A sweep's sample (docs/sweeps.md): per vehicle, random waves bounded
+  /// by 1 (frequencies in [0.5, 5] rad/s; the thesis's 1-3.75) at the full
+  /// bounds: phi_i = rho_i W_i0(t), delta_i = (b^a_i (W_i1, W_i2)(t)/sqrt(2), b^b_i W_i3(t)).
+  std::vector<std::array<RandomWave, 4>> W;
+  void draw(sim::SampleStream& st) {
+    W.resize(N);
+    for (auto& ws : W)
+      for (auto& w : ws) w = st.wave(0.5, 5.0);
+  }
   mutable PlatoonWork<double> w_;
 
   std::size_t states() const { return 3 * N; }
@@ -80,7 +91,13 @@ struct PlatoonPlant {
       const S v_prev = i == 0 ? S(p.v0) : s[3 * (i - 1) + 1];  // the leader drives at v0
       S phi = S(0.0);
       Vec<S, 3> psi = Vec<S, 3>::Zero();
-      if (uncertain) {
+      if (uncertain && !W.empty()) {
+        const auto& Wi = W[i];
+        phi = bounds.rho(i, t, w.z[i]) * Wi[0](t);
+        const S ba = bounds.delta(i, false, t, w.z.data()), bb = bounds.delta(i, true, t, w.z.data());
+        const S ca = ba / std::sqrt(2.0);
+        psi = Ti * Vec<S, 3>(ca * Wi[1](t), ca * Wi[2](t), bb * Wi[3](t));
+      } else if (uncertain) {
         const double ti = static_cast<double>(i);
         phi = 0.9 * bounds.rho(i, t, w.z[i]) * std::sin(2.0 * t + ti);  // matched, i = 1.. -> i - 1
         // w_i = 1 + 0.3 (i - 1) for the six cars; cycled beyond six (docs/cases.md)
@@ -98,11 +115,12 @@ struct PlatoonPlant {
   /// D = D_1 x ... x D_N of (6.72) (model/vehicle.hpp).
   sim::LoopStatus check(double, const double* s) const {
     const BoxDomain<3, 1> D = p.domain();
+    sim::LoopStatus all;
     for (std::size_t i = 0; i < N; ++i) {
-      const sim::LoopStatus st = sim::domain_status(D, p.error(s[3 * i], s[3 * i + 1], s[3 * i + 2]));
-      if (!st.ok()) return st;
+      all = sim::worst_of(all, sim::domain_status(D, p.error(s[3 * i], s[3 * i + 1], s[3 * i + 2])));
+      if (!all.ok()) return all;
     }
-    return {};
+    return all;
   }
 };
 

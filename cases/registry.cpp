@@ -292,6 +292,10 @@ CaseRun run_scenario(const Scenario& sc, const Progress& progress) {
   }
   m["system"] = sc.system;
   m["parameters"] = sc.parameters_json();
+  if (sc.sample)  // a sweep's sample (sweep.hpp): what `smc run --sample K --seed S` reproduces
+    m["sample"] = {{"index", sc.sample->index},
+                   {"seed", sc.sample->seed},
+                   {"random_realisation", d->random_realisation}};
   for (const auto& p : d->params)
     if (p.key == "sim.T") m["time_unit"] = p.unit;  // "h" for the CSTR
   if (m.contains("max_abs_u_columns")) {  // the unit of max |u|: one, or "mixed" (v in m/s, omega in rad/s)

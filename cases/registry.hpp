@@ -119,6 +119,13 @@ std::vector<ColumnDoc> columns_of(const sim::SignalLayout<Plant, Controller, Con
   return layout.template docs<ColumnDoc>();
 }
 
+/// One key of a system's declared initial set: a sweep draws it uniformly
+/// in [v + lo, v + hi] around the scenario's value v (docs/sweeps.md).
+struct InitialRange {
+  std::string key;
+  double lo = 0.0, hi = 0.0;
+};
+
 struct SystemDef {
   std::string name;
   std::vector<ParamSpec> params;
@@ -146,6 +153,15 @@ struct SystemDef {
   std::function<VerifyReport(const Scenario&)> verify;
   /// The firmware of `smc export` (none: the law is not exported).
   std::optional<FirmwareLaw> firmware;
+  /// The initial set a sweep draws from (`smc sweep`): keys of the initial
+  /// state with offsets around the scenario's values, inside the domain.
+  std::vector<InitialRange> initial_set = {};
+  /// The run draws a random admissible uncertainty realisation when the
+  /// scenario is a sweep's sample (Scenario::sample; sweep.hpp).
+  bool random_realisation = false;
+  /// The run draws its initial state itself from initial_state_stream
+  /// (sweep.hpp), its initial state not being a key (the platoon's).
+  bool draws_initial_state = false;
 };
 
 struct CaseInfo {

@@ -3,6 +3,7 @@
 // and key, or the violated condition with its equation number.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <optional>
@@ -73,9 +74,23 @@ struct RunLimits {
   double verify_effort = 1.0;             // scales grid, samples and refinement of smc verify
 };
 
+/// A sweep's sample (cases/sweep.hpp): its index, the sweep's seed, and the
+/// seed of the uncertainty realisation the case draws from.
+struct SampleInfo {
+  long index = 0;
+  std::uint64_t seed = 0;
+  std::uint64_t realisation_seed = 0;
+  std::uint64_t initial_seed = 0;  // for a case that draws its initial state itself
+  bool initial_set = true;         // false: --no-initial-set, the scenario's initial state
+};
+
 class Scenario {
  public:
   RunLimits limits;
+  /// Set when the scenario is sample `index` of a sweep (`smc sweep`, `smc
+  /// run --sample K --seed S`): the case draws its uncertainty realisation
+  /// from realisation_stream(*this) (sweep.hpp) instead of the fixed one.
+  std::optional<SampleInfo> sample;
   std::string source;  // file name as shown in messages
   std::string case_name, title, thesis, system;
   std::map<std::string, ScenarioValue> values;

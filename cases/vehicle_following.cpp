@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "sweep.hpp"
 #include "smc/core/autodiff.hpp"
 #include "smc/design/grf_interconnected_checks.hpp"
 #include "smc/design/input_distribution_checks.hpp"
@@ -194,6 +195,7 @@ CaseRun run_case(const Scenario& sc, const Progress& progress, Ch8Loop& L) {
   const auto P = read_params<Ch8Params>(sc);
   std::array<design::Supremum<3>, kN> beta;
   build(P, L, beta);
+  if (auto rs = realisation_stream(sc)) L.plant.real.draw(*rs);  // a sweep's sample (docs/sweeps.md)
   L.sampled = cfg.mode == sim::Mode::Sampled;
   Ch8Loop::State x0{};
   for (int i = 0; i < kN; ++i)
@@ -249,6 +251,14 @@ SystemDef vehicle_following_system() {
   d.name = "vehicle-following";
   d.columns = columns_of(ch8_signals());
   d.params = schema_of<Ch8Params>();
+  // the initial set: lateral, spacing and speed errors, heading around the scenario's (inside (8.53))
+  for (int i = 1; i <= kN; ++i) {
+    d.initial_set.push_back({fmt::format("initial.x{}1", i), -0.2, 0.2});
+    d.initial_set.push_back({fmt::format("initial.x{}2", i), -0.5, 0.5});
+    d.initial_set.push_back({fmt::format("initial.x{}3", i), -0.02, 0.02});
+    d.initial_set.push_back({fmt::format("initial.x{}4", i), -0.5, 0.5});
+  }
+  d.random_realisation = true;
   d.run = run;
   d.verify = verify;
   // smc export: one image per car, (8.33) on x_i (firmware/laws/vehicle_following.hpp), with the

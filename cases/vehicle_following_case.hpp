@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "smc/sim/sample.hpp"
 #include "registry.hpp"
 #include "smc/control/vehicle_following_law.hpp"
 #include "smc/design/domain_check.hpp"
@@ -80,6 +81,16 @@ struct Ch8Realisation {
   Sys sys{};
   bool enabled = true;
   double m_hat[kN] = {}, k_hat = 0.0, w[kN] = {}, scale = 0.9;
+  /// A sweep's sample (docs/sweeps.md): psi_i^b = delta^b_i (W_i1, W_i2)(t)/sqrt(2),
+  /// random waves bounded by 1 with frequencies in [0.25, 2] rad/s (the
+  /// thesis's 0.5-0.9); g^_i stays the scenario's (sweep the mass factors with --set).
+  bool drawn = false;
+  std::array<std::array<RandomWave, 2>, kN> W{};
+  void draw(sim::SampleStream& s) {
+    drawn = true;
+    for (auto& ws : W)
+      for (auto& x : ws) x = s.wave(0.25, 2.0);
+  }
   template <class S>
   Mat<S, 2, 2> g_actual(int i, const Vec<S, 5>& x) const {
     return enabled ? sys.g_actual(x, m_hat[i], k_hat) : Mat<S, 2, 2>(sys.g(i).cast<S>());
@@ -87,6 +98,11 @@ struct Ch8Realisation {
   template <class S>
   Vec<S, 2> psi_b(int i, double t, const std::array<Vec<S, 5>, kN>& X) const {
     if (!enabled) return Vec<S, 2>::Zero();
+    if (drawn) {
+      const auto& Wi = W[static_cast<std::size_t>(i)];
+      const S b = sys.delta_b(i, X) / std::sqrt(2.0);
+      return Vec<S, 2>(b * Wi[0](t), b * Wi[1](t));
+    }
     const S b = scale * sys.delta_b(i, X);
     return Vec<S, 2>(b * std::cos(w[i] * t + i), b * std::sin(w[i] * t + i));
   }
@@ -119,11 +135,12 @@ struct Ch8Plant {
   }
   sim::LoopStatus check(double, const double* x) const {
     const auto D = sys.domain();
+    sim::LoopStatus all;
     for (int i = 0; i < kN; ++i) {
-      const sim::LoopStatus st = sim::domain_status(D, X5(Eigen::Map<const X5>(x + 5 * i)));
-      if (!st.ok()) return st;
+      all = sim::worst_of(all, sim::domain_status(D, X5(Eigen::Map<const X5>(x + 5 * i))));
+      if (!all.ok()) return all;
     }
-    return {};
+    return all;
   }
 };
 

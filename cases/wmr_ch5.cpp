@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "sweep.hpp"
 #include "wmr_ch5_case.hpp"
 
 namespace smc::cases {
@@ -20,6 +21,7 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
   check_alpha(sc, P);
   WmrCh5Loop<Curve> loop;
   const auto x0 = configure_loop(P, curve, cfg, loop);
+  if (auto rs = realisation_stream(sc)) loop.plant.unc.draw(*rs);  // a sweep's sample (docs/sweeps.md)
   WmrCh5Law<Curve>& law = loop.controller;
   const CurveReference<Curve>& ref = loop.plant.model.ref;
   check_reference_speed(sc, P, ref, cfg.T, 1e-3);
@@ -104,6 +106,8 @@ SystemDef wmr_ch5_system() {
   d.columns = columns_of(wmr_ch5_signals<LemniscateCurve>());  // the same for every curve
   d.error_columns = {"x1", "x21", "x22"};  // final_state_norm
   d.params = schema_of<WmrCh5Params>();
+  d.initial_set = {{"robot.x0", -0.2, 0.2}, {"robot.y0", -0.2, 0.2}, {"robot.theta0", -0.3, 0.3}};
+  d.random_realisation = true;
   d.run = [](const Scenario& sc, const Progress& progress) {
     return with_curve(sc, [&](const auto& curve) { return run_curve(sc, progress, curve); });
   };

@@ -18,6 +18,7 @@
 #include "smc/sim/controller_tape.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/grf_law.hpp"
+#include "smc/sim/sample.hpp"
 #include "smc/sim/signals.hpp"
 
 namespace smc::cases {
@@ -28,9 +29,24 @@ using WmrGrfController = GrfSmc<WmrGrfErrorSystem, WmrGrfSigma, WmrGrfDelta, Wmr
 ///   Psi1 = a1 delta tanh(x1/0.05),  Psi21 = a2 mu sin(5t),
 ///   phi = a3 mu (sin 3t, cos 2t)/sqrt(2);  in q: psi = -T~(q)(Psi1, Psi21, 0).
 /// In the form (5.40)-(5.42) the matched part is Phi = phi - (Psi21, 0).
+/// A sweep's sample draws instead (draw(), docs/sweeps.md), with W_k random
+/// waves bounded by 1 and s uniform in [0, 1]:
+///   Psi1 = delta tanh(x1/0.05) W_1(t),  Psi21 = s mu W_2(t),
+///   phi = (1 - s) mu (W_3(t), W_4(t))/sqrt(2),
+/// so |Psi1| <= delta and ||Phi|| <= |Psi21| + ||phi|| <= mu at every instant.
 struct WmrCh5Uncertainty {
   bool enabled = false;
   double a1 = 0.9, a2 = 0.3, a3 = 0.5;
+  bool drawn = false;
+  double split = 0.0;
+  std::array<RandomWave, 4> W{};
+  /// The band of the waves' frequencies: around the thesis's 2-5 rad/s.
+  static constexpr double kOmegaLo = 1.0, kOmegaHi = 10.0;
+  void draw(sim::SampleStream& s) {
+    drawn = true;
+    split = s.uniform();
+    for (auto& w : W) w = s.wave(kOmegaLo, kOmegaHi);
+  }
   template <class S = double>
   struct Value {
     Vec<S, 3> Psi = Vec<S, 3>::Zero();  // (Psi1, Psi21, 0), x-coordinates (5.39)
@@ -42,6 +58,12 @@ struct WmrCh5Uncertainty {
     using std::tanh;
     Value<S> v;
     if (!enabled) return v;
+    if (drawn) {
+      v.Psi = Vec<S, 3>(delta * tanh(x(0) / 0.05) * W[0](t), split * mu * W[1](t), S(0.0));
+      v.phi = (1.0 - split) * mu * Vec<S, 2>(S(W[2](t)), S(W[3](t))) / std::sqrt(2.0);
+      v.Phi = v.phi - Vec<S, 2>(v.Psi(1), S(0.0));
+      return v;
+    }
     v.Psi = Vec<S, 3>(a1 * delta * tanh(x(0) / 0.05), a2 * mu * std::sin(5.0 * t), S(0.0));
     v.phi = a3 * mu * Vec<S, 2>(S(std::sin(3.0 * t)), S(std::cos(2.0 * t))) / std::sqrt(2.0);
     v.Phi = v.phi - Vec<S, 2>(v.Psi(1), S(0.0));

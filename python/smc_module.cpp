@@ -26,6 +26,9 @@
 #include "verify_report.hpp"
 #include "py_common.hpp"
 #include "run_folder.hpp"
+#include "sweep.hpp"
+
+#include <thread>
 
 using namespace smc;
 using namespace smc::python;
@@ -138,6 +141,73 @@ py::object verify(const std::string& case_or_yaml, const py::object& overrides, 
   return in_python_words([&] {
     const cases::Scenario sc = load(case_or_yaml, override_strings(overrides, kw));
     return to_python(cases::to_json(cases::verify_scenario(sc))["conditions"]);
+  });
+}
+
+/// smc.sweep: the `smc sweep` of cases/sweep.hpp, its files in `out`; the
+/// samples run on `threads` threads with the GIL released (the registered
+/// systems are C++), Ctrl-C checked every 50 ms.
+py::object sweep(const std::string& case_or_yaml, long samples, unsigned long long seed, const py::object& overrides,
+                 const py::object& out, int threads, bool resume, bool force, bool initial_set, const py::kwargs& kw) {
+  return in_python_words([&]() -> py::object {
+    // a (lo, hi) tuple is a range, a list is each of its values
+    py::dict plain;
+    std::vector<std::string> sets;
+    auto text = [](const py::handle& v) {  // a float (numpy's too) with every digit
+      return py::isinstance<py::float_>(v) ? fmt::format("{}", v.cast<double>()) : py::str(v).cast<std::string>();
+    };
+    auto add = [&](std::string key, const py::handle& v) {
+      if (py::isinstance<py::tuple>(v)) {
+        const auto t = v.cast<py::tuple>();
+        if (t.size() != 2) throw cases::InputError(fmt::format("--set {}=...: a range is a tuple (lo, hi)", key));
+        sets.push_back(key + "=" + text(t[0]) + ":" + text(t[1]));
+      } else if (py::isinstance<py::list>(v)) {
+        std::string s;
+        for (auto e : v.cast<py::list>()) s += (s.empty() ? "" : ",") + text(e);
+        sets.push_back(key + "=" + s);
+      } else {
+        plain[py::str(key)] = v;
+      }
+    };
+    if (!overrides.is_none()) {
+      if (!py::isinstance<py::dict>(overrides)) throw py::type_error("overrides must be a dict {key: value}");
+      for (auto [k, v] : overrides.cast<py::dict>()) add(py::str(k).cast<std::string>(), v);
+    }
+    for (auto [k, v] : kw) {
+      std::string key = py::str(k).cast<std::string>();
+      for (std::size_t p; (p = key.find("__")) != std::string::npos;) key.replace(p, 2, ".");
+      add(key, v);
+    }
+    for (const auto& s : override_strings(plain, py::kwargs())) sets.push_back(s);
+    cases::SweepDefinition def{case_or_yaml, sets, samples, seed, initial_set};
+    const cases::SweepPlan plan(def);
+    const std::filesystem::path dir = out.is_none() ? std::filesystem::path("out") / (plan.base().case_name + "-sweep")
+                                                    : std::filesystem::path(py::str(out).cast<std::string>());
+    const cases::SweepFiles files{dir};
+    cases::SweepOptions so;
+    so.resume = resume;
+    so.force = force;
+    so.threads = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const cases::SweepState state = cases::open_sweep_folder(plan, files, so);
+    bool interrupted = false;
+    so.poll = [&] {
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) interrupted = true;
+      return interrupted;
+    };
+    bool complete = false;
+    {
+      py::gil_scoped_release nogil;
+      complete = cases::run_samples(plan, files, state, so);
+    }
+    if (interrupted || !complete) {
+      if (PyErr_Occurred()) throw py::error_already_set();
+      throw py::value_error(fmt::format("the sweep stopped: the finished samples are in {}; resume=True continues it",
+                                        dir.string()));
+    }
+    nlohmann::json s = cases::finish_sweep(plan, files);
+    s["dir"] = dir.string();
+    return to_python(s);
   });
 }
 
@@ -264,6 +334,16 @@ overrides as a dict {'sim.T': 5} or keywords (sim__T=5: '__' for '.').
 Returns a Result: .t, r['column'] (numpy arrays), .columns, .metrics (dict), .status, .ok.
 A run that fails (leaves the domain, ...) returns ok = False with the trajectory up to the failure.
 Raises smc.InputError for bad input, with the message of `smc run`.)");
+  m.def("sweep", &sweep, py::arg("case_or_yaml"), py::arg("samples") = 100, py::arg("seed") = 1,
+        py::arg("overrides") = py::none(), py::kw_only(), py::arg("out") = py::none(), py::arg("threads") = 0,
+        py::arg("resume") = false, py::arg("force") = false, py::arg("initial_set") = true,
+        R"(Seeded Monte Carlo over admissible uncertainty, as `smc sweep` (docs/sweeps.md):
+samples x the list combinations, each a function of (seed, index) alone, on all cores.
+overrides: {key: value} fixed, {key: (lo, hi)} uniform per sample, {key: [a, b, c]} each value
+(also as keywords, '__' for '.'). Writes sweep.csv, traces.csv, sweep.json and summary.json into
+out (default out/CASE-sweep; resume=True runs only the missing samples). Returns the summary
+(dict: 'robustness', 'quantiles', 'worst', 'error_envelope', 'dir'); Ctrl-C raises KeyboardInterrupt
+with the finished samples kept.)");
   m.def("verify", &verify, py::arg("case_or_yaml"), py::arg("overrides") = py::none(),
         R"(Check a case's design conditions over its domain, as `smc verify` does.
 Returns the condition records: [{'id', 'equation', 'statement', 'verdict', 'margin', 'worst_point', ...}].)");

@@ -18,6 +18,7 @@ packages=(
   python3-pytest python3-scipy   # tests of trajectory.mat (scipy.io.loadmat) and the figures
   pybind11-dev python3-dev       # the Python module smc
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M3 firmware (docs/firmware.md)
+  libopenmpi-dev openmpi-bin   # smc sweep over MPI ranks (mpirun -n K smc sweep ...)
   qemu-system-arm        # runs the firmware on an emulated Cortex-M3 (lm3s6965evb)
   clang-14 libclang-rt-14-dev   # the compiler of both presets; sanitize: ASan + UBSan and the libFuzzer harness
 )

@@ -111,6 +111,11 @@ if(SMC_TOOLCHAIN_TESTS)
                    ${CMAKE_CURRENT_BINARY_DIR}/compile_fail)
   set_tests_properties(decentralised_compile_fail PROPERTIES PASS_REGULAR_EXPRESSION "PASS: reading")
 
+  # smc sweep end to end: determinism over threads and MPI ranks, --sample,
+  # resume after SIGKILL / SIGINT / a lost MPI rank, bad arguments (docs/sweeps.md)
+  add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/check.sh $<TARGET_FILE:smc>
+                                  ${CMAKE_CURRENT_BINARY_DIR}/sweep_cli)
+  set_tests_properties(sweep_cli PROPERTIES TIMEOUT 600)
   add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/check.sh ${CMAKE_CXX_COMPILER} ${SMC_LAYER_ROOTS})
   set_tests_properties(layering PROPERTIES PASS_REGULAR_EXPRESSION "PASS: layers" COST 200)
 

@@ -5,7 +5,12 @@
 
 #include <cmath>
 
+#include <random>
+
+#include "smc/model/domain.hpp"
 #include "smc/sim/decentralised_control.hpp"
+#include "smc/sim/domain_exit.hpp"
+#include "smc/sim/sample.hpp"
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/simulate.hpp"
 #include "smc/sim/output.hpp"
@@ -633,4 +638,64 @@ TEST(Guards, ACoarseOutputGridDoesNotShrinkTheStepBudget) {
   c.min_step_budget = 1000.0;
   const auto r = sim::simulate(osc, {1.0, 0.0}, c);
   EXPECT_EQ(r.reason, sim::StopReason::Completed) << r.message;
+}
+
+// ---- sweeps: the random waves and the seeded streams (sim/sample.hpp) ----
+
+TEST(Sample, EveryWaveIsBoundedByOneAtEveryInstant) {
+  smc::sim::SampleStream s(42);
+  for (int n = 0; n < 2000; ++n) {
+    const smc::RandomWave w = s.wave(0.5, 5.0);
+    double sum = 0.0;
+    for (int k = 0; k < smc::RandomWave::kTerms; ++k) {
+      EXPECT_GT(w.a[static_cast<std::size_t>(k)], 0.0);
+      EXPECT_GE(w.w[static_cast<std::size_t>(k)], 0.5);
+      EXPECT_LE(w.w[static_cast<std::size_t>(k)], 5.0);
+      sum += w.a[static_cast<std::size_t>(k)];
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-15);
+    EXPECT_GE(w.f, 0.0);
+    EXPECT_LE(w.f, 1.0);
+    for (int i = 0; i <= 200; ++i) EXPECT_LE(std::abs(w(0.37 * i)), w.f * (1.0 + 1e-15)) << n;
+  }
+  // the vector form (W_1, W_2)/sqrt(2) lies in the unit ball
+  smc::RandomWaves<2> v;
+  v.w = {s.wave(1.0, 2.0), s.wave(1.0, 2.0)};
+  for (int i = 0; i < 500; ++i) EXPECT_LE(std::hypot(v(0, 0.1 * i), v(1, 0.1 * i)), 1.0 + 1e-15);
+}
+
+TEST(Sample, AStreamIsAFunctionOfItsSeedAlone) {
+  // std::mt19937_64's sequence is fixed by the C++ standard: its 10000th output
+  std::mt19937_64 g;
+  g.discard(9999);
+  EXPECT_EQ(g(), 9981545732273789042ULL);
+  using smc::sim::SampleStreamKind;
+  const auto s0 = smc::sim::sample_stream_seed(7, 3, SampleStreamKind::Realisation);
+  EXPECT_EQ(s0, smc::sim::sample_stream_seed(7, 3, SampleStreamKind::Realisation));
+  EXPECT_NE(s0, smc::sim::sample_stream_seed(7, 4, SampleStreamKind::Realisation));
+  EXPECT_NE(s0, smc::sim::sample_stream_seed(8, 3, SampleStreamKind::Realisation));
+  EXPECT_NE(s0, smc::sim::sample_stream_seed(7, 3, SampleStreamKind::Parameters));
+  smc::sim::SampleStream a(s0), b(s0);
+  for (int i = 0; i < 100; ++i) {
+    const double u = a.uniform();
+    EXPECT_EQ(u, b.uniform());
+    EXPECT_GE(u, 0.0);
+    EXPECT_LT(u, 1.0);
+  }
+  EXPECT_EQ(a.uniform(2.0, 2.0), 2.0);
+}
+
+TEST(Sample, TheDomainMarginIsRelativeAndTheWorstOverSubsystems) {
+  smc::BoxDomain<2, 2> d;
+  d.bounds = {smc::Bound{0, -2.0, 2.0, false, "|x1| <= 2", ""}, smc::Bound{1, -smc::kUnbounded, 4.0, false, "x2 <= 4", ""}};
+  EXPECT_DOUBLE_EQ(d.relative_margin(smc::Vecd<2>(0.0, 0.0)), 1.0);   // the centre of |x1| <= 2; x2: 4/4
+  EXPECT_DOUBLE_EQ(d.relative_margin(smc::Vecd<2>(1.0, 0.0)), 0.5);
+  EXPECT_DOUBLE_EQ(d.relative_margin(smc::Vecd<2>(0.0, 3.0)), 0.25);  // one-sided: (4 - 3)/4
+  const smc::sim::LoopStatus a = smc::sim::domain_status(d, smc::Vecd<2>(1.0, 0.0));
+  const smc::sim::LoopStatus b = smc::sim::domain_status(d, smc::Vecd<2>(0.0, 3.0));
+  EXPECT_TRUE(a.ok());
+  EXPECT_DOUBLE_EQ(smc::sim::worst_of(a, b).domain_margin, 0.25);
+  EXPECT_DOUBLE_EQ(smc::sim::worst_of(smc::sim::LoopStatus{}, a).domain_margin, 0.5);  // NaN: none reported
+  const smc::sim::LoopStatus out = smc::sim::domain_status(d, smc::Vecd<2>(3.0, 0.0));
+  EXPECT_FALSE(smc::sim::worst_of(a, out).ok());
 }

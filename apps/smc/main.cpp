@@ -6,12 +6,15 @@
 //   smc verify [CASE|FILE.yaml] [--set key=value ...] [--json FILE] [--force]
 //   smc export [CASE|FILE.yaml] [--set key=value ...] --out DIR
 //   smc compare RUN1 RUN2 [--out DIR]
+//   smc sweep [CASE|FILE.yaml] --samples N --seed S [--set key=lo:hi|a,b,c ...] [--threads T] [--resume]
 // Exit codes: see run.hpp and the README. No exception leaves main: every
 // failure becomes a message and an exit code.
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <algorithm>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -78,6 +81,47 @@ int run_main(int argc, char** argv) {
   long vehicles = 0;
   run->add_option("--vehicles", vehicles, "platoon length N (same as --set platoon.vehicles=N)")
       ->check(CLI::PositiveNumber);
+  run->add_option("--sample", ro.sample,
+                  "run sample K of the sweep seeded --seed (`smc sweep`, same --set arguments): its initial state "
+                  "and uncertainty realisation, bit for bit")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--seed", ro.seed, "the sweep's seed for --sample")->capture_default_str();
+  run->add_flag("--no-initial-set{false}", ro.initial_set, "with --sample: as smc sweep --no-initial-set");
+
+  std::string starget = smc::app::kDefaultCase;
+  std::vector<std::string> ssets;
+  smc::app::SweepCliOptions swo;
+  bool sw_no_figures = false;
+  std::string sw_max_output = "1G";
+  auto* sweep = app.add_subcommand(
+      "sweep", "Monte Carlo over admissible uncertainty: N seeded samples of a case on all cores (and MPI ranks "
+               "under mpirun), sweep.csv, summary.json and figures (docs/sweeps.md)");
+  sweep->add_option("case", starget, "case name or scenario FILE.yaml")->capture_default_str();
+  sweep->add_option("--samples", swo.samples, "samples (per combination of --set lists)")
+      ->check(CLI::Range(1L, 1000000000L))
+      ->capture_default_str();
+  sweep->add_option("--seed", swo.seed, "the seed: sample K is a function of (seed, K) alone")->capture_default_str();
+  sweep->add_option("--set", ssets,
+                    "key=value (fixed), key=lo:hi (uniform per sample) or key=a,b,c (each value, with the same "
+                    "draws); repeatable")
+      ->allow_extra_args(false);
+  sweep->add_option("--threads", swo.threads,
+                    "worker threads (default: the cores of this machine; 1 per rank under mpirun, which starts a rank "
+                    "per core)")
+      ->check(CLI::Range(1, 1024));
+  sweep->add_option("--out", swo.out_dir, "output folder (default out/CASE-sweep)");
+  sweep->add_flag("--resume", swo.resume, "continue the sweep in --out: run only the samples not on disk");
+  sweep->add_flag("--force", swo.force, "start over in a folder holding another sweep, or write into a user's folder");
+  sweep->add_flag("--no-figures", sw_no_figures, "do not draw figures");
+  sweep->add_flag("--no-initial-set{false}", swo.initial_set,
+                  "keep the scenario's initial state (draw only the uncertainty and the --set ranges)");
+  sweep->add_flag("--strict", swo.strict, "exit 1 when a sample failed or broke a condition of the case");
+  sweep->add_option("--figures", swo.figure_formats, "figure file formats, comma-separated: png, pdf, svg")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"png", "pdf", "svg"}))
+      ->capture_default_str();
+  sweep->add_option("--max-output", sw_max_output, "refuse samples whose trajectory (kept in memory) would exceed this size")
+      ->capture_default_str();
 
   std::string ptarget = smc::app::kDefaultCase;
   std::vector<std::string> psets;
@@ -160,6 +204,16 @@ int run_main(int argc, char** argv) {
       return smc::app::kBadInput;
     }
     return smc::app::run_command(target, sets, ro);
+  }
+  if (*sweep) {
+    swo.figures = !sw_no_figures;
+    swo.max_output = smc::app::parse_bytes(sw_max_output);
+    if (!(swo.max_output > 0)) {
+      std::fprintf(stderr, "smc: error: --max-output %s: expected a size such as 1G, 500M or 2e9 bytes\n",
+                   sw_max_output.c_str());
+      return smc::app::kBadInput;
+    }
+    return smc::app::sweep_command(starget, ssets, swo);
   }
   if (*params) return smc::app::params_command(ptarget, psets);
   if (*verify) return smc::app::verify_command(vtarget, vsets, vo);

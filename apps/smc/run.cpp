@@ -23,6 +23,8 @@
 
 #include "registry.hpp"
 #include "run_folder.hpp"
+#include "sweep.hpp"
+#include "signals.hpp"
 #include "smc/sim/output.hpp"
 
 extern char** environ;
@@ -32,40 +34,6 @@ namespace smc::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-// ---- signals: SIGINT/SIGTERM/SIGHUP only set a flag; the run stops at its
-// next step and the normal path writes what was computed and cleans up.
-std::atomic<int> g_signal{0};
-static_assert(std::atomic<int>::is_always_lock_free, "the signal flag must be lock-free");
-
-extern "C" void on_signal(int sig) { g_signal.store(sig); }
-
-class SignalGuard {
- public:
-  SignalGuard() {
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = 0;  // no SA_RESTART: a blocking wait returns EINTR
-    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &sa, &old_[i]);
-  }
-  ~SignalGuard() {
-    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &old_[i], nullptr);
-  }
-  static bool raised() { return g_signal.load() != 0; }
-  static const char* name() {
-    switch (g_signal.load()) {
-      case SIGINT: return "SIGINT";
-      case SIGTERM: return "SIGTERM";
-      case SIGHUP: return "SIGHUP";
-      default: return "a signal";
-    }
-  }
-
- private:
-  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
-  struct sigaction old_[3];
-};
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -497,7 +465,17 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
   g_signal.store(0);
   cases::Scenario sc;
   try {
-    sc = cases::load_case(case_or_file, sets);
+    if (opt.sample >= 0) {  // sample K of the sweep seeded S, drawn as smc sweep draws it (cases/sweep.hpp)
+      cases::SweepDefinition def{case_or_file, sets, opt.sample + 1, opt.seed, opt.initial_set};
+      const cases::SweepPlan plan(def);
+      sc = plan.scenario(plan.draw(opt.sample));
+    } else {
+      if (const auto ranges = cases::split_sweep_sets(sets).ranges; !ranges.empty())
+        throw cases::InputError(fmt::format("{}: a range or list is swept by `smc sweep`; `smc run` takes it with "
+                                            "--sample K --seed S (one sample of that sweep)",
+                                            ranges.front().where));
+      sc = cases::load_case(case_or_file, sets);
+    }
   } catch (const cases::InputError& e) {
     std::fprintf(stderr, "smc: error: %s\n", e.what());
     return kBadInput;

@@ -9,6 +9,7 @@
 //               undecided; 2 bad input; 3 I/O error
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,9 @@ struct RunOptions {
   bool controller_tape = false;  // write controller_tape.bin (--controller-tape)
   std::vector<std::string> formats = {"csv"};         // --format: csv, mat
   std::vector<std::string> figure_formats = {"png"};  // --figures: png, pdf, svg
+  long sample = -1;           // --sample K: run sample K of the sweep seeded `seed` (cases/sweep.hpp)
+  std::uint64_t seed = 1;     // --seed S
+  bool initial_set = true;    // --no-initial-set: keep the scenario's initial state
 };
 
 int run_command(const std::string& case_or_file, const std::vector<std::string>& sets, const RunOptions& opt);
@@ -38,6 +42,22 @@ struct ExportOptions {
 };
 /// `smc export CASE --target cortex-m3 --out DIR`: the firmware project of the case's law (docs/firmware.md).
 int export_command(const std::string& case_or_file, const std::vector<std::string>& sets, const ExportOptions& opt);
+
+/// `smc sweep CASE --samples N --seed S` (sweep.cpp, cases/sweep.hpp).
+struct SweepCliOptions {
+  long samples = 100;
+  std::uint64_t seed = 1;
+  int threads = 0;            // 0: the cores of this machine (one under mpirun: a rank per core)
+  std::string out_dir;        // empty: out/CASE-sweep
+  bool resume = false;
+  bool force = false;
+  bool figures = true;
+  bool strict = false;        // exit 1 when a sample failed or broke a condition
+  bool initial_set = true;    // draw the system's declared initial set
+  double max_output = 1e9;
+  std::vector<std::string> figure_formats = {"png"};
+};
+int sweep_command(const std::string& case_or_file, const std::vector<std::string>& sets, const SweepCliOptions& opt);
 
 int list_command();
 struct CompareOptions {

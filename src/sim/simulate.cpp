@@ -191,7 +191,9 @@ class Run {
   /// Valid state: finite, and whatever the loop requires.
   LoopStatus status_of(double t, const State& xs) {
     if (!all_finite(xs)) return LoopStatus{StopReason::NonFinite, "non-finite state", 0.0};
-    return loop_.check(t, xs);
+    const LoopStatus s = loop_.check(t, xs);
+    if (s.ok()) res_.min_domain_margin = std::fmin(res_.min_domain_margin, s.domain_margin);
+    return s;
   }
 
   void rhs(const State& xs, State& dx, double t) {

@@ -192,3 +192,27 @@ def test_design_shapes_as_python_control():
     B3 = np.array([[0.0], [0.0], [1.0]])
     with pytest.raises(smc.DesignError, match=r"-1\+2i has no conjugate"):
         smc.place(A3, B3, [-1 + 2j, -3, -4])
+
+
+def test_sweep_writes_the_files_of_the_command_line(tmp_path):
+    s = smc.sweep("wmr-ch5-lemniscate-uncertain", 4, seed=9, out=str(tmp_path / "py"),
+                  overrides={"controller.eta": [4, 5], "controller.k1": (0.9, 1.1)}, threads=2)
+    subprocess.run([SMC, "sweep", "wmr-ch5-lemniscate-uncertain", "--samples", "4", "--seed", "9", "--set",
+                    "controller.eta=4,5", "--set", "controller.k1=0.9:1.1", "--no-figures", "--out",
+                    str(tmp_path / "cli")], check=True, capture_output=True)
+    for f in ("sweep.csv", "traces.csv"):
+        assert open(tmp_path / "py" / f).read() == open(tmp_path / "cli" / f).read()
+    assert s["samples"] == 8 and s["robustness"]["completed"] == {"count": 8, "of": 8}
+    assert s["dir"] == str(tmp_path / "py")
+    cli = json.load(open(tmp_path / "cli" / "summary.json"))
+    assert s["quantiles"] == cli["quantiles"]
+    # an existing sweep is continued only when asked, and then runs nothing
+    with pytest.raises(Exception, match="resume"):
+        smc.sweep("wmr-ch5-lemniscate-uncertain", 4, seed=9, out=str(tmp_path / "py"),
+                  overrides={"controller.eta": [4, 5], "controller.k1": (0.9, 1.1)})
+    again = smc.sweep("wmr-ch5-lemniscate-uncertain", 4, seed=9, out=str(tmp_path / "py"), resume=True,
+                      overrides={"controller.eta": [4, 5], "controller.k1": (0.9, 1.1)})
+    assert again["quantiles"] == s["quantiles"]
+    with pytest.raises(smc.InputError, match="lo <= hi"):
+        smc.sweep("cart-pole", 2, controller__eta=(3, 1), out=str(tmp_path / "bad"))
+    assert not (tmp_path / "bad").exists()

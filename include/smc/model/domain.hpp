@@ -36,6 +36,15 @@ struct Bound {
     return strict ? m > 0.0 : m >= 0.0;
   }
   bool bounded() const { return std::isfinite(lo) && std::isfinite(hi); }
+  /// margin(v) relative to the bound's size: (hi - lo)/2 for a two-sided
+  /// bound (1 at its centre, 0 on the boundary), |end| for a one-sided one
+  /// (1 when the end is 0); +inf for no bound.
+  double relative_margin(double v) const {
+    if (!std::isfinite(lo) && !std::isfinite(hi)) return kUnbounded;
+    const double end = std::isfinite(lo) ? lo : hi;
+    const double scale = bounded() ? 0.5 * (hi - lo) : (end != 0.0 ? std::fabs(end) : 1.0);
+    return margin(v) / scale;
+  }
 };
 
 /// A box-shaped domain D in R^NX made of NB named bounds.
@@ -61,6 +70,13 @@ struct BoxDomain {
     }
     if (margin) *margin = worst;
     return nullptr;
+  }
+  /// The smallest Bound::relative_margin over the bounds at x.
+  template <class V>
+  double relative_margin(const V& x) const {
+    double worst = kUnbounded;
+    for (const Bound& b : bounds) worst = std::fmin(worst, b.relative_margin(static_cast<double>(x(b.coordinate))));
+    return worst;
   }
   template <class V>
   bool contains(const V& x) const {

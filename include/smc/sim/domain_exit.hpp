@@ -12,7 +12,11 @@ template <int NX, int NB, class V>
 LoopStatus domain_status(const BoxDomain<NX, NB>& d, const V& x) {
   double margin = 0.0;
   const Bound* b = d.violated(x, &margin);
-  if (b == nullptr) return {};
+  if (b == nullptr) {
+    LoopStatus s;
+    s.domain_margin = d.relative_margin(x);
+    return s;
+  }
   return {StopReason::LeftDomain, b->what, margin};
 }
 

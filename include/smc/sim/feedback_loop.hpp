@@ -142,19 +142,20 @@ class FeedbackLoop {
   /// The plant's domain, the design's region, then (continuous mode) the
   /// law's own validity.
   LoopStatus check(double t, const State& x) const {
+    LoopStatus all;  // valid, with the smallest domain margin the parts report
     if constexpr (PlantWithDomain<Plant>) {
-      const LoopStatus st = plant.check(t, x.data());
-      if (!st.ok()) return st;
+      all = worst_of(all, plant.check(t, x.data()));
+      if (!all.ok()) return all;
     }
     if constexpr (ControllerWithDomain<Controller>) {
-      const LoopStatus st = controller.check(t, x.data());
-      if (!st.ok()) return st;
+      all = worst_of(all, controller.check(t, x.data()));
+      if (!all.ok()) return all;
     }
     if constexpr (discrete || InfallibleController<Controller>) {
-      return {};
+      return all;
     } else {
-      if (sampled) return {};
-      return controller.control(t, x.data(), sized(u_work_).data());
+      if (sampled) return all;
+      return worst_of(all, controller.control(t, x.data(), sized(u_work_).data()));
     }
   }
   bool reached(double t, const State& x) const { return controller.reached(t, x.data()); }

@@ -5,6 +5,8 @@
 // and the command line need not parse it.
 #pragma once
 
+#include <limits>
+
 #include <cmath>
 #include <cstddef>
 #include <functional>
@@ -34,8 +36,21 @@ struct LoopStatus {
   StopReason reason = StopReason::Completed;  // Completed means: valid
   const char* what = "";                       // e.g. "(4.8) x_e > -c1 (1 + y_e^2)"
   double margin = 0.0;                         // signed margin of the condition
+  /// A valid state's relative distance to its domain's boundary (1 at the
+  /// centre of every two-sided bound, 0 on the boundary; BoxDomain::
+  /// relative_margin), NaN when the loop reports none.
+  double domain_margin = std::numeric_limits<double>::quiet_NaN();
   bool ok() const { return reason == StopReason::Completed; }
 };
+/// The status of a state checked against several domains (one per
+/// subsystem): the first failure, or valid with the smallest domain margin.
+inline LoopStatus worst_of(const LoopStatus& a, const LoopStatus& b) {
+  if (!a.ok()) return a;
+  if (!b.ok()) return b;
+  LoopStatus s = a;
+  s.domain_margin = std::fmin(a.domain_margin, b.domain_margin);  // fmin ignores a NaN
+  return s;
+}
 
 struct SimConfig {
   Mode mode = Mode::Continuous;
@@ -117,6 +132,9 @@ struct SimResult {
   /// rosenbrock4 on a banded Jacobian: its bandwidths (-1: a dense one, or another solver).
   long jacobian_lower = -1, jacobian_upper = -1;
   double wall_seconds = 0.0;
+  /// The smallest LoopStatus::domain_margin over the checked states (NaN
+  /// when the loop reports none): how close the run came to leaving its domain.
+  double min_domain_margin = std::numeric_limits<double>::quiet_NaN();
 
   bool ok() const { return reason == StopReason::Completed; }
   double at(std::size_t row, std::size_t col) const { return data[row * columns.size() + col]; }
