@@ -86,7 +86,8 @@ int run_main(int argc, char** argv) {
                   "and uncertainty realisation, bit for bit")
       ->check(CLI::NonNegativeNumber);
   run->add_option("--seed", ro.seed, "the sweep's seed for --sample")->capture_default_str();
-  run->add_flag("--no-initial-set{false}", ro.initial_set, "with --sample: as smc sweep --no-initial-set");
+  bool run_no_initial_set = false;
+  run->add_flag("--no-initial-set", run_no_initial_set, "with --sample: as smc sweep --no-initial-set");
 
   std::string starget = smc::app::kDefaultCase;
   std::vector<std::string> ssets;
@@ -98,7 +99,7 @@ int run_main(int argc, char** argv) {
                "under mpirun), sweep.csv, summary.json and figures (docs/sweeps.md)");
   sweep->add_option("case", starget, "case name or scenario FILE.yaml")->capture_default_str();
   sweep->add_option("--samples", swo.samples, "samples (per combination of --set lists)")
-      ->check(CLI::Range(1L, 1000000000L))
+      ->check(CLI::Range(1L, 10000000L))
       ->capture_default_str();
   sweep->add_option("--seed", swo.seed, "the seed: sample K is a function of (seed, K) alone")->capture_default_str();
   sweep->add_option("--set", ssets,
@@ -113,7 +114,8 @@ int run_main(int argc, char** argv) {
   sweep->add_flag("--resume", swo.resume, "continue the sweep in --out: run only the samples not on disk");
   sweep->add_flag("--force", swo.force, "start over in a folder holding another sweep, or write into a user's folder");
   sweep->add_flag("--no-figures", sw_no_figures, "do not draw figures");
-  sweep->add_flag("--no-initial-set{false}", swo.initial_set,
+  bool sw_no_initial_set = false;
+  sweep->add_flag("--no-initial-set", sw_no_initial_set,
                   "keep the scenario's initial state (draw only the uncertainty and the --set ranges)");
   sweep->add_flag("--strict", swo.strict, "exit 1 when a sample failed or broke a condition of the case");
   sweep->add_option("--figures", swo.figure_formats, "figure file formats, comma-separated: png, pdf, svg")
@@ -197,6 +199,7 @@ int run_main(int argc, char** argv) {
   if (*run) {
     if (vehicles > 0) sets.push_back("platoon.vehicles=" + std::to_string(vehicles));
     ro.figures = !no_figures;
+    ro.initial_set = !run_no_initial_set;
     ro.max_output = smc::app::parse_bytes(max_output);
     if (!(ro.max_output > 0)) {
       std::fprintf(stderr, "smc: error: --max-output %s: expected a size such as 1G, 500M or 2e9 bytes\n",
@@ -207,6 +210,7 @@ int run_main(int argc, char** argv) {
   }
   if (*sweep) {
     swo.figures = !sw_no_figures;
+    swo.initial_set = !sw_no_initial_set;
     swo.max_output = smc::app::parse_bytes(sw_max_output);
     if (!(swo.max_output > 0)) {
       std::fprintf(stderr, "smc: error: --max-output %s: expected a size such as 1G, 500M or 2e9 bytes\n",
