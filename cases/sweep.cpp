@@ -648,30 +648,63 @@ nlohmann::json finish_sweep(const SweepPlan& plan, const SweepFiles& f) {
     if (r[2] != "completed" && failed.size() < 20) failed.push_back({{"sample", std::stol(r[0])}, {"status", r[2]}});
   w["failed"] = failed;
   sum["worst"] = w;
-  // the robustness counts (docs/robustness.md): each over the samples it applies to
-  auto count = [&](const std::string& c, auto pred) {
-    long n = 0, of = 0;
-    for (const auto& r : table) {
-      const double x = cell(r, c);
-      if (!std::isfinite(x)) continue;
-      ++of;
-      n += pred(x) ? 1 : 0;
+  // the robustness counts (docs/robustness.md) of a set of rows: each over the rows it applies to
+  using Rows = std::vector<const std::vector<std::string>*>;
+  auto robustness = [&](const Rows& rs) {
+    auto count = [&](const std::string& c, auto pred) {
+      long n = 0, of = 0;
+      for (const auto* r : rs) {
+        const double x = cell(*r, c);
+        if (!std::isfinite(x)) continue;
+        ++of;
+        n += pred(x) ? 1 : 0;
+      }
+      return of == 0 ? nlohmann::json(nullptr) : nlohmann::json({{"count", n}, {"of", of}});
+    };
+    const long n = static_cast<long>(rs.size());
+    long completed = 0, in_domain = 0, clean = 0;
+    for (const auto* r : rs) {
+      completed += (*r)[2] == "completed" ? 1 : 0;
+      in_domain += (*r)[2] != "left the domain" && (*r)[2] != "refused" ? 1 : 0;
+      clean += (*r)[2] == "completed" && cell(*r, "violations") == 0.0 ? 1 : 0;  // what --strict asks of every sample
     }
-    return of == 0 ? nlohmann::json(nullptr) : nlohmann::json({{"count", n}, {"of", of}});
+    nlohmann::json rob;
+    rob["completed"] = {{"count", completed}, {"of", n}};
+    rob["stayed_in_domain"] = {{"count", in_domain}, {"of", n}};
+    rob["reached_within_bound"] = count("within_bound", [](double x) { return x > 0.5; });
+    rob["safe_spacing"] = count("min_spacing_margin", [](double x) { return x >= 0.0; });
+    rob["converged"] = count("converged", [](double x) { return x > 0.5; });
+    rob["no_violation"] = count("violations", [](double x) { return x == 0.0; });
+    rob["clean"] = {{"count", clean}, {"of", n}};
+    return rob;
   };
-  nlohmann::json rob;
-  rob["completed"] = {{"count", status_count.count("completed") ? status_count["completed"] : 0}, {"of", total}};
-  long in_domain = 0;
-  for (const auto& r : table) in_domain += r[2] != "left the domain" && r[2] != "refused" ? 1 : 0;
-  rob["stayed_in_domain"] = {{"count", in_domain}, {"of", total}};
-  rob["reached_within_bound"] = count("within_bound", [](double x) { return x > 0.5; });
-  rob["safe_spacing"] = count("min_spacing_margin", [](double x) { return x >= 0.0; });
-  rob["converged"] = count("converged", [](double x) { return x > 0.5; });
-  rob["no_violation"] = count("violations", [](double x) { return x == 0.0; });
-  long clean = 0;  // completed, and no condition of the case broken (what `smc sweep --strict` asks of every sample)
-  for (const auto& r : table) clean += r[2] == "completed" && cell(r, "violations") == 0.0 ? 1 : 0;
-  rob["clean"] = {{"count", clean}, {"of", total}};
-  sum["robustness"] = rob;
+  Rows all;
+  for (const auto& r : table) all.push_back(&r);
+  sum["robustness"] = robustness(all);
+  // a list's values side by side (the same draws for each): their counts and medians
+  nlohmann::json by_value = nlohmann::json::object();
+  for (const auto& rg : plan.ranges()) {
+    if (!rg.list) continue;
+    const auto key_col = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), rg.key) - cols.begin());
+    for (const auto& v : rg.values) {
+      Rows rs;
+      for (const auto& r : table)
+        if (r[key_col] == v) rs.push_back(&r);
+      nlohmann::json e;
+      e["robustness"] = robustness(rs);
+      for (const char* c : {"reaching_time", "final_error", "max_abs_u", "min_spacing_margin", "chattering_index",
+                            "string_stability_gain"}) {
+        std::vector<double> x;
+        for (const auto* r : rs)
+          if (const double y = cell(*r, c); std::isfinite(y)) x.push_back(y);
+        if (x.empty()) continue;
+        std::sort(x.begin(), x.end());
+        e[c] = {{"median", quantile(x, 0.5)}, {"max", x.back()}, {"min", x.front()}};
+      }
+      by_value[rg.key][v] = e;
+    }
+  }
+  if (!by_value.empty()) sum["by_value"] = by_value;
   // the error envelope over the samples at each trace time
   nlohmann::json env;
   const double T = plan.base().number("sim.T");

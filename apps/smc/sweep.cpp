@@ -127,6 +127,17 @@ void print_summary(const cases::SweepPlan& plan, const nlohmann::json& s, const 
     if (q.contains(c))
       std::printf("  %-22s min %-11.4g median %-11.4g p95 %-11.4g max %.4g\n", c, q[c]["min"].get<double>(),
                   q[c]["median"].get<double>(), q[c]["p95"].get<double>(), q[c]["max"].get<double>());
+  if (s.contains("by_value"))  // a list's values side by side, on the same draws
+    for (const auto& [key, values] : s["by_value"].items())
+      for (const auto& [v, e] : values.items()) {
+        const auto& rv = e["robustness"];
+        std::string line = fmt::format("  {} = {}: completed {}, within bound {}, safe spacing {}, no violation {}",
+                                       key, v, fmt_count(rv["completed"]), fmt_count(rv["reached_within_bound"]),
+                                       fmt_count(rv["safe_spacing"]), fmt_count(rv["no_violation"]));
+        for (const char* c : {"reaching_time", "max_abs_u", "min_spacing_margin"})
+          if (e.contains(c)) line += fmt::format(", {} median {:.4g}", c, e[c]["median"].get<double>());
+        std::printf("%s\n", line.c_str());
+      }
   std::printf("  wrote %s/{sweep.csv, traces.csv, sweep.json, summary.json}\n", dir.string().c_str());
 }
 

@@ -121,6 +121,16 @@ for n in range(3):  # samples 2n and 2n+1: the same draws, another eta
     assert 0.8 <= float(a["controller.k1"]) <= 1.2
     assert a["reaching_time"] != b["reaching_time"]
 PY
+$py - <<'PY' || fail "summary.json's by_value of the list"
+import csv, json
+s = json.load(open("lists/summary.json"))
+rows = list(csv.DictReader(open("lists/sweep.csv")))
+for v in ("2", "5"):
+    e = s["by_value"]["controller.eta"][v]
+    assert e["robustness"]["completed"]["of"] == 3, e
+    mine = sorted(float(r["max_abs_u"]) for r in rows if r["controller.eta"] == v)
+    assert e["max_abs_u"]["max"] == mine[-1] and e["max_abs_u"]["median"] == mine[1], (e, mine)
+PY
 "$smc" run $case_ --sample 3 --seed 1 --set controller.eta=2,5 --set controller.k1=0.8:1.2 --out l3 --no-figures >/dev/null
 $py -c "
 import csv,json,sys
