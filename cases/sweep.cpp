@@ -709,13 +709,14 @@ nlohmann::json finish_sweep(const SweepPlan& plan, const SweepFiles& f) {
   nlohmann::json env;
   const double T = plan.base().number("sim.T");
   std::vector<double> ts, lo, p05, med, p95, hi;
+  std::vector<std::vector<double>> at(kTracePoints);  // the traces' values by time, each line parsed once
+  for (const auto& [k, l] : traces) {
+    const auto cells = split(l, ',');
+    for (std::size_t p = 0; p < static_cast<std::size_t>(kTracePoints) && p + 1 < cells.size(); ++p)
+      if (!cells[p + 1].empty()) at[p].push_back(std::strtod(cells[p + 1].c_str(), nullptr));
+  }
   for (int p = 0; p < kTracePoints; ++p) {
-    std::vector<double> v;
-    for (const auto& [k, l] : traces) {
-      const auto cells = split(l, ',');
-      if (static_cast<std::size_t>(p + 1) < cells.size() && !cells[static_cast<std::size_t>(p + 1)].empty())
-        v.push_back(std::strtod(cells[static_cast<std::size_t>(p + 1)].c_str(), nullptr));
-    }
+    std::vector<double>& v = at[static_cast<std::size_t>(p)];
     std::sort(v.begin(), v.end());
     ts.push_back(T * p / (kTracePoints - 1));
     lo.push_back(v.empty() ? NAN : v.front());

@@ -298,9 +298,10 @@ int sweep_command(const std::string& case_or_file, const std::vector<std::string
       std::atomic<long> done{0}, failed{0};
       std::atomic<bool> local_finished{false}, local_complete{true};
       std::exception_ptr local_error;
+      std::atomic<long> local_failed{0};
       so.progress = [&](const cases::SweepProgress& p) {
-        (void)p;
         ++done;
+        local_failed = p.failed;
       };
       std::thread local([&] {
         try {
@@ -319,7 +320,7 @@ int sweep_command(const std::string& case_or_file, const std::vector<std::string
         MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
         if (!flag) {
           std::this_thread::sleep_for(std::chrono::milliseconds(2));
-          line(done.load(), failed.load(), elapsed());
+          line(done.load(), failed.load() + local_failed.load(), elapsed());
           continue;
         }
         int n = 0;
@@ -342,7 +343,7 @@ int sweep_command(const std::string& case_or_file, const std::vector<std::string
           }
         ++done;
         if (csv.find(",completed,") == std::string::npos) ++failed;
-        line(done.load(), failed.load(), elapsed());
+        line(done.load(), failed.load() + local_failed.load(), elapsed());
       }
       local.join();
       if (local_error) std::rethrow_exception(local_error);
