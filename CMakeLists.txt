@@ -194,7 +194,7 @@ add_custom_command(
   COMMENT "Embedding the firmware project"
   VERBATIM)
 add_custom_target(smc_embed_firmware DEPENDS ${SMC_EMBEDDED_FW})  # (as smc_embed_cases: not after libsmc_cases.so)
-add_executable(smc apps/smc/main.cpp apps/smc/run.cpp apps/smc/sweep.cpp apps/smc/export.cpp apps/smc/compare.cpp ${SMC_EMBEDDED_FW})
+add_executable(smc apps/smc/main.cpp apps/smc/run.cpp apps/smc/sweep.cpp apps/smc/export.cpp apps/smc/compare.cpp apps/smc/pil.cpp ${SMC_EMBEDDED_FW})
 target_link_libraries(smc PRIVATE smc_cases CLI11::CLI11)
 # smc sweep over MPI ranks (mpirun -n K smc sweep ...): Debian's OpenMPI, when installed
 option(SMC_MPI "smc sweep over MPI ranks (OpenMPI's libopenmpi-dev), when found" ON)

@@ -54,6 +54,49 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   const double A4 = D.Az(2, 2), B2 = (D.T * D.B)(2, 0);
   for (std::size_t i = 0; i < N; ++i)  // (6.28), control/platoon_law.hpp
     c.laws.push_back(platoon_law(pp, T, Tinv, A3, A4, B2, D.q1, D.q2, pl.bounds, i, N, printed, c.eps));
+  c.super_twisting = P.sta.on();
+  c.sta = P.sta.gains1();
+  c.Ts = P.sim.Ts;
+  c.sta_laws.clear();
+  if (c.super_twisting) {
+    c.sta_laws = c.laws;
+    for (auto& l : c.sta_laws) l.known.has_follower = false;
+  }
+}
+
+/// The perturbation d_i of sigma_i' = w_i + d_i under the super-twisting law
+/// at every output row (all vehicles recorded): sigma_i' from the plant's
+/// right-hand side at the row's state and held input, minus the part the law
+/// cancels, A3 z_a + A4 z_b + Gamma^b_ii + B2 (u_i - 220).
+static void add_super_twisting_metrics(const Scenario& sc, const PlatoonLoop& L, const sim::SimResult& r, nlohmann::json& m) {
+  const std::size_t N = L.plant.N;
+  std::vector<std::size_t> cols;  // gap, v, f, u of each vehicle
+  for (std::size_t i = 1; i <= N; ++i)
+    for (const char* f : {"gap{}", "v{}", "f{}", "u{}"}) cols.push_back(r.column(fmt::format(fmt::runtime(f), i)));
+  for (std::size_t c : cols)
+    if (c >= r.columns.size()) return;  // not every vehicle recorded (platoon.record_vehicles)
+  std::vector<double> s(3 * N), u(N), ds(3 * N);
+  PlatoonWork<double> w;
+  const Vehicle& p = L.plant.p;
+  const auto d_at = [&](std::size_t row) {
+    const double t = r.at(row, 0);
+    for (std::size_t i = 0; i < N; ++i) {
+      for (std::size_t k = 0; k < 3; ++k) s[3 * i + k] = r.at(row, cols[4 * i + k]);
+      u[i] = r.at(row, cols[4 * i + 3]);
+    }
+    L.plant.derivative(t, s.data(), u.data(), ds.data());
+    w.fill(p, L.controller.T, N, s.data());
+    Eigen::VectorXd d(static_cast<Eigen::Index>(N));
+    for (std::size_t i = 0; i < N; ++i) {
+      const PlatoonLaw& l = L.controller.sta_laws[i];
+      const Vecd<3> xdot(ds[3 * i] - p.beta * ds[3 * i + 1], ds[3 * i + 1], ds[3 * i + 2] / 1000.0);  // (6.62)-(6.64)
+      const Vecd<3>& z = w.z[i];
+      const double known = (l.A3 * z.head<2>())(0) + l.A4(0, 0) * z(2) + l.known(t, z)(0) + l.B2(0, 0) * (u[i] - l.offset(0));
+      d(static_cast<Eigen::Index>(i)) = L.controller.T.row(2).dot(xdot) - known;
+    }
+    return d;
+  };
+  sim::add_perturbation_rate_metrics(m, r, read_params<PlatoonParams>(sc).sta.L, d_at);
 }
 
 void set_bandwidths(const Scenario& sc, sim::SimConfig& cfg) {
@@ -103,6 +146,7 @@ SystemDef platoon_system() {
     build(sc, L, D);
     set_bandwidths(sc, cfg);
     L.sampled = cfg.mode == sim::Mode::Sampled;
+    read_params<PlatoonParams>(sc).sta.check(sc, L.sampled);
     auto x0 = initial_state(L);
     if (auto rs = realisation_stream(sc); rs && L.plant.uncertain) L.plant.draw(*rs);  // a sweep's sample (docs/sweeps.md)
     if (auto rs = initial_state_stream(sc)) {
@@ -137,6 +181,7 @@ SystemDef platoon_system() {
       for (double v : sim::column_values(r, "min_spacing_margin")) mm = std::min(mm, v);
       m["min_spacing_margin"] = mm;
     }
+    if (L.controller.super_twisting) add_super_twisting_metrics(sc, L, r, m);
     m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
     m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.controller.eps);
     return run;
@@ -163,6 +208,10 @@ SystemDef platoon_system() {
   fw.header = "platoon.hpp";
   fw.step = "decentralised_state.hpp";  // the step on (t, x_i)
   fw.constants = [](const Scenario& sc) {
+    if (read_params<PlatoonParams>(sc).sta.on())
+      throw InputError(fmt::format("{}: controller.law = super-twisting: the platoon's super-twisting law is not "
+                                   "exported to the firmware yet (the chapter-5 robot's is: wmr-ch5-lemniscate-sta)",
+                                   sc.values.at("controller.law").where));
     PlatoonLoop L;
     Design D;
     build(sc, L, D);

@@ -9,6 +9,7 @@
 
 #include "platoon_loop.hpp"
 #include "registry.hpp"
+#include "super_twisting_params.hpp"
 #include "smc/design/linear.hpp"
 
 namespace smc::cases::platoon {
@@ -23,6 +24,7 @@ struct PlatoonParams {
   int vehicles = 6, record_vehicles = 6;
   std::string bounds;
   bool uncertain = true;
+  SuperTwistingParams sta;
   template <class V>
   void visit(V& v) {
     const auto neg = [](double x) { return x < 0 ? std::string() : std::string("must be < 0 (A_i1 of (6.7) must be Hurwitz)"); };
@@ -40,6 +42,7 @@ struct PlatoonParams {
     v.number("design.pole2", pole2, "1/s", "sliding-mode pole 2 (real)", neg);
     v.number("controller.eps", eps, "1", "boundary layer of sgn(z_i^b) in (6.28)",
              positive("the boundary layer (3.45) needs eps > 0"));
+    sta.visit(v);
     v.count("platoon.vehicles", vehicles, "1", "number of following vehicles N", 1, 1e7,
             "the number of following vehicles");
     v.choice("platoon.bounds", bounds, {"printed6", "pattern"}, "printed6 (section 6.5.2, N = 6) | pattern (any N)");

@@ -122,6 +122,7 @@ VerifyReport verify_platoon(const Scenario& sc) {
         run.result.ok() ? "x_i1 = gap - safe distance starts negative for some cars (the initial errors of the "
                           "scenario) and the sliding mode drives it to 0 from below"
                         : run.result.message));
+    P.sta.add_conditions(rep, opt, "sigma_i = z_i3 of each vehicle, one channel each", run);
   }
   return rep;
 }

@@ -14,6 +14,7 @@
 
 #include "smc/control/decentralised_smc.hpp"
 #include "smc/control/platoon_law.hpp"
+#include "smc/control/super_twisting.hpp"
 #include "smc/model/interconnected.hpp"
 #include "smc/model/vehicle.hpp"
 #include "smc/sim/controller_tape.hpp"
@@ -137,21 +138,52 @@ struct PlatoonControl {
   /// When set (a sampled run with --controller-tape): vehicle i's (t, x_i) and
   /// (u_i, sigma_i) at every sample, what its firmware image reads and computes.
   std::vector<std::shared_ptr<sim::ControllerTape>> tapes;
+  /// controller.law = super-twisting (sampled only, docs/super-twisting.md):
+  /// per vehicle u_i = 220 - B2^{-1}(A3 z_a + A4 z_b + known - w_i), w_i of (ST)
+  /// on sigma_i = z_i^b; v_i is the law's memory (one sample per call of
+  /// control, FeedbackLoop::sample; a repeated t starts again from the v before it).
+  bool super_twisting = false;
+  std::vector<PlatoonLaw> sta_laws;  // laws' parts on sigma_i only: Gamma^b_ii, not the follower's Gamma^b_(i+1)i
+  SuperTwisting<1> sta{};
+  double Ts = 0.01;
+  mutable std::vector<double> sta_v, sta_v_before;
+  mutable double sta_t = -INFINITY;
 
   template <class S>
   sim::LoopStatus control(double t, const S* s, S* u) const {
     PlatoonWork<S> local;
     PlatoonWork<S>& w = platoon_work<S>(w_, local);
     w.fill(p, T, N, s);
-    decentralised_control<3, 1>(laws.data(), GlobalStateView<3, S>(w.x.data(), N), t, u);  // (6.28): x_i only
     if constexpr (std::is_same_v<S, double>) {
-      for (std::size_t i = 0; i < tapes.size(); ++i) {
-        const Vecd<3> xi(w.x[3 * i], w.x[3 * i + 1], w.x[3 * i + 2]);
-        const double in[4] = {t, xi(0), xi(1), xi(2)}, out[2] = {u[i], laws[i].sigma(xi)(0)};
-        tapes[i]->push(in, out);
+      if (super_twisting) {
+        super_twisting_control(t, w, u);
+        tape(t, w, u);
+        return {};
       }
     }
+    decentralised_control<3, 1>(laws.data(), GlobalStateView<3, S>(w.x.data(), N), t, u);  // (6.28): x_i only
+    if constexpr (std::is_same_v<S, double>) tape(t, w, u);
     return {};
+  }
+  /// The super-twisting step of every vehicle, each on its own x_i.
+  void super_twisting_control(double t, const PlatoonWork<double>& w, double* u) const {
+    if (sta_v.size() != N) sta_v.assign(N, 0.0), sta_v_before.assign(N, 0.0);
+    if (t == sta_t) sta_v = sta_v_before;  // the same sample again
+    sta_v_before = sta_v;
+    sta_t = t;
+    const GlobalStateView<3, double> x(w.x.data(), N);
+    for (std::size_t i = 0; i < N; ++i) {
+      Vecd<1> vi(sta_v[i]);
+      u[i] = sta_laws[i].control_given<double>(t, x.local(i), [&](const Vecd<1>& zb) { return sta.step<double>(zb, Ts, vi); })(0);
+      sta_v[i] = vi(0);
+    }
+  }
+  void tape(double t, const PlatoonWork<double>& w, const double* u) const {
+    for (std::size_t i = 0; i < tapes.size(); ++i) {
+      const Vecd<3> xi(w.x[3 * i], w.x[3 * i + 1], w.x[3 * i + 2]);
+      const double in[4] = {t, xi(0), xi(1), xi(2)}, out[2] = {u[i], laws[i].sigma(xi)(0)};
+      tapes[i]->push(in, out);
+    }
   }
   bool reached(double, const double* s) const {
     w_.fill(p, T, N, s);

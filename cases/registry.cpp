@@ -415,6 +415,19 @@ void require_tape_fits(const Scenario& sc, const sim::SimConfig& cfg, std::size_
                                  sc.case_name, plan.samples, width, tape, plan.csv_bytes, cfg.max_output_bytes));
 }
 
+std::shared_ptr<sim::ControllerLink> controller_link_for(const Scenario& sc, bool sampled, const sim::ControllerTape& tape) {
+  const auto& link = sc.limits.controller_link;
+  if (!link) return nullptr;
+  if (!sampled)
+    throw InputError(fmt::format("{}: processor-in-the-loop runs the sampled loop: sim.mode = sampled", sc.source));
+  if (link->law != tape.law || link->n_in != tape.inputs.size() || link->n_out != tape.outputs.size())
+    throw InputError(fmt::format("{}: the firmware on the link runs law {} ({} inputs, {} outputs), this case's law is {} "
+                                 "({} inputs, {} outputs)",
+                                 sc.source, link->law, link->n_in, link->n_out, tape.law, tape.inputs.size(),
+                                 tape.outputs.size()));
+  return link;
+}
+
 std::shared_ptr<sim::ControllerTape> state_tape_for(const Scenario& sc, const sim::SimConfig& cfg, std::size_t columns,
                                                     std::string law, std::vector<std::string> x,
                                                     std::vector<std::string> u) {

@@ -219,6 +219,12 @@ void require_tape_fits(const Scenario& sc, const sim::SimConfig& cfg, std::size_
 /// when the run is sampled and `smc run --controller-tape` asked for it (checked
 /// against the output limits with require_tape_fits); null otherwise. `columns`:
 /// the number of trajectory columns.
+/// The scenario's processor-in-the-loop link (RunLimits::controller_link) for
+/// a law whose tape is `tape` (the same name and sizes: the firmware runs this
+/// law), or null without one; throws InputError when the firmware on the other
+/// side runs another law, or when the run is not sampled.
+std::shared_ptr<sim::ControllerLink> controller_link_for(const Scenario& sc, bool sampled, const sim::ControllerTape& tape);
+
 std::shared_ptr<sim::ControllerTape> state_tape_for(const Scenario& sc, const sim::SimConfig& cfg, std::size_t columns,
                                                     std::string law, std::vector<std::string> x,
                                                     std::vector<std::string> u);

@@ -6,12 +6,17 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+namespace smc::sim {
+struct ControllerLink;  // sim/controller_tape.hpp
+}
 
 namespace smc::cases {
 
@@ -67,6 +72,9 @@ struct RunLimits {
   double max_output_bytes = 1e9;          // --max-output: trajectory.csv estimate, state memory
   std::function<bool()> stop_requested;   // SIGINT/SIGTERM in `smc run`
   bool controller_tape = false;           // record the sampled law's tape (`smc run --controller-tape`)
+  /// Processor-in-the-loop (`smc run --pil`): the sampled law runs on the
+  /// other side of this link, the plant here; null: the host's law.
+  std::shared_ptr<sim::ControllerLink> controller_link;
   long max_steps = 100'000'000;           // solver steps of one run
   double steps_per_interval = 1000.0;     // --steps-per-interval: the adaptive solvers' budget (sim::SimConfig)
   long max_verify_samples = 10'000'000;   // quasi-random samples of one condition

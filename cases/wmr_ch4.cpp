@@ -149,6 +149,7 @@ SystemDef wmr_ch4_hw_system() {
                                          : SetpointLimitKind::None;
     c.fw.limit.limit = P.w_max;
     c.float_precision = P.precision == "float";
+    c.link = controller_link_for(sc, true, *WmrCh4Firmware::make_tape());  // smc run --pil (the loop is sampled)
     if (sc.limits.controller_tape) {  // only when asked for: it holds every sample in memory
       c.tape = WmrCh4Firmware::make_tape();
       require_tape_fits(sc, cfg, loop.columns().size(), c.tape->width());

@@ -190,9 +190,22 @@ struct WmrCh4Firmware : WmrCh4Common {
     return t;
   }
 
+  /// Processor-in-the-loop (smc run --pil): the sample's inputs go to the
+  /// firmware, its outputs come back; null: the host computes them.
+  std::shared_ptr<sim::ControllerLink> link;
+
   sim::LoopStatus step(double t, const double* x, double* volts) {
     const double in[11] = {t, x[0], x[1], x[2], x[3], x[4], x[5], ref.v(t), ref.omega(t), x[6], x[7]};
-    if (float_precision) {
+    if (link) {
+      double o[8];
+      const bool ok = link->exchange(in, o);
+      held.volts = Vecd<2>(o[0], o[1]);
+      held.u_cmd = Vecd<2>(o[2], o[3]);
+      held.w_set = Vecd<2>(o[4], o[5]);
+      held.sigma = Vecd<2>(o[6], o[7]);
+      held.status = ok ? ControlStatus::Ok : ControlStatus::SingularLambda;  // the firmware reports ok only
+      held.lambda_rcond = 0.0;
+    } else if (float_precision) {
       if (!fw_float) fw_float = fw.cast<float>();
       float f[11];
       for (int k = 0; k < 11; ++k) f[k] = static_cast<float>(in[k]);

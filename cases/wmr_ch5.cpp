@@ -29,8 +29,10 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
     throw InputError(fmt::format("{}: controller.precision = float needs sim.mode = sampled (the firmware's law "
                                  "runs at samples; in continuous mode the solver evaluates it on AD scalars too)",
                                  sc.values.at("controller.precision").where));
+  P.sta.check(sc, loop.sampled);
+  law.link = controller_link_for(sc, loop.sampled, *WmrCh5Law<Curve>::make_tape(P.sta.on()));  // smc run --pil
   if (loop.sampled && sc.limits.controller_tape) {  // only when asked for: it holds every sample in memory
-    law.tape = WmrCh5Law<Curve>::make_tape();
+    law.tape = WmrCh5Law<Curve>::make_tape(P.sta.on());
     require_tape_fits(sc, cfg, loop.columns().size(), law.tape->width());
   }
   const Vecd<3> qr0(x0[3], x0[4], x0[5]);
@@ -41,7 +43,7 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
   auto& m = run.metrics;
   m["controller_precision"] = P.precision;
   const auto& r = run.result;
-  m["reaching_bound"] = sigma0.norm() / P.eta;  // ||sigma(0)||/eta
+  if (!P.sta.on()) m["reaching_bound"] = sigma0.norm() / P.eta;  // ||sigma(0)||/eta of (5.32), the first-order law's
   m["sigma0_norm"] = sigma0.norm();
   m["reference_start"] = {qr0(0), qr0(1), qr0(2)};
   add_position_error_metrics(m, r);
@@ -60,6 +62,19 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
     }
     m["max_Psi1_minus_delta"] = worst_psi;
     m["max_Phi_norm_minus_mu"] = worst_phi;
+  }
+  if (P.sta.on() && r.rows > 1) {
+    // the rate of d = J Psi + Gamma_G Phi in sigma' = w + d along the run,
+    // against the L the super-twisting gains are designed for (Levant's |d'| <= L)
+    const auto d_at = [&](std::size_t i) {
+      const Vecd<3> x(r.at(i, r.column("x1")), r.at(i, r.column("x21")), r.at(i, r.column("x22")));
+      const WmrGrfErrorSystem mi{r.at(i, r.column("vr")), r.at(i, r.column("omegar"))};
+      const auto g = law.ctl.gammas(mi, r.at(i, r.column("t")), x);
+      const Vecd<3> Psi(r.at(i, r.column("Psi1")), r.at(i, r.column("Psi21")), 0.0);
+      const Vecd<2> Phi(r.at(i, r.column("Phi1")), r.at(i, r.column("Phi2")));
+      return Vecd<2>(g.J * Psi + g.Gamma_G * Phi);
+    };
+    sim::add_perturbation_rate_metrics(m, r, P.sta.L, d_at);
   }
   m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
   m["reaching_test"] = fmt::format("||sigma|| <= {}", law.reach_eps);

@@ -10,6 +10,7 @@
 
 #include "registry.hpp"
 #include "smc/model/curves.hpp"
+#include "super_twisting_params.hpp"
 #include "switching_from.hpp"
 #include "wmr_ch5_loop.hpp"
 
@@ -22,6 +23,7 @@ struct WmrCh5Params {
   double k1 = 0, k2 = 0, c = 0, eta = 0, alpha = 0, eps = 0;
   std::string switching;
   std::string precision = "double";
+  SuperTwistingParams sta;
   bool uncertain = true;
   double psi1_gain = 0, psi21_gain = 0, phi_gain = 0;
   double x1_max = 0, x21_max = 0, x22_max = 0, r_max = 0, samples = 0;
@@ -47,6 +49,7 @@ struct WmrCh5Params {
              "the law's arithmetic at a sample: double, or float as the firmware's float build (sim.mode = "
              "sampled; docs/firmware.md)",
              Default::FromField);
+    sta.visit(v);
     v.flag("uncertainty.enabled", uncertain, "on: the realisation of cases.md; off: nominal");
     v.number("uncertainty.psi1_gain", psi1_gain, "1", "Psi1 = gain delta tanh(x1/0.05)",
              nonnegative("a realisation amplitude"));
@@ -122,6 +125,9 @@ typename WmrCh5Loop<Curve>::State configure_loop(const WmrCh5Params& P, const Cu
   loop.sampled = cfg.mode == sim::Mode::Sampled;
   law.float_precision = P.precision == "float";
   law.sampled = loop.sampled;
+  law.super_twisting = P.sta.on();
+  law.sta = P.sta.gains<2>();
+  law.Ts = cfg.Ts;
   plant.unc.enabled = P.uncertain;
   plant.unc.a1 = P.psi1_gain;
   plant.unc.a2 = P.psi21_gain;

@@ -82,6 +82,11 @@ VerifyReport verify_curve(const Scenario& sc, const Curve& curve) {
            "smallest singular value of Gamma_G", 1e-8},
           dx, m0, sg)),
       opt, "holds: (5.48) is nonsingular when k2 >= 1", true));
+  // the super-twisting law: its gains meet Levant's conditions for the declared L,
+  // and |d'| <= L held along the scenario's run (relative degree one of sigma is
+  // Assumption 5.2 above)
+  if (P.sta.on())
+    P.sta.add_conditions(rep, opt, "sigma1 and sigma2 of (5.45), decoupled by Gamma_G^{-1}", run_scenario(sc));
   // Theorem 5.1 (5.25) with w of (5.55), positive and nondecreasing:
   // w = s (V_m - sqrt(alpha) s) r, s = sin(a(r)): the factored form of (5.55), tight on intervals
   {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "smc/control/grf_smc.hpp"
+#include "smc/control/super_twisting.hpp"
 #include "smc/model/curve_reference.hpp"
 #include "smc/model/unicycle.hpp"
 #include "smc/model/wmr_grf.hpp"
@@ -154,10 +155,26 @@ struct WmrCh5Law : sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coo
   bool float_precision = false;
   bool sampled = false;  // sampled mode: the law runs as the firmware computes it, taped or not
   // the tape is GrfLaw's member, filled here with this law's inputs (make_tape)
+  /// controller.law = super-twisting (sampled only): w of (ST) in place of the
+  /// switching part, u = Gamma_G^{-1}(w - Gamma_F) (docs/super-twisting.md);
+  /// firmware/laws/wmr_ch5_sta.hpp. The integrator v is the law's memory:
+  /// sample() runs once per sample (FeedbackLoop::sample); a repeated t starts
+  /// again from the v before it.
+  bool super_twisting = false;
+  SuperTwisting<2> sta{};
+  double Ts = 0.01;
+  struct StaMemory {
+    Vecd<2> v = Vecd<2>::Zero(), v_before = Vecd<2>::Zero();
+    double t = -INFINITY;
+  };
+  mutable StaMemory sta_mem{};
+  /// Processor-in-the-loop (smc run --pil): the sample's inputs go to the
+  /// firmware, its (v, omega) come back; null: the host computes them.
+  std::shared_ptr<sim::ControllerLink> link{};
 
-  static std::shared_ptr<sim::ControllerTape> make_tape() {
+  static std::shared_ptr<sim::ControllerTape> make_tape(bool super_twisting = false) {
     auto t = std::make_shared<sim::ControllerTape>();
-    t->law = "wmr-ch5-grf";
+    t->law = super_twisting ? "wmr-ch5-sta" : "wmr-ch5-grf";
     t->inputs = {"t", "qx", "qy", "theta", "qrx", "qry", "thetar", "v_r", "omega_r"};
     t->outputs = {"v", "omega", "sigma1", "sigma2"};
     return t;
@@ -178,11 +195,33 @@ struct WmrCh5Law : sim::GrfLaw<WmrGrfController, WmrCh5ModelAt<Curve>, WmrCh5Coo
     const V3 q{static_cast<R>(in[1]), static_cast<R>(in[2]), static_cast<R>(in[3])};
     const V3 qr{static_cast<R>(in[4]), static_cast<R>(in[5]), static_cast<R>(in[6])};
     const WmrGrfErrorSystem mr{static_cast<double>(R(m.v_r)), static_cast<double>(R(m.omega_r))};
-    return this->ctl.template compute<R>(mr, t, grf_coordinates(q, qr));  // (5.35), (5.27)
+    const Vec<R, 3> x = grf_coordinates(q, qr);  // (5.35)
+    if (!super_twisting) return this->ctl.template compute<R>(mr, t, x);  // (5.27)
+    // (ST): v in the law's precision (a float v widened to double is exact)
+    Vec<R, 2> v = sta_mem.v.template cast<R>();
+    const auto r = this->ctl.template compute_given<R>(mr, t, x, [&](const Vec<R, 2>& sigma) {
+      return sta.template step<R>(sigma, static_cast<R>(Ts), v);
+    });
+    sta_mem.v = v.template cast<double>();
+    return r;
   }
   sim::LoopStatus sample(double t, const double* s, double* u) const {
     const WmrGrfErrorSystem m = this->model_at(t);
     const double in[9] = {t, s[0], s[1], s[2], s[3], s[4], s[5], m.v_r, m.omega_r};
+    if (link) {  // processor-in-the-loop: the firmware computes the sample (its own v for super-twisting)
+      double out[4];
+      const bool ok = link->exchange(in, out);
+      u[0] = out[0];
+      u[1] = out[1];
+      if (this->tape) this->tape->push(in, out);
+      if (ok) return {};
+      return {sim::StopReason::SingularControl, "the firmware's law refused the sample (Gamma_G of (5.12) singular, or u not finite)", 0.0};
+    }
+    if (super_twisting) {  // this sample's v: a repeated t starts again from the v before it
+      if (t == sta_mem.t) sta_mem.v = sta_mem.v_before;
+      sta_mem.v_before = sta_mem.v;
+      sta_mem.t = t;
+    }
     GrfControlResult<3, 2> r;
     if (float_precision) {
       const auto rf = compute_in<float>(m, t, in);

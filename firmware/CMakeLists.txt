@@ -1,6 +1,6 @@
 # The firmware project `smc export CASE --target cortex-m3` writes. Build:
 #   cmake -S . -B build -DCMAKE_TOOLCHAIN_FILE=cortex-m3/arm-none-eabi.cmake \
-#         [-DSMC_PRECISION=float] [-DSMC_HOOKS=replay] [-DSMC_SUBSYSTEM=i]
+#         [-DSMC_PRECISION=float] [-DSMC_HOOKS=replay|pil|board] [-DSMC_SUBSYSTEM=i]
 # (SMC_SUBSYSTEM: for a decentralised law, which subsystem's image; one build each)
 #   cmake --build build
 # It needs arm-none-eabi-gcc with newlib (Debian: gcc-arm-none-eabi,
@@ -11,15 +11,15 @@ project(smc_firmware CXX)
 
 set(SMC_PRECISION double CACHE STRING "the controller's arithmetic: double or float")
 set_property(CACHE SMC_PRECISION PROPERTY STRINGS double float)
-set(SMC_HOOKS replay CACHE STRING "replay (QEMU, a host run's controller tape) or board (fill in src/hooks_board.cpp)")
-set_property(CACHE SMC_HOOKS PROPERTY STRINGS replay board)
+set(SMC_HOOKS replay CACHE STRING "replay (QEMU, a host run's controller tape), pil (QEMU, the closed loop of smc run --pil) or board (fill in src/hooks_board.cpp)")
+set_property(CACHE SMC_HOOKS PROPERTY STRINGS replay pil board)
 set(SMC_SUBSYSTEM 0 CACHE STRING "a decentralised law: the subsystem whose image this is (1..N, smc_case.hpp's kSubsystems); 0 for a centralised law")
 set(EIGEN3_INCLUDE_DIR /usr/include/eigen3 CACHE PATH "Eigen's headers")
 if(NOT SMC_PRECISION MATCHES "^(double|float)$")
   message(FATAL_ERROR "SMC_PRECISION = ${SMC_PRECISION}: choose double or float")
 endif()
-if(NOT SMC_HOOKS MATCHES "^(replay|board)$")
-  message(FATAL_ERROR "SMC_HOOKS = ${SMC_HOOKS}: choose replay or board")
+if(NOT SMC_HOOKS MATCHES "^(replay|pil|board)$")
+  message(FATAL_ERROR "SMC_HOOKS = ${SMC_HOOKS}: choose replay, pil or board")
 endif()
 if(NOT SMC_SUBSYSTEM MATCHES "^(0|[1-9][0-9]*)$")
   message(FATAL_ERROR "SMC_SUBSYSTEM = ${SMC_SUBSYSTEM}: a subsystem number (1..N), or 0 for a centralised law")

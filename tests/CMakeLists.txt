@@ -124,7 +124,8 @@ if(SMC_TOOLCHAIN_TESTS)
   # controller tape; tools/compare_tape.py compares every output: double bit
   # for bit (any differing output fails), float within 1e-3 + 1e-3 |host|.
   # Each test prints flash, RAM, stack and instructions per step.
-  foreach(fw_case IN ITEMS "ch4;wmr-ch4-circle-hw" "ch5;wmr-ch5-lemniscate-uncertain")
+  # (and the super-twisting law on the chapter-5 robot, docs/super-twisting.md)
+  foreach(fw_case IN ITEMS "ch4;wmr-ch4-circle-hw" "ch5;wmr-ch5-lemniscate-uncertain" "ch5_sta;wmr-ch5-lemniscate-sta")
     list(GET fw_case 0 tag)
     list(GET fw_case 1 name)
     add_test(NAME firmware_${tag}_double
@@ -135,6 +136,23 @@ if(SMC_TOOLCHAIN_TESTS)
                      ${CMAKE_CURRENT_BINARY_DIR}/firmware/${tag}_float ${name} float --rtol 1e-3 --atol 1e-3)
     set_tests_properties(firmware_${tag}_double firmware_${tag}_float PROPERTIES TIMEOUT 900 COST 200)
   endforeach()
+  # Processor-in-the-loop, closed loop (docs/firmware.md): the law in QEMU, the
+  # plant on the host, one exchange per sample (smc run CASE --pil cortex-m3):
+  # in double the trajectory equals the host's sampled run bit for bit; in
+  # float within 1e-2 of each column's scale; and the refusals.
+  foreach(pil_case IN ITEMS "ch4;wmr-ch4-circle-hw;double" "ch5;wmr-ch5-lemniscate-uncertain;double"
+                            "ch5_sta;wmr-ch5-lemniscate-sta;double" "ch5_sta;wmr-ch5-lemniscate-sta;float")
+    list(GET pil_case 0 tag)
+    list(GET pil_case 1 name)
+    list(GET pil_case 2 precision)
+    add_test(NAME pil_${tag}_${precision}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/pil.sh $<TARGET_FILE:smc>
+                     ${CMAKE_CURRENT_BINARY_DIR}/pil/${tag}_${precision} ${name} ${precision})
+    set_tests_properties(pil_${tag}_${precision} PROPERTIES TIMEOUT 600 COST 100)
+  endforeach()
+  add_test(NAME pil_refusals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/firmware/pil.sh $<TARGET_FILE:smc>
+                                     ${CMAKE_CURRENT_BINARY_DIR}/pil/refusals --errors)
+  set_tests_properties(pil_refusals PROPERTIES TIMEOUT 300)
   # One replay test: replay.sh ARGS..., TIMEOUT 900.
   function(smc_firmware_test name case_name)
     add_test(NAME ${name}

@@ -422,3 +422,47 @@ TEST(Figures, EveryCaseDeclaresAPhasePortrait) {
     EXPECT_TRUE(phase) << ci.name << ": no figure plots a state against another with its start marked";
   }
 }
+
+namespace {
+/// max ||sigma|| of the chapter-5 robot over t >= t0.
+double ch5_sigma_tail(const sim::SimResult& r, double t0) {
+  const std::size_t c1 = r.column("sigma1"), c2 = r.column("sigma2");
+  double m = 0.0;
+  for (std::size_t i = 0; i < r.rows; ++i)
+    if (r.at(i, 0) >= t0) m = std::max(m, std::hypot(r.at(i, c1), r.at(i, c2)));
+  return m;
+}
+}  // namespace
+
+TEST(WmrCh5SuperTwisting, SigmaShrinksWithTheSquareOfTsWhereTheFirstOrderLawsDoNot) {
+  // second-order sliding: |sigma| = O(Ts^2) (docs/super-twisting.md), on the
+  // robot with its matched and mismatched uncertainty, |d'| <= L along the run
+  const auto a = run_case("wmr-ch5-lemniscate-sta");  // 100 Hz, the case
+  const auto b = run_case("wmr-ch5-lemniscate-sta", {"sim.Ts=0.0025"});
+  const auto c = run_case("wmr-ch5-lemniscate-sta", {"sim.Ts=0.00125"});
+  for (const auto* r : {&a, &b, &c}) {
+    ASSERT_TRUE(r->result.ok()) << r->result.message;
+    EXPECT_TRUE(r->metrics.at("perturbation_rate_within_L").get<bool>()) << r->metrics.at("perturbation_rate_max");
+  }
+  EXPECT_FALSE(a.metrics.contains("reaching_bound"));  // ||sigma0||/eta is the first-order law's (5.32)
+  const double sa = ch5_sigma_tail(a.result, 2.0), sb = ch5_sigma_tail(b.result, 2.0), sc = ch5_sigma_tail(c.result, 2.0);
+  EXPECT_LT(sa, 0.02);
+  EXPECT_GT(sb / sc, 3.0) << sb << " " << sc;  // halving Ts: about 4
+  EXPECT_GT(sa / sb, 9.0) << sa << " " << sb;  // Ts / 4: about 16
+  // the thesis's boundary-layer law sampled: |sigma| falls to what its layer
+  // holds in continuous time (about 0.0026) and stays there as Ts shrinks
+  const auto d = run_case("wmr-ch5-lemniscate-uncertain", {"sim.mode=sampled", "sim.Ts=0.0025"});
+  const auto e = run_case("wmr-ch5-lemniscate-uncertain", {"sim.mode=sampled", "sim.Ts=0.00125"});
+  const double sd = ch5_sigma_tail(d.result, 2.0), se = ch5_sigma_tail(e.result, 2.0);
+  EXPECT_LT(sd / se, 1.5) << sd << " " << se;
+  EXPECT_GT(se, 5.0 * sc);
+  // at the case's 100 Hz, super-twisting chatters less than the boundary layer
+  const auto f = run_case("wmr-ch5-lemniscate-uncertain", {"sim.mode=sampled"});
+  EXPECT_GT(ch5_sigma_tail(f.result, 2.0), 3.0 * sa);
+  EXPECT_LT(a.metrics.at("chattering_index").get<double>(), f.metrics.at("chattering_index").get<double>());
+}
+
+TEST(WmrCh5SuperTwisting, RunsSampledOnlyAndNeedsItsGains) {
+  EXPECT_THROW(run_case("wmr-ch5-lemniscate-sta", {"sim.mode=continuous"}), InputError);
+  EXPECT_THROW(run_case("wmr-ch5-lemniscate-sta", {"controller.sta_k2=0"}), InputError);
+}

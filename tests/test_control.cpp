@@ -1,6 +1,7 @@
 // control: the chapter-4 law gives sigma' = -eta sw(sigma) (4.16); the
 // reaching condition; the domain (4.8); PI anti-windup; the set-point limit;
-// no heap allocation in a controller step.
+// no heap allocation in a controller step; the super-twisting algorithm:
+// finite-time second-order sliding, its O(Ts^2) accuracy, Levant's gains.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -9,6 +10,7 @@
 #include "smc/control/double_integrator_smc.hpp"
 #include "smc/control/pi_speed.hpp"
 #include "smc/control/setpoint_limit.hpp"
+#include "smc/control/super_twisting.hpp"
 #include "smc/control/wmr_ch4.hpp"
 #include "smc/control/wmr_ch4_drive.hpp"
 
@@ -139,4 +141,113 @@ TEST(NoAllocation, ControllerStepAllocatesNothing) {
   escape = v.data();
   EXPECT_NE(escape, nullptr);
   EXPECT_GT(test::allocation_count() - b2, 0u);
+}
+
+// ---- the super-twisting algorithm (control/super_twisting.hpp) ----
+namespace {
+/// sigma' = w + d(t) sampled at Ts, d = 0.5 + sin(2t) (|d'| <= L = 2),
+/// integrated exactly between samples; sigma(0) = 1, v(0) = 0. Over the tail
+/// t >= 5: max |sigma| and max |sigma'| (at the samples); reach: the last time
+/// |sigma| was above `band`.
+struct StaTail {
+  double sigma = 0.0, dsigma = 0.0, reach = 0.0;
+};
+StaTail sampled_sigma(double Ts, double k1, double k2, bool super_twisting, double band) {
+  SuperTwisting<1> st;
+  st.k1(0) = k1;
+  st.k2(0) = k2;
+  Vecd<1> v = Vecd<1>::Zero();
+  double s = 1.0;
+  StaTail r;
+  const long n = std::lround(10.0 / Ts);
+  for (long k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * Ts;
+    const double w = super_twisting ? st.step<double>(Vecd<1>(s), Ts, v)(0) : -k2 * sign(s);  // (ST) or -K sign
+    if (t >= 5.0) {
+      r.sigma = std::max(r.sigma, std::abs(s));
+      r.dsigma = std::max(r.dsigma, std::abs(w + 0.5 + std::sin(2.0 * t)));
+    }
+    if (std::abs(s) > band) r.reach = t + Ts;
+    s += Ts * w + 0.5 * Ts + 0.5 * (std::cos(2.0 * t) - std::cos(2.0 * (t + Ts)));  // exact: int d
+  }
+  return r;
+}
+}  // namespace
+
+TEST(SuperTwisting, GainMarginIsLevantsConditions) {
+  // k2 > L and k1^2 >= 4 L (k2 + L)/(k2 - L): L = 2, k2 = 4: k1^2 >= 24
+  EXPECT_NEAR(super_twisting_min_k1(4.0, 2.0), std::sqrt(24.0), 1e-15);
+  EXPECT_NEAR(super_twisting_gain_margin(5.0, 4.0, 2.0), 1.0, 1e-15);   // min(4 - 2, 25 - 24)
+  EXPECT_NEAR(super_twisting_gain_margin(9.0, 4.0, 2.0), 2.0, 1e-15);   // min(2, 81 - 24)
+  EXPECT_LT(super_twisting_gain_margin(4.8, 4.0, 2.0), 0.0);             // 23.04 < 24
+  EXPECT_EQ(super_twisting_gain_margin(50.0, 1.5, 2.0), -0.5);           // k2 <= L: no k1 helps
+}
+
+TEST(SuperTwisting, ReachesSigmaAndItsRateZeroInAFiniteTimeIndependentOfTs) {
+  // gains k1 = 5, k2 = 4 meet Levant's conditions for L = 2; the sampled law
+  // holds |sigma| <= a Ts^2 and |sigma'| <= b Ts (second-order sliding), reached
+  // at a time that does not grow as Ts -> 0 (an asymptotic law's time to enter
+  // a band of width ~Ts^2 grows like log(1/Ts))
+  ASSERT_GT(super_twisting_gain_margin(5.0, 4.0, 2.0), 0.0);
+  StaTail r[3];
+  const double Ts[3] = {2e-3, 1e-3, 5e-4};
+  for (int i = 0; i < 3; ++i) {
+    r[i] = sampled_sigma(Ts[i], 5.0, 4.0, true, 50.0 * Ts[i] * Ts[i]);
+    EXPECT_LT(r[i].sigma, 20.0 * Ts[i] * Ts[i]) << "Ts = " << Ts[i];
+    EXPECT_LT(r[i].dsigma, 20.0 * Ts[i]) << "Ts = " << Ts[i];
+    EXPECT_GT(r[i].reach, 0.1);
+    EXPECT_LT(r[i].reach, 1.0);
+  }
+  EXPECT_NEAR(r[2].reach, r[0].reach, 0.05 * r[0].reach);  // the band shrank 16-fold, the time did not move
+  // the orders: halving Ts divides |sigma| by about 4 and |sigma'| by about 2
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_GT(r[i].sigma / r[i + 1].sigma, 3.0);
+    EXPECT_LT(r[i].sigma / r[i + 1].sigma, 5.5);
+    EXPECT_GT(r[i].dsigma / r[i + 1].dsigma, 1.7);
+    EXPECT_LT(r[i].dsigma / r[i + 1].dsigma, 2.4);
+  }
+}
+
+TEST(SuperTwisting, TheFirstOrderSignLawKeepsOnlyOrderTsAndChattersAtFullGain) {
+  // -K sign(sigma), K = 3 > |d| = 1.5: |sigma| = O(Ts) (halving Ts halves it), and
+  // sigma' switches by about 2K at every sample however small Ts is
+  const StaTail a = sampled_sigma(1e-3, 0.0, 3.0, false, 1.0), b = sampled_sigma(5e-4, 0.0, 3.0, false, 1.0);
+  EXPECT_GT(a.sigma / b.sigma, 1.6);
+  EXPECT_LT(a.sigma / b.sigma, 2.5);
+  EXPECT_GT(a.sigma, 1.0e-3);  // ~ Ts, not Ts^2
+  EXPECT_GT(b.dsigma, 1.5);    // |w + d| up to K + |d|
+}
+
+TEST(SuperTwisting, WithK2BelowTheRateBoundTheSecondOrderSlidingIsLost) {
+  // k2 = 1 < L = 2: v cannot follow -d, so |sigma| stays ~1e-2 whatever Ts
+  const StaTail a = sampled_sigma(1e-3, 5.0, 1.0, true, 1.0), b = sampled_sigma(5e-4, 5.0, 1.0, true, 1.0);
+  EXPECT_LT(super_twisting_gain_margin(5.0, 1.0, 2.0), 0.0);
+  EXPECT_GT(b.sigma, 1e-3);
+  EXPECT_GT(b.sigma / a.sigma, 0.8);  // does not shrink with Ts
+}
+
+TEST(SuperTwisting, AStepAllocatesNothingAndFloatFollowsDouble) {
+  SuperTwisting<2> st;
+  st.k1 = Vecd<2>(5.0, 3.0);
+  st.k2 = Vecd<2>(4.0, 2.0);
+  Vecd<2> v = Vecd<2>::Zero();
+  Vec<float, 2> vf = Vec<float, 2>::Zero();
+  double acc = 0.0, worst = 0.0;
+  const std::size_t before = test::allocation_count();
+  Eigen::internal::set_is_malloc_allowed(false);
+  for (int k = 0; k < 1000; ++k) {
+    const Vecd<2> s(std::sin(0.01 * k), 0.3 * std::cos(0.02 * k));
+    const Vecd<2> w = st.step<double>(s, 0.01, v);
+    const Vec<float, 2> wf = st.step<float>(s.cast<float>(), 0.01f, vf);
+    acc += w.sum();
+    worst = std::max(worst, (w - wf.cast<double>()).cwiseAbs().maxCoeff());
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(test::allocation_count() - before, 0u);
+  EXPECT_TRUE(std::isfinite(acc));
+  EXPECT_LT(worst, 1e-4);
+  // sign(0) = 0: at sigma = 0 the step leaves v and returns it
+  Vecd<2> v0(0.25, -0.5);
+  EXPECT_EQ(st.step<double>(Vecd<2>::Zero(), 0.01, v0), Vecd<2>(0.25, -0.5));
+  EXPECT_EQ(v0, Vecd<2>(0.25, -0.5));
 }

@@ -87,6 +87,17 @@ std::string case_header(const cases::Scenario& sc) {
             {"ref_y0", "reference.y0", "m"},
             {"ref_theta0", "reference.theta0", "rad"}});
     law = "wmr_ch4_drive.hpp";
+  } else if (sc.system == "wmr-ch5" && sc.text("controller.law") == "super-twisting") {
+    params({{"k1", "controller.k1", "(5.45)"},
+            {"k2", "controller.k2", "(5.45)"},
+            {"c", "controller.c", "(5.45)"},
+            {"alpha", "controller.alpha", "bound (5.43)"},
+            {"sta_k1", "controller.sta_k1", "super-twisting k1 (ST)"},
+            {"sta_k2", "controller.sta_k2", "super-twisting k2 (ST)"}});
+    h += fmt::format("// The reference (5.34) is the curve '{}' (reference.curve); your trajectory generator\n"
+                     "// supplies q_r, v_r, omega_r at every sample.\n",
+                     sc.text("reference.curve"));
+    law = "wmr_ch5_sta.hpp";
   } else if (sc.system == "wmr-ch5") {
     params({{"k1", "controller.k1", "(5.45)"},
             {"k2", "controller.k2", "(5.45)"},
@@ -211,6 +222,22 @@ std::string project_readme(const cases::Scenario& sc, const std::vector<std::str
 
 }  // namespace
 
+void write_firmware_project(const cases::Scenario& sc, const std::vector<std::string>& sets, const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> files = firmware_files();
+  if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware)
+    for (const auto& f : d->firmware->files) files.push_back(f);  // a plug-in's law and model headers
+  files.emplace_back("smc_case.hpp", case_header(sc));
+  files.emplace_back("README.md", project_readme(sc, sets));
+  for (const auto& [rel, text] : files) {
+    const fs::path p = dir / rel;
+    fs::create_directories(p.parent_path());
+    std::ofstream f(p, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) throw std::runtime_error("cannot write " + p.string());
+  }
+}
+
 int export_command(const std::string& case_or_file, const std::vector<std::string>& sets, const ExportOptions& opt) {
   cases::Scenario sc;
   std::string header;
@@ -236,19 +263,7 @@ int export_command(const std::string& case_or_file, const std::vector<std::strin
   const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
   const fs::path tmp = parent / fmt::format(".{}.smc-export-{}", out.filename().string(), std::random_device{}());
   try {
-    std::vector<std::pair<std::string, std::string>> files = firmware_files();
-    if (const cases::SystemDef* d = cases::find_system(sc.system); d && d->firmware)
-      for (const auto& f : d->firmware->files) files.push_back(f);  // a plug-in's law and model headers
-    files.emplace_back("smc_case.hpp", header);
-    files.emplace_back("README.md", project_readme(sc, sets));
-    for (const auto& [rel, text] : files) {
-      const fs::path p = tmp / rel;
-      fs::create_directories(p.parent_path());
-      std::ofstream f(p, std::ios::binary);
-      f << text;
-      f.close();
-      if (!f) throw std::runtime_error("cannot write " + p.string());
-    }
+    write_firmware_project(sc, sets, tmp);
     if (fs::exists(out)) fs::remove(out);  // the empty folder checked above
     fs::rename(tmp, out);
   } catch (const std::exception& e) {

@@ -70,6 +70,11 @@ int run_main(int argc, char** argv) {
   run->add_flag("--controller-tape", ro.controller_tape,
                 "write controller_tape.bin: what the sampled controller read and computed at every sample, for "
                 "replay on the firmware (docs/firmware.md; in sampled mode, the systems smc export writes firmware for)");
+  run->add_option("--pil", ro.pil,
+                  "processor-in-the-loop: build the case's firmware and run its law in QEMU's Cortex-M3 with the plant "
+                  "here, one exchange per sample (sampled mode; systems wmr-ch4-hw, wmr-ch5); writes the host's own "
+                  "run as host_trajectory.csv and the comparison and instruction counts in pil.json (docs/firmware.md)")
+      ->check(CLI::IsMember({"cortex-m3"}));
   run->add_option("--max-output", max_output, "refuse runs whose trajectory.csv (or state) would exceed this size, "
                                               "e.g. 1G, 500M, 2e9")
       ->capture_default_str();

@@ -21,6 +21,7 @@
 
 #include <fmt/format.h>
 
+#include "pil.hpp"
 #include "registry.hpp"
 #include "run_folder.hpp"
 #include "sweep.hpp"
@@ -226,6 +227,18 @@ std::string summary(const cases::Scenario& sc, const sim::SimResult& r, const nl
       s += fmt::format("; max |u| {}{}", num_of(m, "max_abs_u"),
                        unit.empty() || unit == "1" ? "" : " " + unit);
     }
+  }
+  if (m.contains("chattering_index")) s += fmt::format("; chattering index {} 1/{}", num_of(m, "chattering_index"), tu);
+  if (m.contains("perturbation_rate_max")) {  // a super-twisting law's assumption |d'| <= L along the run
+    const bool within = m.value("perturbation_rate_within_L", false);
+    const auto& from = m["perturbation_rate_within_L_from"];
+    s += fmt::format("; |d'| max {} {} L = {}{}", num_of(m, "perturbation_rate_max"), within ? "<=" : ">",
+                     num_of(m, "sta_L"),
+                     within ? ""
+                     : from.is_number()
+                         ? fmt::format(" (the super-twisting gains' assumption holds only from t = {} {} on)",
+                                       num(from.get<double>()), tu)
+                         : std::string(" (the super-twisting gains' assumption does NOT hold)"));
   }
   s += fmt::format("; simulated in {} s, {} s in all", num(r.wall_seconds), num(total));
   return s;
@@ -460,6 +473,61 @@ int verify_command(const std::string& case_or_file, const std::vector<std::strin
   return rep.passed() ? kOk : kFailed;
 }
 
+namespace {
+
+/// The systems whose law smc run --pil runs in QEMU: the exported laws of
+/// chapters 4 and 5 (the chapter-5 robot's super-twisting variant included).
+bool pil_supported(const std::string& system) { return system == "wmr-ch4-hw" || system == "wmr-ch5"; }
+
+/// The PIL run against the host's: every column, bit for bit.
+nlohmann::json compare_runs(const sim::SimResult& pil, const sim::SimResult& host) {
+  nlohmann::json c;
+  c["rows"] = pil.rows;
+  c["host_rows"] = host.rows;
+  bool same = pil.rows == host.rows && pil.columns == host.columns;
+  nlohmann::json diff = nlohmann::json::object();
+  long first_row = -1;
+  std::string first_col;
+  if (pil.columns == host.columns) {
+    const std::size_t n = std::min(pil.rows, host.rows);
+    for (std::size_t j = 0; j < pil.columns.size(); ++j) {
+      double worst = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double a = pil.at(i, j), b = host.at(i, j);
+        if (a == b || (std::isnan(a) && std::isnan(b))) continue;
+        same = false;
+        worst = std::max(worst, std::abs(a - b));
+        if (first_row < 0 || static_cast<long>(i) < first_row) first_row = static_cast<long>(i), first_col = pil.columns[j];
+      }
+      if (worst > 0.0) diff[pil.columns[j]] = worst;
+    }
+  }
+  c["bit_identical"] = same;
+  c["max_abs_difference"] = diff;  // the columns that differ, with their largest |pil - host|
+  if (first_row >= 0) c["first_difference"] = {{"row", first_row}, {"t", pil.at(static_cast<std::size_t>(first_row), 0)}, {"column", first_col}};
+  return c;
+}
+
+/// A temporary folder of smc's own (mkdtemp), removed with everything in it
+/// when it goes.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string t = (fs::temp_directory_path() / "smc-pil-XXXXXX").string();
+    if (!::mkdtemp(t.data())) throw std::runtime_error(fmt::format("cannot create a folder under {}: {}",
+                                                                   fs::temp_directory_path().string(), std::strerror(errno)));
+    path = t;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+}  // namespace
+
 int run_command(const std::string& case_or_file, const std::vector<std::string>& sets, const RunOptions& opt) {
   const auto t_start = std::chrono::steady_clock::now();
   g_signal.store(0);
@@ -487,6 +555,25 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
                  sc.case_name.c_str(), sc.system.c_str(), sc.text("sim.mode").c_str());
     return kBadInput;
   }
+  if (!opt.pil.empty()) {  // processor-in-the-loop: checked before any work
+    if (opt.pil != "cortex-m3") {
+      std::fprintf(stderr, "smc: error: --pil %s: the only target is cortex-m3 (QEMU's lm3s6965evb)\n", opt.pil.c_str());
+      return kBadInput;
+    }
+    if (!pil_supported(sc.system)) {
+      std::fprintf(stderr,
+                   "smc: error: --pil: %s (system %s): processor-in-the-loop runs the laws of systems wmr-ch4-hw "
+                   "(the 100 Hz step of section 4.4.1) and wmr-ch5 (the GRF SMC (5.27) and its super-twisting "
+                   "variant); replay the others with smc export (docs/firmware.md)\n",
+                   sc.case_name.c_str(), sc.system.c_str());
+      return kBadInput;
+    }
+    if (sc.text("sim.mode") != "sampled") {  // the firmware's law is sampled: so is the loop
+      std::fprintf(stderr, "smc: --pil: the loop runs sampled at sim.Ts = %s s, the firmware's rate (%s says sim.mode = %s)\n",
+                   sc.text("sim.Ts").c_str(), sc.values.at("sim.mode").where.c_str(), sc.text("sim.mode").c_str());
+      sc.values["sim.mode"] = cases::ScenarioValue{"sampled", "--pil"};
+    }
+  }
   const std::string out_dir = opt.out_dir.empty() ? (fs::path("out") / sc.case_name).string() : opt.out_dir;
   // The output place is checked (rules, writability) before any work.
   std::optional<sim::StagedDir> staged;
@@ -508,12 +595,51 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
   sc.limits.stop_requested = [] { return SignalGuard::raised(); };
   sc.limits.controller_tape = opt.controller_tape;
   cases::CaseRun run;
+  std::optional<cases::CaseRun> host;  // --pil: the host's own sampled run, to compare with
+  nlohmann::json pil;
   try {
-    ProgressLine progress(sc.case_name, sc.number("sim.T"));
-    run = cases::run_scenario(sc, [&](double t) { progress(t); });
+    if (!opt.pil.empty()) {
+      host = cases::run_scenario(sc);
+      TempDir work;  // smc's own: the firmware project, its build and the pipes
+      std::fprintf(stderr, "smc: --pil: building the firmware of %s (arm-none-eabi-g++, %s)\n", sc.case_name.c_str(),
+                   sc.values.count("controller.precision") ? sc.text("controller.precision").c_str() : "double");
+      const PilImage img = build_pil_image(sc, sets, work.path);
+      const auto link = std::make_shared<QemuLink>(img, work.path);
+      sc.limits.controller_link = link;
+      {
+        ProgressLine progress(sc.case_name + " (PIL)", sc.number("sim.T"));
+        run = cases::run_scenario(sc, [&](double t) { progress(t); });
+      }
+      if (link->exchanges == 0) throw std::runtime_error("the case's law did not use the link: no sample went to the firmware");
+      pil = {{"target", opt.pil}, {"emulator", "qemu-system-arm -M lm3s6965evb -icount shift=7 (semihosting)"},
+             {"precision", img.precision}, {"image", img.size}, {"law", link->law}};
+      pil["firmware"] = link->finish();
+      pil["host"] = compare_runs(run.result, host->result);
+      run.metrics["pil"] = pil;
+    } else {
+      ProgressLine progress(sc.case_name, sc.number("sim.T"));
+      run = cases::run_scenario(sc, [&](double t) { progress(t); });
+    }
   } catch (const cases::InputError& e) {
     std::fprintf(stderr, "smc: error: %s\n", e.what());
     return kBadInput;  // the staging folder goes with `staged`
+  } catch (const std::runtime_error& e) {
+    if (opt.pil.empty()) throw;
+    if (SignalGuard::raised()) {  // Ctrl-C while the firmware was built: nothing computed to keep
+      std::fprintf(stderr, "smc: interrupted (%s) before the closed loop ran: nothing written\n", SignalGuard::name());
+      return kInterrupted;
+    }
+    std::fprintf(stderr, "smc: error: --pil: %s\n", e.what());
+    return kFailed;  // nothing written: the staging folder goes with `staged`
+  }
+  if (host) {  // the host's run next to the PIL run, and the comparison on its own
+    try {
+      sim::write_trajectory_csv(staged->path() / "host_trajectory.csv", host->result);
+      sim::write_json(staged->path() / "pil.json", pil);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "smc: error: writing %s: %s\n", out_dir.c_str(), e.what());
+      return kIoError;
+    }
   }
   if (opt.controller_tape && !run.tape && run.subsystem_tapes.empty()) {
     std::fprintf(stderr,
@@ -559,8 +685,35 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
     std::printf("%s\n", summary(sc, r, run.metrics, total).c_str());
     return kFailed;
   }
+  if (host) written += ", host_trajectory.csv, pil.json";
   std::printf("%s\n  wrote %s/{%s%s}\n", summary(sc, r, run.metrics, total).c_str(), out_dir.c_str(), written.c_str(),
               figures_drawn ? ", figures/" : "");
+  if (host) {
+    const auto& fw = pil["firmware"];
+    const auto& h = pil["host"];
+    std::string cmp;
+    if (h["bit_identical"].get<bool>()) {
+      cmp = "the closed loop equals the host's sampled run bit for bit";
+    } else {
+      double worst = 0.0;
+      std::string col;
+      for (const auto& [c, v] : h["max_abs_difference"].items())
+        if (v.get<double>() > worst) worst = v.get<double>(), col = c;
+      cmp = fmt::format("differs from the host's sampled run: largest |PIL - host| {:.3g} in {}{}", worst, col,
+                        h.contains("first_difference")
+                            ? fmt::format(" (first at t = {:.4g} s, {})", h["first_difference"]["t"].get<double>(),
+                                          h["first_difference"]["column"].get<std::string>())
+                            : std::string());
+    }
+    const double budget = 84e6 * sc.number("sim.Ts");  // cycles per sample at the Due's 84 MHz
+    std::printf("  PIL %s (%s, QEMU): %ld samples, %ld refused; %s; instructions per step mean %.0f, max %.0f (%.2f %% of "
+                "the %.0f Hz budget at 84 MHz); flash %ld B, RAM %ld B, stack %ld B\n",
+                opt.pil.c_str(), pil["precision"].get<std::string>().c_str(), fw["samples"].get<long>(),
+                fw["refused"].get<long>(), cmp.c_str(), fw["instructions_per_step_mean"].get<double>(),
+                fw["instructions_per_step_max"].get<double>(),
+                100.0 * fw["instructions_per_step_max"].get<double>() / budget, 1.0 / sc.number("sim.Ts"),
+                pil["image"]["flash_bytes"].get<long>(), pil["image"]["ram_bytes"].get<long>(), fw["stack_bytes"].get<long>());
+  }
   if (figures_interrupted || SignalGuard::raised()) {
     std::fprintf(stderr, "smc: interrupted (%s) while drawing figures: the run's files are in %s, figures/ is not\n",
                  SignalGuard::name(), out_dir.c_str());

@@ -10,8 +10,13 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
+
+namespace smc::cases {
+class Scenario;
+}
 
 namespace smc::app {
 
@@ -32,9 +37,16 @@ struct RunOptions {
   long sample = -1;           // --sample K: run sample K of the sweep seeded `seed` (cases/sweep.hpp)
   std::uint64_t seed = 1;     // --seed S
   bool initial_set = true;    // --no-initial-set: keep the scenario's initial state
+  std::string pil;            // --pil cortex-m3: the law in QEMU, the plant here (pil.cpp)
 };
 
 int run_command(const std::string& case_or_file, const std::vector<std::string>& sets, const RunOptions& opt);
+
+/// The files of `smc export`'s project for the scenario, written into `dir`
+/// (throws InputError for a law that is not exported, std::runtime_error on
+/// an I/O error).
+void write_firmware_project(const cases::Scenario& sc, const std::vector<std::string>& sets,
+                            const std::filesystem::path& dir);
 
 struct ExportOptions {
   std::string target = "cortex-m3";

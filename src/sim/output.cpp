@@ -63,8 +63,9 @@ void write_marker(const fs::path& dir) {
 }  // namespace
 
 const std::vector<std::string>& run_file_names() {
-  static const std::vector<std::string> names = {"trajectory.csv", "trajectory.mat", "metrics.json",
-                                                 "failure.json",   "figures",        "controller_tape.bin"};
+  static const std::vector<std::string> names = {"trajectory.csv", "trajectory.mat",      "metrics.json",
+                                                 "failure.json",   "figures",             "controller_tape.bin",
+                                                 "pil.json",       "host_trajectory.csv"};
   return names;
 }
 

@@ -74,6 +74,18 @@ struct DecentralisedSmc {
     return offset.template cast<S>() - B2inv.template cast<S>() * inner -
            B2inv.template cast<S>() * (law.apply(zb) * gain);  // (6.28)
   }
+
+  /// (6.28)'s known part cancelled and w chosen by the caller from sigma_i
+  /// (the super-twisting algorithm, control/super_twisting.hpp):
+  ///   u_i = offset - B2^{-1} (A_i3 z_a + A_i4 z_b + sum_j Gamma^b_ji(t, z_i) - w(z_b)),
+  /// so that z_b' = w + (the interconnections and uncertainty). x_i only.
+  template <std::floating_point S, class W>
+  Vec<S, NU> control_given(double t, const LocalState<NX, S>& xi, W&& w_of) const {
+    const Vec<S, NX> z = T.template cast<S>() * xi.x();
+    const Vec<S, NU> zb = z.template tail<NU>();
+    const Vec<S, NU> inner = A3.template cast<S>() * z.template head<NA>() + A4.template cast<S>() * zb + known(t, z);
+    return offset.template cast<S>() - B2.inverse().template cast<S>() * (inner - w_of(zb));
+  }
 };
 
 }  // namespace smc

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cmath>
+#include <concepts>
 #include <type_traits>
 
 #include <Eigen/LU>
@@ -137,6 +138,21 @@ struct GrfSmc {
     return r;
   }
   Result compute(const Model& model, double t, const Vecd<nx>& x) const { return compute<double>(model, t, x); }
+
+  /// u = Gamma_G^{-1} (w - Gamma_F) at (t, x), with w = w_of(sigma): the known
+  /// part of sigma' cancelled and sigma' = w + J Psi + Gamma_G Phi left, for a
+  /// law that chooses w itself (the super-twisting algorithm,
+  /// control/super_twisting.hpp). Plain floating point (double, or float in
+  /// the firmware's float build); w_of runs once, after the gammas succeed.
+  template <std::floating_point S, class W>
+  GrfControlResult<nx, nu, S> compute_given(const Model& model, double t, const Vec<S, nx>& x, W&& w_of) const {
+    GrfControlResult<nx, nu, S> r = gammas<S>(model, t, x);
+    if (r.status != ControlStatus::Ok) return r;
+    const Vec<S, nu> w = w_of(r.sigma);
+    r.u = r.Gamma_G.inverse() * (w - r.Gamma_F);
+    if (!r.u.allFinite()) r.status = ControlStatus::NonFinite;
+    return r;
+  }
 };
 
 /// Without uncertainty bounds: the law (4.14).

@@ -35,6 +35,24 @@ struct ControllerTape {
   void push(const double* in, const double* out);
 };
 
+/// A sampled law that runs elsewhere, one exchange per sample
+/// (processor-in-the-loop: the exported firmware in QEMU, `smc run --pil`,
+/// docs/firmware.md): the law's inputs go out as its tape records them, its
+/// outputs come back. Implementations throw std::runtime_error when the link
+/// fails (the firmware stopped, a timeout), naming what happened.
+struct ControllerLink {
+  virtual ~ControllerLink() = default;
+  /// in: the law's n_in inputs; out: its n_out outputs. Returns the law's own
+  /// status (false: it refused, e.g. a singular Gamma_G; the outputs are 0).
+  virtual bool exchange(const double* in, double* out) = 0;
+  /// What the other side runs, to check against the case's law: its tape name
+  /// (<= 23 characters) and sizes.
+  std::string law;
+  std::size_t n_in = 0, n_out = 0;
+  /// The exchanges so far.
+  long exchanges = 0;
+};
+
 /// The tape of a law on the state, (t, x) -> (u, sigma) (firmware/laws/grf_state.hpp,
 /// firmware/laws/double_integrator.hpp): law name (<= 23 characters), the names
 /// of x and of u; the sigma columns are named sigma (one input) or sigma1, sigma2, ...

@@ -147,6 +147,41 @@ double max_abs(const SimResult& r, const std::vector<std::string>& cols);
 ///   chattering_from: t_from.
 /// Nothing is added when fewer than two grid points lie in the phase.
 void add_chattering_metrics(nlohmann::json& m, const SimResult& r, const std::vector<std::string>& u_cols, double t_from);
+/// The rate of the perturbation d of sigma' = w + d along the output grid, for
+/// a super-twisting law designed for |d_k'| <= L (docs/super-twisting.md):
+/// d_at(row) gives d at a row (a vector with cwiseAbs().maxCoeff()); the
+/// finite differences between rows with increasing t give
+///   perturbation_rate_max: max over rows and channels of |d_k'|,
+///   perturbation_rate_at: its time, sta_L: L,
+///   perturbation_rate_within_L: perturbation_rate_max <= L (the gains'
+///     assumption held along this run, to the output grid's resolution);
+///   perturbation_rate_within_L_from: the time from which |d_k'| <= L held to
+///     the end (the start when it always held; null when it failed at the end):
+///     Levant's convergence then holds from that time on.
+template <class D>
+void add_perturbation_rate_metrics(nlohmann::json& m, const SimResult& r, double L, D d_at) {
+  if (r.rows < 2) return;
+  const std::size_t tc = r.column("t");
+  double worst = 0.0, t_worst = r.at(0, tc), tp = r.at(0, tc), from = r.at(0, tc);
+  bool failed_last = false;
+  auto prev = d_at(std::size_t{0});
+  for (std::size_t i = 1; i < r.rows; ++i) {
+    const double t = r.at(i, tc);
+    if (!(t > tp)) continue;  // a repeated time (a restart at a kink)
+    const auto d = d_at(i);
+    const double rate = (d - prev).cwiseAbs().maxCoeff() / (t - tp);
+    if (rate > worst) worst = rate, t_worst = t;
+    failed_last = !(rate <= L);
+    if (failed_last) from = t;
+    prev = d;
+    tp = t;
+  }
+  m["perturbation_rate_max"] = worst;
+  m["perturbation_rate_at"] = t_worst;
+  m["sta_L"] = L;
+  m["perturbation_rate_within_L"] = worst <= L;
+  m["perturbation_rate_within_L_from"] = failed_last ? nlohmann::json() : nlohmann::json(from);
+}
 /// The string stability of a platoon (docs/conventions.md): the peak over time
 /// of |e_i| for each vehicle's spacing error column (`pattern` with "{i}",
 /// vehicles 1..count), and string_stability_gain = the largest ratio of a
