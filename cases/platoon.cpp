@@ -54,6 +54,21 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   const double A4 = D.Az(2, 2), B2 = (D.T * D.B)(2, 0);
   for (std::size_t i = 0; i < N; ++i)  // (6.28), control/platoon_law.hpp
     c.laws.push_back(platoon_law(pp, T, Tinv, A3, A4, B2, D.q1, D.q2, pl.bounds, i, N, printed, c.eps));
+  c.v2v = P.v2v == "on";
+  if (c.v2v && !(P.tau / P.sim.Ts <= 1e5))
+    throw InputError(fmt::format("{}: network.tau = {} s is more than 1e5 samples of sim.Ts = {} s",
+                                 sc.values.at("network.tau").where, P.tau, P.sim.Ts));
+  // the packets in flight: (tau/Ts + 1) per vehicle, about 48 bytes each
+  if (const double bytes = c.v2v ? static_cast<double>(N) * (std::ceil(P.tau / P.sim.Ts) + 1.0) * 48.0 : 0.0;
+      bytes > sc.limits.max_state_bytes)
+    throw InputError(fmt::format("{}: network.tau = {} s holds about {:.3g} bytes of packets in flight for {} vehicles, "
+                                 "more than the limit of {:.3g} bytes: a shorter delay, fewer vehicles or --max-output",
+                                 sc.values.at("network.tau").where, P.tau, bytes, N, sc.limits.max_state_bytes));
+  // the losses' stream: a sweep's sample seeds it from its own realisation (docs/sweeps.md)
+  const std::uint64_t net_seed =
+      sc.sample ? sim::sample_stream_seed(sc.sample->realisation_seed, 0, sim::SampleStreamKind::Network)
+                : sim::sample_stream_seed(static_cast<std::uint64_t>(P.net_seed), 0, sim::SampleStreamKind::Network);
+  c.net.configure(N, P.tau, P.sim.Ts, P.loss, net_seed);
   c.super_twisting = P.sta.on();
   c.sta = P.sta.gains1();
   c.Ts = P.sim.Ts;
@@ -147,6 +162,10 @@ SystemDef platoon_system() {
     set_bandwidths(sc, cfg);
     L.sampled = cfg.mode == sim::Mode::Sampled;
     read_params<PlatoonParams>(sc).sta.check(sc, L.sampled);
+    if (L.controller.v2v && !L.sampled)
+      throw InputError(fmt::format("{}: network.v2v = on needs sim.mode = sampled (the V2V packets go out and arrive "
+                                   "at the controller's samples)",
+                                   sc.values.at("network.v2v").where));
     auto x0 = initial_state(L);
     if (auto rs = realisation_stream(sc); rs && L.plant.uncertain) L.plant.draw(*rs);  // a sweep's sample (docs/sweeps.md)
     if (auto rs = initial_state_stream(sc)) {
@@ -182,6 +201,15 @@ SystemDef platoon_system() {
       m["min_spacing_margin"] = mm;
     }
     if (L.controller.super_twisting) add_super_twisting_metrics(sc, L, r, m);
+    if (L.controller.v2v) {  // what the V2V link delivered (docs/v2v.md)
+      const V2VNetwork& net = L.controller.net;
+      m["v2v"] = {{"delay_samples", net.delay_samples()},
+                  {"packets_sent", net.sent()},
+                  {"packets_delivered", net.delivered()},
+                  {"delivered_fraction", net.sent() ? static_cast<double>(net.delivered()) / static_cast<double>(net.sent()) : 0.0},
+                  {"mean_age", net.mean_age()},
+                  {"uninformed_share", net.uninformed_share()}};
+    }
     m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
     m["reaching_test"] = fmt::format("max_i |sigma_i| <= {}", L.controller.eps);
     return run;
@@ -208,6 +236,11 @@ SystemDef platoon_system() {
   fw.header = "platoon.hpp";
   fw.step = "decentralised_state.hpp";  // the step on (t, x_i)
   fw.constants = [](const Scenario& sc) {
+    if (read_params<PlatoonParams>(sc).v2v == "on")
+      throw InputError(fmt::format("{}: network.v2v = on: the quasi-decentralised law reads its predecessor's state "
+                                   "over V2V, which the firmware's hooks do not receive yet; export the decentralised law "
+                                   "(network.v2v = off)",
+                                   sc.values.at("network.v2v").where));
     if (read_params<PlatoonParams>(sc).sta.on())
       throw InputError(fmt::format("{}: controller.law = super-twisting: the platoon's super-twisting law is not "
                                    "exported to the firmware yet (the chapter-5 robot's is: wmr-ch5-lemniscate-sta)",

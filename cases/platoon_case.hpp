@@ -25,6 +25,9 @@ struct PlatoonParams {
   std::string bounds;
   bool uncertain = true;
   SuperTwistingParams sta;
+  std::string v2v = "off";
+  double tau = 0.0, loss = 0.0;
+  int net_seed = 1;
   template <class V>
   void visit(V& v) {
     const auto neg = [](double x) { return x < 0 ? std::string() : std::string("must be < 0 (A_i1 of (6.7) must be Hurwitz)"); };
@@ -43,6 +46,16 @@ struct PlatoonParams {
     v.number("controller.eps", eps, "1", "boundary layer of sgn(z_i^b) in (6.28)",
              positive("the boundary layer (3.45) needs eps > 0"));
     sta.visit(v);
+    constexpr Default D = Default::FromField;
+    v.choice("network.v2v", v2v, {"off", "on"},
+             "off: decentralised, each law reads x_i only | on: quasi-decentralised, vehicle i also cancels its "
+             "predecessor's coupling with the state received over V2V (docs/v2v.md; sim.mode = sampled)",
+             D);
+    v.number("network.tau", tau, "s", "V2V delay, rounded up to whole samples sim.Ts", nonnegative("a delay is >= 0"), D);
+    v.number("network.p", loss, "1", "V2V packet loss probability (independent per packet, seeded)",
+             [](double x) { return x >= 0.0 && x <= 1.0 ? std::string() : std::string("a probability is in [0, 1]"); }, D);
+    v.count("network.seed", net_seed, "1", "seed of the packet losses (a sweep's sample seeds them from its own)", 0,
+            2147483647.0, "a seed", D);
     v.count("platoon.vehicles", vehicles, "1", "number of following vehicles N", 1, 1e7,
             "the number of following vehicles");
     v.choice("platoon.bounds", bounds, {"printed6", "pattern"}, "printed6 (section 6.5.2, N = 6) | pattern (any N)");

@@ -23,6 +23,7 @@
 #include "smc/sim/feedback_loop.hpp"
 #include "smc/sim/sample.hpp"
 #include "smc/sim/signals.hpp"
+#include "v2v_network.hpp"
 
 namespace smc::cases {
 
@@ -148,6 +149,12 @@ struct PlatoonControl {
   double Ts = 0.01;
   mutable std::vector<double> sta_v, sta_v_before;
   mutable double sta_t = -INFINITY;
+  /// network.v2v = on (sampled only, docs/v2v.md): vehicle i > 1 also cancels
+  /// its predecessor's effect on sigma_i, [T Xi_i(i-1)(x^_(i-1))]^b of (6.65),
+  /// with x^ the last state the V2V link delivered (V2VNetwork; 0 before the
+  /// first packet, where the law is the decentralised one).
+  bool v2v = false;
+  mutable V2VNetwork net;
 
   template <class S>
   sim::LoopStatus control(double t, const S* s, S* u) const {
@@ -157,13 +164,27 @@ struct PlatoonControl {
     if constexpr (std::is_same_v<S, double>) {
       if (super_twisting) {
         super_twisting_control(t, w, u);
+        quasi_decentralised(t, w, u);
         tape(t, w, u);
         return {};
       }
     }
     decentralised_control<3, 1>(laws.data(), GlobalStateView<3, S>(w.x.data(), N), t, u);  // (6.28): x_i only
-    if constexpr (std::is_same_v<S, double>) tape(t, w, u);
+    if constexpr (std::is_same_v<S, double>) {
+      quasi_decentralised(t, w, u);
+      tape(t, w, u);
+    }
     return {};
+  }
+  /// The V2V term: u_i -= B2^{-1} [T Xi_i(i-1)(x^_(i-1))]^b for every vehicle
+  /// with a predecessor (the first follows the leader, whose error is 0).
+  void quasi_decentralised(double t, const PlatoonWork<double>& w, double* u) const {
+    if (!v2v) return;
+    net.step(t, w.x.data());  // this sample's packets out, the delayed ones in
+    for (std::size_t i = 1; i < N; ++i) {
+      const double gamma = T.row(2).dot(p.Xi_prev(net.held(i)));  // (6.65): Xi_i(i-1) = (-x_(i-1)2, 0, 0)
+      u[i] -= gamma / laws[i].B2(0, 0);
+    }
   }
   /// The super-twisting step of every vehicle, each on its own x_i.
   void super_twisting_control(double t, const PlatoonWork<double>& w, double* u) const {

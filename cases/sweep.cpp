@@ -219,7 +219,7 @@ nlohmann::json SweepPlan::definition_json() const {
 const std::vector<std::string>& sweep_metric_columns() {
   static const std::vector<std::string> c = {
       "stop_time",         "reaching_time",  "reaching_bound",       "within_bound", "initial_error",
-      "final_error",       "converged",      "max_abs_u",            "domain_margin", "min_spacing_margin",
+      "final_error",       "converged",      "settling_time",        "max_abs_u",     "domain_margin", "min_spacing_margin",
       "string_stability_gain", "chattering_index", "realisation_excess", "violations"};
   return c;
 }
@@ -290,6 +290,7 @@ std::optional<SampleRow> run_sample(const SweepPlan& plan, long k, const std::fu
       const double b = m["reaching_bound"].get<double>();
       m["within_bound"] = reached && m["reaching_time"].get<double>() <= b * (1 + 1e-9) + 1e-12;
     }
+    if (m.contains("settling_time_2pct")) m["settling_time"] = m["settling_time_2pct"];  // null: not settled
     if (std::isfinite(r.min_domain_margin)) m["domain_margin"] = r.min_domain_margin;
     // the largest excess of the realisation over its bounds along the run, where the case checks it (<= 0: admissible)
     double excess = -INFINITY;
@@ -692,8 +693,8 @@ nlohmann::json finish_sweep(const SweepPlan& plan, const SweepFiles& f) {
         if (r[key_col] == v) rs.push_back(&r);
       nlohmann::json e;
       e["robustness"] = robustness(rs);
-      for (const char* c : {"reaching_time", "final_error", "max_abs_u", "min_spacing_margin", "chattering_index",
-                            "string_stability_gain"}) {
+      for (const char* c : {"reaching_time", "final_error", "settling_time", "max_abs_u", "min_spacing_margin",
+                            "chattering_index", "string_stability_gain"}) {
         std::vector<double> x;
         for (const auto* r : rs)
           if (const double y = cell(*r, c); std::isfinite(y)) x.push_back(y);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 
+#include <fmt/format.h>
+
 // AddressSanitizer is on: GCC defines __SANITIZE_ADDRESS__, clang (preset
 // sanitize) only answers __has_feature(address_sanitizer).
 #if defined(__SANITIZE_ADDRESS__)
@@ -442,4 +444,115 @@ TEST(Platoon, ThePatternBoundsGiveABandedClosedLoopJacobianAndTheBandedSolverAgr
       EXPECT_NEAR(banded.result.at(k, c), dense.at(k, c), 1e-5 * (1.0 + std::abs(dense.at(k, c))))
           << dense.columns[c] << " at row " << k;
   EXPECT_GT(banded.result.jacobian_evaluations, 0);
+}
+
+// ---- the quasi-decentralised platoon over V2V (cases/v2v_network.hpp, docs/v2v.md) ----
+
+TEST(V2VNetwork, APacketArrivesDSamplesLaterUnlessLostAndIsHeldUntilTheNext) {
+  V2VNetwork net;
+  const std::size_t N = 3;
+  net.configure(N, 0.025, 0.01, 0.0, 7);  // tau = 2.5 samples: rounded up to D = 3
+  EXPECT_EQ(net.delay_samples(), 3u);
+  std::vector<double> x(3 * N);
+  for (int k = 0; k < 10; ++k) {
+    for (std::size_t j = 0; j < x.size(); ++j) x[j] = 100.0 * k + static_cast<double>(j);
+    net.step(0.01 * k, x.data());
+    net.step(0.01 * k, x.data());  // the same sample again: nothing new
+    for (std::size_t i = 1; i < N; ++i) {
+      if (k < 3) {
+        EXPECT_EQ(net.held(i), Vecd<3>::Zero()) << "before the first packet: the predecessor's equilibrium";
+      } else {  // vehicle i holds x_(i-1) sent at sample k - 3
+        const double base = 100.0 * (k - 3) + 3.0 * static_cast<double>(i - 1);
+        EXPECT_EQ(net.held(i), Vecd<3>(base, base + 1, base + 2)) << "k = " << k << ", i = " << i;
+      }
+    }
+  }
+  EXPECT_EQ(net.sent(), 20);
+  EXPECT_EQ(net.delivered(), 14);  // samples 0..6 of 10 have arrived, for 2 receivers
+  V2VNetwork exact;
+  exact.configure(N, 0.03, 0.01, 0.0, 7);  // 3 samples exactly (tau/Ts = 2.9999999999999996)
+  EXPECT_EQ(exact.delay_samples(), 3u);
+  // losses: independent, at the rate p, and a lost packet keeps the older one held
+  V2VNetwork lossy;
+  lossy.configure(2, 0.0, 0.01, 0.3, 11);
+  long changed = 0;
+  Vecd<3> last = Vecd<3>::Zero();
+  for (int k = 0; k < 20000; ++k) {
+    const double v[6] = {static_cast<double>(k + 1), 0, 0, 0, 0, 0};
+    lossy.step(0.01 * k, v);
+    const Vecd<3> h = lossy.held(1);
+    EXPECT_TRUE(h == last || h(0) == k + 1) << "a receiver holds the newest packet that arrived";
+    changed += h != last ? 1 : 0;
+    last = h;
+  }
+  EXPECT_NEAR(static_cast<double>(lossy.delivered()) / 20000.0, 0.7, 0.01);
+  EXPECT_EQ(changed, lossy.delivered());
+  V2VNetwork dead;
+  dead.configure(2, 0.0, 0.01, 1.0, 11);
+  const double v[6] = {1, 2, 3, 4, 5, 6};
+  for (int k = 0; k < 1000; ++k) dead.step(0.01 * k, v);
+  EXPECT_EQ(dead.delivered(), 0);
+  EXPECT_EQ(dead.held(1), Vecd<3>::Zero());
+}
+
+TEST(PlatoonV2V, WithNoDelayAndNoLossItIsTheFullInformationLaw) {
+  // the first-order (6.28) sampled, with tau = 0, p = 0: at every sample u_i is
+  // (6.28) on x_i plus the exact cancellation of the predecessor's coupling on
+  // sigma_i, [T Xi_i(i-1)(x_(i-1)(t_k))]^b = -T(2,0) x_(i-1)2(t_k), through B2
+  const std::vector<std::string> sets = {"sim.mode=sampled", "sim.T=2", "network.v2v=on", "network.tau=0",
+                                         "network.p=0"};
+  const Scenario sc = load_case("ahs-platoon6", sets);
+  const CaseRun run = run_scenario(sc);
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  PlatoonLoop L;
+  build_platoon(sc, L);
+  const auto& r = run.result;
+  const Vehicle& p = L.plant.p;
+  const Matd<3, 3>& T = L.controller.T;
+  const double B2 = (T * p.B())(2);
+  double worst = 0.0, cancelled = 0.0;
+  long samples = 0;
+  // the samples: every 10th row of the 1 ms grid (the last row, t = T, holds the sample before it)
+  for (std::size_t row = 0; row + 1 < r.rows; row += 10) {
+    const double t = r.at(row, 0);
+    std::vector<Vecd<3>> x(6);
+    std::vector<double> flat(18);
+    for (std::size_t i = 0; i < 6; ++i) {
+      x[i] = p.error(r.at(row, r.column(fmt::format("gap{}", i + 1))), r.at(row, r.column(fmt::format("v{}", i + 1))),
+                     r.at(row, r.column(fmt::format("f{}", i + 1))));
+      for (int k = 0; k < 3; ++k) flat[3 * i + static_cast<std::size_t>(k)] = x[i](k);
+    }
+    const GlobalStateView<3, double> view(flat.data(), 6);
+    for (std::size_t i = 0; i < 6; ++i) {
+      const double u_dec = L.controller.laws[i].control(t, view.local(i))(0);  // (6.28) on x_i
+      const double coupling = i == 0 ? 0.0 : -T(2, 0) * x[i - 1](1);  // the leader's error is 0
+      const double want = u_dec - coupling / B2;
+      const double got = r.at(row, r.column(fmt::format("u{}", i + 1)));
+      worst = std::max(worst, std::abs(got - want) / std::max(1.0, std::abs(want)));
+      cancelled = std::max(cancelled, std::abs(coupling / B2));
+    }
+    ++samples;
+  }
+  EXPECT_EQ(samples, 200);
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(cancelled, 100.0);  // the term is there: not a law equal to (6.28) by accident (N)
+}
+
+TEST(PlatoonV2V, WhenEveryPacketIsLostItIsTheDecentralisedLaw) {
+  // p = 1: nothing arrives, every vehicle holds 0 and runs the decentralised
+  // law: the same run, bit for bit, as network.v2v = off (super-twisting, and
+  // the first-order (6.28))
+  for (const char* base : {"ahs-platoon6-v2v", "ahs-platoon6"}) {
+    std::vector<std::string> on = {"sim.mode=sampled", "sim.T=3", "network.v2v=on", "network.p=1", "network.tau=0.1"};
+    std::vector<std::string> off = {"sim.mode=sampled", "sim.T=3", "network.v2v=off"};
+    const CaseRun a = run_scenario(load_case(base, on)), b = run_scenario(load_case(base, off));
+    ASSERT_EQ(a.result.rows, b.result.rows);
+    EXPECT_EQ(a.result.data, b.result.data) << base;
+    EXPECT_EQ(a.metrics.at("v2v").at("packets_delivered").get<long>(), 0);
+    // and with packets arriving it is another run
+    const CaseRun c = run_scenario(load_case(base, {"sim.mode=sampled", "sim.T=3", "network.v2v=on", "network.p=0"}));
+    EXPECT_NE(c.result.data, b.result.data) << base;
+  }
+  EXPECT_THROW(run_scenario(load_case("ahs-platoon6", {"network.v2v=on"})), InputError);  // continuous
+  EXPECT_THROW(load_case("ahs-platoon6-v2v", {"network.p=1.5"}), InputError);
 }

@@ -54,9 +54,10 @@
 // (omega of lemniscate-nominal: the boundary layer eps = 0.01 amplifies the
 // state's last bits); steps and right-hand sides within 2 %, position errors
 // to 1e-13, every verdict the same.
-// wmr-ch5-lemniscate-sta.json and ahs-platoon6-sta.json (the super-twisting
-// cases, beyond the thesis: docs/super-twisting.md) are from the build that
-// added them; the other baselines were untouched by it.
+// wmr-ch5-lemniscate-sta.json, ahs-platoon6-sta.json (the super-twisting
+// cases, beyond the thesis: docs/super-twisting.md) and ahs-platoon6-v2v.json
+// (docs/v2v.md) are from the build that added them; the other baselines were
+// untouched by it.
 #include <gtest/gtest.h>
 
 #include <cctype>

@@ -229,6 +229,11 @@ std::string summary(const cases::Scenario& sc, const sim::SimResult& r, const nl
     }
   }
   if (m.contains("chattering_index")) s += fmt::format("; chattering index {} 1/{}", num_of(m, "chattering_index"), tu);
+  if (m.contains("v2v")) {  // the quasi-decentralised platoon's link (docs/v2v.md)
+    const auto& v = m["v2v"];
+    s += fmt::format("; V2V {:.0f} % of packets delivered, mean age {} {}", 100.0 * v.value("delivered_fraction", 0.0),
+                     v["mean_age"].is_number() ? num(v["mean_age"].get<double>()) : std::string("n/a"), tu);
+  }
   if (m.contains("perturbation_rate_max")) {  // a super-twisting law's assumption |d'| <= L along the run
     const bool within = m.value("perturbation_rate_within_L", false);
     const auto& from = m["perturbation_rate_within_L_from"];

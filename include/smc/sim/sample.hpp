@@ -19,7 +19,8 @@ namespace smc::sim {
 /// streams, so that adding a swept key does not change the uncertainty
 /// realisation of a sample (common random numbers across parameter values).
 /// InitialState: a case whose initial state is not a key draws it itself (the platoon's).
-enum class SampleStreamKind : std::uint64_t { Parameters = 1, Realisation = 2, InitialState = 3 };
+/// Network: the losses of a V2V link (the quasi-decentralised platoon, docs/v2v.md).
+enum class SampleStreamKind : std::uint64_t { Parameters = 1, Realisation = 2, InitialState = 3, Network = 4 };
 
 /// The seed of one stream of sample `index` of a sweep seeded `seed`
 /// (SplitMix64's finaliser over the three, so nearby seeds and indices give
