@@ -87,29 +87,23 @@ std::string case_header(const cases::Scenario& sc) {
             {"ref_y0", "reference.y0", "m"},
             {"ref_theta0", "reference.theta0", "rad"}});
     law = "wmr_ch4_drive.hpp";
-  } else if (sc.system == "wmr-ch5" && sc.text("controller.law") == "super-twisting") {
-    params({{"k1", "controller.k1", "(5.45)"},
-            {"k2", "controller.k2", "(5.45)"},
-            {"c", "controller.c", "(5.45)"},
-            {"alpha", "controller.alpha", "bound (5.43)"},
-            {"sta_k1", "controller.sta_k1", "super-twisting k1 (ST)"},
-            {"sta_k2", "controller.sta_k2", "super-twisting k2 (ST)"}});
-    h += fmt::format("// The reference (5.34) is the curve '{}' (reference.curve); your trajectory generator\n"
-                     "// supplies q_r, v_r, omega_r at every sample.\n",
-                     sc.text("reference.curve"));
-    law = "wmr_ch5_sta.hpp";
   } else if (sc.system == "wmr-ch5") {
     params({{"k1", "controller.k1", "(5.45)"},
             {"k2", "controller.k2", "(5.45)"},
             {"c", "controller.c", "(5.45)"},
-            {"eta", "controller.eta", "reaching gain of (5.27)"},
-            {"alpha", "controller.alpha", "bound (5.43)"},
-            {"eps", "controller.eps", "boundary layer"}});
-    switching();
+            {"alpha", "controller.alpha", "bound (5.43)"}});
+    if (sc.text("controller.law") == "super-twisting") {  // docs/super-twisting.md
+      params({{"sta_k1", "controller.sta_k1", "super-twisting k1 (ST)"},
+              {"sta_k2", "controller.sta_k2", "super-twisting k2 (ST)"}});
+      law = "wmr_ch5_sta.hpp";
+    } else {
+      params({{"eta", "controller.eta", "reaching gain of (5.27)"}, {"eps", "controller.eps", "boundary layer"}});
+      switching();
+      law = "wmr_ch5_grf.hpp";
+    }
     h += fmt::format("// The reference (5.34) is the curve '{}' (reference.curve); your trajectory generator\n"
                      "// supplies q_r, v_r, omega_r at every sample.\n",
                      sc.text("reference.curve"));
-    law = "wmr_ch5_grf.hpp";
   } else if (sc.system == "double-integrator") {
     params({{"c", "controller.c", "slope of sigma = c x1 + x2 (3.14)"},
             {"rho", "controller.rho", "switching gain of (3.14)"},

@@ -5,35 +5,23 @@
 // v advanced once per sample. smc::GrfSmc::compute_given and
 // smc::SuperTwisting (the code the host's simulation runs) with the case's
 // parameters from smc_case.hpp, in the precision Real (double or float).
+// Inputs and outputs: laws/wmr_ch5_common.hpp.
 #pragma once
 
-#include "smc/control/grf_smc.hpp"
+#include "laws/wmr_ch5_common.hpp"
 #include "smc/control/super_twisting.hpp"
-#include "smc/model/wmr_grf.hpp"
 
 namespace smc_fw {
 
 template <class Real>
 struct Law {
   static constexpr const char* kName = "wmr-ch5-sta";
-  /// Inputs at a sample: t (s), q = (x, y, theta), q_r the same, v_r (m/s),
-  /// omega_r (rad/s) of the reference (5.34).
-  static constexpr int kIn = 9;
-  /// Outputs: (v, omega), sigma of (5.45).
-  static constexpr int kOut = 4;
+  static constexpr int kIn = wmr_ch5::kIn, kOut = wmr_ch5::kOut;
 
-  using Controller = smc::GrfSmc<smc::WmrGrfErrorSystem, smc::WmrGrfSigma, smc::WmrGrfDelta, smc::WmrGrfMu>;
-  Controller ctl = make();
+  wmr_ch5::Controller ctl = wmr_ch5::surface();
   smc::SuperTwisting<2> sta = make_sta();
   smc::Vec<Real, 2> v = smc::Vec<Real, 2>::Zero();  // the integrator of (ST): the law's memory
 
-  static Controller make() {
-    namespace P = smc_case;
-    Controller c;
-    c.sigma = smc::WmrGrfSigma{P::k1, P::k2, P::c};
-    c.delta = smc::WmrGrfDelta{P::alpha};
-    return c;
-  }
   static smc::SuperTwisting<2> make_sta() {
     smc::SuperTwisting<2> s;
     s.k1 = smc::Vecd<2>::Constant(smc_case::sta_k1);
@@ -44,18 +32,11 @@ struct Law {
   /// One sample; false when Gamma_G (5.12) is singular or u is not finite
   /// (then u = 0).
   bool step(const Real* in, Real* out) {
-    using V3 = smc::Vec<Real, 3>;
-    const V3 x = smc::grf_coordinates(V3(in[1], in[2], in[3]), V3(in[4], in[5], in[6]));  // (5.35)
-    const smc::WmrGrfErrorSystem model{in[7], in[8]};                                       // (5.36) at t
-    const auto r = ctl.template compute_given<Real>(model, in[0], x, [this](const smc::Vec<Real, 2>& sigma) {
+    const auto s = wmr_ch5::read(in);
+    const auto r = ctl.template compute_given<Real>(s.model, s.t, s.x, [this](const smc::Vec<Real, 2>& sigma) {
       return sta.template step<Real>(sigma, static_cast<Real>(smc_case::Ts), v);  // (ST)
     });
-    const bool ok = r.status == smc::ControlStatus::Ok;
-    out[0] = ok ? r.u(0) : Real(0);
-    out[1] = ok ? r.u(1) : Real(0);
-    out[2] = r.sigma(0);
-    out[3] = r.sigma(1);
-    return ok;
+    return wmr_ch5::write(r, out);
   }
 };
 

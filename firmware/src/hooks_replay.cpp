@@ -16,9 +16,7 @@
 #include "hooks.hpp"
 #include "semihosting.hpp"
 #include "systick.hpp"
-
-extern "C" std::uint32_t smc_fw_stack_low_water();
-extern "C" std::uint32_t _estack;
+#include "trailer.hpp"
 
 #ifndef SMC_SUBSYSTEM
 #define SMC_SUBSYSTEM 0
@@ -112,22 +110,7 @@ void hook_outputs(const SMC_REAL* out, bool ok, std::uint32_t step_ticks) {
 }
 
 int hook_finish() {
-  // SysTick calibration: two loops of known length; their difference
-  // removes the call and the two reads.
-  constexpr std::uint32_t n_small = 1000, n_large = 101000;
-  std::uint32_t a = SysTick::now();
-  known_instructions(n_small);
-  const std::uint32_t small = SysTick::elapsed(a, SysTick::now());
-  a = SysTick::now();
-  known_instructions(n_large);
-  const std::uint32_t large = SysTick::elapsed(a, SysTick::now());
-  a = SysTick::now();
-  const std::uint32_t empty = SysTick::elapsed(a, SysTick::now());
-  const std::uint32_t stack = reinterpret_cast<std::uint32_t>(&_estack) - smc_fw_stack_low_water();
-  char tr[8 + 4 * 8] = "SMCEND01";
-  const std::uint32_t v[8] = {g_records, g_failures, n_large - n_small, small, large, empty, stack, 0};
-  std::memcpy(tr + 8, v, sizeof v);
-  const bool w = sh_write(g_out, tr, sizeof tr);
+  const bool w = write_trailer(g_out, g_records, g_failures);
   sh_close(g_out);
   sh_close(g_in);
   if (!w || g_left != 0) return 1;
