@@ -41,6 +41,20 @@ inline bool sh_write(int fd, const void* buf, std::size_t n) {
 }
 /// A NUL-terminated string on the host's console.
 inline void sh_puts(const char* s) { semihost(kSysWrite0, s); }
+/// A failure on the host's console, "smc firmware (who): what[: detail]";
+/// returns false (for the hooks' early returns).
+inline bool sh_fail(const char* who, const char* what, const char* detail = nullptr) {
+  sh_puts("smc firmware (");
+  sh_puts(who);
+  sh_puts("): ");
+  sh_puts(what);
+  if (detail) {
+    sh_puts(": ");
+    sh_puts(detail);
+  }
+  sh_puts("\n");
+  return false;
+}
 /// Ends the emulation: exit status 0 for ok, 1 otherwise (QEMU maps
 /// ADP_Stopped_ApplicationExit to 0 and every other reason to 1).
 [[noreturn]] inline void sh_exit(bool ok) {

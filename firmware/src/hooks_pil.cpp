@@ -26,12 +26,7 @@ int g_n_in = 0, g_n_out = 0;
 std::uint32_t g_records = 0, g_failures = 0;
 double g_record[64];
 
-bool fail(const char* what) {
-  sh_puts("smc firmware (pil): ");
-  sh_puts(what);
-  sh_puts("\n");
-  return false;
-}
+bool fail(const char* what) { return sh_fail("pil", what); }
 }  // namespace
 
 bool hook_init(const char* law, int n_in, int n_out, std::size_t real_bytes) {

@@ -45,21 +45,9 @@ std::uint32_t g_records = 0, g_failures = 0;
 double g_record[64];
 char g_names[4096];
 
-bool fail(const char* what) {
-  sh_puts("smc firmware (replay): ");
-  sh_puts(what);
-  sh_puts("\n");
-  return false;
-}
+bool fail(const char* what) { return sh_fail("replay", what); }
 /// A failure about the tape, named with its file.
-bool fail_in(const char* what) {
-  sh_puts("smc firmware (replay): ");
-  sh_puts(kTape);
-  sh_puts(": ");
-  sh_puts(what);
-  sh_puts("\n");
-  return false;
-}
+bool fail_in(const char* what) { return sh_fail("replay", kTape, what); }
 }  // namespace
 
 bool hook_init(const char* law, int n_in, int n_out, std::size_t real_bytes) {
@@ -81,8 +69,7 @@ bool hook_init(const char* law, int n_in, int n_out, std::size_t real_bytes) {
   if (names > sizeof g_names || !sh_read(g_in, g_names, names)) return fail_in("bad column names");
   g_out = sh_open(kOut, 5);
   if (g_out < 0) {
-    sh_puts("smc firmware (replay): cannot create ");
-    return fail(kOut);
+    return sh_fail("replay", "cannot create", kOut);
   }
   char oh[40] = "SMCOUT01";
   std::strncpy(oh + 8, law, 24);
