@@ -466,3 +466,39 @@ TEST(WmrCh5SuperTwisting, RunsSampledOnlyAndNeedsItsGains) {
   EXPECT_THROW(run_case("wmr-ch5-lemniscate-sta", {"sim.mode=continuous"}), InputError);
   EXPECT_THROW(run_case("wmr-ch5-lemniscate-sta", {"controller.sta_k2=0"}), InputError);
 }
+
+TEST(WmrCh5SuperTwisting, VerifyChecksLevantsGainsAndTheRateAlongTheRun) {
+  const auto row = [](const VerifyReport& rep, const std::string& id) {
+    for (const auto& c : rep.conditions)
+      if (c.id == id) return c;
+    ADD_FAILURE() << "no row " << id;
+    return design::Condition{};
+  };
+  const VerifyReport ok = verify_scenario(load_case("wmr-ch5-lemniscate-sta", {"verify.samples=200"}));
+  const auto g = row(ok, "Super-twisting gains");
+  EXPECT_EQ(g.verdict, design::Verdict::Holds);
+  EXPECT_NEAR(g.margin, 15.0, 1e-12);  // min(30 - 15, 196 - 180)
+  EXPECT_EQ(row(ok, "Super-twisting rate bound along the run").verdict, design::Verdict::Holds);
+  // k1 = 13: 169 < 4 L (k2 + L)/(k2 - L) = 180; L = 10: the run's |d'| (13.2) is above it
+  const VerifyReport low = verify_scenario(load_case("wmr-ch5-lemniscate-sta", {"verify.samples=200", "controller.sta_k1=13"}));
+  EXPECT_EQ(row(low, "Super-twisting gains").verdict, design::Verdict::Fails);
+  EXPECT_NEAR(row(low, "Super-twisting gains").margin, -11.0, 1e-12);
+  const VerifyReport fast = verify_scenario(load_case("wmr-ch5-lemniscate-sta", {"verify.samples=200", "controller.sta_L=10"}));
+  EXPECT_EQ(row(fast, "Super-twisting rate bound along the run").verdict, design::Verdict::Fails);
+}
+
+TEST(SampledLoop, TheLawRunsAtKTsOnlyNotAtTheCurvesBreakpoints) {
+  // the corner curve restarts the solver at its kinks (t = 4 - beta, 4); in
+  // sampled mode the law must still run at t = k Ts only (a law with memory,
+  // the super-twisting integrator, advances by Ts per sample): 1000 samples on
+  // [0, 10) at 100 Hz, the held input unchanged across a kink
+  const auto run = run_case("wmr-ch5-corner-uncertain", {"sim.mode=sampled"});
+  ASSERT_TRUE(run.result.ok()) << run.result.message;
+  EXPECT_EQ(run.result.samples, 1000);
+  const auto sta = run_case("wmr-ch5-corner-uncertain", {"sim.mode=sampled", "controller.law=super-twisting",
+                                                         "controller.sta_k1=14", "controller.sta_k2=30", "controller.sta_L=15"});
+  ASSERT_TRUE(sta.result.ok()) << sta.result.message;
+  EXPECT_EQ(sta.result.samples, 1000);
+  const double kink = 4.0 - 0.81;  // t = 4 - beta: between the samples 3.18 and 3.19
+  EXPECT_EQ(value_at(run.result, "v", 3.189), value_at(run.result, "v", 3.181)) << "a kink at " << kink;
+}

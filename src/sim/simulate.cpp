@@ -124,11 +124,11 @@ class Run {
     window_t_ = cfg_.t0;
     dt_guess_ = cfg_.h;
     if (start()) {
-      const std::vector<double> bounds = segment_bounds();
+      const std::vector<Bound> bounds = segment_bounds();
       bool going = true;
       for (std::size_t k = 0; going && k < bounds.size(); ++k) {
         const bool last = k + 1 == bounds.size();
-        going = segment(bounds[k], last) && (last || after_segment());
+        going = segment(bounds[k].t, last) && (last || after_segment(bounds[k].sample));
       }
       if (going) res_.stop_time = t_;
     }
@@ -160,20 +160,36 @@ class Run {
     return true;
   }
 
-  /// Sample times (sampled mode), breakpoints and T, sorted, merged within tiny.
-  std::vector<double> segment_bounds() const {
+  /// The end of a segment, and whether the controller samples there.
+  struct Bound {
+    double t;
+    bool sample;
+  };
+  /// Sample times (sampled mode), breakpoints and T, sorted, merged within
+  /// tiny. Only a sample time is a sample: a breakpoint restarts the solver
+  /// and leaves the held input alone (the law runs at t0 + k Ts, as on its
+  /// processor: a law with memory, a PI or a super-twisting integrator,
+  /// advances by Ts at every sample).
+  std::vector<Bound> segment_bounds() const {
     const double T = cfg_.T, t0 = cfg_.t0;
-    std::vector<double> b;
+    std::vector<Bound> b;
     if (cfg_.mode == Mode::Sampled) {
       const long nk = static_cast<long>(std::ceil((T - t0) / cfg_.Ts - 1e-9));
-      for (long k = 1; k <= nk; ++k) b.push_back(std::min(T, t0 + static_cast<double>(k) * cfg_.Ts));
+      for (long k = 1; k <= nk; ++k) b.push_back({std::min(T, t0 + static_cast<double>(k) * cfg_.Ts), true});
     }
     for (double p : cfg_.breakpoints)
-      if (p > t0 && p < T) b.push_back(p);
-    b.push_back(T);
-    std::sort(b.begin(), b.end());
-    b.erase(std::unique(b.begin(), b.end(), [&](double a, double c) { return std::abs(a - c) <= tiny_; }), b.end());
-    return b;
+      if (p > t0 && p < T) b.push_back({p, false});
+    b.push_back({T, false});
+    std::sort(b.begin(), b.end(), [](const Bound& x, const Bound& y) { return x.t < y.t; });
+    std::vector<Bound> merged;
+    for (const Bound& x : b) {
+      if (!merged.empty() && std::abs(x.t - merged.back().t) <= tiny_) {
+        merged.back().sample = merged.back().sample || x.sample;  // a breakpoint on a sample time samples
+        continue;
+      }
+      merged.push_back(x);
+    }
+    return merged;
   }
 
   void fail(const LoopStatus& st, double t) {
@@ -217,8 +233,8 @@ class Run {
     return s.ok();
   }
   /// Between segments: the next sample, and a requested stop.
-  bool after_segment() {
-    if (cfg_.mode == Mode::Sampled && !sample()) return false;
+  bool after_segment(bool sample_here) {
+    if (cfg_.mode == Mode::Sampled && sample_here && !sample()) return false;
     if (cfg_.stop_requested && cfg_.stop_requested()) {
       fail(LoopStatus{StopReason::Interrupted, "stopped on request (signal)", 0.0}, t_);
       return false;
