@@ -35,7 +35,7 @@ design:                # sliding-mode poles of A_i1; Q_i of (6.15)
 controller:
   eps: 0.05            # the reaching test max |sigma_i| <= eps
   law: super-twisting  # u_i = 220 - B2^{-1}(A3 z_a + A4 z_b + Gamma_ii - w_i), w_i of (ST) on sigma_i
-  sta_L: 30.0          # |d_i'| <= L from t = 0.53 s on along this run (the start's transient reaches 929)
+  sta_L: 30.0          # |d_i'| <= L from t = 0.52 s on along this run (the start's transient reaches 924)
   sta_k2: 60.0         # Levant 1998: k2 > L
   sta_k1: 20.0         # and k1^2 >= 4 L (k2 + L)/(k2 - L) = 360
 platoon:

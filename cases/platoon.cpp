@@ -68,7 +68,9 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
   const std::uint64_t net_seed =
       sc.sample ? sim::sample_stream_seed(sc.sample->realisation_seed, 0, sim::SampleStreamKind::Network)
                 : sim::sample_stream_seed(static_cast<std::uint64_t>(P.net_seed), 0, sim::SampleStreamKind::Network);
-  c.net.configure(N, P.tau, P.sim.Ts, P.loss, net_seed);
+  if (c.v2v) c.net.configure(N, P.tau, P.sim.Ts, P.loss, net_seed);
+  c.log_gamma = c.v2v && P.sta.on() && static_cast<std::size_t>(P.record_vehicles) >= N;  // for the d_i metric
+  c.gamma_log.clear();
   c.super_twisting = P.sta.on();
   c.sta = P.sta.gains1();
   c.Ts = P.sim.Ts;
@@ -82,7 +84,8 @@ void build(const Scenario& sc, PlatoonLoop& L, Design& D) {
 /// The perturbation d_i of sigma_i' = w_i + d_i under the super-twisting law
 /// at every output row (all vehicles recorded): sigma_i' from the plant's
 /// right-hand side at the row's state and held input, minus the part the law
-/// cancels, A3 z_a + A4 z_b + Gamma^b_ii + B2 (u_i - 220).
+/// cancels, A3 z_a + A4 z_b + Gamma^b_ii + B2 (u_i - 220), and with V2V minus
+/// the coupling gamma^_i it cancelled too (u_i holds -gamma^_i/B2).
 static void add_super_twisting_metrics(const Scenario& sc, const PlatoonLoop& L, const sim::SimResult& r, nlohmann::json& m) {
   const std::size_t N = L.plant.N;
   std::vector<std::size_t> cols;  // gap, v, f, u of each vehicle
@@ -92,6 +95,9 @@ static void add_super_twisting_metrics(const Scenario& sc, const PlatoonLoop& L,
     if (c >= r.columns.size()) return;  // not every vehicle recorded (platoon.record_vehicles)
   std::vector<double> s(3 * N), u(N), ds(3 * N);
   PlatoonWork<double> w;
+  const auto& glog = L.controller.gamma_log;  // (t, gamma^_1..N) per sample, with V2V
+  const std::size_t stride = N + 1;
+  std::size_t g = 0;
   const Vehicle& p = L.plant.p;
   const auto d_at = [&](std::size_t row) {
     const double t = r.at(row, 0);
@@ -101,17 +107,20 @@ static void add_super_twisting_metrics(const Scenario& sc, const PlatoonLoop& L,
     }
     L.plant.derivative(t, s.data(), u.data(), ds.data());
     w.fill(p, L.controller.T, N, s.data());
+    while (g + stride < glog.size() && glog[g + stride] <= t + 1e-12) g += stride;  // the sample holding at t
     Eigen::VectorXd d(static_cast<Eigen::Index>(N));
     for (std::size_t i = 0; i < N; ++i) {
       const PlatoonLaw& l = L.controller.sta_laws[i];
       const Vecd<3> xdot(ds[3 * i] - p.beta * ds[3 * i + 1], ds[3 * i + 1], ds[3 * i + 2] / 1000.0);  // (6.62)-(6.64)
       const Vecd<3>& z = w.z[i];
       const double known = (l.A3 * z.head<2>())(0) + l.A4(0, 0) * z(2) + l.known(t, z)(0) + l.B2(0, 0) * (u[i] - l.offset(0));
-      d(static_cast<Eigen::Index>(i)) = L.controller.T.row(2).dot(xdot) - known;
+      const double gamma = L.controller.v2v && g + stride <= glog.size() ? glog[g + 1 + i] : 0.0;
+      d(static_cast<Eigen::Index>(i)) = L.controller.T.row(2).dot(xdot) - known - gamma;
     }
     return d;
   };
-  sim::add_perturbation_rate_metrics(m, r, read_params<PlatoonParams>(sc).sta.L, d_at);
+  const auto P = read_params<PlatoonParams>(sc);
+  sim::add_perturbation_rate_metrics(m, r, P.sta.L, P.sim.Ts, d_at);
 }
 
 void set_bandwidths(const Scenario& sc, sim::SimConfig& cfg) {
@@ -177,6 +186,10 @@ SystemDef platoon_system() {
       }
     }
     CaseRun run;
+    if (sc.limits.controller_tape && (L.controller.super_twisting || L.controller.v2v))
+      throw InputError(fmt::format("{}: --controller-tape records the exported law (6.28) on (t, x_i); this scenario's "
+                                   "law ({}) is not exported to the firmware yet",
+                                   sc.source, L.controller.v2v ? "network.v2v = on" : "controller.law = super-twisting"));
     // for the firmware's replay (smc export): one tape per vehicle, each (t, x_i) -> (u_i, sigma_i)
     run.subsystem_tapes = subsystem_tapes_for(sc, cfg, L.columns().size(), "platoon", static_cast<int>(L.plant.N),
                                               {"x{i}1", "x{i}2", "x{i}3"}, {"u{i}"});

@@ -155,6 +155,11 @@ struct PlatoonControl {
   /// first packet, where the law is the decentralised one).
   bool v2v = false;
   mutable V2VNetwork net;
+  /// With super-twisting: every sample's t and the N cancelled couplings
+  /// gamma^_i, so that the run's perturbation d_i = sigma_i' - w_i can be
+  /// measured (platoon.cpp); off otherwise.
+  bool log_gamma = false;
+  mutable std::vector<double> gamma_log;
 
   template <class S>
   sim::LoopStatus control(double t, const S* s, S* u) const {
@@ -181,9 +186,11 @@ struct PlatoonControl {
   void quasi_decentralised(double t, const PlatoonWork<double>& w, double* u) const {
     if (!v2v) return;
     net.step(t, w.x.data());  // this sample's packets out, the delayed ones in
+    if (log_gamma) gamma_log.push_back(t), gamma_log.push_back(0.0);  // vehicle 1 follows the leader
     for (std::size_t i = 1; i < N; ++i) {
       const double gamma = T.row(2).dot(p.Xi_prev(net.held(i)));  // (6.65): Xi_i(i-1) = (-x_(i-1)2, 0, 0)
       u[i] -= gamma / laws[i].B2(0, 0);
+      if (log_gamma) gamma_log.push_back(gamma);
     }
   }
   /// The super-twisting step of every vehicle, each on its own x_i.

@@ -70,11 +70,7 @@ struct SuperTwistingParams {
          "min(k2 - L, k1^2 - 4L(k2+L)/(k2-L))"},
         [a1, a2, l](const auto& zero) {
           using S = std::remove_cvref_t<decltype(zero)>;
-          const S K1 = zero + a1, K2 = zero + a2, LL = zero + l;
-          if (!(a2 > l)) return S(K2 - LL);  // the first condition fails: its margin
-          const S first = K2 - LL, second = K1 * K1 - 4.0 * LL * (K2 + LL) / (K2 - LL);
-          using std::min;
-          return S(min(first, second));
+          return super_twisting_gain_margin<S>(zero + a1, zero + a2, zero + l, a2 > l);  // control/super_twisting.hpp
         });
   }
   /// smc verify's rows of the law: the gains (above), and |d'| <= L along the

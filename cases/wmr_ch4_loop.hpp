@@ -203,9 +203,16 @@ struct WmrCh4Firmware : WmrCh4Common {
       held.u_cmd = Vecd<2>(o[2], o[3]);
       held.w_set = Vecd<2>(o[4], o[5]);
       held.sigma = Vecd<2>(o[6], o[7]);
-      held.status = ok ? ControlStatus::Ok : ControlStatus::SingularLambda;  // the firmware reports ok only
+      held.status = ControlStatus::Ok;
       held.lambda_rcond = 0.0;
-    } else if (float_precision) {
+      if (tape) tape->push(in, o);
+      volts[0] = held.volts(0);
+      volts[1] = held.volts(1);
+      if (ok) return {};
+      return {sim::StopReason::SingularControl,
+              "the firmware's law refused the sample (Lambda of (4.14) singular, or u not finite)", 0.0};
+    }
+    if (float_precision) {
       if (!fw_float) fw_float = fw.cast<float>();
       float f[11];
       for (int k = 0; k < 11; ++k) f[k] = static_cast<float>(in[k]);

@@ -74,7 +74,7 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
       const Vecd<2> Phi(r.at(i, r.column("Phi1")), r.at(i, r.column("Phi2")));
       return Vecd<2>(g.J * Psi + g.Gamma_G * Phi);
     };
-    sim::add_perturbation_rate_metrics(m, r, P.sta.L, d_at);
+    sim::add_perturbation_rate_metrics(m, r, P.sta.L, cfg.Ts, d_at);
   }
   m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
   m["reaching_test"] = fmt::format("||sigma|| <= {}", law.reach_eps);

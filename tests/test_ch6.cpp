@@ -556,3 +556,52 @@ TEST(PlatoonV2V, WhenEveryPacketIsLostItIsTheDecentralisedLaw) {
   EXPECT_THROW(run_scenario(load_case("ahs-platoon6", {"network.v2v=on"})), InputError);  // continuous
   EXPECT_THROW(load_case("ahs-platoon6-v2v", {"network.p=1.5"}), InputError);
 }
+
+TEST(PlatoonV2V, OnThePlantTheFreshCancellationRemovesThePredecessorsCouplingFromSigmaDot) {
+  // without uncertainty, at every sample: sigma_i' from the plant's own
+  // right-hand side (3.95)-(3.97) equals T_3 (A x_i + Xi_ii(x_i)) + B2 (u_i^(6.28) - 220):
+  // the predecessor's Xi_i(i-1) is gone from sigma_i' (tau = 0, p = 0); with
+  // the link off it is there, T_3 Xi_i(i-1)(x_(i-1)) = -T_31 x_(i-1)2
+  for (const bool on : {true, false}) {
+    const std::vector<std::string> sets = {"sim.mode=sampled", "sim.T=1", "uncertainty.enabled=off",
+                                           std::string("network.v2v=") + (on ? "on" : "off"), "network.tau=0", "network.p=0"};
+    const Scenario sc = load_case("ahs-platoon6", sets);
+    const CaseRun run = run_scenario(sc);
+    ASSERT_TRUE(run.result.ok()) << run.result.message;
+    PlatoonLoop L;
+    build_platoon(sc, L);
+    const auto& r = run.result;
+    const Vehicle& p = L.plant.p;
+    const Matd<3, 3>& T = L.controller.T;
+    const Matd<3, 3> A = p.A();
+    const double B2 = (T * p.B())(2);
+    double worst = 0.0, coupling = 0.0;
+    for (std::size_t row = 10; row + 1 < r.rows; row += 10) {
+      const double t = r.at(row, 0);
+      std::vector<double> s(18), u(6), ds(18), flat(18);
+      for (std::size_t i = 0; i < 6; ++i) {
+        s[3 * i] = r.at(row, r.column(fmt::format("gap{}", i + 1)));
+        s[3 * i + 1] = r.at(row, r.column(fmt::format("v{}", i + 1)));
+        s[3 * i + 2] = r.at(row, r.column(fmt::format("f{}", i + 1)));
+        u[i] = r.at(row, r.column(fmt::format("u{}", i + 1)));
+        const Vecd<3> x = p.error(s[3 * i], s[3 * i + 1], s[3 * i + 2]);
+        for (int k = 0; k < 3; ++k) flat[3 * i + static_cast<std::size_t>(k)] = x(k);
+      }
+      L.plant.derivative(t, s.data(), u.data(), ds.data());
+      const GlobalStateView<3, double> view(flat.data(), 6);
+      for (std::size_t i = 1; i < 6; ++i) {
+        const Vecd<3> x(flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]);
+        const Vecd<3> xdot(ds[3 * i] - p.beta * ds[3 * i + 1], ds[3 * i + 1], ds[3 * i + 2] / 1000.0);  // (6.62)-(6.64)
+        const double sdot = T.row(2).dot(xdot);
+        const double u_dec = L.controller.laws[i].control(t, view.local(i))(0);  // (6.28) on x_i
+        const double without = T.row(2).dot(A * x + p.Xi_ii(x)) + B2 * (u_dec - p.cruise_force());
+        const double gamma = -T(2, 0) * flat[3 * (i - 1) + 1];
+        const double miss = on ? sdot - without : sdot - without - gamma;
+        worst = std::max(worst, std::abs(miss) / (1.0 + std::abs(sdot)));
+        coupling = std::max(coupling, std::abs(gamma));
+      }
+    }
+    EXPECT_LT(worst, 1e-9) << (on ? "v2v on" : "v2v off");
+    EXPECT_GT(coupling, 1.0);  // the coupling is there to be cancelled
+  }
+}

@@ -181,6 +181,7 @@ TEST(SuperTwisting, GainMarginIsLevantsConditions) {
   EXPECT_NEAR(super_twisting_gain_margin(9.0, 4.0, 2.0), 2.0, 1e-15);   // min(2, 81 - 24)
   EXPECT_LT(super_twisting_gain_margin(4.8, 4.0, 2.0), 0.0);             // 23.04 < 24
   EXPECT_EQ(super_twisting_gain_margin(50.0, 1.5, 2.0), -0.5);           // k2 <= L: no k1 helps
+  EXPECT_EQ(super_twisting_min_k1(1.5, 2.0), HUGE_VAL);
 }
 
 TEST(SuperTwisting, ReachesSigmaAndItsRateZeroInAFiniteTimeIndependentOfTs) {

@@ -88,13 +88,17 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-PilImage build_pil_image(const cases::Scenario& sc, const std::vector<std::string>& sets, const fs::path& work) {
-  for (const char* tool : {"arm-none-eabi-g++", "cmake", "ninja", "qemu-system-arm"})
+void check_pil_tools() {
+  for (const char* tool : {"arm-none-eabi-g++", "arm-none-eabi-size", "cmake", "ninja", "qemu-system-arm"})
     if (!on_path(tool))
       throw cases::InputError(fmt::format("--pil cortex-m3 needs {} on PATH (Debian: gcc-arm-none-eabi, "
                                           "libnewlib-arm-none-eabi, libstdc++-arm-none-eabi-newlib, cmake, ninja-build, "
                                           "qemu-system-arm; scripts/setup.sh installs them)",
                                           tool));
+}
+
+PilImage build_pil_image(const cases::Scenario& sc, const std::vector<std::string>& sets, const fs::path& work) {
+  check_pil_tools();
   PilImage img;
   img.precision = sc.values.count("controller.precision") ? sc.text("controller.precision") : "double";
   const fs::path project = work / "fw", build = work / "build", log = work / "build.log";
@@ -118,6 +122,16 @@ PilImage build_pil_image(const cases::Scenario& sc, const std::vector<std::strin
 }
 
 QemuLink::QemuLink(const PilImage& image, const fs::path& work, double timeout_s) : work_(work), timeout_s_(timeout_s) {
+  try {
+    start(image);
+  } catch (...) {
+    shutdown();  // QEMU, the pipes and their files do not outlive a failed start
+    throw;
+  }
+}
+
+void QemuLink::start(const PilImage& image) {
+  const fs::path& work = work_;
   const fs::path pin = work / "pil_in", pout = work / "pil_out";
   for (const auto& p : {pin, pout})
     if (::mkfifo(p.c_str(), 0600) != 0)
@@ -149,16 +163,21 @@ QemuLink::QemuLink(const PilImage& image, const fs::path& work, double timeout_s
   std::memcpy(v, hello + 32, sizeof v);
   n_in = v[0];
   n_out = v[1];
+  if (n_in > 64 || n_out > 64) fail("its greeting announces more than 64 inputs or outputs");
   if (v[2] != (image.precision == "float" ? 4u : 8u)) fail("its precision is not the one it was built for");
 }
 
-QemuLink::~QemuLink() {
+QemuLink::~QemuLink() { shutdown(); }
+
+void QemuLink::shutdown() {
   if (in_fd_ >= 0) ::close(in_fd_);
   if (out_fd_ >= 0) ::close(out_fd_);
+  in_fd_ = out_fd_ = -1;
   if (pid_ > 0) {
     ::kill(pid_, SIGKILL);
     int st = 0;
     ::waitpid(pid_, &st, 0);
+    pid_ = -1;
   }
   std::error_code ec;
   fs::remove(work_ / "pil_in", ec);

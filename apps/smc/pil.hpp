@@ -30,6 +30,10 @@ struct PilImage {
   nlohmann::json size;    // arm-none-eabi-size: text, data, bss
 };
 
+/// The tools processor-in-the-loop needs, on PATH; throws InputError naming
+/// the first one missing.
+void check_pil_tools();
+
 /// The project of smc export built with arm-none-eabi-gcc (SMC_HOOKS=pil) in
 /// `work`, in the scenario's controller.precision. Throws InputError when a
 /// tool is missing, std::runtime_error when the build fails (with the end of
@@ -56,6 +60,8 @@ class QemuLink : public sim::ControllerLink {
   nlohmann::json finish();
 
  private:
+  void start(const PilImage& image);
+  void shutdown();
   void read_exact(void* buf, std::size_t n, const char* what);
   [[noreturn]] void fail(const std::string& what);
   std::filesystem::path work_;

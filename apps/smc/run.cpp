@@ -604,8 +604,14 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
   nlohmann::json pil;
   try {
     if (!opt.pil.empty()) {
+      check_pil_tools();  // before any work
       host = cases::run_scenario(sc);
       TempDir work;  // smc's own: the firmware project, its build and the pipes
+      // the link goes before the folder: QEMU is stopped before its folder is removed
+      struct LinkReset {
+        cases::Scenario& s;
+        ~LinkReset() { s.limits.controller_link.reset(); }
+      } link_reset{sc};
       std::fprintf(stderr, "smc: --pil: building the firmware of %s (arm-none-eabi-g++, %s)\n", sc.case_name.c_str(),
                    sc.values.count("controller.precision") ? sc.text("controller.precision").c_str() : "double");
       const PilImage img = build_pil_image(sc, sets, work.path);

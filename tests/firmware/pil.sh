@@ -27,7 +27,7 @@ if [ "$1" = "--errors" ]; then
   [ "$rc" = 2 ] || { echo "FAIL: --pil stm32: exit $rc, not 2"; cat "$work/stm.log"; exit 1; }
   # QEMU missing from PATH: a clear error before any work, exit 2
   mkdir -p "$work/bin"
-  for t in arm-none-eabi-g++ cmake ninja; do ln -sf "$(command -v $t)" "$work/bin/$t"; done
+  for t in arm-none-eabi-g++ arm-none-eabi-size cmake ninja; do ln -sf "$(command -v $t)" "$work/bin/$t"; done
   set +e
   PATH=$work/bin "$smc" run wmr-ch5-lemniscate-sta --pil cortex-m3 --no-figures --out "$work/noqemu" >"$work/noqemu.log" 2>&1; rc=$?
   set -e

@@ -21,6 +21,7 @@
 // No heap, no exceptions, no I/O.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <concepts>
 
@@ -54,15 +55,25 @@ struct SuperTwisting {
 /// The margin of Levant's sufficient gain conditions for one channel with
 /// |d'| <= L (L >= 0): min(k2 - L, k1^2 - 4 L (k2 + L)/(k2 - L)) when k2 > L,
 /// else k2 - L (<= 0). Positive: the conditions hold; in the units of k2
-/// (the first term) and of k1^2 (the second).
+/// (the first term) and of k1^2 (the second). On any scalar S with min (double;
+/// an interval for smc verify --certify); k2_above_L says which branch (the
+/// gains are constants: their values decide).
+template <class S>
+S super_twisting_gain_margin(const S& k1, const S& k2, const S& L, bool k2_above_L) {
+  if (!k2_above_L) return S(k2 - L);
+  using std::min;
+  const S a = k2 - L, b = k1 * k1 - 4.0 * L * (k2 + L) / (k2 - L);
+  return S(min(a, b));
+}
 inline double super_twisting_gain_margin(double k1, double k2, double L) {
-  if (!(k2 > L)) return k2 - L;
-  const double need = 4.0 * L * (k2 + L) / (k2 - L);
-  const double a = k2 - L, b = k1 * k1 - need;
-  return a < b ? a : b;
+  return super_twisting_gain_margin<double>(k1, k2, L, k2 > L);
 }
 
-/// The smallest k1 that meets Levant's condition for given k2 > L.
-inline double super_twisting_min_k1(double k2, double L) { return std::sqrt(4.0 * L * (k2 + L) / (k2 - L)); }
+/// The smallest k1 that meets Levant's condition for given k2; infinite when
+/// k2 <= L (no k1 helps).
+inline double super_twisting_min_k1(double k2, double L) {
+  if (!(k2 > L)) return HUGE_VAL;
+  return std::sqrt(4.0 * L * (k2 + L) / (k2 - L));
+}
 
 }  // namespace smc

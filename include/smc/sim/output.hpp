@@ -3,6 +3,7 @@
 // final one only when everything is written: nothing half-written on failure.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -149,30 +150,42 @@ double max_abs(const SimResult& r, const std::vector<std::string>& cols);
 void add_chattering_metrics(nlohmann::json& m, const SimResult& r, const std::vector<std::string>& u_cols, double t_from);
 /// The rate of the perturbation d of sigma' = w + d along the output grid, for
 /// a super-twisting law designed for |d_k'| <= L (docs/super-twisting.md):
-/// d_at(row) gives d at a row (a vector with cwiseAbs().maxCoeff()); the
-/// finite differences between rows with increasing t give
+/// d_at(row) gives d at a row (a vector with cwiseAbs().maxCoeff()). Between
+/// consecutive rows with increasing t in the same sample interval (Ts > 0: the
+/// law's samples at k Ts; Ts = 0: no samples) the finite differences give
 ///   perturbation_rate_max: max over rows and channels of |d_k'|,
 ///   perturbation_rate_at: its time, sta_L: L,
 ///   perturbation_rate_within_L: perturbation_rate_max <= L (the gains'
 ///     assumption held along this run, to the output grid's resolution);
 ///   perturbation_rate_within_L_from: the time from which |d_k'| <= L held to
 ///     the end (the start when it always held; null when it failed at the end):
-///     Levant's convergence then holds from that time on.
+///     Levant's convergence then holds from that time on;
+/// and across a sample instant, where a held cancellation (a V2V packet, say)
+/// makes d jump,
+///   perturbation_jump_max, perturbation_jump_at: the largest |d_k| step.
+/// A non-finite d counts as an infinite rate (null in JSON).
 template <class D>
-void add_perturbation_rate_metrics(nlohmann::json& m, const SimResult& r, double L, D d_at) {
+void add_perturbation_rate_metrics(nlohmann::json& m, const SimResult& r, double L, double Ts, D d_at) {
   if (r.rows < 2) return;
   const std::size_t tc = r.column("t");
-  double worst = 0.0, t_worst = r.at(0, tc), tp = r.at(0, tc), from = r.at(0, tc);
+  double worst = 0.0, t_worst = r.at(0, tc), tp = r.at(0, tc), from = r.at(0, tc), jump = 0.0, t_jump = r.at(0, tc);
   bool failed_last = false;
+  const auto sample_of = [Ts](double t) { return Ts > 0.0 ? std::floor(t / Ts + 1e-9) : 0.0; };
   auto prev = d_at(std::size_t{0});
   for (std::size_t i = 1; i < r.rows; ++i) {
     const double t = r.at(i, tc);
     if (!(t > tp)) continue;  // a repeated time (a restart at a kink)
     const auto d = d_at(i);
-    const double rate = (d - prev).cwiseAbs().maxCoeff() / (t - tp);
-    if (rate > worst) worst = rate, t_worst = t;
-    failed_last = !(rate <= L);
-    if (failed_last) from = t;
+    double step = (d - prev).cwiseAbs().maxCoeff();
+    if (!std::isfinite(step)) step = INFINITY;
+    if (sample_of(t) != sample_of(tp)) {  // a sample instant lies in (tp, t]: a jump, not a rate
+      if (step > jump) jump = step, t_jump = t;
+    } else {
+      const double rate = step / (t - tp);
+      if (rate > worst) worst = rate, t_worst = t;
+      failed_last = !(rate <= L);
+      if (failed_last) from = t;
+    }
     prev = d;
     tp = t;
   }
@@ -181,6 +194,10 @@ void add_perturbation_rate_metrics(nlohmann::json& m, const SimResult& r, double
   m["sta_L"] = L;
   m["perturbation_rate_within_L"] = worst <= L;
   m["perturbation_rate_within_L_from"] = failed_last ? nlohmann::json() : nlohmann::json(from);
+  if (Ts > 0.0) {
+    m["perturbation_jump_max"] = jump;
+    m["perturbation_jump_at"] = t_jump;
+  }
 }
 /// The string stability of a platoon (docs/conventions.md): the peak over time
 /// of |e_i| for each vehicle's spacing error column (`pattern` with "{i}",
