@@ -490,15 +490,17 @@ TEST(WmrCh5SuperTwisting, VerifyChecksLevantsGainsAndTheRateAlongTheRun) {
 TEST(SampledLoop, TheLawRunsAtKTsOnlyNotAtTheCurvesBreakpoints) {
   // the corner curve restarts the solver at its kinks (t = 4 - beta, 4); in
   // sampled mode the law must still run at t = k Ts only (a law with memory,
-  // the super-twisting integrator, advances by Ts per sample): 1000 samples on
-  // [0, 10) at 100 Hz, the held input unchanged across a kink
-  const auto run = run_case("wmr-ch5-corner-uncertain", {"sim.mode=sampled"});
+  // the super-twisting integrator, advances by Ts per sample): with beta =
+  // 0.815 the kink t = 3.185 lies between the samples 3.18 and 3.19, and the
+  // run has 1000 samples on [0, 10) at 100 Hz, the held input unchanged across it
+  const auto run = run_case("wmr-ch5-corner-uncertain", {"sim.mode=sampled", "reference.beta=0.815"});
   ASSERT_TRUE(run.result.ok()) << run.result.message;
   EXPECT_EQ(run.result.samples, 1000);
-  const auto sta = run_case("wmr-ch5-corner-uncertain", {"sim.mode=sampled", "controller.law=super-twisting",
+  EXPECT_EQ(value_at(run.result, "v", 3.189), value_at(run.result, "v", 3.181));
+  EXPECT_EQ(value_at(run.result, "omega", 3.189), value_at(run.result, "omega", 3.181));
+  const auto sta = run_case("wmr-ch5-corner-uncertain", {"sim.mode=sampled", "reference.beta=0.815", "controller.law=super-twisting",
                                                          "controller.sta_k1=14", "controller.sta_k2=30", "controller.sta_L=15"});
   ASSERT_TRUE(sta.result.ok()) << sta.result.message;
   EXPECT_EQ(sta.result.samples, 1000);
-  const double kink = 4.0 - 0.81;  // t = 4 - beta: between the samples 3.18 and 3.19
-  EXPECT_EQ(value_at(run.result, "v", 3.189), value_at(run.result, "v", 3.181)) << "a kink at " << kink;
+  EXPECT_EQ(value_at(sta.result, "v", 3.189), value_at(sta.result, "v", 3.181));
 }
