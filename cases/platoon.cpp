@@ -121,6 +121,7 @@ static void add_super_twisting_metrics(const Scenario& sc, const PlatoonLoop& L,
   };
   const auto P = read_params<PlatoonParams>(sc);
   sim::add_perturbation_rate_metrics(m, r, P.sta.L, P.sim.Ts, d_at);
+  P.sta.add_metrics(m);
 }
 
 void set_bandwidths(const Scenario& sc, sim::SimConfig& cfg) {
@@ -252,8 +253,11 @@ SystemDef platoon_system() {
     if (read_params<PlatoonParams>(sc).v2v == "on")
       throw InputError(fmt::format("{}: network.v2v = on: the quasi-decentralised law reads its predecessor's state "
                                    "over V2V, which the firmware's hooks do not receive yet; export the decentralised law "
-                                   "(network.v2v = off)",
-                                   sc.values.at("network.v2v").where));
+                                   "(network.v2v = off{})",
+                                   sc.values.at("network.v2v").where,
+                                   read_params<PlatoonParams>(sc).sta.on()
+                                       ? " and controller.law = first-order: the super-twisting one is not exported either"
+                                       : ""));
     if (read_params<PlatoonParams>(sc).sta.on())
       throw InputError(fmt::format("{}: controller.law = super-twisting: the platoon's super-twisting law is not "
                                    "exported to the firmware yet (the chapter-5 robot's is: wmr-ch5-lemniscate-sta)",

@@ -52,9 +52,9 @@ struct PlatoonParams {
              "predecessor's coupling with the state received over V2V (docs/v2v.md; sim.mode = sampled)",
              D);
     v.number("network.tau", tau, "s", "V2V delay, rounded up to whole samples sim.Ts",
-             [](double x) { return x >= 0.0 && x <= 1e6 ? std::string() : std::string("a delay in [0, 1e6] s"); }, D);
+             [](double x) { return x >= 0.0 && x <= 1e6 ? std::string() : std::string("must be a delay in [0, 1e6] s (and at most 1e5 samples sim.Ts)"); }, D);
     v.number("network.p", loss, "1", "V2V packet loss probability (independent per packet, seeded)",
-             [](double x) { return x >= 0.0 && x <= 1.0 ? std::string() : std::string("a probability is in [0, 1]"); }, D);
+             [](double x) { return x >= 0.0 && x <= 1.0 ? std::string() : std::string("must be a probability in [0, 1]"); }, D);
     v.count("network.seed", net_seed, "1", "seed of the packet losses (a sweep's sample seeds them from its own)", 0,
             2147483647.0, "a seed", D);
     v.count("platoon.vehicles", vehicles, "1", "number of following vehicles N", 1, 1e7,

@@ -248,6 +248,22 @@ nlohmann::json violations_of(const nlohmann::json& m, const sim::SimResult& r) {
   if (m.contains("settling_time_2pct") && m["settling_time_2pct"].is_null())
     v.push_back({{"condition", "settling (2 %)"},
                  {"message", "NOT settled: ||x|| > 2% of ||x0|| at the end of the run"}});
+  // the super-twisting law (docs/super-twisting.md): Levant's gain conditions, and |d'| <= L along the run
+  if (m.contains("sta_gain_margin") && m["sta_gain_margin"].is_number() && !(m["sta_gain_margin"].get<double>() > 0.0))
+    v.push_back({{"condition", "super-twisting gains (Levant 1998)"},
+                 {"message", fmt::format("k1 = {:.4g}, k2 = {:.4g} do not meet k2 > L and k1^2 >= 4 L (k2 + L)/(k2 - L) "
+                                         "for L = {:.4g} (margin {:.4g})",
+                                         m.value("sta_k1", NAN), m.value("sta_k2", NAN), m.value("sta_L", NAN),
+                                         m["sta_gain_margin"].get<double>())}});
+  if (m.contains("perturbation_rate_within_L") && !m["perturbation_rate_within_L"].get<bool>()) {
+    const auto& from = m["perturbation_rate_within_L_from"];
+    v.push_back({{"condition", "super-twisting rate |d'| <= L"},
+                 {"message", fmt::format("|d'| reaches {:.4g} > L = {:.4g} at t = {:.4g} {}{}",
+                                         m["perturbation_rate_max"].is_number() ? m["perturbation_rate_max"].get<double>() : INFINITY,
+                                         m.value("sta_L", NAN), m.value("perturbation_rate_at", NAN), tu,
+                                         from.is_number() ? fmt::format("; it holds from t = {:.4g} {} on", from.get<double>(), tu)
+                                                          : std::string("; it does not hold at the end"))}});
+  }
   // the reaching time promised by (5.32), ||sigma0||/eta
   if (m.contains("reaching_bound") && m["reaching_bound"].is_number() && m.contains("reaching_time")) {
     const double bound = m["reaching_bound"].get<double>();

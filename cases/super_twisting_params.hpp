@@ -48,6 +48,14 @@ struct SuperTwistingParams {
     s.k2.setConstant(k2);
     return s;
   }
+  /// metrics.json: the gains and the margin of Levant's conditions
+  /// (violations_of warns when it is not positive).
+  void add_metrics(nlohmann::json& m) const {
+    if (!on()) return;
+    m["sta_k1"] = k1;
+    m["sta_k2"] = k2;
+    m["sta_gain_margin"] = super_twisting_gain_margin(k1, k2, L);
+  }
   /// The law runs at samples only, with positive gains.
   void check(const Scenario& sc, bool sampled) const {
     if (!on()) return;

@@ -75,6 +75,7 @@ CaseRun run_curve(const Scenario& sc, const Progress& progress, const Curve& cur
       return Vecd<2>(g.J * Psi + g.Gamma_G * Phi);
     };
     sim::add_perturbation_rate_metrics(m, r, P.sta.L, cfg.Ts, d_at);
+    P.sta.add_metrics(m);
   }
   m["in_domain"] = r.reason != sim::StopReason::LeftDomain;
   m["reaching_test"] = fmt::format("||sigma|| <= {}", law.reach_eps);
