@@ -91,6 +91,22 @@ target_include_directories(smc_design_linear PUBLIC $<BUILD_INTERFACE:${SMC_LAYE
 target_link_libraries(smc_design_linear PUBLIC smc_control fmt::fmt Threads::Threads PRIVATE SLICOT::slicot)
 target_compile_options(smc_design_linear PRIVATE ${SMC_WARNINGS})
 target_link_libraries(smc_design INTERFACE smc_design_linear)
+# The solvers of smc tune (design/synthesis.hpp): NLopt (libnlopt-cxx-dev) for
+# the search over a box, SDPA (libsdpa-dev, a static library with MUMPS and
+# OpenBLAS) for the linear matrix inequalities. Not installed: the smc command
+# and the tests link it, a plug-in needs neither.
+# (libnlopt_cxx, by name: its CMake package and the C library's are both called NLopt)
+find_library(NLOPT_CXX_LIBRARY NAMES nlopt_cxx REQUIRED)
+find_path(NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
+find_library(SDPA_LIBRARY NAMES libsdpa.a sdpa REQUIRED)
+find_library(DMUMPS_SEQ_LIBRARY NAMES dmumps_seq REQUIRED)
+find_library(MUMPS_COMMON_SEQ_LIBRARY NAMES mumps_common_seq REQUIRED)
+find_library(OPENBLAS_LIBRARY NAMES openblas REQUIRED)
+add_library(smc_synthesis STATIC src/design/synthesis.cpp)
+target_link_libraries(smc_synthesis PUBLIC smc_design PRIVATE ${NLOPT_CXX_LIBRARY} ${SDPA_LIBRARY} ${DMUMPS_SEQ_LIBRARY}
+                                                              ${MUMPS_COMMON_SEQ_LIBRARY} ${OPENBLAS_LIBRARY})
+target_include_directories(smc_synthesis PRIVATE ${NLOPT_INCLUDE_DIR})
+target_compile_options(smc_synthesis PRIVATE ${SMC_WARNINGS})
 
 # ---- smc::sim: simulation engine and output files ----
 find_package(PkgConfig REQUIRED)
@@ -194,8 +210,9 @@ add_custom_command(
   COMMENT "Embedding the firmware project"
   VERBATIM)
 add_custom_target(smc_embed_firmware DEPENDS ${SMC_EMBEDDED_FW})  # (as smc_embed_cases: not after libsmc_cases.so)
-add_executable(smc apps/smc/main.cpp apps/smc/run.cpp apps/smc/sweep.cpp apps/smc/export.cpp apps/smc/compare.cpp apps/smc/pil.cpp ${SMC_EMBEDDED_FW})
-target_link_libraries(smc PRIVATE smc_cases CLI11::CLI11)
+add_executable(smc apps/smc/main.cpp apps/smc/run.cpp apps/smc/sweep.cpp apps/smc/export.cpp apps/smc/compare.cpp apps/smc/pil.cpp
+                   apps/smc/tune.cpp ${SMC_EMBEDDED_FW})
+target_link_libraries(smc PRIVATE smc_cases smc_synthesis CLI11::CLI11)
 # smc sweep over MPI ranks (mpirun -n K smc sweep ...): Debian's OpenMPI, when installed
 option(SMC_MPI "smc sweep over MPI ranks (OpenMPI's libopenmpi-dev), when found" ON)
 if(SMC_MPI)

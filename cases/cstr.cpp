@@ -22,6 +22,7 @@ struct CstrParams {
   bool uncertain = true;
   double dCA[3] = {}, dT[3] = {};
   double CA_max = 4.0, dT_max = 100.0;  // D of 6.5.1
+  double Q[3] = {1.0, 1.0, 1.0};        // Q_i of (6.15): the thesis takes Q_i = 1 (its P_i = 1/(2|a_i|))
   template <class V>
   void visit(V& v) {
     sim.visit(v);
@@ -31,6 +32,10 @@ struct CstrParams {
     v.number("domain.dT_max", dT_max, "K", "D: |T_i - T_i^s| <= dT_max (6.5.1)", positive("the domain needs dT_max > 0"),
              Default::FromField);
     v.number("design.K", K, "K m^3/kmol", "K_i of T_i = [[1, 0], [K, 1]] (6.6) (the thesis: -0.1)");
+    for (int i = 1; i <= 3; ++i)
+      v.number(fmt::format("design.Q{}", i), Q[i - 1], "1",
+               fmt::format("Q_{} of (6.15), A_i1^T P_i + P_i A_i1 = -Q_i (1 x 1; the thesis: 1); Theorem 6.1 only", i),
+               positive("(6.15) needs Q_i > 0"), Default::FromField);
     v.number("controller.eps", eps, "K", "boundary layer of sgn(z_i2) in (6.28)",
              positive("the boundary layer (3.45) needs eps > 0"));
     v.flag("uncertainty.enabled", uncertain, "on: the realisation of cases.md; off");
@@ -71,6 +76,7 @@ void build(const Scenario& sc, CstrLoop& L) {
 }
 
 VerifyReport verify_cstr(const Scenario& sc) {
+  const CstrParams params = read_params<CstrParams>(sc);
   CstrLoop L;
   build(sc, L);
   const CstrCascade& p = L.plant.p;
@@ -93,7 +99,7 @@ VerifyReport verify_cstr(const Scenario& sc) {
   }
   for (int i = 0; i < 3; ++i) {
     const design::MatrixXd A1 = (design::MatrixXd(1, 1) << p.a(i)).finished();  // A_i1 of (6.7): A_i = a_i I
-    lyap.push_back(design::sliding_lyapunov(A1, design::MatrixXd::Identity(1, 1)));
+    lyap.push_back(design::sliding_lyapunov(A1, params.Q[i] * design::MatrixXd::Identity(1, 1)));
     design::Condition c = design::sliding_lyapunov_condition(fmt::format("Lyapunov (6.15), tank {}", i + 1), lyap.back());
     design::attach(c, design::hurwitz({c.id, c.equation, "A_i1 Hurwitz: (6.15) has a unique solution P_i > 0 for Q_i > 0",
                                        "-a_i (Routh-Hurwitz; > 0: A_i1 Hurwitz)"},
@@ -117,6 +123,19 @@ VerifyReport verify_cstr(const Scenario& sc) {
        "lambda_min((M + M^T)/2)"},
       design::domain_box(za_box, {"z11", "z21", "z31"}, {"kmol/m^3"}), p, std::vector<Matd<2, 2>>(3, T), lyap,
       [bounds](const auto& za) { return bounds.gamma_a(za); }));  // Lemma 6.1 on S
+  // on S (z_i2 = 0) the temperature deviation is x_i2 = -K x_i1: the points of
+  // the box whose temperature leaves D (|x_i2| <= dT_max) are not asked
+  design::restrict_to<3>(*t61, [K = params.K, dT = p.dT_max](const auto& za) {
+    using S = typename std::remove_cvref_t<decltype(za)>::Scalar;
+    using std::abs;
+    S h = S(dT) - abs(S(K) * za(0));
+    for (int i = 1; i < 3; ++i) {
+      const S hi = S(dT) - abs(S(K) * za(i));
+      using std::min;
+      h = min(h, hi);
+    }
+    return h;
+  });
   rep.conditions.push_back(design::evaluate(
       t61, opt, "holds in D (verified with an LMI toolbox)", true,
       fmt::format("Gamma~_ii by the mean-value form of the model's Xi_ii; |Gamma^s_ii(0)| = {:.3g} (Table 6.2 is rounded); "

@@ -4,11 +4,16 @@
 
 namespace smc::cases {
 
-void certify_report(VerifyReport& r, double budget_seconds, int threads) {
+void certify_report(VerifyReport& r, double budget_seconds, int threads, const std::vector<std::size_t>* only) {
   const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::size_t> which;
+  if (only) which = *only;
+  else
+    for (std::size_t i = 0; i < r.conditions.size(); ++i) which.push_back(i);
   std::size_t left = 0;
-  for (const auto& c : r.conditions) left += c.spec && c.not_certifiable.empty() ? 1 : 0;
-  for (auto& c : r.conditions) {
+  for (std::size_t i : which) left += r.conditions[i].spec && r.conditions[i].not_certifiable.empty() ? 1 : 0;
+  for (std::size_t i : which) {
+    auto& c = r.conditions[i];
     if (!c.spec || !c.not_certifiable.empty()) {  // declared for the sampled search only: the reason says why
       c.certified.verdict = design::Certified::NotApplicable;
       c.certified.how = c.not_certifiable.empty() ? "not declared as a condition over a domain" : c.not_certifiable;

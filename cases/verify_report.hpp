@@ -51,7 +51,9 @@ struct VerifyReport {
 /// Certify every declared condition of the report (`budget_seconds` for the
 /// whole report, shared out over the conditions in turn; the time one leaves
 /// unused goes to the next).
-void certify_report(VerifyReport& r, double budget_seconds, int threads);
+/// `only`: certify just these conditions (by index; the others keep their
+/// certified verdict as it was), as `smc tune` does with the ones it names.
+void certify_report(VerifyReport& r, double budget_seconds, int threads, const std::vector<std::size_t>* only = nullptr);
 
 nlohmann::json to_json(const VerifyReport& r);
 

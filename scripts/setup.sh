@@ -13,6 +13,8 @@ packages=(
   libfmt-dev             # number formatting of trajectory.csv and messages
   libgtest-dev libgmock-dev   # tests
   libbenchmark-dev       # benchmarks
+  libnlopt-cxx-dev       # NLopt: the optimisers of smc tune (BOBYQA, COBYLA, MMA, SLSQP)
+  libsdpa-dev            # SDPA: the SDP solver of smc tune --method sdp (linear matrix inequalities)
   libflint-arb-dev       # Arb: rigorous ball arithmetic, the oracle of the interval scalar's tests
   python3 python3-matplotlib python3-numpy   # figures, via /usr/bin/python3
   python3-pytest python3-scipy   # tests of trajectory.mat (scipy.io.loadmat) and the figures

@@ -24,12 +24,15 @@ smc_test(test_cli test_cli.cpp)
 add_dependencies(test_cli smc)
 smc_test(test_cli_safety test_cli_safety.cpp)
 add_dependencies(test_cli_safety smc)
+smc_test(test_tune test_tune.cpp)  # smc tune on the cases (docs/synthesis.md)
+add_dependencies(test_tune smc)
 # These two drive the smc command, which is what a sanitized build checks;
 # their own code only starts it and reads its files, so it is compiled
 # without the sanitizers' instrumentation (about 35 s less of the sanitize
 # build, docs/build-time.md; a no-op in a build without sanitizers).
 target_compile_options(test_cli PRIVATE -fno-sanitize=all)
 target_compile_options(test_cli_safety PRIVATE -fno-sanitize=all)
+target_compile_options(test_tune PRIVATE -fno-sanitize=all)
 
 if(SMC_UNIT_TESTS)
   smc_test(test_core test_core.cpp)
@@ -44,6 +47,8 @@ if(SMC_UNIT_TESTS)
   smc_test(test_scenario test_scenario.cpp)
   smc_test(test_grf test_grf.cpp)
   smc_test(test_design test_design.cpp)
+  smc_test(test_synthesis test_synthesis.cpp)  # the solvers of smc tune: NLopt, SDPA
+  target_link_libraries(test_synthesis PRIVATE smc_synthesis)
   # The interval scalar against Arb's rigorous balls (Debian libflint-arb-dev: the
   # tests' oracle only), and the certifier on conditions with analytic answers.
   find_library(ARB_LIBRARY NAMES flint-arb arb REQUIRED)

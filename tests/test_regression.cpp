@@ -57,7 +57,13 @@
 // wmr-ch5-lemniscate-sta.json, ahs-platoon6-sta.json (the super-twisting
 // cases, beyond the thesis: docs/super-twisting.md) and ahs-platoon6-v2v.json
 // (docs/v2v.md) are from the build that added them; the other baselines were
-// untouched by it.
+// untouched by it. cart-pole.json was rewritten again when smc came to
+// depend on SDPA (smc tune): Debian's libsdpa-dev pulls in OpenBLAS, whose
+// priority makes it the system's BLAS and LAPACK (update-alternatives), so
+// SLICOT's pole placement gives K_3 one bit different (-1.5606523955147815
+// -> ...813); the trajectory moved by at most 4.4e-9 of a column's scale
+// (u), 17 191 right-hand sides instead of 17 215, the same verdicts. The
+// other baselines are unchanged under OpenBLAS.
 #include <gtest/gtest.h>
 
 #include <cctype>

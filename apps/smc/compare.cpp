@@ -76,24 +76,13 @@ int draw(const fs::path& staged, const RunFolder& a, const RunFolder& b, const s
     std::ofstream f(script);
     f << cases::plot_script();
   }
-  const char* py_env = std::getenv("SMC_PYTHON");
-  const std::string py = py_env && *py_env ? py_env : "/usr/bin/python3";
   std::string fmts;
   for (const auto& x : formats) fmts += (fmts.empty() ? "" : ",") + x;
-  std::vector<std::string> args = {py, script.string(), a.dir.string(), "--compare=" + b.dir.string(),
-                                   "--out=" + staged.string(), "--formats=" + fmts};
-  std::vector<char*> argv;
-  for (auto& s : args) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  int status = 1;
-  if (posix_spawn(&pid, py.c_str(), nullptr, nullptr, argv.data(), environ) == 0) {
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-  }
+  const int rc = run_python({script.string(), a.dir.string(), "--compare=" + b.dir.string(), "--out=" + staged.string(),
+                             "--formats=" + fmts});
   std::error_code ec;
   fs::remove(script, ec);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  return rc;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 //   smc verify [CASE|FILE.yaml] [--set key=value ...] [--json FILE] [--force]
 //   smc export [CASE|FILE.yaml] [--set key=value ...] --out DIR
 //   smc compare RUN1 RUN2 [--out DIR]
+//   smc tune [CASE|FILE.yaml] --params KEY=lo:hi ... --maximize CONDITION ... | --minimize KEY --require CONDITION ...
 //   smc sweep [CASE|FILE.yaml] --samples N --seed S [--set key=lo:hi|a,b,c ...] [--threads T] [--resume]
 // Exit codes: see run.hpp and the README. No exception leaves main: every
 // failure becomes a message and an exit code.
@@ -21,6 +22,7 @@
 
 #include "registry.hpp"
 #include "run.hpp"
+#include "tune.hpp"
 #include "smc/version.hpp"
 
 namespace {
@@ -151,6 +153,55 @@ int run_main(int argc, char** argv) {
       ->capture_default_str();
   verify->add_option("--threads", vo.threads, "worker threads of --certify")->check(CLI::Range(1, 256))->capture_default_str();
 
+  std::string ttarget = smc::app::kDefaultCase;
+  std::vector<std::string> tsets;
+  smc::app::TuneCliOptions to;
+  bool t_no_figures = false;
+  auto* tune = app.add_subcommand(
+      "tune", "Synthesis: the design parameters (scenario keys in a box) for which the named conditions of smc verify "
+              "hold with the largest margin, or the smallest/largest key for which they hold (docs/synthesis.md)");
+  tune->add_option("case", ttarget, "case name or scenario FILE.yaml")->capture_default_str();
+  tune->add_option("--set", tsets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
+  tune->add_option("--params", to.params, "a design parameter and its box, KEY=lo:hi (repeatable)")->allow_extra_args(false);
+  tune->add_option("--maximize", to.maximize,
+                   "a condition of smc verify, by id ('Theorem 6.1'), equation ('(5.18)') or the start of ids "
+                   "('Lyapunov (6.15)'): maximise the smallest margin of those named (repeatable); or one --params KEY")
+      ->allow_extra_args(false);
+  tune->add_option("--minimize", to.minimize, "a --params KEY to make as small as the --require conditions allow")
+      ->allow_extra_args(false);
+  tune->add_option("--require", to.require, "a condition that must hold (repeatable)")->allow_extra_args(false);
+  tune->add_option("--limit", to.limits,
+                   "a bound on a metric of the nominal run, METRIC<=V or METRIC>=V (metrics.json; repeatable), "
+                   "e.g. max_abs_u<=12")
+      ->allow_extra_args(false);
+  tune->add_option("--limit-samples", to.limit_samples,
+                   "measure each --limit over this many samples of smc sweep (admissible uncertainty and initial set, "
+                   "seeded --seed), their worst value, instead of the nominal run")
+      ->check(CLI::Range(1L, 100000L));
+  tune->add_option("--seed", to.seed, "the seed of --limit-samples' sweep")->capture_default_str();
+  bool t_no_initial_set = false;
+  tune->add_flag("--no-initial-set", t_no_initial_set,
+                 "--limit-samples: keep the scenario's initial state (draw only the uncertainty), as smc sweep --no-initial-set");
+  tune->add_option("--method", to.method,
+                   "auto (bobyqa without --require/--limit, cobyla with: measured), cobyla, bobyqa (derivative-free, NLopt), mma, slsqp (gradient-based, NLopt), sdp "
+                   "(a matrix inequality affine in the keys: SDPA in a cutting-plane loop with the certifier)")
+      ->capture_default_str();
+  tune->add_option("--evaluations", to.evaluations, "designs evaluated at most (the search)")
+      ->check(CLI::Range(2L, 1000000L))
+      ->capture_default_str();
+  tune->add_option("--seconds", to.seconds, "the search's wall-clock budget")->check(CLI::PositiveNumber)->capture_default_str();
+  tune->add_flag("--certify", to.certify,
+                 "prove the named conditions by interval branch and bound: the result's, and with --minimize/--maximize "
+                 "KEY every trial value's (the bisection then runs on proofs)");
+  tune->add_option("--budget", to.budget, "seconds of the certifier for each design it certifies (--method sdp: for all its cuts)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  tune->add_option("--threads", to.threads, "worker threads of the certifier")->check(CLI::Range(1, 256))->capture_default_str();
+  tune->add_option("--cuts", to.cuts, "--method sdp: SDP solves at most")->check(CLI::Range(1L, 10000L))->capture_default_str();
+  tune->add_option("--out", to.out_dir, "output folder (default out/CASE-tune)");
+  tune->add_flag("--force", to.force, "write into a non-empty folder smc did not create");
+  tune->add_flag("--no-figures", t_no_figures, "do not draw figures/history.png");
+
   std::string etarget = smc::app::kDefaultCase;
   std::vector<std::string> esets;
   smc::app::ExportOptions eo;
@@ -226,6 +277,16 @@ int run_main(int argc, char** argv) {
   }
   if (*params) return smc::app::params_command(ptarget, psets);
   if (*verify) return smc::app::verify_command(vtarget, vsets, vo);
+  if (*tune) {
+    to.figures = !t_no_figures;
+    to.initial_set = !t_no_initial_set;
+    std::string cmd = "smc";
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      cmd += a.find_first_of(" ()'") == std::string::npos ? " " + a : " '" + a + "'";
+    }
+    return smc::app::tune_command(ttarget, tsets, to, cmd);
+  }
   if (*exp) return smc::app::export_command(etarget, esets, eo);
   if (*cmp) {
     co.figures = !c_no_figures;

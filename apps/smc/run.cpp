@@ -743,4 +743,20 @@ int run_command(const std::string& case_or_file, const std::vector<std::string>&
   return kOk;
 }
 
+int run_python(const std::vector<std::string>& args) {
+  const std::string py = python();
+  std::vector<std::string> all = {py};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  int status = 0;
+  if (posix_spawn(&pid, py.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return 1;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return 1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
 }  // namespace smc::app

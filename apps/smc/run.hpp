@@ -97,6 +97,11 @@ struct VerifyOptions {
 
 int verify_command(const std::string& case_or_file, const std::vector<std::string>& sets, const VerifyOptions& opt);
 
+/// Runs SMC_PYTHON (default Debian's /usr/bin/python3) on `args` (the
+/// script first) and waits for it: its exit status, 1 when it could not be
+/// started or did not exit normally.
+int run_python(const std::vector<std::string>& args);
+
 /// "1e9", "500M", "2G", "64k" -> bytes; nullopt-like -1 when malformed.
 double parse_bytes(const std::string& text);
 

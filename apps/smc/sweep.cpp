@@ -90,18 +90,9 @@ bool draw_sweep_figures(const fs::path& dir, const std::vector<std::string>& for
     f << cases::sweep_plot_script();
     if (!f) return false;
   }
-  const char* py_env = std::getenv("SMC_PYTHON");
-  const std::string py = py_env && *py_env ? py_env : "/usr/bin/python3";
   std::string fmts;
   for (const auto& s : formats) fmts += (fmts.empty() ? "" : ",") + s;
-  std::vector<std::string> args = {py, script.string(), dir.string(), fmts};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, py.c_str(), nullptr, nullptr, argv.data(), environ);
-  int status = 0;
-  const bool ok = rc == 0 && waitpid(pid, &status, 0) == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  const bool ok = run_python({script.string(), dir.string(), fmts}) == 0;
   std::error_code ec;
   fs::remove(script, ec);
   return ok;

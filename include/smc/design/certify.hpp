@@ -144,6 +144,9 @@ struct ConditionSpec {
   /// Nonsingularity: an enclosure of det Gamma at a point (a sign change
   /// between two points of the connected domain proves a singular point).
   std::function<Interval(const IVec&)> det;
+  /// A positive_definite condition: M(z) itself at a point (double), for
+  /// synthesis (`smc tune --method sdp` probes how M depends on the design).
+  std::function<Eigen::MatrixXd(const Eigen::VectorXd&)> matrix;
 };
 
 /// Branch and bound of `c` over its domain.
@@ -258,6 +261,7 @@ ConditionSpec positive_definite(ConditionInfo info, DomainBox domain, M m) {
   ConditionSpec c = detail::base(std::move(info), ConditionKind::PositiveDefinite, std::move(domain));
   c.margin = [m](const Eigen::VectorXd& z) { return lambda_min_sym(Eigen::MatrixXd(m(detail::fixed<N>(z)))); };
   c.enclose = [m](const IVec& z) { return lambda_min_enclosure(detail::to_imat(m(detail::fixed<N>(z)))); };
+  c.matrix = [m](const Eigen::VectorXd& z) { return Eigen::MatrixXd(m(detail::fixed<N>(z))); };
   return c;
 }
 
