@@ -92,19 +92,31 @@ target_link_libraries(smc_design_linear PUBLIC smc_control fmt::fmt Threads::Thr
 target_compile_options(smc_design_linear PRIVATE ${SMC_WARNINGS})
 target_link_libraries(smc_design INTERFACE smc_design_linear)
 # The solvers of smc tune (design/synthesis.hpp): NLopt (libnlopt-cxx-dev) for
-# the search over a box, SDPA (libsdpa-dev, a static library with MUMPS and
-# OpenBLAS) for the linear matrix inequalities. Not installed: the smc command
-# and the tests link it, a plug-in needs neither.
+# the search over a box, SDPA (libsdpa-dev) for the linear matrix inequalities.
+# SDPA needs MUMPS, whose sequential build carries a stub MPI (libmpiseq:
+# MPI_Comm_rank and friends): in the smc process those stubs would take the
+# place of OpenMPI's (every rank of `mpirun smc sweep` saw itself as rank 0).
+# So SDPA, MUMPS and the stub MPI are linked from their static archives into
+# this one shared library with --exclude-libs,ALL: none of their symbols is
+# exported, MUMPS keeps its stubs, and smc's MPI is OpenMPI's.
 # (libnlopt_cxx, by name: its CMake package and the C library's are both called NLopt)
 find_library(NLOPT_CXX_LIBRARY NAMES nlopt_cxx REQUIRED)
 find_path(NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
-find_library(SDPA_LIBRARY NAMES libsdpa.a sdpa REQUIRED)
-find_library(DMUMPS_SEQ_LIBRARY NAMES dmumps_seq REQUIRED)
-find_library(MUMPS_COMMON_SEQ_LIBRARY NAMES mumps_common_seq REQUIRED)
-find_library(OPENBLAS_LIBRARY NAMES openblas REQUIRED)
-add_library(smc_synthesis STATIC src/design/synthesis.cpp)
-target_link_libraries(smc_synthesis PUBLIC smc_design PRIVATE ${NLOPT_CXX_LIBRARY} ${SDPA_LIBRARY} ${DMUMPS_SEQ_LIBRARY}
-                                                              ${MUMPS_COMMON_SEQ_LIBRARY} ${OPENBLAS_LIBRARY})
+find_library(SDPA_LIBRARY NAMES libsdpa.a REQUIRED)
+foreach(_lib dmumps_seq mumps_common_seq mpiseq_seq pord_seq)
+  string(TOUPPER ${_lib} _var)
+  find_library(${_var}_ARCHIVE NAMES lib${_lib}.a REQUIRED)
+  list(APPEND SMC_SDPA_ARCHIVES ${${_var}_ARCHIVE})
+endforeach()
+find_library(SCOTCH_LIBRARY NAMES scotch REQUIRED)
+find_library(BLAS_LIBRARY NAMES blas REQUIRED)
+find_library(ESMUMPS_LIBRARY NAMES esmumps REQUIRED)
+find_library(GFORTRAN_LIBRARY NAMES gfortran libgfortran.so.5 REQUIRED
+             HINTS /usr/lib/gcc/x86_64-linux-gnu/12 /usr/lib/x86_64-linux-gnu)
+add_library(smc_synthesis SHARED src/design/synthesis.cpp)
+target_link_libraries(smc_synthesis PUBLIC smc_design
+                      PRIVATE ${NLOPT_CXX_LIBRARY} -Wl,--exclude-libs,ALL ${SDPA_LIBRARY} ${SMC_SDPA_ARCHIVES}
+                              ${SCOTCH_LIBRARY} ${ESMUMPS_LIBRARY} smc::lapack ${BLAS_LIBRARY} ${GFORTRAN_LIBRARY})
 target_include_directories(smc_synthesis PRIVATE ${NLOPT_INCLUDE_DIR})
 target_compile_options(smc_synthesis PRIVATE ${SMC_WARNINGS})
 
@@ -255,6 +267,7 @@ set_target_properties(smc PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_L
 install(TARGETS smc_core smc_model smc_control smc_design smc_design_linear smc_sim smc_cases EXPORT smcTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS smc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS smc_synthesis LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})  # smc's own (not in smcTargets)
 install(DIRECTORY include/smc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_BINARY_DIR}/generated/include/smc/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/smc)
 list(TRANSFORM SMC_CASES_PUBLIC_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/cases/ OUTPUT_VARIABLE _case_hdrs)

@@ -162,14 +162,19 @@ int run_main(int argc, char** argv) {
               "hold with the largest margin, or the smallest/largest key for which they hold (docs/synthesis.md)");
   tune->add_option("case", ttarget, "case name or scenario FILE.yaml")->capture_default_str();
   tune->add_option("--set", tsets, "override a parameter, key=value (repeatable)")->allow_extra_args(false);
-  tune->add_option("--params", to.params, "a design parameter and its box, KEY=lo:hi (repeatable)")->allow_extra_args(false);
+  tune->add_option("--params", to.params,
+                   "a design parameter and its box, KEY=lo:hi; one per flag: repeat --params for each key")
+      ->allow_extra_args(false)
+      ->type_name("KEY=lo:hi");
   tune->add_option("--maximize", to.maximize,
                    "a condition of smc verify, by id ('Theorem 6.1'), equation ('(5.18)') or the start of ids "
                    "('Lyapunov (6.15)'): maximise the smallest margin of those named (repeatable); or one --params KEY")
       ->allow_extra_args(false);
   tune->add_option("--minimize", to.minimize, "a --params KEY to make as small as the --require conditions allow")
       ->allow_extra_args(false);
-  tune->add_option("--require", to.require, "a condition that must hold (repeatable)")->allow_extra_args(false);
+  tune->add_option("--require", to.require, "a condition that must hold (one per flag, repeatable; quote names with spaces)")
+      ->allow_extra_args(false)
+      ->type_name("CONDITION");
   tune->add_option("--limit", to.limits,
                    "a bound on a metric of the nominal run, METRIC<=V or METRIC>=V (metrics.json; repeatable), "
                    "e.g. max_abs_u<=12")

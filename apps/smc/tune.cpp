@@ -281,9 +281,9 @@ struct Goal {
     if (kind == Conditions) {
       std::string s;
       for (const auto& c : conditions) s += (s.empty() ? "" : ", ") + c;
-      return "the smallest margin of " + s;
+      return "maximise the smallest margin of " + s;
     }
-    return (kind == MaximizeKey ? "the largest " : "the smallest ") + key;
+    return (kind == MaximizeKey ? "the largest " : "the smallest ") + key + " for which the --require conditions hold";
   }
 };
 
@@ -306,8 +306,12 @@ std::string scenario_text(const std::string& target) {
 
 std::string indent_of(const std::string& line) { return line.substr(0, line.find_first_not_of(' ')); }
 
-/// `text` with `key` (section.name) set to `value` and `comment` after it.
-std::string set_key(const std::string& text, const std::string& key, const std::string& value, const std::string& comment) {
+/// `text` with `key` (section.name) set to `value` and `comment` after it
+/// (the line's own comment kept after ours); a key the file does not set is
+/// added after the last key of its section (the section added if needed).
+/// `found`: whether the file set the key.
+std::string set_key(const std::string& text, const std::string& key, const std::string& value, const std::string& comment,
+                    bool* found = nullptr) {
   const auto dot = key.find('.');
   const std::string section = key.substr(0, dot), name = key.substr(dot + 1);
   std::vector<std::string> lines;
@@ -326,25 +330,29 @@ std::string set_key(const std::string& text, const std::string& key, const std::
     }
     if (top && l.compare(0, section.size() + 1, section + ":") == 0) sec = i;
   }
-  const std::string entry = fmt::format("{}: {}  # {}", name, value, comment);
+  bool done = false;
   if (sec < 0) {
     lines.push_back(section + ":");
-    lines.push_back("  " + entry);
+    lines.push_back(fmt::format("  {}: {}  # {}", name, value, comment));
   } else {
-    bool done = false;
     std::string ind = "  ";
+    long last = sec;  // the section's last key line
     for (long i = sec + 1; i < end && !done; ++i) {
       std::string& l = lines[static_cast<std::size_t>(i)];
       const auto first = l.find_first_not_of(' ');
       if (first == std::string::npos || l[first] == '#') continue;
       ind = indent_of(l);
+      last = i;
       if (l.compare(first, name.size() + 1, name + ":") == 0) {
-        l = ind + entry;
+        const auto hash = l.find(" #");
+        const std::string own = hash == std::string::npos ? "" : "; " + l.substr(l.find_first_not_of(" #", hash));
+        l = fmt::format("{}{}: {}  # {}{}", ind, name, value, comment, own);
         done = true;
       }
     }
-    if (!done) lines.insert(lines.begin() + sec + 1, ind + entry);
+    if (!done) lines.insert(lines.begin() + last + 1, fmt::format("{}{}: {}  # {}", ind, name, value, comment));
   }
+  if (found) *found = done;
   std::string out;
   for (const auto& l : lines) out += l + "\n";
   return out;
@@ -370,17 +378,18 @@ std::string tuned_yaml(const std::string& target, const cases::Scenario& base, c
     if (eq == std::string::npos || s.find('.') == std::string::npos) continue;
     const std::string key = s.substr(0, eq);
     const auto it = orig.values.find(key);
-    const std::string was = orig.numbers.count(key) ? short_num(orig.numbers.at(key))
+    const std::string was = orig.numbers.count(key) ? fmt::format("{}", orig.numbers.at(key))
                             : it != orig.values.end() ? it->second.text
                                                       : std::string("the default");
     text = set_key(text, key, s.substr(eq + 1), fmt::format("--set when tuned: was {}", was));
   }
   for (std::size_t i = 0; i < params.size(); ++i) {
     const auto& r = params[i];
-    const bool in_file = base.values.count(r.key) && base.values.at(r.key).where.find("--set") == std::string::npos;
-    const std::string was = std::isnan(r.current) ? "unset" : short_num(r.current);
-    text = set_key(text, r.key, num(p(static_cast<Eigen::Index>(i))),
-                   fmt::format("smc tune: was {}{}", was, in_file ? "" : " (the default)"));
+    const std::string was = std::isnan(r.current) ? "unset" : fmt::format("{}", r.current);
+    const std::string v = num(p(static_cast<Eigen::Index>(i)));
+    bool in_file = false;
+    const std::string t = set_key(text, r.key, v, fmt::format("smc tune: was {}", was), &in_file);
+    text = in_file ? t : set_key(text, r.key, v, fmt::format("smc tune: was {} (the default)", was));
   }
   return "# Tuned by: " + command + "\n" + text;
 }
@@ -392,13 +401,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 folder, formats, ylabel = sys.argv[1], sys.argv[2].split(","), sys.argv[3]
+sense = 1.0 if len(sys.argv) < 5 or sys.argv[4] == "max" else -1.0  # --minimize KEY: smaller is better
 rows = list(csv.DictReader(open(folder + "/history.csv")))
 it = [int(r["evaluation"]) for r in rows]
 obj = [float(r["objective"]) if r["objective"] not in ("", "nan") else float("nan") for r in rows]
 ok = [r["feasible"] == "1" for r in rows]
 best, b = [], float("nan")
 for o, f in zip(obj, ok):
-    if f and (b != b or o > b):
+    if f and (b != b or sense * o > sense * b):
         b = o
     best.append(b)
 fig, (ax, bx) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
@@ -407,12 +417,15 @@ finite = [abs(o) for o in obj if o == o and o != 0.0]
 fin_best = [v for v in best if v == v]
 lin = abs(fin_best[-1]) if fin_best and fin_best[-1] != 0.0 else (min(finite) if finite else 1.0)
 ax.set_yscale("symlog", linthresh=max(lin, 1e-300))
-ax.plot([i for i, f in zip(it, ok) if f], [o for o, f in zip(obj, ok) if f], "o", ms=3, color="tab:blue", label="feasible")
+ax.plot([i for i, f in zip(it, ok) if f], [o for o, f in zip(obj, ok) if f], "o", ms=3, color="tab:blue",
+        label="meets every named condition and limit")
 ax.plot([i for i, f in zip(it, ok) if not f], [o for o, f in zip(obj, ok) if not f], "x", ms=3, color="tab:red",
-        label="infeasible")
+        label="does not")
 ax.axhline(0.0, color="0.6", lw=0.8)
 ax.set_ylabel(ylabel)
-ax.set_title("smc tune: every design evaluated (symmetric log scale)")
+ax.set_title("smc tune: every design evaluated (symmetric log scale)" if sense > 0 else "smc tune: every design evaluated")
+if sense < 0:
+    ax.set_yscale("linear")
 ax.legend(loc="best", fontsize=8)
 ax.grid(alpha=0.3)
 # the best feasible design so far, on a linear scale
@@ -422,7 +435,7 @@ if fin_best:
     last = fin_best[-1]
     reach = 0.5 * abs(last) if last != 0.0 else 1e-300
     for k, v in enumerate(best):
-        if v == v and (v >= 0.0 if last >= 0.0 else abs(v - last) <= reach):
+        if v == v and (sense < 0 or (v >= 0.0 if last >= 0.0 else abs(v - last) <= reach)):
             start = k
             break
 bx.plot(it[start:], best[start:], "-", color="k", drawstyle="steps-post")
@@ -437,7 +450,7 @@ for f in formats:
     fig.savefig(folder + "/figures/history." + f, dpi=120)
 )PY";
 
-bool draw_history(const fs::path& dir, const std::string& ylabel) {
+bool draw_history(const fs::path& dir, const std::string& ylabel, bool minimize) {
   fs::create_directories(dir / "figures");
   const fs::path script = dir / ".plot_history.py";
   {
@@ -445,7 +458,7 @@ bool draw_history(const fs::path& dir, const std::string& ylabel) {
     f << kHistoryPlot;
     if (!f) return false;
   }
-  const bool ok = run_python({script.string(), dir.string(), "png", ylabel}) == 0;
+  const bool ok = run_python({script.string(), dir.string(), "png", ylabel, minimize ? "min" : "max"}) == 0;
   std::error_code ec;
   fs::remove(script, ec);
   if (!ok) fs::remove_all(dir / "figures", ec);
@@ -589,9 +602,13 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
     base_report = cases::verify_scenario(base);
     auto add_group = [&](const std::string& name, const char* opt_name) {
       const auto m = match(base_report, name);
-      if (m.empty())
-        throw cases::InputError(fmt::format("{} '{}': case {} has no such condition; its conditions (id, equation):{}", opt_name,
-                                            name, base.case_name, condition_list(base_report)));
+      if (m.empty()) {
+        std::vector<std::string> names;
+        for (const auto& c : base_report.conditions) names.push_back(c.id), names.push_back(c.equation);
+        throw cases::InputError(fmt::format("{} '{}': case {} has no such condition{}; its conditions (id, equation):{}",
+                                            opt_name, name, base.case_name, cases::did_you_mean(name, names),
+                                            condition_list(base_report)));
+      }
       groups.emplace_back(name, m);
     };
     for (const auto& c : goal.conditions) add_group(c, "--maximize");
@@ -767,11 +784,16 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
       return h;
     };
     long bisections = 0;
+    bool out_of_budget = false;  // a trial could not run: the bracket is what it is
     std::optional<cases::VerifyReport> found_proved;  // --certify: the proved report of `found`
     // feasible at v? (and the design found there)
     auto trial = [&](double v, Eigen::VectorXd& found) {
       const std::string phase = fmt::format("bisection {}", bisections);
       if (m == 0) {
+        if (static_cast<long>(notes.size()) >= opt.evaluations || seconds_since(t_start) >= opt.seconds) {
+          out_of_budget = true;
+          return false;
+        }
         const auto h = evaluate_full(assemble(v, inner), phase);
         found = h.x;
         if (h.feasible) found_proved = last_proved;
@@ -800,9 +822,15 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
       design::TuneOptions io;
       io.method = method;
       const long used = static_cast<long>(notes.size());
-      io.max_evaluations = std::max<long>(4L * m + 14L, (opt.evaluations - used) / 8);
+      // --evaluations and --seconds in all: a trial gets an eighth of what is
+      // left (at least what its start needs), never more than is left
       io.start_points = 2L * m + 2L;
-      io.seconds = std::max(1.0, opt.seconds - seconds_since(t_start));
+      io.max_evaluations = std::min(opt.evaluations - used, std::max<long>(io.start_points + m + 2L, (opt.evaluations - used) / 8));
+      io.seconds = opt.seconds - seconds_since(t_start);
+      if (io.max_evaluations < 2 || io.seconds <= 0.0) {
+        out_of_budget = true;
+        return false;
+      }
       io.stop_requested = [&] { return hit || SignalGuard::raised(); };
       design::maximise(ipb, io);
       if (hit) {
@@ -827,10 +855,19 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
         }
       }
       if (!start) {
-        stop = fmt::format("infeasible at {} = {} (the key's safe end) and at 8 values from there to {}", goal.key,
-                           short_num(up ? lo(kk) : hi(kk)), short_num(bad));
+        stop = SignalGuard::raised() ? std::string("interrupted")
+               : out_of_budget      ? std::string("the budget ended before a feasible value was found")
+                                    : fmt::format("infeasible at {} = {} (the key's safe end) and at 8 values from there to {}",
+                                                  goal.key, short_num(up ? lo(kk) : hi(kk)), short_num(bad));
         res.feasible = false;
-        res.x = res.history.empty() ? assemble(good, inner) : res.history.back().x;
+        // the least infeasible design: the largest worst constraint
+        res.x = assemble(good, inner);
+        double least = -INFINITY;
+        for (const auto& h : res.history) {
+          double w = INFINITY;
+          for (double c : h.value.constraints) w = std::isnan(c) ? -INFINITY : std::min(w, c);
+          if (w > least) least = w, res.x = h.x;
+        }
       } else {
         best = found, best_proved = found_proved;
         res.feasible = true;
@@ -838,6 +875,8 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
         if (trial(bad, found)) {
           best = found, best_proved = found_proved;
           stop = fmt::format("feasible at the box's end {} = {}", goal.key, short_num(bad));
+        } else if (out_of_budget || SignalGuard::raised()) {
+          stop = fmt::format("feasible at {} = {}; the budget ended before the box's other end was tried", goal.key, short_num(good));
         } else {
           // geometric midpoints where both ends have one sign and differ 10-fold or more
           while (!SignalGuard::raised() && std::abs(bad - good) > 1e-4 * std::max(std::abs(good), std::abs(bad)) &&
@@ -848,6 +887,8 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
             if (trial(mid, found)) {
               good = mid;
               best = found, best_proved = found_proved;
+            } else if (out_of_budget || SignalGuard::raised()) {
+              break;
             } else {
               bad = mid;
             }
@@ -855,8 +896,10 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
           stop = fmt::format("bisection: {} in [{}, {}) after {} trial values{}", goal.key, short_num(std::min(good, bad)),
                              short_num(std::max(good, bad)), bisections + 1,
                              std::abs(bad - good) > 1e-4 * std::max(std::abs(good), std::abs(bad)) ? " (budget used)" : "");
-          if (!up) stop = fmt::format("bisection: {} in ({}, {}] after {} trial values", goal.key, short_num(std::min(good, bad)),
-                                      short_num(std::max(good, bad)), bisections + 1);
+          if (!up)
+            stop = fmt::format("bisection: {} in ({}, {}] after {} trial values{}", goal.key, short_num(std::min(good, bad)),
+                               short_num(std::max(good, bad)), bisections + 1,
+                               std::abs(bad - good) > 1e-4 * std::max(std::abs(good), std::abs(bad)) ? " (budget used)" : "");
         }
         res.x = best;
       }
@@ -866,6 +909,7 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
     }
     if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
     interrupted = SignalGuard::raised();
+    if (interrupted && res.feasible) stop = fmt::format("interrupted; feasible at {} = {}", goal.key, short_num(best(kk)));
     if (best.size() != n && !res.history.empty()) best = res.x;
     if (res.feasible && best_proved) final_report = best_proved;  // --certify: the bisection ran on proofs
   } else if (!sdp) {
@@ -905,6 +949,13 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
     auto spec_at = [&](const Eigen::VectorXd& p) -> std::shared_ptr<const design::ConditionSpec> {
       const Design d = eval(p);
       notes.push_back(d.error);
+      design::TuneHistoryRow h;  // a probe of how M depends on the keys
+      h.evaluation = static_cast<long>(notes.size());
+      h.phase = "sdp probe";
+      h.x = p;
+      h.value = value_of(d, p);
+      h.feasible = d.report && d.report->conditions[ci].verdict == Verdict::Holds;
+      res.history.push_back(h);
       if (!d.report) throw cases::InputError(fmt::format("--method sdp: the design at {} cannot be evaluated: {}", point_text(params, p), d.error));
       return d.report->conditions[ci].spec;
     };
@@ -1024,7 +1075,7 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
       if (cr.verdict == design::Certified::Proved) {
         final_report = rep;
         proved = true;
-        stop = fmt::format("proved after {} cuts", it);
+        stop = fmt::format("proved after {} cut{}", it, it == 1 ? "" : "s");
       } else if (cr.verdict == design::Certified::Refuted && cr.counterexample.size() == dom.dims()) {
         Z.push_back(cr.counterexample);
         row["added"] = "the certifier's counterexample";
@@ -1087,11 +1138,12 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
           : goal.kind == Goal::Conditions ? std::string(design::to_string(method))
           : n == 1 ? fmt::format("bisection on {}", goal.key)
                    : fmt::format("bisection on {}, {} on the other keys", goal.key, design::to_string(method));
+  const double elapsed = seconds_since(t_start);  // the search and the certifier (tune.json and the report say the same)
   // ---- the folder: tuned.yaml, verify.json, history.csv, tune.json, figures ----
   nlohmann::json summary;
   std::vector<std::string> written;
   try {
-    sim::StagedDir staged(out, opt.force);
+    sim::StagedDir staged(out, opt.force, {"tuned.yaml", "verify.json", "history.csv", "tune.json", "figures"});
     const fs::path dir = staged.path();
     std::string objective_label = goal.kind == Goal::Conditions ? "smallest margin" : goal.key;
     {
@@ -1111,7 +1163,9 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
                                ? notes[static_cast<std::size_t>(r.evaluation - 1)] : "";
         std::replace(note.begin(), note.end(), '"', '\'');
         std::replace(note.begin(), note.end(), '\n', ' ');
-        h << "," << (r.feasible ? 1 : 0) << ",\"" << note << "\"\n";
+        // feasible: every named condition and limit met (a condition goal's own conditions too)
+        const bool meets = r.feasible && (goal.kind != Goal::Conditions || (std::isfinite(obj) && obj >= 0.0));
+        h << "," << (meets ? 1 : 0) << ",\"" << note << "\"\n";
       }
       if (!h) throw std::runtime_error("writing history.csv");
       written.push_back("history.csv");
@@ -1139,7 +1193,7 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
     summary["goal"] = goal.describe();
     summary["method"] = method_text;
     summary["evaluations"] = static_cast<long>(notes.size());
-    summary["seconds"] = seconds_since(t_start);
+    summary["seconds"] = elapsed;
     summary["stop"] = stop;
     summary["interrupted"] = interrupted;
     nlohmann::json box = nlohmann::json::object();
@@ -1183,12 +1237,12 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
     sim::write_report_file(dir / "tune.json", summary, true);
     written.push_back("tune.json");
     if (opt.figures && res.history.size() > 1) {
-      if (draw_history(dir, objective_label)) written.push_back("figures/history.png");
+      if (draw_history(dir, objective_label, goal.kind == Goal::MinimizeKey)) written.push_back("figures/history.png");
       else say("warning", "the figure was not drawn (/usr/bin/python3 with matplotlib)");
     }
     staged.commit();
   } catch (const sim::OutputRefused& e) {
-    say("error", fmt::format("--out: {}", e.what()));
+    say("error", e.what());
     return kBadInput;
   } catch (const std::exception& e) {
     say("error", fmt::format("writing {}: {}", out.string(), e.what()));
@@ -1196,13 +1250,12 @@ int tune_command(const std::string& target, const std::vector<std::string>& sets
   }
 
   // ---- the report ----
-  std::printf("smc tune %s: %s over %s\n", base.case_name.c_str(), goal.describe().c_str(), [&] {
+  std::printf("smc tune %s: %s, over %s\n", base.case_name.c_str(), goal.describe().c_str(), [&] {
     std::string s;
     for (const auto& p : params) s += fmt::format("{}{} in [{}, {}]", s.empty() ? "" : ", ", p.key, short_num(p.lo), short_num(p.hi));
     return s;
   }().c_str());
-  std::printf("  method %s, %zu evaluations, %.1f s: %s\n", method_text.c_str(), notes.size(), seconds_since(t_start),
-              stop.c_str());
+  std::printf("  method %s, %zu evaluations, %.1f s: %s\n", method_text.c_str(), notes.size(), elapsed, stop.c_str());
   std::printf("  result: %s\n", point_text(params, best).c_str());
   for (const auto& p : params)
     if (!std::isnan(p.current)) std::printf("    %s was %s\n", p.key.c_str(), short_num(p.current).c_str());

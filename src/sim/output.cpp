@@ -56,7 +56,8 @@ void remove_stale_staging(const fs::path& parent, const std::string& name) {
 void write_marker(const fs::path& dir) {
   std::ofstream f(dir / kMarkerFile);
   f << "{\"written_by\": \"smc\", \"note\": \"a folder smc created: smc replaces the files it wrote here "
-       "(trajectory.csv, metrics.json, failure.json, figures/, verify.json) and keeps everything else\"}\n";
+       "(trajectory.csv, metrics.json, failure.json, figures/, verify.json; a sweep's sweep.csv, summary.json; "
+       "a tune's tuned.yaml, tune.json, history.csv) and keeps everything else\"}\n";
   if (!f) throw OutputError("cannot write " + (dir / kMarkerFile).string());
 }
 
@@ -87,7 +88,8 @@ void ensure_smc_folder(const fs::path& dir_in) {
   if (!is_smc_folder(dir) && fs::is_empty(dir, ec)) write_marker(dir);
 }
 
-StagedDir::StagedDir(fs::path final_dir, bool force) : final_(normal_dir(final_dir)) {
+StagedDir::StagedDir(fs::path final_dir, bool force, std::vector<std::string> own)
+    : final_(normal_dir(final_dir)), own_(std::move(own)) {
   std::error_code ec;
   if (final_.filename().empty())
     throw OutputRefused(fmt::format("--out {}: not a folder smc can write into", final_dir.string()));
@@ -95,15 +97,19 @@ StagedDir::StagedDir(fs::path final_dir, bool force) : final_(normal_dir(final_d
   if (fs::exists(st)) {
     if (!fs::is_directory(st))
       throw OutputRefused(fmt::format("--out {}: an existing file, not a folder; smc writes a folder of files "
-                                      "(trajectory.csv, metrics.json, figures/): choose another path",
+                                      "(e.g. trajectory.csv, metrics.json, figures/): choose another path",
                                       final_dir.string()));
     ours_ = is_smc_folder(final_);
     if (!ours_ && !fs::is_empty(final_, ec) && !force)
       throw OutputRefused(fmt::format(
           "--out {}: the folder holds files smc did not write (it has no {} marker); smc will not replace them. "
           "Choose a new or empty folder, or pass --force to write into it anyway (smc then replaces only files "
-          "of its own names: trajectory.csv, metrics.json, failure.json, figures/*, controller_tape.bin)",
-          final_dir.string(), kMarkerFile));
+          "of its own names: {})",
+          final_dir.string(), kMarkerFile, [&] {
+            std::string l;
+            for (const auto& n : own_) l += (l.empty() ? "" : ", ") + n + (n == "figures" ? "/*" : "");
+            return l;
+          }()));
   }
   const fs::path parent = final_.has_parent_path() ? final_.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
@@ -153,7 +159,7 @@ void StagedDir::commit() {
     // smc's folder: the previous run's files that this run does not write go
     // (a stale metrics.json next to a new failure.json would mislead).
     if (ours_)
-      for (const auto& n : run_file_names())
+      for (const auto& n : own_)
         if (!fs::exists(tmp_ / n, ec) && fs::exists(final_ / n, ec)) fs::remove_all(final_ / n, ec);
     for (const auto& e : fs::directory_iterator(tmp_)) move_entry(e.path(), final_ / e.path().filename(), !ours_);
     fs::remove_all(tmp_, ec);

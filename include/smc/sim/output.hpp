@@ -52,7 +52,10 @@ void ensure_smc_folder(const std::filesystem::path& dir);
 /// Creating the staging folder proves the place writable (OutputError if not).
 class StagedDir {
  public:
-  StagedDir(std::filesystem::path final_dir, bool force = false);
+  /// `own`: the file names this command writes (a run's: run_file_names()):
+  /// in a folder of smc's, those of them the new output does not hold are
+  /// removed at commit (nothing stale stays beside the new files).
+  StagedDir(std::filesystem::path final_dir, bool force = false, std::vector<std::string> own = run_file_names());
   ~StagedDir();
   StagedDir(const StagedDir&) = delete;
   StagedDir& operator=(const StagedDir&) = delete;
@@ -67,6 +70,7 @@ class StagedDir {
   std::filesystem::path tmp_;
   bool committed_ = false;
   bool ours_ = false;  // the final folder exists and holds the marker
+  std::vector<std::string> own_;
 };
 
 /// Write a report file (e.g. verify.json) atomically (temporary file +
